@@ -1,0 +1,47 @@
+"""Sampled-data control, shared by the simulator and the agent node.
+
+At each sample the law computes the input from the state at that instant; the
+input is then held (zero-order hold) while RK4 integrates one period.
+"""
+import numpy as np
+
+from . import controllers, models
+from .dynamics import hold
+
+
+class ControlLoop:
+    """N robots (N = 1 in an agent node) under one control law."""
+
+    def __init__(self, cfg, initial_poses, goals=None):
+        self.cfg = cfg
+        self.model = models.make(cfg)
+        self.state = self.model.initial(initial_poses)
+        self.law = controllers.make(cfg, len(self.state))
+        self.goals = None
+        if goals is not None:
+            self.set_goals(goals)
+
+    @property
+    def poses(self):
+        """(N, 3) planar poses (x, y, theta)."""
+        return self.model.pose(self.state)
+
+    @property
+    def steering(self):
+        return self.model.steering(self.state)
+
+    def set_goals(self, goals):
+        self.goals = np.array(goals, dtype=float).reshape(len(self.state), 3)
+        self.law.reset(self.state, self.goals)
+
+    def control(self, t, nbrs):
+        """The input for the current sample; zero until there is a goal."""
+        if self.goals is None:
+            return np.zeros((len(self.state), 2))
+        return self.law(t, self.state, self.goals, nbrs)
+
+    def advance(self, u):
+        """Hold ``u`` for one control period."""
+        cfg = self.cfg
+        self.state = hold(self.model.f, self.state, u, cfg.period, cfg.integration_step,
+                          self.model.params)

@@ -1,0 +1,11 @@
+"""Control laws, selectable by name (SPEC S4). Each is vectorised over robots and
+called as ``u = law(t, states, goals, neighbours)``, with ``reset`` on new goals."""
+from .chained import ChainedController
+from .pose import PoseController
+from .seed import SeedController
+
+LAWS = {c.name: c for c in (SeedController, ChainedController, PoseController)}
+
+
+def make(cfg, n):
+    return LAWS[cfg.controller](cfg, n)

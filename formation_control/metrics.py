@@ -1,0 +1,62 @@
+"""The run's measures (SPEC S6), accumulated sample by sample in bounded memory."""
+import math
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .potentials import wrap_angle
+
+POSITION_TOL = 0.01        # m
+HEADING_TOL_DEG = 1.0      # degrees
+COLLISION_DISTANCE = 0.1   # m
+
+
+def goal_errors(poses, goals):
+    """Distance [m] and absolute heading error [deg] of each robot to its goal."""
+    pos = np.hypot(poses[:, 0] - goals[:, 0], poses[:, 1] - goals[:, 1])
+    head = np.degrees(np.abs(wrap_angle(poses[:, 2] - goals[:, 2])))
+    return pos, head
+
+
+def nearest_distances(xy):
+    """Each robot's distance to its nearest other robot."""
+    d, _ = cKDTree(xy).query(xy, k=2)
+    return d[:, 1]
+
+
+class Metrics:
+    """Convergence, separation, collisions and input bounds over a run."""
+
+    def __init__(self, goals):
+        self.goals = np.asarray(goals, dtype=float)
+        self.since = None           # first sample of the current all-converged stretch
+        self.min_separation = math.inf
+        self.collision_pairs = set()
+        self.max_abs = {"v": 0.0, "omega": 0.0, "phi": 0.0}
+        self.final = None
+
+    def update(self, t, poses, phi, u):
+        pos, head = goal_errors(poses, self.goals)
+        self.final = (pos, head)
+        inside = np.all((pos <= POSITION_TOL) & (head <= HEADING_TOL_DEG))
+        self.since = (self.since if self.since is not None else t) if inside else None
+        self.min_separation = min(self.min_separation, float(nearest_distances(poses[:, :2]).min()))
+        if self.min_separation < COLLISION_DISTANCE:
+            self.collision_pairs.update(cKDTree(poses[:, :2]).query_pairs(COLLISION_DISTANCE))
+        for key, arr in (("v", u[:, 0]), ("omega", u[:, 1]), ("phi", phi)):
+            self.max_abs[key] = max(self.max_abs[key], float(np.max(np.abs(arr))))
+
+    def summary(self):
+        """converged: every robot within tolerance at the last sample and since t_conv."""
+        pos, head = self.final
+        return {
+            "converged": self.since is not None,
+            "t_conv": self.since,
+            "min_separation": self.min_separation,
+            "collisions": len(self.collision_pairs),
+            "max_position_error": float(pos.max()),
+            "max_heading_error_deg": float(head.max()),
+            "max_abs_v": self.max_abs["v"],
+            "max_abs_omega": self.max_abs["omega"],
+            "max_abs_phi": self.max_abs["phi"],
+        }

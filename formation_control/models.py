@@ -1,0 +1,63 @@
+"""Robot models the simulator and the agent node can integrate.
+
+A model maps between its state vector and the planar pose (x, y, theta) that
+robots publish and sense, and names its dynamics for :func:`dynamics.hold`.
+"""
+import numpy as np
+
+from . import dynamics
+
+
+class Car:
+    """Bicycle model q = (x, y, theta, phi), inputs (V, omega) (eq. 23)."""
+
+    name = "car"
+    dim = 4
+
+    def __init__(self, wheelbase):
+        self.params = wheelbase
+
+    f = staticmethod(dynamics.bicycle)
+
+    def initial(self, poses):
+        poses = np.asarray(poses, dtype=float)
+        return np.column_stack([poses[:, :3], np.zeros(len(poses))])
+
+    @staticmethod
+    def pose(q):
+        return q[:, :3]
+
+    @staticmethod
+    def steering(q):
+        return q[:, 3]
+
+
+class Chained:
+    """n-state, 2-input chained system (eq. 9); position (z1, zn), slope z_{n-1} = tan(theta)."""
+
+    name = "chained"
+
+    def __init__(self, n):
+        self.dim = n
+        self.params = None
+
+    f = staticmethod(dynamics.chained)
+
+    def initial(self, poses):
+        poses = np.asarray(poses, dtype=float)
+        z = np.zeros((len(poses), self.dim))
+        z[:, 0], z[:, -1] = poses[:, 0], poses[:, 1]
+        z[:, -2] = np.tan(poses[:, 2])
+        return z
+
+    @staticmethod
+    def pose(z):
+        return np.column_stack([z[:, 0], z[:, -1], np.arctan(z[:, -2])])
+
+    @staticmethod
+    def steering(z):
+        return z[:, 1]
+
+
+def make(cfg):
+    return Car(cfg.wheelbase) if cfg.model == "car" else Chained(cfg.chain_states)

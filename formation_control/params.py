@@ -1,0 +1,181 @@
+"""The project's parameters: one table, defaults from SPEC S5, ranges, validation.
+
+The simulator, the launcher and the ROS nodes all read this table, so a value
+is checked by the same rule wherever it enters. YAML files may be flat or
+ROS-style (``/**: ros__parameters: {...}``).
+"""
+import math
+from dataclasses import dataclass, field
+
+import yaml
+
+
+class ConfigError(ValueError):
+    """A parameter or configuration file that cannot be used; the message names it."""
+
+
+@dataclass(frozen=True)
+class Param:
+    name: str
+    default: object
+    kind: type
+    description: str
+    low: float = None           # inclusive lower bound
+    high: float = None          # inclusive upper bound
+    low_open: bool = False      # lower bound exclusive
+    choices: tuple = ()
+
+    def allowed(self):
+        if self.choices:
+            return "one of " + ", ".join(self.choices)
+        if self.kind is list:
+            return "a list of numbers"
+        lo = "" if self.low is None else f"{'>' if self.low_open else '>='} {self.low}"
+        hi = "" if self.high is None else f"<= {self.high}"
+        kind = {int: "an integer", float: "a number", str: "a string"}[self.kind]
+        return " ".join(x for x in (kind, lo, "and" if lo and hi else "", hi) if x)
+
+    def check(self, value):
+        """Return ``value`` coerced to this parameter's type, or raise ConfigError."""
+        try:
+            v = self._coerce(value)
+        except (TypeError, ValueError):
+            raise self.error(value) from None
+        if self.choices and v not in self.choices:
+            raise self.error(value)
+        if self.kind in (int, float):
+            if not math.isfinite(v):
+                raise self.error(value)
+            if self.low is not None and (v < self.low or (self.low_open and v == self.low)):
+                raise self.error(value)
+            if self.high is not None and v > self.high:
+                raise self.error(value)
+        return v
+
+    def error(self, value):
+        return ConfigError(f"parameter '{self.name}' = {value!r} is invalid: allowed {self.allowed()}")
+
+    def _coerce(self, value):
+        if self.kind is int:
+            if isinstance(value, bool) or float(value) != int(float(value)):
+                raise ValueError
+            return int(float(value))
+        if self.kind is float:
+            if isinstance(value, bool):
+                raise ValueError
+            return float(value)
+        if self.kind is list:
+            if not isinstance(value, (list, tuple)):
+                raise ValueError
+            return [float(x) for x in value]
+        if not isinstance(value, str):
+            raise ValueError
+        return value
+
+
+CONTROLLERS = ("seed", "chained", "pose")
+FORMATIONS = ("polygon", "line", "grid", "poses")
+
+TABLE = (
+    Param("num_robots", 8, int, "number of robots in the team", 2, 4096),
+    Param("controller", "pose", str, "control law (SPEC S4)", choices=CONTROLLERS),
+    Param("model", "car", str, "robot model: car (eq. 23) or n-state chained system (eq. 9)",
+          choices=("car", "chained")),
+    Param("chain_states", 4, int, "states n of a chained-system agent (eq. 9)", 3, 32),
+    Param("gain_c", 2.0, float, "input bound c: |V|, |omega| <= c (SPEC S3)", 0.0, 100.0, True),
+    Param("bump_p", 2, int, "smoothness p of the bump function h (eq. 6-7)", 2, 20),
+    Param("bump_a", 1.0, float, "bump inner radius a [m]: h = 1 below", 0.0, 100.0, True),
+    Param("bump_b", 1.5, float, "bump outer radius b [m]: h = 0 above", 0.0, 100.0, True),
+    Param("sensing_radius", 2.0, float, "sensing radius R [m]", 0.0, 1e4, True),
+    Param("wheelbase", 1.0, float, "wheelbase d [m]", 0.0, 100.0, True),
+    Param("max_steering", 0.55, float, "steering limit phi_max [rad] (pose law)", 0.0, 1.5, True),
+    Param("rate_hz", 50.0, float, "control rate [Hz]: input held between samples", 0.0, 1000.0, True),
+    Param("integration_step", 0.005, float, "largest RK4 sub-step [s]", 0.0, 0.01, True),
+    Param("formation", "polygon", str, "goal formation", choices=FORMATIONS),
+    Param("formation_radius", 10.0, float, "polygon radius R_f [m]", 0.0, 1e5, True),
+    Param("formation_spacing", 3.0, float, "line and grid spacing [m]", 0.0, 1e4, True),
+    Param("formation_poses", [], list, "goal poses, flattened [x0, y0, th0, x1, ...]"),
+    Param("init_radius", 1.0, float, "initial positions uniform in a disc of this radius [m]",
+          0.0, 1e5, True),
+    Param("init_min_separation", 0.2, float, "initial pairwise separation [m]", 0.0, 100.0),
+    Param("seed", 0, int, "random seed of the initial poses", 0, 2 ** 32 - 1),
+    Param("duration", 60.0, float, "run length [s]", 0.0, 1e6, True),
+)
+BY_NAME = {p.name: p for p in TABLE}
+
+
+@dataclass
+class Config:
+    """A validated set of parameters; attribute access by name."""
+
+    values: dict = field(default_factory=lambda: {p.name: p.default for p in TABLE})
+
+    def __getattr__(self, name):
+        try:
+            return self.__dict__["values"][name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+    @property
+    def bump(self):
+        return self.bump_a, self.bump_b, self.bump_p
+
+    @property
+    def period(self):
+        return 1.0 / self.rate_hz
+
+
+def validate(overrides=None, base=None):
+    """Merge ``overrides`` into ``base`` (defaults), check each value and the cross rules."""
+    values = dict((base or Config()).values)
+    for name, value in (overrides or {}).items():
+        if name not in BY_NAME:
+            raise ConfigError(f"unknown parameter '{name}' (known: {', '.join(BY_NAME)})")
+        values[name] = BY_NAME[name].check(value)
+    if values["bump_a"] >= values["bump_b"]:
+        raise ConfigError(f"parameter 'bump_a' = {values['bump_a']} must be < bump_b = "
+                          f"{values['bump_b']}")
+    if values["model"] == "chained" and values["controller"] != "chained":
+        raise ConfigError(f"parameter 'controller' = {values['controller']!r} is invalid for "
+                          "model 'chained': allowed chained")
+    poses = values["formation_poses"]
+    if len(poses) % 3:
+        raise ConfigError(f"parameter 'formation_poses' has {len(poses)} numbers: allowed a "
+                          "multiple of 3 (x, y, theta per robot)")
+    if values["formation"] == "poses" and len(poses) // 3 < values["num_robots"]:
+        raise ConfigError(f"parameter 'formation_poses' has {len(poses) // 3} poses: allowed at "
+                          f"least num_robots = {values['num_robots']}")
+    return Config(values)
+
+
+def read_yaml(path):
+    """Parameter overrides from a YAML file (flat or ``/**: ros__parameters:``)."""
+    try:
+        with open(path, encoding="utf-8") as fh:
+            data = yaml.safe_load(fh)
+    except OSError as exc:
+        raise ConfigError(f"config file {path}: {exc.strerror}") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"config file {path}: malformed YAML ({_first_line(exc)})") from None
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"config file {path}: expected a mapping of parameters")
+    for scope in ("/**", "**"):
+        if isinstance(data.get(scope), dict):
+            data = data[scope].get("ros__parameters", {})
+            break
+    if not isinstance(data, dict):
+        raise ConfigError(f"config file {path}: 'ros__parameters' must be a mapping")
+    return {k: v for k, v in data.items() if k != "use_sim_time"}
+
+
+def _first_line(exc):
+    return str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+
+
+def load(path=None, overrides=None):
+    """Defaults, then the YAML file, then ``overrides``; validated."""
+    merged = read_yaml(path) if path else {}
+    merged.update(overrides or {})
+    return validate(merged)

@@ -1,0 +1,91 @@
+"""Goal and collision-avoidance potentials (SPEC S2).
+
+All functions are vectorised over numpy arrays and take the half squared
+distance ``s = ||p_i - p_j||^2 / 2`` as their argument, as the paper does.
+"""
+import numpy as np
+from scipy.special import beta as beta_fn
+from scipy.special import betainc
+
+
+def wrap_angle(a):
+    """Wrap angles to (-pi, pi] (SPEC S1)."""
+    a = np.asarray(a, dtype=float)
+    return np.pi - np.mod(np.pi - a, 2.0 * np.pi)
+
+
+def _t(s, a, b):
+    A, B = 0.5 * a * a, 0.5 * b * b
+    return np.clip((np.asarray(s, dtype=float) - A) / (B - A), 0.0, 1.0), B - A
+
+
+def bump(s, a, b, p=2):
+    """h(s) = 1 - I_t(p+1, p+1): 1 for distance <= a, 0 for >= b (eq. 6-7)."""
+    t, _ = _t(s, a, b)
+    return 1.0 - betainc(p + 1, p + 1, t)
+
+
+def bump_derivative(s, a, b, p=2):
+    """dh/ds = -t^p (1-t)^p / (B(p+1, p+1) (B - A)) (eq. 6-7)."""
+    t, width = _t(s, a, b)
+    return -(t ** p) * (1.0 - t) ** p / (beta_fn(p + 1, p + 1) * width)
+
+
+def collision(s, s_f, a, b, p=2):
+    """beta(s) = (1/s - 1/s_f)^2 h(s) (SPEC S2.1, replaces eq. 5)."""
+    g = 1.0 / s - 1.0 / s_f
+    return g * g * bump(s, a, b, p)
+
+
+def collision_derivative(s, s_f, a, b, p=2):
+    """beta'(s) = h' (1/s - 1/s_f)^2 - 2 h (1/s - 1/s_f) / s^2 (SPEC S2.1)."""
+    g = 1.0 / s - 1.0 / s_f
+    return bump_derivative(s, a, b, p) * g * g - 2.0 * bump(s, a, b, p) * g / (s * s)
+
+
+def goal_potential(q, q_f):
+    """gamma = 0.5 ||q - q_f||^2 with the heading difference wrapped (eq. 2)."""
+    e = _goal_error(q, q_f)
+    return 0.5 * np.sum(e * e, axis=-1)
+
+
+def _goal_error(q, q_f):
+    e = np.asarray(q, dtype=float) - np.asarray(q_f, dtype=float)
+    e[..., 2] = wrap_angle(e[..., 2])
+    return e
+
+
+def collision_force(p_i, nbrs, bump_params):
+    """sum_j beta'_ij (p_i - p_j) over sensed neighbours: the collision part of eq. (21).
+
+    ``p_i`` is (N, 2); ``nbrs`` a :class:`~formation_control.neighbours.Neighbours`.
+    Returns (N, 2).
+    """
+    a, b, p = bump_params
+    d = p_i[:, None, :] - nbrs.pos
+    s = 0.5 * np.sum(d * d, axis=-1)
+    s = np.where(nbrs.mask, s, 1.0)
+    bp = np.where(nbrs.mask, collision_derivative(s, nbrs.s_goal, a, b, p), 0.0)
+    return np.sum(bp[..., None] * d, axis=1)
+
+
+def total_potential(q, q_f, s_goal_matrix, bump_params, adjacency):
+    """Phi = sum_i (gamma_i + 0.5 sum_{j in N_i} beta_ij) (eq. 8).
+
+    ``q`` (N, 4), ``q_f`` (N, 4), ``s_goal_matrix`` (N, N) the s_f of each pair,
+    ``adjacency`` (N, N) bool: j is sensed by i.
+    """
+    a, b, p = bump_params
+    d = q[:, None, :2] - q[None, :, :2]
+    s = 0.5 * np.sum(d * d, axis=-1)
+    off = adjacency & ~np.eye(len(q), dtype=bool)
+    s = np.where(off, s, 1.0)
+    beta = np.where(off, collision(s, s_goal_matrix, a, b, p), 0.0)
+    return float(np.sum(goal_potential(q, q_f)) + 0.5 * np.sum(beta))
+
+
+def gradient(q, q_f, nbrs, bump_params):
+    """Omega_i = (q_i - q_if) + sum_j beta'_ij (p_i - p_j), collision in x, y only (eq. 21)."""
+    omega = _goal_error(q, q_f)
+    omega[:, :2] += collision_force(q[:, :2], nbrs, bump_params)
+    return omega

@@ -1,0 +1,75 @@
+"""In-process simulator of N robots: the same sampled-data loop and laws as the agent nodes."""
+import json
+import os
+import sys
+import time
+
+from . import figures, formations, scenario
+from .control_loop import ControlLoop
+from .metrics import Metrics
+from .neighbours import sense
+from .recording import History, TrajectoryWriter
+
+
+class Simulation:
+    """One seeded run of the configured scenario, stepped at the control rate."""
+
+    def __init__(self, cfg):
+        self.cfg = cfg
+        self.goals = formations.make(cfg)
+        self.loop = ControlLoop(cfg, scenario.from_config(cfg), self.goals)
+        self.steps = round(cfg.duration * cfg.rate_hz)
+        self.metrics = Metrics(self.goals)
+
+    def step(self, k):
+        """Sample k: sense, compute the input, record, then hold it one period."""
+        loop, t = self.loop, k * self.cfg.period
+        poses = loop.poses
+        u = loop.control(t, sense(poses, self.cfg.sensing_radius, self.goals))
+        phi = loop.steering
+        self.metrics.update(t, poses, phi, u)
+        loop.advance(u)
+        return t, poses, phi, u
+
+    def summary(self):
+        cfg = self.cfg
+        return {**self.metrics.summary(), "controller": cfg.controller, "model": cfg.model,
+                "seed": cfg.seed, "num_robots": cfg.num_robots, "duration": cfg.duration,
+                "rate_hz": cfg.rate_hz, **self.loop.law.stats()}
+
+
+def run(cfg, out_dir=None, progress=False, plots=True):
+    """Run to ``cfg.duration``; with ``out_dir`` write trajectory.csv, summary.json, figures."""
+    sim = Simulation(cfg)
+    writer = TrajectoryWriter(os.path.join(out_dir, "trajectory.csv")) if out_dir else None
+    history = History(sim.steps + 1)
+    start = time.perf_counter()
+    try:
+        for k in range(sim.steps + 1):
+            t, poses, phi, u = sim.step(k)
+            history.add(t, poses)
+            if writer:
+                writer.write(t, poses, phi, u)
+            if progress and k % max(1, sim.steps // 10) == 0:
+                _progress(t, cfg.duration, sim.metrics)
+    finally:
+        if writer:
+            writer.close()
+    summary = sim.summary()
+    summary["wall_time_s"] = time.perf_counter() - start
+    summary["real_time_factor"] = cfg.duration / max(summary["wall_time_s"], 1e-9)
+    if out_dir:
+        with open(os.path.join(out_dir, "summary.json"), "w", encoding="utf-8") as fh:
+            json.dump(summary, fh, indent=2)
+        if plots:
+            t, poses = history.arrays()
+            figures.write_all(out_dir, t, poses, sim.goals,
+                              f"{cfg.controller}, N = {cfg.num_robots}, seed {cfg.seed}")
+    return summary
+
+
+def _progress(t, duration, metrics):
+    pos, head = metrics.final
+    done = int(((pos <= 0.01) & (head <= 1.0)).sum())
+    print(f"  t = {t:6.1f} / {duration:g} s   at goal {done}/{len(pos)}   "
+          f"min separation {metrics.min_separation:.3f} m", file=sys.stderr, flush=True)

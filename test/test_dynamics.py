@@ -1,0 +1,72 @@
+"""Robot models, RK4 under a held input, and the chained-form transformation (SPEC S1, S4.2)."""
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from formation_control import dynamics
+from formation_control.chained_form import car_inputs, goal_frame, to_chained
+
+D = 1.0
+
+
+def test_straight_line_and_circle_closed_forms():
+    q0 = np.array([[1.0, -2.0, 0.3, 0.0], [0.0, 0.0, 0.0, 0.4]])
+    u = np.array([[1.5, 0.0], [1.0, 0.0]])
+    q = dynamics.hold(dynamics.bicycle, q0, u, 2.0, 0.005, D)
+    np.testing.assert_allclose(q[0, :2], [1 + 3 * np.cos(0.3), -2 + 3 * np.sin(0.3)], atol=1e-12)
+    r = D / np.tan(0.4)                                  # turning radius
+    ang = 2.0 / r
+    np.testing.assert_allclose(q[1, :3], [r * np.sin(ang), r * (1 - np.cos(ang)), ang], atol=1e-9)
+
+
+def test_rk4_is_fourth_order():
+    q0 = np.array([[0.0, 0.0, 0.2, 0.1]])
+    u = np.array([[1.0, 0.3]])
+    exact = dynamics.hold(dynamics.bicycle, q0, u, 1.0, 1e-4, D)
+    err = [np.abs(dynamics.hold(dynamics.bicycle, q0, u, 1.0, h, D) - exact).max()
+           for h in (0.1, 0.05)]
+    assert 12 < err[0] / err[1] < 20                     # halving h divides the error by ~16
+
+
+def test_hold_splits_into_equal_substeps_no_longer_than_max():
+    calls = []
+
+    def f(x, u, p):
+        calls.append(1)
+        return u
+    x = dynamics.hold(f, np.zeros((1, 2)), np.ones((1, 2)), 0.02, 0.005, None)
+    assert len(calls) == 4 * 4                           # 4 sub-steps, 4 stages each
+    np.testing.assert_allclose(x, [[0.02, 0.02]])
+
+
+def test_chained_dynamics_eq9():
+    z = np.array([[1.0, 2.0, 3.0, 4.0, 5.0]])
+    u = np.array([[0.5, -1.0]])
+    np.testing.assert_allclose(dynamics.chained(z, u), [[0.5, -1.0, 1.0, 1.5, 2.0]])
+
+
+@settings(max_examples=100)
+@given(st.integers(0, 100_000))
+def test_chained_transform_derivatives(seed):
+    """z' computed from the car's dynamics under the input map is (u1, u2, z2 u1, z3 u1)."""
+    rng = np.random.default_rng(seed)
+    goal = np.array([[*rng.uniform(-10, 10, 2), rng.uniform(-np.pi, np.pi)]])
+    q = np.array([[*rng.uniform(-10, 10, 2), goal[0, 2] + rng.uniform(-1.2, 1.2),
+                   rng.uniform(-0.5, 0.5)]])
+    u = rng.uniform(-2, 2, (1, 2))
+    qdot = dynamics.bicycle(q, car_inputs(q, goal, u, D), D)
+    eps = 1e-6
+    zdot = (to_chained(q + eps * qdot, goal, D) - to_chained(q - eps * qdot, goal, D)) / (2 * eps)
+    z = to_chained(q, goal, D)
+    expected = [u[0, 0], u[0, 1], z[0, 1] * u[0, 0], z[0, 2] * u[0, 0]]
+    np.testing.assert_allclose(zdot[0], expected, rtol=1e-5, atol=1e-5)
+
+
+def test_goal_frame_at_the_paper_goals():
+    """In world coordinates tan(th_f) is undefined at th_f = pi/2; in the goal frame it is 0."""
+    goal = np.array([[10.0, 0.0, np.pi / 2]])
+    xt, yt, tht = goal_frame(np.array([[10.0, -3.0, np.pi / 2, 0.0]]), goal)
+    assert (xt[0], yt[0], tht[0]) == pytest.approx((-3.0, 0.0, 0.0))
+    np.testing.assert_allclose(to_chained(np.array([[10.0, 0.0, np.pi / 2, 0.0]]), goal, D), 0,
+                               atol=1e-12)

@@ -1,0 +1,117 @@
+"""Potentials (SPEC S2) against closed forms, quadrature and finite differences."""
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.integrate import quad
+
+from formation_control import potentials as pot
+from formation_control.neighbours import sense
+
+A, B = 1.0, 1.5
+SA, SB = A * A / 2, B * B / 2
+in_band = st.floats(SA + 1e-3, SB - 1e-3)
+
+
+def h_closed_p2(s):
+    t = np.clip((s - SA) / (SB - SA), 0, 1)
+    return 1 - 10 * t ** 3 + 15 * t ** 4 - 6 * t ** 5
+
+
+def central(f, x, eps=1e-6):
+    return (f(x + eps) - f(x - eps)) / (2 * eps)
+
+
+@given(st.floats(0.01, 3.0))
+def test_bump_p2_matches_closed_form(s):
+    assert pot.bump(s, A, B, 2) == pytest.approx(h_closed_p2(s), abs=1e-12)
+
+
+@pytest.mark.parametrize("p", [2, 3, 5])
+@pytest.mark.parametrize("s", [0.6, 0.8, 1.0])
+def test_bump_matches_quadrature_of_eq6(p, s):
+    f = lambda v: max(v - SA, 0) ** p * max(SB - v, 0) ** p  # noqa: E731
+    expected = 1 - quad(f, SA, s)[0] / quad(f, SA, SB)[0]
+    assert pot.bump(s, A, B, p) == pytest.approx(expected, abs=1e-10)
+
+
+@settings(max_examples=200)
+@given(in_band, st.integers(2, 6))
+def test_bump_derivative_is_finite_difference(s, p):
+    fd = central(lambda x: pot.bump(x, A, B, p), s)
+    assert pot.bump_derivative(s, A, B, p) == pytest.approx(fd, rel=1e-5, abs=1e-7)
+
+
+def test_bump_derivative_p2_closed_form():
+    s = np.linspace(SA, SB, 50)
+    t = (s - SA) / (SB - SA)
+    np.testing.assert_allclose(pot.bump_derivative(s, A, B, 2), -30 * t ** 2 * (1 - t) ** 2 / (SB - SA),
+                               atol=1e-12)
+
+
+@given(st.floats(0.0, SA), st.floats(SB, 100.0), st.integers(2, 8))
+def test_bump_is_one_inside_a_and_zero_beyond_b(s_in, s_out, p):
+    assert pot.bump(s_in, A, B, p) == 1.0
+    assert pot.bump(s_out, A, B, p) == 0.0
+    assert pot.bump_derivative(s_in, A, B, p) == 0.0 == pot.bump_derivative(s_out, A, B, p)
+
+
+@settings(max_examples=200)
+@given(st.floats(0.02, SB + 0.5), st.floats(1.2, 100.0), st.integers(2, 5))
+def test_collision_derivative_is_finite_difference(s, s_f, p):
+    fd = central(lambda x: pot.collision(x, s_f, A, B, p), s, eps=1e-7 * max(s, 1e-3))
+    assert pot.collision_derivative(s, s_f, A, B, p) == pytest.approx(fd, rel=2e-5, abs=1e-6)
+
+
+def test_collision_closed_form_and_limits():
+    s_f = 50.0
+    s = np.array([0.3, 0.7, 1.0])
+    np.testing.assert_allclose(pot.collision(s, s_f, A, B), (1 / s - 1 / s_f) ** 2 * h_closed_p2(s))
+    assert pot.collision(1e-8, s_f, A, B) > 1e14            # -> infinity as distance -> 0
+    assert pot.collision(s_f, s_f, A, B) == 0.0              # zero at the desired distance
+    assert pot.collision(SB + 0.1, np.inf, A, B) == 0.0      # and beyond b
+    assert np.all(np.diff(pot.collision(np.linspace(0.01, SB, 200), np.inf, A, B)) <= 0)
+
+
+def test_collision_force_figures_of_spec():
+    """|beta'| ||q|| is 15.7 at 1 m, 8.7 at 1.25 m, 0 from 1.5 m (SPEC S2), for two
+    neighbouring goals of the paper's octagon (R_f = 10)."""
+    s_f = (2 * 10 * np.sin(np.pi / 8)) ** 2 / 2
+    for dist, expected in ((1.0, 15.7), (1.25, 8.7), (1.5, 0.0), (1.8, 0.0)):
+        bp = pot.collision_derivative(dist ** 2 / 2, s_f, A, B)
+        assert abs(bp) * dist == pytest.approx(expected, abs=0.05)
+
+
+def test_wrap_angle_range():
+    a = np.linspace(-20, 20, 4001)
+    w = pot.wrap_angle(a)
+    assert np.all(w > -np.pi) and np.all(w <= np.pi)
+    np.testing.assert_allclose(np.cos(w), np.cos(a), atol=1e-12)
+    assert pot.wrap_angle(-np.pi) == pytest.approx(np.pi)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 10_000))
+def test_gradient_is_numerical_gradient_of_total_potential(seed):
+    """Omega_i = dPhi/dq_i (eq. 21 corrected) with every pair sensed."""
+    rng = np.random.default_rng(seed)
+    n = 4
+    q = np.column_stack([rng.uniform(-1, 1, (n, 2)), rng.uniform(-2.5, 2.5, n),
+                         rng.uniform(-0.5, 0.5, n)])
+    q_f = np.column_stack([rng.uniform(-8, 8, (n, 2)), rng.uniform(-2.5, 2.5, n), np.zeros(n)])
+    d = q_f[:, None, :2] - q_f[None, :, :2]
+    s_goal = 0.5 * np.sum(d * d, axis=-1)
+    np.fill_diagonal(s_goal, np.inf)
+    if np.any(np.abs(pot.wrap_angle(q[:, 2] - q_f[:, 2])) > np.pi - 0.01):
+        return  # the wrapped heading error is not differentiable at +-pi
+    nbrs = sense(q[:, :3], 1e6, q_f)
+    adjacency = np.ones((n, n), dtype=bool)
+    omega = pot.gradient(q, q_f, nbrs, (A, B, 2))
+    eps = 1e-6
+    for i in range(n):
+        for k in range(4):
+            dq = np.zeros_like(q)
+            dq[i, k] = eps
+            fd = (pot.total_potential(q + dq, q_f, s_goal, (A, B, 2), adjacency)
+                  - pot.total_potential(q - dq, q_f, s_goal, (A, B, 2), adjacency)) / (2 * eps)
+            assert omega[i, k] == pytest.approx(fd, rel=1e-4, abs=1e-4)
