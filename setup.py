@@ -29,7 +29,12 @@ setup(
         (f"share/{PACKAGE}/config", glob("config/*.yaml") + glob("config/*.xml")),
     ],
     install_requires=["setuptools", "numpy", "scipy", "matplotlib", "pyyaml", "rosbags"],
-    extras_require={"test": ["pytest", "hypothesis"]},
+    extras_require={
+        # ROS 2 Jazzy from PyPI wheels, where there is no system ROS (a colcon workspace has it)
+        "ros": ["ros-jazzy-rclpy[fastrtps]", "ros-jazzy-geometry-msgs", "ros-jazzy-std-msgs",
+                "ros-jazzy-rosgraph-msgs", "ros-jazzy-visualization-msgs"],
+        "test": ["pytest", "hypothesis", "colcon-common-extensions", "ros-jazzy-ament-package"],
+    },
     zip_safe=True,
     maintainer="formation_control developers",
     maintainer_email="formation-control@example.com",

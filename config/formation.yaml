@@ -1,0 +1,25 @@
+# formation_control parameters: the paper's 8-robot scenario (SPEC S5).
+# Read by every node (ros2 run ... --ros-args --params-file), the launcher and formation-sim.
+/**:
+  ros__parameters:
+    num_robots: 8
+    controller: pose          # seed | chained | pose
+    model: car                # car | chained (chained agents: simulator only)
+    chain_states: 4
+    gain_c: 2.0               # |V|, |omega| <= c
+    bump_p: 2
+    bump_a: 1.0               # m
+    bump_b: 1.5               # m
+    sensing_radius: 2.0       # m
+    wheelbase: 1.0            # m
+    max_steering: 0.55        # rad
+    rate_hz: 50.0             # control rate, input held between samples
+    integration_step: 0.005   # s, largest RK4 sub-step
+    formation: polygon        # polygon | line | grid | poses
+    formation_radius: 10.0    # m
+    formation_spacing: 3.0    # m
+    # formation_poses: [x0, y0, th0, x1, y1, th1, ...]  # goals for formation: poses
+    init_radius: 1.0          # m
+    init_min_separation: 0.2  # m
+    seed: 0
+    duration: 60.0            # s

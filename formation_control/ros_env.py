@@ -1,0 +1,36 @@
+"""Environment for every process the project starts: loopback-only discovery, private domain."""
+import os
+import random
+import socket
+
+DISCOVERY = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+DOMAIN_RANGE = (1, 101)     # ROS_DOMAIN_ID values Fast DDS maps to distinct ports
+
+
+def _domain_is_free(domain):
+    """A domain's participant-0 unicast discovery port (7400 + 250 d + 10) is not bound here."""
+    port = 7400 + 250 * domain + 10
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
+        try:
+            sock.bind(("127.0.0.1", port))
+        except OSError:
+            return False
+    return True
+
+
+def free_domain(rng=random):
+    """A ROS_DOMAIN_ID that no participant on this machine is using now."""
+    candidates = list(range(*DOMAIN_RANGE))
+    rng.shuffle(candidates)
+    for domain in candidates:
+        if _domain_is_free(domain):
+            return domain
+    raise RuntimeError("no free ROS_DOMAIN_ID in 1..100")
+
+
+def private_domain_env(base=None, domain=None):
+    """A copy of ``base`` (os.environ) with LOCALHOST discovery and a free private domain."""
+    env = dict(os.environ if base is None else base)
+    env.update(DISCOVERY)
+    env["ROS_DOMAIN_ID"] = str(free_domain() if domain is None else domain)
+    return env
