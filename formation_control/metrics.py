@@ -36,6 +36,11 @@ class Metrics:
         self.final = None
 
     def update(self, t, poses, phi, u):
+        """One sample: the poses at t, and the steering angles and inputs applied there."""
+        self.observe(t, poses)
+        self.bound(phi, u)
+
+    def observe(self, t, poses):
         pos, head = goal_errors(poses, self.goals)
         self.final = (pos, head)
         inside = np.all((pos <= POSITION_TOL) & (head <= HEADING_TOL_DEG))
@@ -43,8 +48,15 @@ class Metrics:
         self.min_separation = min(self.min_separation, float(nearest_distances(poses[:, :2]).min()))
         if self.min_separation < COLLISION_DISTANCE:
             self.collision_pairs.update(cKDTree(poses[:, :2]).query_pairs(COLLISION_DISTANCE))
-        for key, arr in (("v", u[:, 0]), ("omega", u[:, 1]), ("phi", phi)):
+
+    def bound(self, phi, u):
+        for key, arr in (("v", u[..., 0]), ("omega", u[..., 1]), ("phi", phi)):
             self.max_abs[key] = max(self.max_abs[key], float(np.max(np.abs(arr))))
+
+    def set_goals(self, goals):
+        """A new formation: convergence is measured afresh against it."""
+        self.goals = np.asarray(goals, dtype=float)
+        self.since = None
 
     def summary(self):
         """converged: every robot within tolerance at the last sample and since t_conv."""

@@ -1,0 +1,152 @@
+"""The agent node: one robot. It integrates its own bicycle dynamics, runs its local law on
+the neighbours it senses within R, and publishes its pose on /robot_<i>/pose.
+
+    ros2 run formation_control agent --ros-args -r __ns:=/robot_3 -p robot_id:=3 \
+        --params-file config/formation.yaml          # or: formation-agent --ros-args ...
+"""
+import math
+import time
+
+import numpy as np
+import rclpy
+from geometry_msgs.msg import Pose2D
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from std_msgs.msg import Float64MultiArray
+
+from . import params, ros_params, scenario
+from .control_loop import ControlLoop
+from .neighbours import from_list
+from .qos import GOAL_QOS, POSE_QOS
+
+AGENT_TABLE = (
+    params.Param("robot_id", 0, int, "this robot's id i (topics /robot_<i>/...)", 0, 4095),
+    params.Param("initial_pose", [], list,
+                 "[x, y, theta] at start; empty: robot_id's pose in the seeded scenario (S5)"),
+)
+# telemetry layout, std_msgs/Float64MultiArray on <ns>/telemetry
+TELEMETRY = ("t", "x", "y", "theta", "phi", "v", "omega", "peers_heard", "send_time")
+
+
+def pose_is_finite(msg, limit=1e6):
+    return all(math.isfinite(v) and abs(v) <= limit for v in (msg.x, msg.y, msg.theta))
+
+
+class Peer:
+    """What the agent last heard of another robot."""
+
+    __slots__ = ("pose", "goal", "s_goal")
+
+    def __init__(self):
+        self.pose = None
+        self.goal = None
+        self.s_goal = math.inf
+
+
+class AgentNode(Node):
+    def __init__(self):
+        super().__init__("agent")
+        values = ros_params.declare(self, params.TABLE)
+        own = ros_params.declare(self, AGENT_TABLE)
+        self.cfg = params.validate(values)
+        self.robot_id = own["robot_id"]
+        if self.robot_id >= self.cfg.num_robots:
+            raise params.ConfigError(f"parameter 'robot_id' = {self.robot_id} is invalid: allowed "
+                                     f"0 .. num_robots - 1 = {self.cfg.num_robots - 1}")
+        if self.cfg.model != "car":
+            raise params.ConfigError(f"parameter 'model' = {self.cfg.model!r} is invalid for an "
+                                     "agent node: allowed car")
+        self.loop = ControlLoop(self.cfg, [self._initial_pose(own.get("initial_pose", []))])
+        prefix = "" if self.get_namespace() != "/" else f"robot_{self.robot_id}/"
+        self.pose_pub = self.create_publisher(Pose2D, prefix + "pose", POSE_QOS)
+        self.telemetry_pub = self.create_publisher(Float64MultiArray, prefix + "telemetry",
+                                                   POSE_QOS)
+        self.create_subscription(Pose2D, prefix + "goal", self.on_goal, GOAL_QOS)
+        self.peers = {j: Peer() for j in range(self.cfg.num_robots) if j != self.robot_id}
+        for j in self.peers:
+            self.create_subscription(Pose2D, f"/robot_{j}/pose",
+                                     lambda m, j=j: self.on_peer_pose(j, m), POSE_QOS)
+            self.create_subscription(Pose2D, f"/robot_{j}/goal",
+                                     lambda m, j=j: self.on_peer_goal(j, m), GOAL_QOS)
+        self.t0 = None
+        self.last_u = np.zeros(2)
+        self.create_timer(self.cfg.period, self.tick)
+        x, y, th = self.loop.poses[0]
+        self.get_logger().info(
+            f"robot {self.robot_id} at ({x:.3f}, {y:.3f}, {th:.3f}), controller "
+            f"{self.cfg.controller}, {self.cfg.rate_hz:g} Hz, R = {self.cfg.sensing_radius:g} m; "
+            "waiting for a goal")
+
+    def _initial_pose(self, given):
+        if not given:
+            return scenario.from_config(self.cfg)[self.robot_id]
+        if len(given) != 3 or not all(math.isfinite(v) for v in given):
+            raise params.ConfigError(f"parameter 'initial_pose' = {given} is invalid: allowed "
+                                     "[x, y, theta], three finite numbers")
+        return given
+
+    # -- messages in ---------------------------------------------------------------------
+    def on_goal(self, msg):
+        if not pose_is_finite(msg):
+            self.get_logger().error(f"goal ({msg.x}, {msg.y}, {msg.theta}) rejected: not finite "
+                                    "or |value| > 1e6; keeping the previous goal")
+            return
+        goal = np.array([[msg.x, msg.y, msg.theta]])
+        if self.loop.goals is not None and np.array_equal(goal, self.loop.goals):
+            return
+        self.loop.set_goals(goal)
+        if self.t0 is None:
+            self.t0 = self.get_clock().now()
+        self.get_logger().info(f"goal ({msg.x:.3f}, {msg.y:.3f}, {msg.theta:.3f})")
+        self._update_goal_distances()
+
+    def on_peer_pose(self, j, msg):
+        if pose_is_finite(msg):
+            self.peers[j].pose = (msg.x, msg.y, msg.theta)
+
+    def on_peer_goal(self, j, msg):
+        if pose_is_finite(msg):
+            self.peers[j].goal = (msg.x, msg.y)
+            self._update_goal_distances()
+
+    def _update_goal_distances(self):
+        """s_f = ||p_if - p_jf||^2 / 2 for every peer whose goal is known (SPEC S2)."""
+        if self.loop.goals is None:
+            return
+        gx, gy = self.loop.goals[0, :2]
+        for peer in self.peers.values():
+            if peer.goal is not None:
+                peer.s_goal = 0.5 * ((gx - peer.goal[0]) ** 2 + (gy - peer.goal[1]) ** 2)
+
+    # -- the control step ----------------------------------------------------------------
+    def tick(self):
+        """Publish the pose at this sample, compute the input from what is sensed, hold it."""
+        pose = self.loop.poses[0]
+        self.pose_pub.publish(Pose2D(x=float(pose[0]), y=float(pose[1]), theta=float(pose[2])))
+        t = 0.0 if self.t0 is None else (self.get_clock().now() - self.t0).nanoseconds * 1e-9
+        heard = [(j, *p.pose, p.s_goal) for j, p in self.peers.items() if p.pose is not None]
+        u = self.loop.control(t, from_list(pose[:2], heard, self.cfg.sensing_radius))
+        self.telemetry_pub.publish(Float64MultiArray(data=[
+            t, *map(float, pose), float(self.loop.steering[0]), float(u[0, 0]), float(u[0, 1]),
+            float(len(heard)), time.time()]))
+        self.loop.advance(u)
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    try:
+        node = AgentNode()
+    except params.ConfigError as exc:
+        rclpy.try_shutdown()
+        ros_params.exit_on_config_error("formation-agent", exc)
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,39 @@
+"""RViz markers of the team: a car arrow per robot, the goals, and sensing-range edges."""
+import math
+
+from geometry_msgs.msg import Point, Pose, Quaternion, Vector3
+from std_msgs.msg import ColorRGBA, Header
+from visualization_msgs.msg import Marker, MarkerArray
+
+FRAME = "map"
+ROBOT = ColorRGBA(r=0.1, g=0.4, b=0.9, a=1.0)
+GOAL = ColorRGBA(r=0.1, g=0.7, b=0.2, a=0.6)
+EDGE = ColorRGBA(r=0.9, g=0.5, b=0.1, a=0.8)
+
+
+def _pose(x, y, theta):
+    return Pose(position=Point(x=float(x), y=float(y)),
+                orientation=Quaternion(z=math.sin(theta / 2), w=math.cos(theta / 2)))
+
+
+def _arrow(header, ns, i, pose, colour):
+    return Marker(header=header, ns=ns, id=i, type=Marker.ARROW, action=Marker.ADD,
+                  pose=_pose(*pose), scale=Vector3(x=0.8, y=0.15, z=0.15), color=colour)
+
+
+def team_markers(poses, goals, sensing_radius, stamp):
+    """``poses``: a list of (x, y, theta) or None per robot; ``goals`` (N, 3)."""
+    header = Header(frame_id=FRAME, stamp=stamp)
+    out = MarkerArray()
+    known = [(i, p) for i, p in enumerate(poses) if p is not None]
+    out.markers += [_arrow(header, "robots", i, p, ROBOT) for i, p in known]
+    out.markers += [_arrow(header, "goals", i, g, GOAL) for i, g in enumerate(goals)]
+    edges = Marker(header=header, ns="sensing", id=0, type=Marker.LINE_LIST, action=Marker.ADD,
+                   pose=_pose(0, 0, 0), scale=Vector3(x=0.03), color=EDGE)
+    for a, (i, p) in enumerate(known):
+        for j, q in known[a + 1:]:
+            if math.hypot(p[0] - q[0], p[1] - q[1]) <= sensing_radius:
+                edges.points += [Point(x=float(p[0]), y=float(p[1])),
+                                 Point(x=float(q[0]), y=float(q[1]))]
+    out.markers.append(edges)
+    return out

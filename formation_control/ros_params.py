@@ -1,0 +1,53 @@
+"""Declaring the parameter table (params.TABLE) on a node, with descriptors and ranges."""
+import sys
+
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import ParameterException
+from rclpy.parameter import Parameter
+
+from . import params
+
+ROS_TYPE = {int: Parameter.Type.INTEGER, float: Parameter.Type.DOUBLE,
+            str: Parameter.Type.STRING, list: Parameter.Type.DOUBLE_ARRAY}
+
+
+def descriptor(p, read_only=True):
+    d = ParameterDescriptor(description=p.description, type=ROS_TYPE[p.kind].value,
+                            additional_constraints=f"allowed {p.allowed()}", read_only=read_only)
+    if p.kind is int and p.low is not None:
+        d.integer_range = [IntegerRange(from_value=int(p.low), to_value=int(p.high), step=1)]
+    elif p.kind is float and p.low is not None:
+        d.floating_point_range = [FloatingPointRange(from_value=float(p.low),
+                                                     to_value=float(p.high), step=0.0)]
+    return d
+
+
+def declare(node, table, dynamic=()):
+    """Declare each Param of ``table``; return {name: value} of those that have a value.
+
+    Raises ConfigError (naming the parameter and its range) for a rejected override.
+    """
+    values = {}
+    for p in table:
+        default = ROS_TYPE[p.kind] if p.kind is list and not p.default else p.default
+        try:
+            value = node.declare_parameter(p.name, default,
+                                           descriptor(p, p.name not in dynamic)).value
+        except ParameterException as exc:
+            given = _override(node, p.name)
+            raise params.ConfigError(f"parameter '{p.name}' = {given!r} is invalid: allowed "
+                                     f"{p.allowed()} ({type(exc).__name__})") from None
+        if value is not None:
+            values[p.name] = list(value) if p.kind is list else value
+    return values
+
+
+def _override(node, name):
+    param = node._parameter_overrides.get(name)  # the value given on the command line or file
+    return None if param is None else param.value
+
+
+def exit_on_config_error(node_name, exc):
+    """One line on stderr naming the problem, exit status 2."""
+    print(f"{node_name}: error: {exc}", file=sys.stderr, flush=True)
+    raise SystemExit(2)

@@ -1,0 +1,257 @@
+"""The supervisor node: publishes each robot's goal (the formation), records what the team
+does, and reports convergence, minimum separation, collisions and robots gone silent.
+
+    ros2 run formation_control supervisor --ros-args -p out_dir:=run_out \
+        --params-file config/formation.yaml            # or: formation-supervisor --ros-args ...
+
+The formation can be changed at run time through its parameters (formation,
+formation_radius, formation_spacing, formation_poses), e.g. with
+`ros2 param set /supervisor formation line`: the goals are re-published and the team re-forms.
+"""
+import json
+import math
+
+import numpy as np
+import rclpy
+from geometry_msgs.msg import Pose2D
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.serialization import serialize_message
+from std_msgs.msg import Float64MultiArray, String
+from visualization_msgs.msg import MarkerArray
+
+from . import figures, formations, params, ros_params
+from .agent_node import TELEMETRY, pose_is_finite
+from .markers import team_markers
+from .metrics import Metrics, goal_errors
+from .qos import GOAL_QOS, POSE_QOS
+from .recording import History
+from .run_records import RunRecords
+
+FORMATION_PARAMS = ("formation", "formation_radius", "formation_spacing", "formation_poses")
+SUPERVISOR_TABLE = (
+    params.Param("out_dir", "formation_run", str, "folder for the run's records"),
+    params.Param("record_rate_hz", 20.0, float, "sampling rate of distances.csv, goal_errors.csv",
+                 0.0, 1000.0, True),
+    params.Param("start_timeout", 30.0, float,
+                 "seconds to wait for every agent to hear every other before the goals go out",
+                 0.0, 3600.0),
+    params.Param("lost_after", 1.0, float, "a robot not heard from this long [s] is lost",
+                 0.0, 3600.0, True),
+)
+
+
+class Robot:
+    """The supervisor's view of one robot."""
+
+    __slots__ = ("pose", "telemetry", "heard_at")
+
+    def __init__(self):
+        self.pose = None
+        self.telemetry = None
+        self.heard_at = None
+
+
+class SupervisorNode(Node):
+    def __init__(self):
+        super().__init__("supervisor")
+        values = ros_params.declare(self, params.TABLE, dynamic=FORMATION_PARAMS)
+        own = ros_params.declare(self, SUPERVISOR_TABLE)
+        self.cfg = params.validate(values)
+        self.own = own
+        n = self.cfg.num_robots
+        self.goals = formations.make(self.cfg)
+        self.robots = [Robot() for _ in range(n)]
+        self.records = RunRecords(own["out_dir"], n)
+        self.metrics = Metrics(self.goals)
+        self.history = History(round(self.cfg.duration * own["record_rate_hz"]) + 1)
+        self.goal_pubs = [self.create_publisher(Pose2D, f"/robot_{i}/goal", GOAL_QOS)
+                          for i in range(n)]
+        for i in range(n):
+            self.create_subscription(Pose2D, f"/robot_{i}/pose",
+                                     lambda m, i=i: self.on_pose(i, m), POSE_QOS)
+            self.create_subscription(Float64MultiArray, f"/robot_{i}/telemetry",
+                                     lambda m, i=i: self.on_telemetry(i, m), POSE_QOS)
+        self.marker_pub = self.create_publisher(MarkerArray, "/formation/markers", 1)
+        self.status_pub = self.create_publisher(String, "/formation/status", 1)
+        self.add_on_set_parameters_callback(self.check_formation)
+        self.add_post_set_parameters_callback(self.apply_formation)
+        self.t0 = None               # when the goals first went out
+        self.created = self.get_clock().now()
+        self.lost = set()
+        self.duplicates = set()
+        self.finished = False
+        self.create_timer(1.0 / own["record_rate_hz"], self.sample)
+        self.create_timer(1.0, self.report)
+        self.create_timer(0.2, self.publish_markers)
+        self.get_logger().info(f"{n} robots, formation {self.cfg.formation}, recording to "
+                               f"{self.records.folder}")
+
+    # -- time ----------------------------------------------------------------------------
+    def elapsed(self, since):
+        return (self.get_clock().now() - since).nanoseconds * 1e-9
+
+    def now_ns(self):
+        return self.get_clock().now().nanoseconds
+
+    # -- goals ---------------------------------------------------------------------------
+    def publish_goals(self):
+        for i, pub in enumerate(self.goal_pubs):
+            msg = Pose2D(x=float(self.goals[i, 0]), y=float(self.goals[i, 1]),
+                         theta=float(self.goals[i, 2]))
+            pub.publish(msg)
+            self.records.bag_write(f"/robot_{i}/goal", serialize_message(msg), self.now_ns())
+
+    def check_formation(self, changed):
+        """Reject a formation that cannot be built, naming the parameter."""
+        overrides = {p.name: p.value for p in changed if p.name in FORMATION_PARAMS}
+        if overrides.get("formation_poses") is not None:
+            overrides["formation_poses"] = list(overrides["formation_poses"])
+        try:
+            formations.make(params.validate(overrides, self.cfg))
+        except params.ConfigError as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        return SetParametersResult(successful=True)
+
+    def apply_formation(self, changed):
+        overrides = {p.name: (list(p.value) if p.name == "formation_poses" else p.value)
+                     for p in changed if p.name in FORMATION_PARAMS}
+        if not overrides:
+            return
+        self.cfg = params.validate(overrides, self.cfg)
+        self.goals = formations.make(self.cfg)
+        self.metrics.set_goals(self.goals)
+        self.get_logger().info(f"new formation {self.cfg.formation}: goals re-published")
+        if self.t0 is not None:
+            self.publish_goals()
+
+    # -- messages in ---------------------------------------------------------------------
+    def on_pose(self, i, msg):
+        self.records.bag_write(f"/robot_{i}/pose", serialize_message(msg), self.now_ns())
+        if not pose_is_finite(msg):
+            return
+        robot = self.robots[i]
+        robot.pose = (msg.x, msg.y, msg.theta)
+        robot.heard_at = self.get_clock().now()
+
+    def on_telemetry(self, i, msg):
+        if len(msg.data) != len(TELEMETRY) or not all(math.isfinite(v) for v in msg.data):
+            return
+        self.robots[i].telemetry = msg.data
+        data = dict(zip(TELEMETRY, msg.data))
+        self.metrics.bound(np.array(data["phi"]), np.array([data["v"], data["omega"]]))
+
+    # -- periodic work -------------------------------------------------------------------
+    def ready(self):
+        """Every agent heard, and every agent hears all the others."""
+        n = len(self.robots)
+        return all(r.telemetry is not None and r.telemetry[7] >= n - 1 for r in self.robots)
+
+    def sample(self):
+        if self.finished:
+            return
+        if self.t0 is None:
+            if self.ready() or self.elapsed(self.created) > self.own["start_timeout"]:
+                if not self.ready():
+                    self.get_logger().warn("not every agent hears every other; starting anyway")
+                self.t0 = self.get_clock().now()
+                self.publish_goals()
+            return
+        if any(r.pose is None for r in self.robots):
+            return
+        t = self.elapsed(self.t0)
+        poses = np.array([r.pose for r in self.robots])
+        self.metrics.observe(t, poses)
+        self.history.add(t, poses)
+        pos, head = goal_errors(poses, self.goals)
+        self.records.sample(t, poses, pos, head)
+        if t >= self.cfg.duration:
+            self.finish()
+
+    def status(self):
+        pos, head = self.metrics.final if self.metrics.final else (np.array([]), np.array([]))
+        return {"t": self.elapsed(self.t0) if self.t0 else 0.0, "started": self.t0 is not None,
+                "converged_robots": int(((pos <= 0.01) & (head <= 1.0)).sum()),
+                "num_robots": len(self.robots), "min_separation": self.metrics.min_separation,
+                "collisions": len(self.metrics.collision_pairs), "lost": sorted(self.lost),
+                "duplicate_ids": sorted(self.duplicates), "finished": self.finished}
+
+    def report(self):
+        now = self.get_clock().now()
+        for i, r in enumerate(self.robots):
+            silent = r.heard_at is None or (now - r.heard_at).nanoseconds * 1e-9 > \
+                self.own["lost_after"]
+            if silent and r.heard_at is not None and i not in self.lost:
+                self.get_logger().error(f"robot {i} lost: not heard from for "
+                                        f"{self.own['lost_after']:g} s")
+                self.lost.add(i)
+            elif not silent and i in self.lost:
+                self.get_logger().info(f"robot {i} heard again")
+                self.lost.discard(i)
+            if self.count_publishers(f"/robot_{i}/pose") > 1 and i not in self.duplicates:
+                self.get_logger().error(f"two publishers on /robot_{i}/pose: duplicate robot_id {i}")
+                self.duplicates.add(i)
+        status = self.status()
+        self.records.write_status(status)
+        self.status_pub.publish(String(data=json.dumps(status)))
+        if self.t0 is not None:
+            self.get_logger().info(
+                f"progress t = {status['t']:.1f} s, at goal {status['converged_robots']}/"
+                f"{status['num_robots']}, min separation {status['min_separation']:.3f} m, "
+                f"collisions {status['collisions']}, lost {status['lost']}")
+
+    def publish_markers(self):
+        poses = [r.pose for r in self.robots]
+        stamp = self.get_clock().now().to_msg()
+        self.marker_pub.publish(team_markers(poses, self.goals, self.cfg.sensing_radius, stamp))
+
+    # -- the end -------------------------------------------------------------------------
+    def summary(self):
+        cfg = self.cfg
+        return {**self.metrics.summary(), "controller": cfg.controller, "seed": cfg.seed,
+                "num_robots": cfg.num_robots, "duration": cfg.duration,
+                "lost_robots": sorted(self.lost), "duplicate_ids": sorted(self.duplicates),
+                "formation": cfg.formation}
+
+    def finish(self):
+        """summary.json and the figures from the recorded history; close the records."""
+        if self.finished:
+            return
+        self.finished = True
+        if self.metrics.final is None:
+            self.records.close()
+            return
+        summary = self.summary()
+        self.records.write_summary(summary)
+        t, poses = self.history.arrays()
+        if len(t):
+            figures.write_all(self.records.folder, t, poses, self.goals,
+                              f"distributed, {summary['controller']}, N = {summary['num_robots']}")
+        self.records.write_status(self.status())
+        self.records.close()
+        self.get_logger().info(f"finished: converged {summary['converged']}, t_conv "
+                               f"{summary['t_conv']}, min separation "
+                               f"{summary['min_separation']:.3f} m; {self.records.folder}")
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    try:
+        node = SupervisorNode()
+    except params.ConfigError as exc:
+        rclpy.try_shutdown()
+        ros_params.exit_on_config_error("formation-supervisor", exc)
+    try:
+        while rclpy.ok() and not node.finished:
+            rclpy.spin_once(node, timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.finish()
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()
