@@ -1,0 +1,203 @@
+"""`formation-launch`: the team as separate OS processes, one agent per robot plus the
+supervisor, on loopback-only discovery in a private ROS domain.
+
+    formation-launch --num-robots 8 --seed 0 --duration 60 --out run_out
+
+It checks the whole configuration before it starts anything, prints a live progress
+line, stops every child on completion, on Ctrl-C / SIGTERM and when a child dies, and
+exits 0 only if the team converged without collision (or the stop was requested).
+"""
+import argparse
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import yaml
+
+from . import params, scenario
+from .controllers import LAWS
+from .ros_env import private_domain_env
+from .run_records import fresh_folder
+from .sim_cli import OneLineParser
+
+STOP_GRACE = 5.0      # seconds a child gets between SIGINT and SIGKILL
+SUPERVISOR_SLACK = 60.0
+
+
+def parser():
+    p = OneLineParser(prog="formation-launch", description=__doc__,
+                      formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--num-robots", type=int, help="number of robots N (default 8)")
+    p.add_argument("--seed", type=int, help="seed of the initial poses (default 0)")
+    p.add_argument("--duration", type=float, help="run length [s] after the goals go out")
+    p.add_argument("--out", default="run_out", help="run folder (default run_out)")
+    p.add_argument("--config", help="YAML parameter file (config/formation.yaml format)")
+    p.add_argument("--controller", choices=sorted(LAWS), help="control law (default pose)")
+    p.add_argument("--rate-hz", type=float, help="control rate [Hz] (default 50)")
+    return p
+
+
+def ros_params_file(path, values):
+    """Write ``values`` as a ROS 2 parameter file for every node (/**)."""
+    clean = {k: v for k, v in values.items() if not (isinstance(v, list) and not v)}
+    with open(path, "w", encoding="utf-8") as fh:
+        yaml.safe_dump({"/**": {"ros__parameters": clean}}, fh, sort_keys=False)
+
+
+def commands(cfg, params_file, folder):
+    """(name, argv) of the supervisor and every agent."""
+    py = [sys.executable, "-m"]
+    out = [("supervisor", py + ["formation_control.supervisor_node", "--ros-args",
+                                "-r", "__node:=supervisor", "--params-file", params_file,
+                                "-p", f"out_dir:={folder}"])]
+    for i, pose in enumerate(scenario.from_config(cfg)):
+        out.append((f"agent_{i}", py + [
+            "formation_control.agent_node", "--ros-args", "-r", f"__ns:=/robot_{i}",
+            "--params-file", params_file, "-p", f"robot_id:={i}",
+            "-p", "initial_pose:=[" + ",".join(f"{v:.17g}" for v in pose) + "]"]))
+    return out
+
+
+class Team:
+    """The child processes, started and stopped together."""
+
+    def __init__(self, env, log_dir):
+        self.env, self.log_dir = env, log_dir
+        self.children = {}
+
+    def start(self, name, argv):
+        log = open(os.path.join(self.log_dir, f"{name}.log"), "w", encoding="utf-8")
+        self.children[name] = subprocess.Popen(argv, env=self.env, stdout=log,
+                                               stderr=subprocess.STDOUT,
+                                               stdin=subprocess.DEVNULL)
+        log.close()
+
+    def dead(self):
+        return {n: p.returncode for n, p in self.children.items() if p.poll() is not None}
+
+    def stop(self, names=None):
+        """SIGINT, then SIGKILL after STOP_GRACE; waits for all of them."""
+        procs = [p for n, p in self.children.items() if names is None or n in names]
+        for p in procs:
+            if p.poll() is None:
+                p.send_signal(signal.SIGINT)
+        deadline = time.monotonic() + STOP_GRACE
+        for p in procs:
+            try:
+                p.wait(max(0.1, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+
+
+def read_json(path):
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return json.load(fh)
+    except (OSError, ValueError):
+        return None
+
+
+def progress_line(status):
+    if not status or not status.get("started"):
+        return "waiting for every agent to hear every other ..."
+    lost = f", LOST {status['lost']}" if status["lost"] else ""
+    return (f"t = {status['t']:6.1f} s  at goal {status['converged_robots']}/"
+            f"{status['num_robots']}  min separation {status['min_separation']:.3f} m  "
+            f"collisions {status['collisions']}{lost}")
+
+
+class Interrupted(Exception):
+    pass
+
+
+def _raise_interrupted(signum, frame):
+    raise Interrupted(signal.Signals(signum).name)
+
+
+def supervise(team, folder, cfg):
+    """Wait for the supervisor to finish; returns (reason, failed child or None)."""
+    tty = sys.stdout.isatty()
+    last_print = 0.0
+    deadline = time.monotonic() + cfg.duration + SUPERVISOR_SLACK + 60.0
+    while True:
+        dead = team.dead()
+        if "supervisor" in dead:
+            return "finished", None if dead["supervisor"] == 0 else "supervisor"
+        agents = [n for n in dead if n != "supervisor"]
+        if agents:
+            return "child died", agents[0]
+        if time.monotonic() > deadline:
+            return "timed out", None
+        now = time.monotonic()
+        if tty or now - last_print >= 5.0:
+            line = progress_line(read_json(os.path.join(folder, "status.json")))
+            print(("\r" + line + "   ") if tty else line, end="" if tty else "\n", flush=True)
+            last_print = now
+        time.sleep(0.25)
+
+
+def main(argv=None):
+    args = parser().parse_args(argv)
+    overrides = {k: v for k, v in (("num_robots", args.num_robots), ("seed", args.seed),
+                                   ("duration", args.duration), ("controller", args.controller),
+                                   ("rate_hz", args.rate_hz)) if v is not None}
+    try:
+        cfg = params.load(args.config, overrides)
+        if cfg.model != "car":
+            raise params.ConfigError(f"parameter 'model' = {cfg.model!r} is invalid for the "
+                                     "distributed system: allowed car")
+        scenario.from_config(cfg)
+    except params.ConfigError as exc:
+        print(f"formation-launch: error: {exc}", file=sys.stderr)
+        return 2
+    folder = fresh_folder(args.out)
+    log_dir = os.path.join(folder, "logs")
+    os.makedirs(log_dir, exist_ok=True)
+    params_file = os.path.join(folder, "params.yaml")
+    ros_params_file(params_file, cfg.values)
+    env = private_domain_env(domain=os.environ.get("ROS_DOMAIN_ID") or None)
+    print(f"formation-launch: {cfg.num_robots} agents + supervisor, ROS_DOMAIN_ID="
+          f"{env['ROS_DOMAIN_ID']}, LOCALHOST discovery, records in {folder}", flush=True)
+    team = Team(env, log_dir)
+    old = {s: signal.signal(s, _raise_interrupted) for s in (signal.SIGINT, signal.SIGTERM)}
+    start = time.monotonic()
+    try:
+        for name, cmd in commands(cfg, params_file, folder):
+            team.start(name, cmd)
+        reason, failed = supervise(team, folder, cfg)
+    except Interrupted as exc:
+        reason, failed = f"stop requested ({exc})", None
+    finally:
+        for s, handler in old.items():
+            signal.signal(s, handler)
+    team.stop(["supervisor"])      # the supervisor first, so that it records the end
+    team.stop()
+    wall = time.monotonic() - start
+    print()
+    return report(reason, failed, folder, wall)
+
+
+def report(reason, failed, folder, wall):
+    summary = read_json(os.path.join(folder, "summary.json"))
+    if failed:
+        print(f"formation-launch: {failed} exited early; see {folder}/logs/{failed}.log",
+              file=sys.stderr)
+    if summary is None:
+        print(f"formation-launch: {reason}, no summary written ({folder})", file=sys.stderr)
+        return 0 if reason.startswith("stop requested") else 1
+    print(f"formation-launch: {reason} after {wall:.1f} s wall: converged "
+          f"{summary['converged']}, t_conv {summary['t_conv']}, min separation "
+          f"{summary['min_separation']:.3f} m, collisions {summary['collisions']}, "
+          f"lost {summary['lost_robots']}; {folder}")
+    if reason.startswith("stop requested"):
+        return 0
+    ok = failed is None and summary["converged"] and summary["collisions"] == 0
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
