@@ -19,6 +19,7 @@
     formation_radius: 10.0    # m
     formation_spacing: 3.0    # m
     # formation_poses: [x0, y0, th0, x1, y1, th1, ...]  # goals for formation: poses
+    # initial_poses: [x0, y0, th0, ...]  # start poses; none: the seeded scenario
     init_radius: 1.0          # m
     init_min_separation: 0.2  # m
     seed: 0

@@ -95,6 +95,8 @@ TABLE = (
     Param("formation_radius", 10.0, float, "polygon radius R_f [m]", 0.0, 1e5, True),
     Param("formation_spacing", 3.0, float, "line and grid spacing [m]", 0.0, 1e4, True),
     Param("formation_poses", [], list, "goal poses, flattened [x0, y0, th0, x1, ...]"),
+    Param("initial_poses", [], list,
+          "start poses, flattened [x0, y0, th0, ...]; empty: the seeded scenario (S5)"),
     Param("init_radius", 1.0, float, "initial positions uniform in a disc of this radius [m]",
           0.0, 1e5, True),
     Param("init_min_separation", 0.2, float, "initial pairwise separation [m]", 0.0, 100.0),
@@ -145,6 +147,10 @@ def validate(overrides=None, base=None):
     if values["formation"] == "poses" and len(poses) // 3 < values["num_robots"]:
         raise ConfigError(f"parameter 'formation_poses' has {len(poses) // 3} poses: allowed at "
                           f"least num_robots = {values['num_robots']}")
+    starts = values["initial_poses"]
+    if starts and len(starts) != 3 * values["num_robots"]:
+        raise ConfigError(f"parameter 'initial_poses' has {len(starts)} numbers: allowed "
+                          f"3 * num_robots = {3 * values['num_robots']} (or none)")
     return Config(values)
 
 

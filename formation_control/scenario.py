@@ -26,4 +26,7 @@ def initial_poses(n, radius, min_separation, seed):
 
 
 def from_config(cfg):
+    """The configured start poses (N, 3): the given list, else the seeded scenario."""
+    if cfg.initial_poses:
+        return np.asarray(cfg.initial_poses, dtype=float).reshape(-1, 3)
     return initial_poses(cfg.num_robots, cfg.init_radius, cfg.init_min_separation, cfg.seed)

@@ -1,0 +1,96 @@
+"""Test-side ROS: a probe node in a test's own domain, and agent processes to talk to."""
+import subprocess
+import sys
+import threading
+import time
+
+import rclpy
+from geometry_msgs.msg import Pose2D
+from rclpy.executors import SingleThreadedExecutor
+
+from formation_control.qos import GOAL_QOS, POSE_QOS
+
+
+class Probe:
+    """A node of the test's own, spinning in a thread, in the domain of ``env``."""
+
+    def __init__(self, env):
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=int(env["ROS_DOMAIN_ID"]))
+        self.node = rclpy.create_node("probe", context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.lock = threading.Lock()
+        self.received = {}
+        self.publishers = {}
+        self.thread = threading.Thread(target=self._spin, daemon=True)
+        self.thread.start()
+
+    def _spin(self):
+        while self.context.ok():
+            try:
+                self.executor.spin_once(timeout_sec=0.05)
+            except Exception:  # the context is shut down under us at the end
+                return
+
+    def record(self, topic, msg_type=Pose2D, qos=POSE_QOS):
+        """Keep (monotonic time, message) of everything heard on ``topic`` from now on."""
+        with self.lock:
+            known = topic in self.received
+            self.received[topic] = []
+        if known:
+            return
+
+        def keep(msg):
+            with self.lock:
+                self.received[topic].append((time.monotonic(), msg))
+        self.node.create_subscription(msg_type, topic, keep, qos)
+
+    def messages(self, topic):
+        with self.lock:
+            return list(self.received[topic])
+
+    def publisher(self, topic, msg_type=Pose2D, latched=False):
+        key = (topic, msg_type, latched)
+        if key not in self.publishers:
+            self.publishers[key] = self.node.create_publisher(msg_type, topic,
+                                                              GOAL_QOS if latched else POSE_QOS)
+        return self.publishers[key]
+
+    def wait_for(self, predicate, timeout):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if predicate():
+                return True
+            time.sleep(0.05)
+        return False
+
+    def close(self):
+        self.executor.shutdown(timeout_sec=1.0)
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+        self.thread.join(timeout=2.0)
+
+
+def agent(env, robot_id, num_robots, initial_pose, **extra):
+    """An agent process, /robot_<id>, with parameters as -p overrides."""
+    args = [sys.executable, "-m", "formation_control.agent_node", "--ros-args",
+            "-r", f"__ns:=/robot_{robot_id}", "-p", f"robot_id:={robot_id}",
+            "-p", f"num_robots:={num_robots}",
+            "-p", "initial_pose:=[" + ",".join(str(float(v)) for v in initial_pose) + "]"]
+    for name, value in extra.items():
+        args += ["-p", f"{name}:={value}"]
+    return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+
+
+def stop(*procs):
+    for p in procs:
+        if p.poll() is None:
+            p.send_signal(2)
+    for p in procs:
+        try:
+            p.wait(5)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()

@@ -1,0 +1,77 @@
+"""One agent process against test-side publishers and subscribers (topic level)."""
+import numpy as np
+import pytest
+from geometry_msgs.msg import Pose2D
+
+from ros_harness import Probe, agent, stop
+
+GOAL = Pose2D(x=6.0, y=0.0, theta=0.0)
+
+
+@pytest.fixture
+def probe(ros_env):
+    p = Probe(ros_env)
+    yield p
+    p.close()
+
+
+def drive(ros_env, probe, neighbour=None, seconds=9.0):
+    """Start robot 0 of 2 at the origin, send it GOAL, optionally hold a fake robot 1 still at
+    ``neighbour``; return the poses robot 0 published after it started moving."""
+    probe.record("/robot_0/pose")
+    goal_pub = probe.publisher("/robot_0/goal", latched=True)
+    fake_pub = probe.publisher("/robot_1/pose")
+    proc = agent(ros_env, 0, 2, [0.0, 0.0, 0.0])
+    try:
+        assert probe.wait_for(lambda: probe.messages("/robot_0/pose"), 20), "no pose published"
+        goal_pub.publish(GOAL)
+        fake = Pose2D(x=float(neighbour[0]), y=float(neighbour[1]), theta=np.pi / 2) \
+            if neighbour is not None else None
+        start = len(probe.messages("/robot_0/pose"))
+
+        def moving_long_enough():
+            if fake is not None:
+                fake_pub.publish(fake)
+            return len(probe.messages("/robot_0/pose")) - start > seconds * 50
+        probe.wait_for(moving_long_enough, seconds + 20)
+    finally:
+        stop(proc)
+    xy = np.array([[m.x, m.y, m.theta] for _, m in probe.messages("/robot_0/pose")])
+    moved = np.flatnonzero(np.hypot(xy[:, 0], xy[:, 1]) > 1e-9)
+    return xy[moved[0] - 1:]
+
+
+def test_agent_publishes_its_pose_at_the_control_rate(ros_env, probe):
+    probe.record("/robot_3/pose")
+    proc = agent(ros_env, 3, 4, [1.0, 2.0, 0.5])
+    try:
+        assert probe.wait_for(lambda: len(probe.messages("/robot_3/pose")) > 10, 20)
+        first = len(probe.messages("/robot_3/pose"))
+        probe.wait_for(lambda: False, 3.0)
+        got = probe.messages("/robot_3/pose")[first:]
+    finally:
+        stop(proc)
+    rate = (len(got) - 1) / (got[-1][0] - got[0][0])
+    assert 40 < rate < 55, rate
+    # no goal yet: it holds still at its initial pose
+    assert all((m.x, m.y, m.theta) == (1.0, 2.0, 0.5) for _, m in got)
+
+
+def test_agent_drives_to_a_goal_sent_on_its_goal_topic(ros_env, probe):
+    path = drive(ros_env, probe, seconds=12.0)
+    end = path[-1]
+    assert np.hypot(end[0] - GOAL.x, end[1] - GOAL.y) < 0.05, end
+    assert abs(end[2]) < np.radians(2)
+
+
+def test_a_neighbour_inside_the_radius_deflects_outside_changes_nothing(ros_env, probe):
+    alone = drive(ros_env, probe, seconds=5.0)
+    assert np.abs(alone[:, 1]).max() < 1e-9          # alone: a straight run along y = 0
+    near = drive(ros_env, probe, neighbour=(3.0, 0.3), seconds=5.0)
+    gap = np.hypot(near[:, 0] - 3.0, near[:, 1] - 0.3)
+    assert gap.min() >= 0.1
+    m = min(len(near), len(alone))
+    assert np.abs(near[:m, :2] - alone[:m, :2]).max() > 0.05     # the neighbour changed the path
+    far = drive(ros_env, probe, neighbour=(3.0, 3.0), seconds=5.0)
+    m = min(len(far), len(alone), 200)
+    np.testing.assert_allclose(far[:m], alone[:m], atol=1e-9)     # 3 m away: never sensed

@@ -1,0 +1,119 @@
+"""The ament_python layout: a real `colcon build` installs what `ros2 run` and `ros2 launch`
+look for, and the installed executables run. The launch file builds N + 1 nodes."""
+import os
+import shutil
+import subprocess
+import sys
+import types
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGE_FILES = ("package.xml", "setup.py", "setup.cfg", "resource", "formation_control",
+                 "config", "launch", "README.md")
+
+
+def test_package_xml_is_format_3_ament_python():
+    root = ET.parse(ROOT / "package.xml").getroot()
+    assert root.get("format") == "3"
+    assert root.findtext("name") == "formation_control"
+    assert root.find("export/build_type").text == "ament_python"
+    deps = {e.text for e in root.findall("exec_depend")}
+    assert {"rclpy", "geometry_msgs", "std_msgs", "visualization_msgs"} <= deps
+    assert (ROOT / "resource" / "formation_control").exists()
+    cfg = (ROOT / "setup.cfg").read_text()
+    assert "script_dir=$base/lib/formation_control" in cfg
+    assert "install_scripts=$base/lib/formation_control" in cfg
+
+
+@pytest.fixture(scope="module")
+def colcon_install(tmp_path_factory):
+    colcon = shutil.which("colcon")
+    assert colcon, "colcon is not installed (pip install colcon-common-extensions)"
+    ws = tmp_path_factory.mktemp("ws")
+    src = ws / "src" / "formation_control"
+    src.mkdir(parents=True)
+    for name in PACKAGE_FILES:
+        (shutil.copytree if (ROOT / name).is_dir() else shutil.copy2)(
+            ROOT / name, src / name, **({"ignore": shutil.ignore_patterns("__pycache__")}
+                                        if (ROOT / name).is_dir() else {}))
+    r = subprocess.run([colcon, "build", "--base-paths", "src"], cwd=ws, capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    return ws / "install" / "formation_control"
+
+
+def test_colcon_installs_executables_launch_config_and_marker(colcon_install):
+    lib = colcon_install / "lib" / "formation_control"
+    for exe in ("agent", "supervisor", "formation-sim", "formation-launch"):
+        assert os.access(lib / exe, os.X_OK), exe
+    share = colcon_install / "share"
+    assert (share / "ament_index" / "resource_index" / "packages" / "formation_control").exists()
+    assert (share / "formation_control" / "package.xml").exists()
+    assert (share / "formation_control" / "launch" / "formation.launch.py").exists()
+    assert (share / "formation_control" / "config" / "formation.yaml").exists()
+
+
+@pytest.mark.parametrize("exe, args, needle", [
+    ("agent", ["-p", "robot_id:=8"], "robot_id"),
+    ("supervisor", ["-p", "num_robots:=1"], "num_robots"),
+])
+def test_installed_executables_run_as_ros2_run_would(colcon_install, ros_env, exe, args, needle):
+    """`ros2 run formation_control <exe>` executes lib/formation_control/<exe>."""
+    site = next((colcon_install / "lib").glob("python3*/site-packages"))
+    env = {**ros_env, "PYTHONPATH": f"{site}{os.pathsep}{ros_env.get('PYTHONPATH', '')}",
+           "AMENT_PREFIX_PATH": str(colcon_install)}
+    r = subprocess.run([str(colcon_install / "lib" / "formation_control" / exe), "--ros-args",
+                        *args], env=env, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0], r.stderr
+
+
+def _stand_in_launch_modules():
+    """Minimal stand-ins for launch / launch_ros (not on PyPI) that record what is built."""
+    class Action:
+        def __init__(self, *args, **kwargs):
+            self.args, self.kwargs = args, kwargs
+
+    class LaunchConfiguration:
+        def __init__(self, name):
+            self.name = name
+
+        def perform(self, context):
+            return context[self.name]
+    mods = {
+        "launch": types.SimpleNamespace(LaunchDescription=lambda actions: actions),
+        "launch.actions": types.SimpleNamespace(
+            DeclareLaunchArgument=Action, OpaqueFunction=Action, SetEnvironmentVariable=Action),
+        "launch.substitutions": types.SimpleNamespace(LaunchConfiguration=LaunchConfiguration),
+        "launch_ros": types.SimpleNamespace(),
+        "launch_ros.actions": types.SimpleNamespace(Node=Action),
+        "ament_index_python.packages": types.SimpleNamespace(
+            get_package_share_directory=lambda pkg: str(ROOT)),
+    }
+    return mods
+
+
+def test_launch_file_spawns_n_agents_and_the_supervisor(monkeypatch):
+    for name, mod in _stand_in_launch_modules().items():
+        monkeypatch.setitem(sys.modules, name, mod)
+    namespace = {}
+    exec(compile((ROOT / "launch" / "formation.launch.py").read_text(), "formation.launch.py",
+                 "exec"), namespace)
+    actions = namespace["generate_launch_description"]()
+    defaults = {a.args[0]: a.kwargs["default_value"] for a in actions
+                if "default_value" in a.kwargs}
+    opaque = [a for a in actions if "function" in a.kwargs][0]
+    context = {**defaults, "num_robots": "5"}
+    nodes = opaque.kwargs["function"](context)
+    assert len(nodes) == 6
+    assert nodes[0].kwargs["executable"] == "supervisor"
+    agents = nodes[1:]
+    assert [n.kwargs["namespace"] for n in agents] == [f"robot_{i}" for i in range(5)]
+    assert all(n.kwargs["executable"] == "agent" for n in agents)
+    assert [n.kwargs["parameters"][2]["robot_id"] for n in agents] == list(range(5))
+    assert all(n.kwargs["parameters"][1]["num_robots"] == 5 for n in nodes)
+    assert any(a.args == ("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST") for a in actions)
