@@ -56,7 +56,8 @@ class AgentNode(Node):
         if self.cfg.model != "car":
             raise params.ConfigError(f"parameter 'model' = {self.cfg.model!r} is invalid for an "
                                      "agent node: allowed car")
-        self.loop = ControlLoop(self.cfg, [self._initial_pose(own.get("initial_pose", []))])
+        self.loop = ControlLoop(self.cfg, [self._initial_pose(own.get("initial_pose", []))],
+                                ids=[self.robot_id])
         prefix = "" if self.get_namespace() != "/" else f"robot_{self.robot_id}/"
         self.pose_pub = self.create_publisher(Pose2D, prefix + "pose", POSE_QOS)
         self.telemetry_pub = self.create_publisher(Float64MultiArray, prefix + "telemetry",

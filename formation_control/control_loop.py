@@ -12,11 +12,11 @@ from .dynamics import hold
 class ControlLoop:
     """N robots (N = 1 in an agent node) under one control law."""
 
-    def __init__(self, cfg, initial_poses, goals=None):
+    def __init__(self, cfg, initial_poses, goals=None, ids=None):
         self.cfg = cfg
         self.model = models.make(cfg)
         self.state = self.model.initial(initial_poses)
-        self.law = controllers.make(cfg, len(self.state))
+        self.law = controllers.make(cfg, len(self.state), ids)
         self.goals = None
         if goals is not None:
             self.set_goals(goals)

@@ -55,17 +55,18 @@ def _goal_error(q, q_f):
     return e
 
 
-def collision_force(p_i, nbrs, bump_params):
+def collision_force(p_i, nbrs, bump_params, s_goal=None):
     """sum_j beta'_ij (p_i - p_j) over sensed neighbours: the collision part of eq. (21).
 
-    ``p_i`` is (N, 2); ``nbrs`` a :class:`~formation_control.neighbours.Neighbours`.
-    Returns (N, 2).
+    ``p_i`` is (N, 2); ``nbrs`` a :class:`~formation_control.neighbours.Neighbours`;
+    ``s_goal`` overrides the neighbours' s_f (np.inf: the barrier h/s^2). Returns (N, 2).
     """
     a, b, p = bump_params
     d = p_i[:, None, :] - nbrs.pos
     s = 0.5 * np.sum(d * d, axis=-1)
     s = np.where(nbrs.mask, s, 1.0)
-    bp = np.where(nbrs.mask, collision_derivative(s, nbrs.s_goal, a, b, p), 0.0)
+    s_f = nbrs.s_goal if s_goal is None else s_goal
+    bp = np.where(nbrs.mask, collision_derivative(s, s_f, a, b, p), 0.0)
     return np.sum(bp[..., None] * d, axis=1)
 
 

@@ -7,5 +7,6 @@ from .seed import SeedController
 LAWS = {c.name: c for c in (SeedController, ChainedController, PoseController)}
 
 
-def make(cfg, n):
-    return LAWS[cfg.controller](cfg, n)
+def make(cfg, n, ids=None):
+    """The configured law for n robots; ``ids`` (default 0..n-1) name them to the law."""
+    return LAWS[cfg.controller](cfg, n, ids)

@@ -16,7 +16,7 @@ class ChainedController:
 
     name = "chained"
 
-    def __init__(self, cfg, n):
+    def __init__(self, cfg, n, ids=None):
         self.cfg = cfg
         self.clamped = 0
 

@@ -1,64 +1,274 @@
-"""The `pose` law, starting design A of SPEC S4.3: polar goal potential, speed lemma, steering.
+"""The `pose` law: every car reaches its full goal pose, without collision (SPEC S4.3, design B).
 
-V comes from the speed lemma, so Phi cannot increase whatever the steering;
-steering turns the car toward a pose (Aicardi et al. 1995) with a right-hand
-rule around neighbours; each robot drives forwards or in reverse, fixed at reset.
+A hybrid law: a per-robot mode machine (STAGE, DOCK, BACKUP, YIELD) over one common
+barrier beta_ij = h(s)/s^2. In every mode the speed comes from the lemma of S4.3,
+V = sigma c rho mu tanh(g S) with S = dPhi_m/dp . (cos th, sin th) + dPhi_m/dth tan(phi)/d,
+so V S <= 0 whatever the steering: inside a mode Phi_m cannot increase and the barrier
+keeps robots apart. The step limiter mu and the chatter damper rho only shrink |V|.
 """
 import numpy as np
 
-from ..potentials import bump, collision_force, wrap_angle
+from ..dynamics import bicycle, rk4_step
+from ..potentials import collision_force, wrap_angle
+from . import polar
 
-GAINS = {"lam": 0.25, "k": 4.0, "hh": 20.0, "k_phi": 4.0, "eps": 0.05, "k_r": 2.0, "delta": 0.5}
-RIGHT_HAND = (1.5, 2.0)  # bump radii [m] of the right-hand-rule weight w_j
+STAGE, DOCK, BACKUP, YIELD = 0, 1, 2, 3
+MODES = ("STAGE", "DOCK", "BACKUP", "YIELD")
+
+STAGING_DISTANCE = 3.0      # m behind the goal on its heading line
+PUSH_BACK, MAX_PUSH_BACKS, NO_PROGRESS_S, STAGING_NEAR = 2.0, 3, 4.0, 1.5
+LAM_DOCK = 0.5              # line potential lam_d (x~ - x*)^2 / 2
+BACKUP_DISTANCE, MAX_BACKUPS = 1.5, 6
+KAPPA_MAX = 0.58            # 1/m, docking curvature limit
+LANE_SHIFT = 1.5            # m per unit right-hand weight: passing a neighbour ahead in DOCK
+G_POLAR, G_LINE = 1.0, 10.0
+REST_SPEED = 0.01           # m/s
+ALONG_TOL, POSITION_TOL, HEADING_TOL = 0.02, 0.006, np.radians(0.6)
+STUCK_SPEED, STUCK_S, STUCK_ALONE_S, STUCK_MIN_DISTANCE, NEAR = 0.1, 1.0, 3.0, 0.3, 1.5
+YIELD_CHORD, YIELD_CHORD_ANGLE, YIELD_TURN = 3.0, np.radians(-35.0), np.radians(-70.0)
+YIELD_MIN_S, YIELD_MAX_S = 2.0, 8.0
+MAX_SWITCHES = 30
+K_PHI = 4.0
 
 
 class PoseController:
-    """Design A of SPEC S4.3, vectorised over robots."""
+    """Design B of SPEC S4.3, vectorised over robots; ``ids`` are the robots' ids."""
 
     name = "pose"
 
-    def __init__(self, cfg, n, **gains):
+    def __init__(self, cfg, n, ids=None):
         self.cfg = cfg
-        self.g = {**GAINS, **gains}
-        self.sigma = np.ones(n)
+        self.ids = np.arange(n) if ids is None else np.asarray(ids)
+        # T c k_phi < 1: the held steering update cannot overshoot phi_d (|phi| < phi_max)
+        self.k_phi = min(K_PHI, 0.8 / (cfg.period * cfg.gain_c))
+        self.events = []
+        self.totals = {"mode_switches": 0, "yields": 0, "backups": 0, "push_backs": 0,
+                       "limited_steps": 0}
+        self.reset(np.zeros((n, 4)), np.zeros((n, 3)))
 
     def reset(self, q, goals):
-        """Drive direction: forwards if behind the goal line, else in reverse (SPEC S4.3)."""
+        """New goals: drive direction sigma (forwards if behind the goal line), mode STAGE."""
+        n = len(q)
         along = (np.cos(goals[:, 2]) * (q[:, 0] - goals[:, 0])
                  + np.sin(goals[:, 2]) * (q[:, 1] - goals[:, 1]))
         self.sigma = np.where(along < 0.0, 1.0, -1.0)
+        self.mode = np.full(n, STAGE)
+        self.switches = np.zeros(n, dtype=int)
+        self.staging_extra = np.zeros(n)
+        self.push_backs = np.zeros(n, dtype=int)
+        self.backups = np.zeros(n, dtype=int)
+        self.rho = np.ones(n)
+        self.last_v = np.zeros(n)
+        self.yield_target = np.zeros((n, 3))
+        self.yield_sigma = np.ones(n)
+        self.clock = None                 # per-robot timers start at the first sample
 
+    def _start_clock(self, t, n):
+        self.t_mode = np.full(n, t)
+        self.fast_at = np.full(n, t)      # last time |V| >= STUCK_SPEED
+        self.lower_at = np.full(n, -np.inf)  # last time a lower-id robot was within R
+        self.best_stage = np.full(n, np.inf)
+        self.best_at = np.full(n, t)
+        self.clock = t
+
+    # -- the law -------------------------------------------------------------------------
     def __call__(self, t, q, goals, nbrs):
-        cfg, g, sig = self.cfg, self.g, self.sigma
-        flip = np.where(sig < 0, np.pi, 0.0)          # the reversed car: th + pi, -V, -phi
-        th = wrap_angle(q[:, 2] + flip)
-        phi = sig * q[:, 3]
-        dx, dy = goals[:, 0] - q[:, 0], goals[:, 1] - q[:, 1]
-        e = np.hypot(dx, dy)
-        ee = np.maximum(e, 1e-9)
-        bearing = np.arctan2(dy, dx)
-        vth = wrap_angle(bearing - goals[:, 2] - flip)
-        alpha = wrap_angle(bearing - th)
-        force = collision_force(q[:, :2], nbrs, cfg.bump)
-        s = (-g["lam"] * e * np.cos(alpha) + (alpha + g["hh"] * vth) * np.sin(alpha) / ee
-             - alpha * np.tan(phi) / cfg.wheelbase
-             + force[:, 0] * np.cos(th) + force[:, 1] * np.sin(th))
-        v = -cfg.gain_c * np.tanh(s)                                      # speed lemma, S4.3
-        turn = (g["k"] * alpha + v * np.sinc(alpha / np.pi) / ee * (alpha + g["hh"] * vth)
-                - g["k_r"] * self._right_hand(q, th, nbrs))
-        kappa = turn * v / (v * v + g["eps"] ** 2)
-        phi_max = cfg.max_steering
-        phi_d = phi_max * np.tanh(np.arctan(cfg.wheelbase * kappa) / phi_max)
-        omega = cfg.gain_c * np.tanh(g["k_phi"] * (sig * phi_d - q[:, 3]))
-        return np.column_stack([sig * v, omega])
+        if self.clock is None:
+            self._start_clock(t, len(q))
+        ctx = _Context(self, q, goals, nbrs)
+        self._transitions(t, q, goals, nbrs, ctx)
+        ctx.targets(self)
+        s0 = ctx.speed_function(q)
+        base = -self.cfg.gain_c * ctx.sign * np.tanh(ctx.gain * s0)
+        alternate = base * self.last_v < 0.0
+        self.rho = np.where(alternate, 0.5 * self.rho, np.minimum(1.0, 1.05 * self.rho))
+        v = self.rho * base
+        omega = self.cfg.gain_c * np.tanh(self.k_phi * (ctx.steering(v) - q[:, 3]))
+        v = v * self._step_limit(q, v, omega, s0, ctx)
+        self.fast_at = np.where(np.abs(v) >= STUCK_SPEED, t, self.fast_at)
+        self.last_v = v
+        return np.column_stack([v, omega])
 
-    def _right_hand(self, q, th, nbrs):
-        """sum_j w_j (sin b_j + delta), b_j the bearing of j from the direction of motion."""
+    def _step_limit(self, q, v, omega, s0, ctx):
+        """mu: where S would change sign within one hold interval, cut |V| to the crossing
+        (two secant steps, neighbours frozen)."""
+        def s_at(m):
+            u = np.column_stack([m * v, omega])
+            return ctx.speed_function(rk4_step(bicycle, q, u, self.cfg.period,
+                                               self.cfg.wheelbase))
+        s1 = s_at(np.ones(len(q)))
+        cross = s0 * s1 < 0.0
+        if not np.any(cross):
+            return np.ones(len(q))
+        self.totals["limited_steps"] += int(cross.sum())
+        lo, hi, s_lo, s_hi = np.zeros(len(q)), np.ones(len(q)), s0, s1
+        m = hi
+        for _ in range(2):
+            m = np.clip(lo + (hi - lo) * s_lo / np.where(cross, s_lo - s_hi, 1.0), 0.0, 1.0)
+            sm = s_at(m)
+            keep_lo = sm * s_lo > 0.0
+            lo, s_lo = np.where(keep_lo, m, lo), np.where(keep_lo, sm, s_lo)
+            hi, s_hi = np.where(keep_lo, hi, m), np.where(keep_lo, s_hi, sm)
+        return np.where(cross, m, 1.0)
+
+    # -- the mode machine ----------------------------------------------------------------
+    def _transitions(self, t, q, goals, nbrs, ctx):
+        mode, free = self.mode, self.switches < MAX_SWITCHES
+        at_rest = np.abs(self.last_v) < REST_SPEED
+        xi = self.sigma * ctx.xt
+        self.lower_at = np.where(ctx.lower_in_range, t, self.lower_at)
+        # STAGE -> DOCK inside the funnel behind the goal
+        funnel = ((-(6.0 + 2.0 * self.staging_extra) < xi) & (xi < -0.5)
+                  & (np.abs(ctx.yt) < 0.12 * np.abs(xi))
+                  & (np.abs(ctx.dth) < np.minimum(np.radians(20.0), np.radians(7.0) * np.abs(xi))))
+        self._enter((mode == STAGE) & funnel & free, DOCK, t)
+        self._push_back(t, ctx)
+        # DOCK: a cusp when at rest on the goal but not yet within tolerance; off the line
+        on_goal = (ctx.e_goal < POSITION_TOL) & (np.abs(ctx.dth) < HEADING_TOL)
+        cusp = (self.mode == DOCK) & at_rest & (np.abs(ctx.xt) < ALONG_TOL) & ~on_goal & free
+        self.backups += cusp
+        self.totals["backups"] += int(cusp.sum())
+        self._enter(cusp & (self.backups <= MAX_BACKUPS), BACKUP, t)
+        self._enter(cusp & (self.backups > MAX_BACKUPS), STAGE, t)
+        off_line = (np.abs(ctx.yt) > np.maximum(1.0, 0.3 * np.abs(xi))) | \
+            (np.abs(ctx.dth) > np.radians(60.0))
+        # pushed aside while passing a neighbour is expected: the line is kept meanwhile
+        self._enter((self.mode == DOCK) & off_line & ~ctx.sensed & free, STAGE, t)
+        # BACKUP -> DOCK at the backup point, or stopped there
+        x_back = -self.sigma * BACKUP_DISTANCE
+        back_done = (np.abs(ctx.xt - x_back) < 0.05) | (at_rest & (t - self.t_mode > 0.5))
+        self._enter((self.mode == BACKUP) & back_done & free, DOCK, t)
+        # YIELD: the deadlock tie-break
+        in_yield = t - self.t_mode
+        leave = (self.mode == YIELD) & (((in_yield >= YIELD_MIN_S) & ~ctx.lower_in_range)
+                                        | (in_yield >= YIELD_MAX_S))
+        self._enter(leave & free, STAGE, t)
+        slow = t - self.fast_at
+        stuck = ((self.mode != YIELD) & (slow > STUCK_S) & ctx.near
+                 & (ctx.distance_to_target(self) > STUCK_MIN_DISTANCE))
+        give_way = stuck & (ctx.lower_near | (slow > STUCK_ALONE_S)) & free
+        if np.any(give_way):
+            self._yield(give_way, q, nbrs, t)
+
+    def _enter(self, mask, mode, t):
+        if not np.any(mask):
+            return
+        for i in np.flatnonzero(mask):
+            self.events.append((t, int(self.ids[i]), MODES[self.mode[i]], MODES[mode]))
+        self.mode = np.where(mask, mode, self.mode)
+        self.t_mode = np.where(mask, t, self.t_mode)
+        self.switches += mask
+        self.totals["mode_switches"] += int(mask.sum())
+        if mode == STAGE:
+            self.backups = np.where(mask, 0, self.backups)
+            self.best_stage = np.where(mask, np.inf, self.best_stage)
+            self.best_at = np.where(mask, t, self.best_at)
+
+    def _push_back(self, t, ctx):
+        """No progress for 4 s near the staging pose, no neighbour near: stage 2 m further back."""
+        staging = self.mode == STAGE
+        better = staging & (ctx.e_stage < self.best_stage - 0.05)
+        self.best_stage = np.where(better, ctx.e_stage, self.best_stage)
+        self.best_at = np.where(better, t, self.best_at)
+        push = (staging & (t - self.best_at > NO_PROGRESS_S) & (ctx.e_stage < STAGING_NEAR)
+                & ~ctx.near & (self.push_backs < MAX_PUSH_BACKS))
+        if np.any(push):
+            self.staging_extra += PUSH_BACK * push
+            self.push_backs += push
+            self.best_stage = np.where(push, np.inf, self.best_stage)
+            self.best_at = np.where(push, t, self.best_at)
+            self.totals["push_backs"] += int(push.sum())
+
+    def _yield(self, mask, q, nbrs, t):
+        """Target: the end of a circular arc to the right of the free direction (away from the
+        close neighbours): chord 3 m at -35 deg, heading change -70 deg, driven forwards or in
+        reverse, whichever starts closer to the free direction."""
         d = nbrs.pos - q[:, None, :2]
-        b = wrap_angle(np.arctan2(d[..., 1], d[..., 0]) - th[:, None])
-        w = bump(0.5 * np.sum(d * d, axis=-1), *RIGHT_HAND) * np.maximum(np.cos(b), 0.0) ** 2
-        w = np.where(nbrs.mask, w, 0.0)
-        return np.sum(w * (np.sin(b) + self.g["delta"]), axis=1)
+        dist = np.hypot(d[..., 0], d[..., 1])
+        close = nbrs.mask & (dist < NEAR)
+        unit = np.where(close[..., None], d / np.maximum(dist, 1e-9)[..., None], 0.0)
+        away = -np.sum(unit, axis=1)
+        free_dir = np.arctan2(away[:, 1], away[:, 0])
+        sig = np.where(np.cos(free_dir - q[:, 2]) >= 0.0, 1.0, -1.0)
+        flip = np.where(sig < 0, np.pi, 0.0)
+        chord = free_dir + YIELD_CHORD_ANGLE
+        target = np.column_stack([q[:, 0] + YIELD_CHORD * np.cos(chord),
+                                  q[:, 1] + YIELD_CHORD * np.sin(chord),
+                                  wrap_angle(free_dir + YIELD_TURN - flip)])
+        self.yield_target = np.where(mask[:, None], target, self.yield_target)
+        self.yield_sigma = np.where(mask, sig, self.yield_sigma)
+        self.totals["yields"] += int(mask.sum())
+        self._enter(mask, YIELD, t)
 
     def stats(self):
-        return {}
+        return dict(self.totals)
+
+
+class _Context:
+    """One sample's geometry: the goal frame, the neighbours, the mode targets."""
+
+    def __init__(self, law, q, goals, nbrs):
+        cfg = law.cfg
+        self.cfg, self.goals, self.nbrs, self._q = cfg, goals, nbrs, q
+        c, s = np.cos(goals[:, 2]), np.sin(goals[:, 2])
+        dx, dy = q[:, 0] - goals[:, 0], q[:, 1] - goals[:, 1]
+        self.xt, self.yt = c * dx + s * dy, -s * dx + c * dy
+        self.dth = wrap_angle(q[:, 2] - goals[:, 2])
+        self.e_goal = np.hypot(dx, dy)
+        self.u_f = np.column_stack([c, s])
+        staging = STAGING_DISTANCE + law.staging_extra
+        self.staging = np.column_stack([goals[:, :2] - (law.sigma * staging)[:, None] * self.u_f,
+                                        goals[:, 2]])
+        self.e_stage = np.hypot(*(self.staging[:, :2] - q[:, :2]).T)
+        dist = np.where(nbrs.mask, np.hypot(*(nbrs.pos - q[:, None, :2]).transpose(2, 0, 1)),
+                        np.inf)
+        lower = nbrs.ids < law.ids[:, None]
+        self.near = np.any(dist < NEAR, axis=1)
+        self.lower_near = np.any((dist < NEAR) & lower, axis=1)
+        self.lower_in_range = np.any(nbrs.mask & lower, axis=1)
+        self.sensed = np.any(nbrs.mask, axis=1)
+
+    def distance_to_target(self, law):
+        return np.select([law.mode == STAGE, law.mode == DOCK, law.mode == BACKUP],
+                         [self.e_stage, self.e_goal,
+                          np.abs(self.xt + law.sigma * BACKUP_DISTANCE)], np.inf)
+
+    def targets(self, law):
+        """The mode's target: a pose for the polar law (STAGE, YIELD), a line point for
+        DOCK (x* = 0) and BACKUP (x* = -sigma 1.5 m)."""
+        mode = law.mode
+        self.line = (mode == DOCK) | (mode == BACKUP)
+        self.polar_target = np.where((mode == YIELD)[:, None], law.yield_target, self.staging)
+        self.polar_sigma = np.where(mode == YIELD, law.yield_sigma, law.sigma)
+        self.x_star = np.where(mode == BACKUP, -law.sigma * BACKUP_DISTANCE, 0.0)
+        self.gain = np.where(self.line, G_LINE, G_POLAR)
+        self.sign = np.where(self.line, 1.0, self.polar_sigma)
+
+    def speed_function(self, q):
+        """S of each robot's mode potential plus the common barrier, in its driving frame."""
+        force = collision_force(q[:, :2], self.nbrs, self.cfg.bump, s_goal=np.inf)
+        geometry = polar.polar(q, self.polar_target, self.polar_sigma)
+        s_polar = polar.speed_function(geometry, force, self.cfg.wheelbase)
+        c, s = np.cos(self.goals[:, 2]), np.sin(self.goals[:, 2])
+        xt = c * (q[:, 0] - self.goals[:, 0]) + s * (q[:, 1] - self.goals[:, 1])
+        s_line = (LAM_DOCK * (xt - self.x_star) * np.cos(q[:, 2] - self.goals[:, 2])
+                  + force[:, 0] * np.cos(q[:, 2]) + force[:, 1] * np.sin(q[:, 2]))
+        return np.where(self.line, s_line, s_polar)
+
+    def steering(self, v):
+        """phi_d = phi_max tanh(atan(d kappa) / phi_max) with the mode's curvature."""
+        cfg = self.cfg
+        geometry = polar.polar(self._q, self.polar_target, self.polar_sigma)
+        kappa_polar = self.polar_sigma * polar.curvature(geometry, v * self.polar_sigma,
+                                                         self._q[:, :2], self.nbrs)
+        motion = np.where(v != 0.0, np.sign(v), 1.0)
+        look = 0.25 + 0.2 * np.abs(v)
+        heading_m = self._q[:, 2] + np.where(motion < 0, np.pi, 0.0)
+        # keep right of neighbours ahead on the line: track a line shifted to the right
+        y_m = motion * self.yt + LANE_SHIFT * polar.right_hand(self._q[:, :2], heading_m,
+                                                                self.nbrs)
+        kappa_m = -KAPPA_MAX * np.tanh((y_m / look ** 2 + 2.0 * np.sin(self.dth) / look)
+                                       / KAPPA_MAX)
+        kappa = np.where(self.line, motion * kappa_m, kappa_polar)
+        phi_max = cfg.max_steering
+        return phi_max * np.tanh(np.arctan(cfg.wheelbase * kappa) / phi_max)

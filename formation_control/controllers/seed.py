@@ -9,7 +9,7 @@ class SeedController:
 
     name = "seed"
 
-    def __init__(self, cfg, n):
+    def __init__(self, cfg, n, ids=None):
         self.cfg = cfg
 
     def reset(self, states, goals):

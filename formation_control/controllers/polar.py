@@ -1,0 +1,62 @@
+"""The polar pose law of SPEC S4.3 (design A), as pieces the hybrid `pose` law drives with.
+
+Goal potential in polar form (Aicardi et al. 1995) toward a target pose:
+gamma = lam e^2/2 + (alpha^2 + hh vth^2)/2, e the distance to the target, vth the
+direction robot -> target relative to the target heading, alpha = vth - th~. A robot
+that drives in reverse (sigma = -1) is the same law applied to the reversed car
+(th + pi, -V, -phi).
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..potentials import bump, wrap_angle
+
+LAM, K, HH, EPS, K_R, DELTA = 0.25, 4.0, 20.0, 0.05, 2.0, 0.5
+RIGHT_HAND_RADII = (1.5, 2.0)  # bump radii [m] of the right-hand-rule weight w_j
+
+
+@dataclass
+class Polar:
+    """Polar coordinates of each robot (in its driving frame) relative to its target."""
+
+    e: np.ndarray
+    alpha: np.ndarray
+    vth: np.ndarray
+    th: np.ndarray      # heading of the driving frame (th, or th + pi in reverse)
+    phi: np.ndarray     # steering angle in the driving frame
+
+
+def polar(q, target, sigma):
+    flip = np.where(sigma < 0, np.pi, 0.0)
+    th = wrap_angle(q[:, 2] + flip)
+    dx, dy = target[:, 0] - q[:, 0], target[:, 1] - q[:, 1]
+    bearing = np.arctan2(dy, dx)
+    return Polar(np.hypot(dx, dy), wrap_angle(bearing - th),
+                 wrap_angle(bearing - target[:, 2] - flip), th, sigma * q[:, 3])
+
+
+def speed_function(g, force, wheelbase):
+    """S = dPhi/dp . (cos th, sin th) + dPhi/dth tan(phi)/d in the driving frame (S4.3)."""
+    ee = np.maximum(g.e, 1e-9)
+    return (-LAM * g.e * np.cos(g.alpha) + (g.alpha + HH * g.vth) * np.sin(g.alpha) / ee
+            - g.alpha * np.tan(g.phi) / wheelbase
+            + force[:, 0] * np.cos(g.th) + force[:, 1] * np.sin(g.th))
+
+
+def curvature(g, v, xy, nbrs):
+    """kappa* = w* V / (V^2 + eps^2), w* = k alpha + (V sin(alpha)/(e alpha)) (alpha + hh vth)
+    - k_r sum_j w_j (sin b_j + delta), in the driving frame (S4.3)."""
+    ee = np.maximum(g.e, 1e-9)
+    turn = (K * g.alpha + v * np.sinc(g.alpha / np.pi) / ee * (g.alpha + HH * g.vth)
+            - K_R * right_hand(xy, g.th, nbrs))
+    return turn * v / (v * v + EPS ** 2)
+
+
+def right_hand(xy, th, nbrs):
+    """sum_j w_j (sin b_j + delta), b_j the bearing of neighbour j from the driving direction,
+    w_j = h(||p_ij||^2/2; 1.5, 2) max(cos b_j, 0)^2: keep neighbours on the left."""
+    d = nbrs.pos - xy[:, None, :]
+    b = wrap_angle(np.arctan2(d[..., 1], d[..., 0]) - th[:, None])
+    w = bump(0.5 * np.sum(d * d, axis=-1), *RIGHT_HAND_RADII) * np.maximum(np.cos(b), 0.0) ** 2
+    return np.sum(np.where(nbrs.mask, w * (np.sin(b) + DELTA), 0.0), axis=1)
