@@ -25,7 +25,8 @@ AGENT_TABLE = (
                  "[x, y, theta] at start; empty: robot_id's pose in the seeded scenario (S5)"),
 )
 # telemetry layout, std_msgs/Float64MultiArray on <ns>/telemetry
-TELEMETRY = ("t", "x", "y", "theta", "phi", "v", "omega", "peers_heard", "send_time")
+TELEMETRY = ("t", "x", "y", "theta", "phi", "v", "omega", "peers_heard", "send_time", "mode",
+             "yields")
 
 
 def pose_is_finite(msg, limit=1e6):
@@ -127,9 +128,14 @@ class AgentNode(Node):
         t = 0.0 if self.t0 is None else (self.get_clock().now() - self.t0).nanoseconds * 1e-9
         heard = [(j, *p.pose, p.s_goal) for j, p in self.peers.items() if p.pose is not None]
         u = self.loop.control(t, from_list(pose[:2], heard, self.cfg.sensing_radius))
+        law = self.loop.law
+        for when, _, old, new in law.events:
+            self.get_logger().info(f"t = {when:.2f} s: mode {old} -> {new}")
+        law.events.clear()
         self.telemetry_pub.publish(Float64MultiArray(data=[
             t, *map(float, pose), float(self.loop.steering[0]), float(u[0, 0]), float(u[0, 1]),
-            float(len(heard)), time.time()]))
+            float(len(heard)), time.time(), float(-1 if law.mode is None else law.mode[0]),
+            float(law.stats().get("yields", 0))]))
         self.loop.advance(u)
 
 

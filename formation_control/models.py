@@ -6,6 +6,7 @@ robots publish and sense, and names its dynamics for :func:`dynamics.hold`.
 import numpy as np
 
 from . import dynamics
+from .potentials import wrap_angle
 
 
 class Car:
@@ -25,7 +26,8 @@ class Car:
 
     @staticmethod
     def pose(q):
-        return q[:, :3]
+        """(x, y, theta) with theta wrapped to (-pi, pi]."""
+        return np.column_stack([q[:, :2], wrap_angle(q[:, 2])])
 
     @staticmethod
     def steering(q):

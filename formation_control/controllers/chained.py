@@ -3,6 +3,7 @@ import numpy as np
 
 from ..chained_form import car_inputs, rotate_to_goal_frame, to_chained
 from ..potentials import collision_force
+from .base import Law
 
 
 def chained_law(om, z, c):
@@ -11,13 +12,13 @@ def chained_law(om, z, c):
     return np.column_stack([u1, -c * np.tanh(om[:, 1])])
 
 
-class ChainedController:
+class ChainedController(Law):
     """Eq. (20) on the car in its goal frame, or on an n-state chained agent."""
 
     name = "chained"
 
     def __init__(self, cfg, n, ids=None):
-        self.cfg = cfg
+        super().__init__(cfg, n, ids)
         self.clamped = 0
 
     def reset(self, states, goals):

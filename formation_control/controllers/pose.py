@@ -11,6 +11,7 @@ import numpy as np
 from ..dynamics import bicycle, rk4_step
 from ..potentials import collision_force, wrap_angle
 from . import polar
+from .base import Law
 
 STAGE, DOCK, BACKUP, YIELD = 0, 1, 2, 3
 MODES = ("STAGE", "DOCK", "BACKUP", "YIELD")
@@ -31,17 +32,16 @@ MAX_SWITCHES = 30
 K_PHI = 4.0
 
 
-class PoseController:
+class PoseController(Law):
     """Design B of SPEC S4.3, vectorised over robots; ``ids`` are the robots' ids."""
 
     name = "pose"
 
     def __init__(self, cfg, n, ids=None):
-        self.cfg = cfg
+        super().__init__(cfg, n, ids)
         self.ids = np.arange(n) if ids is None else np.asarray(ids)
         # T c k_phi < 1: the held steering update cannot overshoot phi_d (|phi| < phi_max)
         self.k_phi = min(K_PHI, 0.8 / (cfg.period * cfg.gain_c))
-        self.events = []
         self.totals = {"mode_switches": 0, "yields": 0, "backups": 0, "push_backs": 0,
                        "limited_steps": 0}
         self.reset(np.zeros((n, 4)), np.zeros((n, 3)))

@@ -2,18 +2,13 @@
 import numpy as np
 
 from ..potentials import gradient
+from .base import Law
 
 
-class SeedController:
+class SeedController(Law):
     """V = -c psi(S), omega = -c psi(Omega_4), S = Om1 cos th + Om2 sin th + Om3 tan(phi)/d."""
 
     name = "seed"
-
-    def __init__(self, cfg, n, ids=None):
-        self.cfg = cfg
-
-    def reset(self, states, goals):
-        pass
 
     def __call__(self, t, q, goals, nbrs):
         c, d = self.cfg.gain_c, self.cfg.wheelbase
@@ -21,6 +16,3 @@ class SeedController:
         om = gradient(q, q_f, nbrs, self.cfg.bump)                               # eq. (21)
         s = om[:, 0] * np.cos(q[:, 2]) + om[:, 1] * np.sin(q[:, 2]) + om[:, 2] * np.tan(q[:, 3]) / d
         return np.column_stack([-c * np.tanh(s), -c * np.tanh(om[:, 3])])        # eq. (28)
-
-    def stats(self):
-        return {}

@@ -1,0 +1,22 @@
+"""What every control law offers the simulator and the agent node."""
+
+
+class Law:
+    """A law for n robots: ``u = law(t, states, goals, neighbours)``, (N, 2) inputs.
+
+    ``events`` lists mode switches (t, robot id, old, new) for the caller to log and clear;
+    ``mode`` is each robot's mode index, or None for a law without modes.
+    """
+
+    name = ""
+    mode = None
+
+    def __init__(self, cfg, n, ids=None):
+        self.cfg = cfg
+        self.events = []
+
+    def reset(self, states, goals):
+        """New goals."""
+
+    def stats(self):
+        return {}

@@ -1,0 +1,96 @@
+"""The `pose` law (SPEC S4.3, design B): docking, head-on and antipodal pairs, the deadlock
+breaker, the paper's scenario, and the bounds that hold by construction."""
+import numpy as np
+import pytest
+
+from formation_control import params
+from formation_control.control_loop import ControlLoop
+from formation_control.controllers.pose import MODES, YIELD
+from formation_control.metrics import goal_errors
+from formation_control.neighbours import Neighbours
+from formation_control.simulator import Simulation
+
+
+def docking_grid():
+    """Start poses around a goal at the origin, heading 0: 4 radii x 8 bearings x 4 headings."""
+    starts = [(r * np.cos(b), r * np.sin(b), h)
+              for r in (0.5, 1.5, 3.0, 6.0)
+              for b in np.linspace(-np.pi, np.pi, 8, endpoint=False)
+              for h in np.linspace(-np.pi, np.pi, 4, endpoint=False) + 0.3]
+    return np.array(starts)
+
+
+def test_a_single_robot_docks_from_every_start_of_a_grid():
+    """No neighbours: 128 independent robots, vectorised; each reaches 1 cm / 1 deg and stays."""
+    cfg = params.validate({})
+    starts = docking_grid()
+    goals = np.zeros((len(starts), 3))
+    loop = ControlLoop(cfg, starts, goals)
+    since = np.full(len(starts), np.nan)
+    for k in range(60 * 50):
+        loop.advance(loop.control(k * cfg.period, Neighbours.empty(len(starts))))
+        pos, head = goal_errors(loop.poses, goals)
+        inside = (pos <= 0.01) & (head <= 1.0)
+        since = np.where(inside, np.where(np.isnan(since), k * cfg.period, since), np.nan)
+        assert np.all(np.abs(loop.steering) < cfg.max_steering)
+    assert not np.any(np.isnan(since)), starts[np.isnan(since)]
+
+
+def pair(initial, goals, duration):
+    cfg = params.validate({"num_robots": 2, "initial_poses": initial, "formation": "poses",
+                           "formation_poses": goals, "duration": duration})
+    sim = Simulation(cfg)
+    for k in range(sim.steps + 1):
+        sim.step(k)
+    return sim
+
+
+HEAD_ON = ([-3, 0, 0, 3, 0, np.pi], [3, 0, 0, -3, 0, np.pi])
+ANTIPODAL = ([-0.3, 0, 0, 0.3, 0, np.pi], [10, 0, 0, -10, 0, np.pi])
+
+
+@pytest.mark.parametrize("initial, goals", [HEAD_ON, ANTIPODAL], ids=["head-on", "antipodal"])
+def test_two_robots_both_reach_their_goals_without_collision(initial, goals):
+    s = pair(initial, goals, 90).summary()
+    assert s["converged"], s
+    start_gap = np.hypot(initial[0] - initial[3], initial[1] - initial[4])
+    assert s["collisions"] == 0 and s["min_separation"] >= min(1.0, start_gap) - 1e-9
+
+
+def test_the_deadlock_breaker_fires_and_is_recorded():
+    """Head-on, both robots stop at the barrier; robot 1 (the higher id) yields first."""
+    sim = pair(*HEAD_ON, 12)
+    law = sim.loop.law
+    yields = [e for e in law.events if e[3] == MODES[YIELD]]
+    assert yields and yields[0][1] == 1 and 1.0 < yields[0][0] < 5.0
+    assert law.stats()["yields"] >= 1 and sim.summary()["yields"] >= 1
+
+
+def test_the_paper_scenario_converges_within_bounds():
+    sim = Simulation(params.validate({"seed": 0}))
+    for k in range(sim.steps + 1):
+        sim.step(k)
+    s = sim.summary()
+    assert s["converged"] and s["collisions"] == 0
+    assert s["max_position_error"] <= 0.01 and s["max_heading_error_deg"] <= 1.0
+    assert s["max_abs_v"] <= 2.0 and s["max_abs_omega"] <= 2.0 and s["max_abs_phi"] < 0.55
+
+
+def test_speed_lemma_every_sample_every_mode(monkeypatch):
+    """V S <= 0 (S4.3 lemma) in the driving frame: the speed never climbs the mode's potential
+    plus barrier, whatever the steering and whatever rho and mu do."""
+    sim = Simulation(params.validate({"seed": 3, "duration": 30}))
+    law = sim.loop.law
+    original = law._step_limit
+    captured = {}
+
+    def spy(q, v, omega, s0, ctx):
+        captured.update(s=s0, sign=ctx.sign)
+        return original(q, v, omega, s0, ctx)
+    monkeypatch.setattr(law, "_step_limit", spy)
+    seen = set()
+    for k in range(sim.steps + 1):
+        _, _, _, u = sim.step(k)
+        seen.update(law.mode.tolist())
+        assert np.all(u[:, 0] * captured["sign"] * captured["s"] <= 1e-12)
+    assert len(seen) >= 2
