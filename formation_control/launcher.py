@@ -57,7 +57,7 @@ def commands(cfg, params_file, folder):
         out.append((f"agent_{i}", py + [
             "formation_control.agent_node", "--ros-args", "-r", f"__ns:=/robot_{i}",
             "--params-file", params_file, "-p", f"robot_id:={i}",
-            "-p", "initial_pose:=[" + ",".join(f"{v:.17g}" for v in pose) + "]"]))
+            "-p", "initial_pose:=[" + ",".join(repr(float(v)) for v in pose) + "]"]))
     return out
 
 
