@@ -24,6 +24,7 @@ AGENT_TABLE = (
     params.Param("initial_pose", [], list,
                  "[x, y, theta] at start; empty: robot_id's pose in the seeded scenario (S5)"),
 )
+MAX_HOLD = 10        # control periods: the longest interval one held input is integrated over
 # telemetry layout, std_msgs/Float64MultiArray on <ns>/telemetry
 TELEMETRY = ("t", "x", "y", "theta", "phi", "v", "omega", "peers_heard", "send_time", "mode",
              "yields")
@@ -71,7 +72,8 @@ class AgentNode(Node):
             self.create_subscription(Pose2D, f"/robot_{j}/goal",
                                      lambda m, j=j: self.on_peer_goal(j, m), GOAL_QOS)
         self.t0 = None
-        self.last_u = np.zeros(2)
+        self.last_tick = None
+        self.last_u = np.zeros((1, 2))
         self.create_timer(self.cfg.period, self.tick)
         x, y, th = self.loop.poses[0]
         self.get_logger().info(
@@ -122,10 +124,15 @@ class AgentNode(Node):
 
     # -- the control step ----------------------------------------------------------------
     def tick(self):
-        """Publish the pose at this sample, compute the input from what is sensed, hold it."""
+        """Publish the pose at this sample, compute the input from what is sensed, and hold it
+        until the next tick: the dynamics follow the node clock (use_sim_time honoured)."""
+        now = self.get_clock().now()
+        held = self.held_interval(now)
+        if held > 0.0:
+            self.loop.advance(self.last_u, held)
         pose = self.loop.poses[0]
         self.pose_pub.publish(Pose2D(x=float(pose[0]), y=float(pose[1]), theta=float(pose[2])))
-        t = 0.0 if self.t0 is None else (self.get_clock().now() - self.t0).nanoseconds * 1e-9
+        t = 0.0 if self.t0 is None else (now - self.t0).nanoseconds * 1e-9
         heard = [(j, *p.pose, p.s_goal) for j, p in self.peers.items() if p.pose is not None]
         u = self.loop.control(t, from_list(pose[:2], heard, self.cfg.sensing_radius))
         law = self.loop.law
@@ -136,7 +143,19 @@ class AgentNode(Node):
             t, *map(float, pose), float(self.loop.steering[0]), float(u[0, 0]), float(u[0, 1]),
             float(len(heard)), time.time(), float(-1 if law.mode is None else law.mode[0]),
             float(law.stats().get("yields", 0))]))
-        self.loop.advance(u)
+        self.last_u = u
+
+    def held_interval(self, now):
+        """Seconds since the last tick; a stall longer than MAX_HOLD periods is cut short."""
+        last, self.last_tick = self.last_tick, now
+        if last is None:
+            return 0.0
+        dt = (now - last).nanoseconds * 1e-9
+        limit = MAX_HOLD * self.cfg.period
+        if dt > limit:
+            self.get_logger().warn(f"control tick {dt * 1e3:.0f} ms late: holding the input "
+                                   f"for {limit * 1e3:.0f} ms only", throttle_duration_sec=1.0)
+        return min(max(dt, 0.0), limit)
 
 
 def main(args=None):

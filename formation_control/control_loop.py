@@ -40,8 +40,8 @@ class ControlLoop:
             return np.zeros((len(self.state), 2))
         return self.law(t, self.state, self.goals, nbrs)
 
-    def advance(self, u):
-        """Hold ``u`` for one control period."""
+    def advance(self, u, period=None):
+        """Hold ``u`` for ``period`` seconds (default one control period)."""
         cfg = self.cfg
-        self.state = hold(self.model.f, self.state, u, cfg.period, cfg.integration_step,
-                          self.model.params)
+        self.state = hold(self.model.f, self.state, u, cfg.period if period is None else period,
+                          cfg.integration_step, self.model.params)

@@ -5,6 +5,8 @@ import os
 import sys
 from concurrent.futures import ProcessPoolExecutor
 
+import numpy as np
+
 from . import params, simulator
 from .controllers import LAWS
 
@@ -84,11 +86,13 @@ def batch(cfg, seeds, out, jobs, plots):
 def tally(rows, cfg):
     conv = [r for r in rows if r["converged"]]
     t = sorted(r["t_conv"] for r in conv)
-    median = f"{t[len(t) // 2]:.1f}" if t else "-"
+    median = f"{np.median(t):.1f}" if t else "-"
+    longest = f"{t[-1]:.1f}" if t else "-"
     return (f"{cfg.controller}: {len(conv)}/{len(rows)} converged, "
             f"{sum(r['collisions'] > 0 for r in rows)} with collision, "
             f"min separation {min(r['min_separation'] for r in rows):.3f} m, "
-            f"median t_conv {median} s, max |V| {max(r['max_abs_v'] for r in rows):.3f}, "
+            f"t_conv median {median} s max {longest} s, "
+            f"max |V| {max(r['max_abs_v'] for r in rows):.3f}, "
             f"max |omega| {max(r['max_abs_omega'] for r in rows):.3f}, "
             f"max |phi| {max(r['max_abs_phi'] for r in rows):.3f}")
 

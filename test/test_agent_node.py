@@ -64,14 +64,24 @@ def test_agent_drives_to_a_goal_sent_on_its_goal_topic(ros_env, probe):
     assert abs(end[2]) < np.radians(2)
 
 
+def path_gap(a, b):
+    """The largest distance from a point of path ``a`` to the polyline ``b``."""
+    p, q = b[:-1, None, :2], b[1:, None, :2]
+    seg = q - p
+    t = np.clip(np.sum((a[None, :, :2] - p) * seg, -1) / np.maximum(np.sum(seg * seg, -1), 1e-12),
+                0, 1)
+    nearest = p + t[..., None] * seg
+    return np.linalg.norm(a[None, :, :2] - nearest, axis=-1).min(axis=0).max()
+
+
 def test_a_neighbour_inside_the_radius_deflects_outside_changes_nothing(ros_env, probe):
+    """The dynamics follow the clock, so two runs differ by timing jitter only (~mm)."""
     alone = drive(ros_env, probe, seconds=5.0)
     assert np.abs(alone[:, 1]).max() < 1e-9          # alone: a straight run along y = 0
     near = drive(ros_env, probe, neighbour=(3.0, 0.3), seconds=5.0)
     gap = np.hypot(near[:, 0] - 3.0, near[:, 1] - 0.3)
     assert gap.min() >= 0.1
-    m = min(len(near), len(alone))
-    assert np.abs(near[:m, :2] - alone[:m, :2]).max() > 0.05     # the neighbour changed the path
+    assert path_gap(near, alone) > 0.1                 # the neighbour changed the path
     far = drive(ros_env, probe, neighbour=(3.0, 3.0), seconds=5.0)
-    m = min(len(far), len(alone), 200)
-    np.testing.assert_allclose(far[:m], alone[:m], atol=1e-9)     # 3 m away: never sensed
+    assert np.abs(far[:, 1]).max() < 1e-9              # 3 m away: never sensed, still straight
+    assert path_gap(far, alone) < 0.01

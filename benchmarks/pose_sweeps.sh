@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# The `pose` law's seed sweeps (issue targets; tallies recorded in docs/controller.md).
+#   bash benchmarks/pose_sweeps.sh [SEEDS]      # SEEDS default 0:100; ~25 min on 2 cores
+set -euo pipefail
+seeds=${1:-0:100}
+out=${OUT:-bench_out}
+run() { name=$1; shift; echo "== $name"; formation-sim --controller pose --duration 60 --seeds "$seeds" \
+          --jobs 2 --no-figures --out "$out/$name" "$@" 2>/dev/null; }
+run n8
+run n16 --num-robots 16 --formation-radius 10 --init-radius 1.41421356
+run n32 --num-robots 32 --formation-radius 20 --init-radius 2.0
