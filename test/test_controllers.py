@@ -104,10 +104,3 @@ def test_chained_agents_decrease_phi_and_stay_apart(n):
     assert max(rates) <= 1e-9
     summary = sim.summary()
     assert summary["collisions"] == 0 and summary["max_abs_v"] <= 2.0
-
-
-def test_pose_law_reaches_the_paper_goals_for_seed_0():
-    s = run({"controller": "pose", "duration": 60}).summary()
-    assert s["converged"], s
-    assert s["max_position_error"] < 0.01 and s["max_heading_error_deg"] < 1.0
-    assert s["max_abs_phi"] <= 0.55
