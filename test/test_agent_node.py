@@ -5,7 +5,7 @@ from geometry_msgs.msg import Pose2D
 
 from ros_harness import Probe, agent, stop
 
-GOAL = Pose2D(x=6.0, y=0.0, theta=0.0)
+GOAL = Pose2D(x=8.0, y=0.0, theta=0.0)     # STAGE toward (5, 0), then DOCK
 
 
 @pytest.fixture
@@ -58,7 +58,7 @@ def test_agent_publishes_its_pose_at_the_control_rate(ros_env, probe):
 
 
 def test_agent_drives_to_a_goal_sent_on_its_goal_topic(ros_env, probe):
-    path = drive(ros_env, probe, seconds=12.0)
+    path = drive(ros_env, probe, seconds=14.0)
     end = path[-1]
     assert np.hypot(end[0] - GOAL.x, end[1] - GOAL.y) < 0.05, end
     assert abs(end[2]) < np.radians(2)
@@ -78,10 +78,10 @@ def test_a_neighbour_inside_the_radius_deflects_outside_changes_nothing(ros_env,
     """The dynamics follow the clock, so two runs differ by timing jitter only (~mm)."""
     alone = drive(ros_env, probe, seconds=5.0)
     assert np.abs(alone[:, 1]).max() < 1e-9          # alone: a straight run along y = 0
-    near = drive(ros_env, probe, neighbour=(3.0, 0.3), seconds=5.0)
-    gap = np.hypot(near[:, 0] - 3.0, near[:, 1] - 0.3)
+    near = drive(ros_env, probe, neighbour=(2.5, 0.4), seconds=5.0)
+    gap = np.hypot(near[:, 0] - 2.5, near[:, 1] - 0.4)
     assert gap.min() >= 0.1
     assert path_gap(near, alone) > 0.1                 # the neighbour changed the path
-    far = drive(ros_env, probe, neighbour=(3.0, 3.0), seconds=5.0)
+    far = drive(ros_env, probe, neighbour=(2.5, 3.0), seconds=5.0)
     assert np.abs(far[:, 1]).max() < 1e-9              # 3 m away: never sensed, still straight
     assert path_gap(far, alone) < 0.01

@@ -94,7 +94,7 @@ def test_two_agents_head_on_pass_each_other(tmp_path, ros_env):
         "num_robots": 2, "initial_poses": [-0.3, 0.0, 0.0, 0.3, 0.0, float(np.pi)],
         "formation": "poses", "formation_poses": [10.0, 0.0, 0.0, -10.0, 0.0, float(np.pi)]})
     code, text = finish(launch(ros_env, tmp_path / "run", "--config", str(cfg),
-                               "--duration", "45"))
+                               "--duration", "75"))
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert code == 0, text
     assert summary["converged"] and summary["collisions"] == 0
