@@ -24,3 +24,6 @@
     init_min_separation: 0.2  # m
     seed: 0
     duration: 60.0            # s
+    peer_timeout: 10.0        # s, agent: a silent neighbour is kept as an obstacle this long
+    debug_drop_fraction: 0.0  # agent, test harness: fraction of neighbour poses dropped
+    debug_delay: 0.0          # s, agent, test harness: delay added to neighbour poses

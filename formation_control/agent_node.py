@@ -4,7 +4,9 @@ the neighbours it senses within R, and publishes its pose on /robot_<i>/pose.
     ros2 run formation_control agent --ros-args -r __ns:=/robot_3 -p robot_id:=3 \
         --params-file config/formation.yaml          # or: formation-agent --ros-args ...
 """
+import collections
 import math
+import random
 import time
 
 import numpy as np
@@ -37,10 +39,11 @@ def pose_is_finite(msg, limit=1e6):
 class Peer:
     """What the agent last heard of another robot."""
 
-    __slots__ = ("pose", "goal", "s_goal")
+    __slots__ = ("pose", "heard_at", "goal", "s_goal")
 
     def __init__(self):
         self.pose = None
+        self.heard_at = None
         self.goal = None
         self.s_goal = math.inf
 
@@ -71,6 +74,9 @@ class AgentNode(Node):
                                      lambda m, j=j: self.on_peer_pose(j, m), POSE_QOS)
             self.create_subscription(Pose2D, f"/robot_{j}/goal",
                                      lambda m, j=j: self.on_peer_goal(j, m), GOAL_QOS)
+        self.rejected = 0                  # neighbour poses rejected as not finite or absurd
+        self.delayed = collections.deque()  # (release time [ns], j, pose) with debug_delay
+        self.rng = random.Random(self.robot_id)
         self.t0 = None
         self.last_tick = None
         self.last_u = np.zeros((1, 2))
@@ -105,8 +111,35 @@ class AgentNode(Node):
         self._update_goal_distances()
 
     def on_peer_pose(self, j, msg):
-        if pose_is_finite(msg):
-            self.peers[j].pose = (msg.x, msg.y, msg.theta)
+        """Keep the newest good pose of robot j; a bad one is counted, warned about at most
+        once a second, and leaves the last good view in place."""
+        if not pose_is_finite(msg):
+            self.rejected += 1
+            self.get_logger().warn(
+                f"pose of robot {j} ({msg.x}, {msg.y}, {msg.theta}) ignored: not finite or "
+                f"|value| > 1e6 ({self.rejected} ignored so far)", throttle_duration_sec=1.0)
+            return
+        if self.cfg.debug_drop_fraction and self.rng.random() < self.cfg.debug_drop_fraction:
+            return
+        now = self.get_clock().now().nanoseconds
+        pose = (msg.x, msg.y, msg.theta)
+        if self.cfg.debug_delay:
+            self.delayed.append((now + int(self.cfg.debug_delay * 1e9), j, pose))
+        else:
+            self._heard(j, pose, now)
+
+    def _heard(self, j, pose, now_ns):
+        peer = self.peers[j]
+        peer.pose, peer.heard_at = pose, now_ns
+
+    def sensed(self, now_ns):
+        """(id, x, y, theta, s_f) of every neighbour heard within peer_timeout."""
+        while self.delayed and self.delayed[0][0] <= now_ns:
+            _, j, pose = self.delayed.popleft()
+            self._heard(j, pose, now_ns)
+        horizon = now_ns - int(self.cfg.peer_timeout * 1e9)
+        return [(j, *p.pose, p.s_goal) for j, p in self.peers.items()
+                if p.pose is not None and p.heard_at >= horizon]
 
     def on_peer_goal(self, j, msg):
         if pose_is_finite(msg):
@@ -133,7 +166,7 @@ class AgentNode(Node):
         pose = self.loop.poses[0]
         self.pose_pub.publish(Pose2D(x=float(pose[0]), y=float(pose[1]), theta=float(pose[2])))
         t = 0.0 if self.t0 is None else (now - self.t0).nanoseconds * 1e-9
-        heard = [(j, *p.pose, p.s_goal) for j, p in self.peers.items() if p.pose is not None]
+        heard = self.sensed(now.nanoseconds)
         u = self.loop.control(t, from_list(pose[:2], heard, self.cfg.sensing_radius))
         law = self.loop.law
         for when, _, old, new in law.events:

@@ -3,9 +3,12 @@ supervisor, on loopback-only discovery in a private ROS domain.
 
     formation-launch --num-robots 8 --seed 0 --duration 60 --out run_out
 
-It checks the whole configuration before it starts anything, prints a live progress
-line, stops every child on completion, on Ctrl-C / SIGTERM and when a child dies, and
-exits 0 only if the team converged without collision (or the stop was requested).
+It checks the whole configuration before it starts anything and prints a live progress
+line. An agent that dies is reported at once (the others keep running, and the run is a
+failure) or, with --restart, started again from its last recorded pose. Every child is
+stopped on completion, on Ctrl-C / SIGTERM and when the supervisor dies. The exit status
+is 0 if the team converged without collision and lost no agent, or if the stop was
+requested; 1 otherwise; 2 for a bad configuration.
 """
 import argparse
 import json
@@ -37,6 +40,8 @@ def parser():
     p.add_argument("--config", help="YAML parameter file (config/formation.yaml format)")
     p.add_argument("--controller", choices=sorted(LAWS), help="control law (default pose)")
     p.add_argument("--rate-hz", type=float, help="control rate [Hz] (default 50)")
+    p.add_argument("--restart", action="store_true",
+                   help="restart an agent that dies, from its last recorded pose")
     return p
 
 
@@ -47,18 +52,15 @@ def ros_params_file(path, values):
         yaml.safe_dump({"/**": {"ros__parameters": clean}}, fh, sort_keys=False)
 
 
-def commands(cfg, params_file, folder):
-    """(name, argv) of the supervisor and every agent."""
-    py = [sys.executable, "-m"]
-    out = [("supervisor", py + ["formation_control.supervisor_node", "--ros-args",
-                                "-r", "__node:=supervisor", "--params-file", params_file,
-                                "-p", f"out_dir:={folder}"])]
-    for i, pose in enumerate(scenario.from_config(cfg)):
-        out.append((f"agent_{i}", py + [
-            "formation_control.agent_node", "--ros-args", "-r", f"__ns:=/robot_{i}",
-            "--params-file", params_file, "-p", f"robot_id:={i}",
-            "-p", "initial_pose:=[" + ",".join(repr(float(v)) for v in pose) + "]"]))
-    return out
+def supervisor_command(params_file, folder):
+    return [sys.executable, "-m", "formation_control.supervisor_node", "--ros-args",
+            "-r", "__node:=supervisor", "--params-file", params_file, "-p", f"out_dir:={folder}"]
+
+
+def agent_command(params_file, i, pose):
+    return [sys.executable, "-m", "formation_control.agent_node", "--ros-args",
+            "-r", f"__ns:=/robot_{i}", "--params-file", params_file, "-p", f"robot_id:={i}",
+            "-p", "initial_pose:=[" + ",".join(repr(float(v)) for v in pose) + "]"]
 
 
 class Team:
@@ -69,7 +71,7 @@ class Team:
         self.children = {}
 
     def start(self, name, argv):
-        log = open(os.path.join(self.log_dir, f"{name}.log"), "w", encoding="utf-8")
+        log = open(os.path.join(self.log_dir, f"{name}.log"), "a", encoding="utf-8")
         self.children[name] = subprocess.Popen(argv, env=self.env, stdout=log,
                                                stderr=subprocess.STDOUT,
                                                stdin=subprocess.DEVNULL)
@@ -118,26 +120,39 @@ def _raise_interrupted(signum, frame):
     raise Interrupted(signal.Signals(signum).name)
 
 
-def supervise(team, folder, cfg):
-    """Wait for the supervisor to finish; returns (reason, failed child or None)."""
+def supervise(team, folder, cfg, params_file, restart):
+    """Wait for the supervisor to finish. An agent that dies is reported at once and, with
+    ``restart``, started again from its last recorded pose. Returns (reason, lost agents)."""
     tty = sys.stdout.isatty()
     last_print = 0.0
     deadline = time.monotonic() + cfg.duration + SUPERVISOR_SLACK + 60.0
+    lost, handled = [], set()
     while True:
         dead = team.dead()
         if "supervisor" in dead:
-            return "finished", None if dead["supervisor"] == 0 else "supervisor"
-        agents = [n for n in dead if n != "supervisor"]
-        if agents:
-            return "child died", agents[0]
+            return ("finished" if dead["supervisor"] == 0 else "supervisor failed"), lost
+        status = read_json(os.path.join(folder, "status.json"))
+        for name in sorted(set(dead) - handled):
+            handled.add(name)
+            i = int(name.split("_")[1])
+            print(f"\nformation-launch: {name} exited with status {dead[name]}: robot {i} lost",
+                  file=sys.stderr, flush=True)
+            pose = (status or {}).get("poses", [None] * (i + 1))[i]
+            if restart and pose is not None:
+                print(f"formation-launch: restarting {name} at ({pose[0]:.3f}, {pose[1]:.3f}, "
+                      f"{pose[2]:.3f})", file=sys.stderr, flush=True)
+                team.start(name, agent_command(params_file, i, pose))
+                handled.discard(name)
+            else:
+                lost.append(name)
         if time.monotonic() > deadline:
-            return "timed out", None
+            return "timed out", lost
         now = time.monotonic()
         if tty or now - last_print >= 5.0:
-            line = progress_line(read_json(os.path.join(folder, "status.json")))
+            line = progress_line(status)
             print(("\r" + line + "   ") if tty else line, end="" if tty else "\n", flush=True)
             last_print = now
-        time.sleep(0.25)
+        time.sleep(0.1)
 
 
 def main(argv=None):
@@ -166,11 +181,12 @@ def main(argv=None):
     old = {s: signal.signal(s, _raise_interrupted) for s in (signal.SIGINT, signal.SIGTERM)}
     start = time.monotonic()
     try:
-        for name, cmd in commands(cfg, params_file, folder):
-            team.start(name, cmd)
-        reason, failed = supervise(team, folder, cfg)
+        team.start("supervisor", supervisor_command(params_file, folder))
+        for i, pose in enumerate(scenario.from_config(cfg)):
+            team.start(f"agent_{i}", agent_command(params_file, i, pose))
+        reason, lost = supervise(team, folder, cfg, params_file, args.restart)
     except Interrupted as exc:
-        reason, failed = f"stop requested ({exc})", None
+        reason, lost = f"stop requested ({exc})", []
     finally:
         for s, handler in old.items():
             signal.signal(s, handler)
@@ -178,14 +194,13 @@ def main(argv=None):
     team.stop()
     wall = time.monotonic() - start
     print()
-    return report(reason, failed, folder, wall)
+    return report(reason, lost, folder, wall)
 
 
-def report(reason, failed, folder, wall):
+def report(reason, lost, folder, wall):
     summary = read_json(os.path.join(folder, "summary.json"))
-    if failed:
-        print(f"formation-launch: {failed} exited early; see {folder}/logs/{failed}.log",
-              file=sys.stderr)
+    for name in lost:
+        print(f"formation-launch: {name} was lost; see {folder}/logs/{name}.log", file=sys.stderr)
     if summary is None:
         print(f"formation-launch: {reason}, no summary written ({folder})", file=sys.stderr)
         return 0 if reason.startswith("stop requested") else 1
@@ -195,7 +210,8 @@ def report(reason, failed, folder, wall):
           f"lost {summary['lost_robots']}; {folder}")
     if reason.startswith("stop requested"):
         return 0
-    ok = failed is None and summary["converged"] and summary["collisions"] == 0
+    ok = not lost and reason == "finished" and summary["converged"] and \
+        summary["collisions"] == 0
     return 0 if ok else 1
 
 

@@ -102,6 +102,12 @@ TABLE = (
     Param("init_min_separation", 0.2, float, "initial pairwise separation [m]", 0.0, 100.0),
     Param("seed", 0, int, "random seed of the initial poses", 0, 2 ** 32 - 1),
     Param("duration", 60.0, float, "run length [s]", 0.0, 1e6, True),
+    Param("peer_timeout", 10.0, float, "agent: a neighbour silent this long [s] is forgotten; "
+          "until then its last pose is kept as an obstacle", 0.0, 3600.0, True),
+    Param("debug_drop_fraction", 0.0, float,
+          "agent, test harness: fraction of neighbour pose messages dropped", 0.0, 1.0),
+    Param("debug_delay", 0.0, float,
+          "agent, test harness: delay [s] added to every neighbour pose message", 0.0, 10.0),
 )
 BY_NAME = {p.name: p for p in TABLE}
 
@@ -135,8 +141,8 @@ def validate(overrides=None, base=None):
             raise ConfigError(f"unknown parameter '{name}' (known: {', '.join(BY_NAME)})")
         values[name] = BY_NAME[name].check(value)
     if values["bump_a"] >= values["bump_b"]:
-        raise ConfigError(f"parameter 'bump_a' = {values['bump_a']} must be < bump_b = "
-                          f"{values['bump_b']}")
+        raise ConfigError(f"parameter 'bump_a' = {values['bump_a']} is invalid: allowed "
+                          f"< bump_b = {values['bump_b']}")
     if values["model"] == "chained" and values["controller"] != "chained":
         raise ConfigError(f"parameter 'controller' = {values['controller']!r} is invalid for "
                           "model 'chained': allowed chained")

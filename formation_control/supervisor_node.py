@@ -84,6 +84,7 @@ class SupervisorNode(Node):
         self.finished = False
         self.create_timer(1.0 / own["record_rate_hz"], self.sample)
         self.create_timer(1.0, self.report)
+        self.create_timer(0.2, self.watch)
         self.create_timer(0.2, self.publish_markers)
         self.get_logger().info(f"{n} robots, formation {self.cfg.formation}, recording to "
                                f"{self.records.folder}")
@@ -175,20 +176,29 @@ class SupervisorNode(Node):
                 "converged_robots": int(((pos <= 0.01) & (head <= 1.0)).sum()),
                 "num_robots": len(self.robots), "min_separation": self.metrics.min_separation,
                 "collisions": len(self.metrics.collision_pairs), "lost": sorted(self.lost),
-                "duplicate_ids": sorted(self.duplicates), "finished": self.finished}
+                "duplicate_ids": sorted(self.duplicates), "finished": self.finished,
+                "poses": [r.pose for r in self.robots]}
 
-    def report(self):
+    def watch(self):
+        """A robot not heard from for lost_after seconds is lost; heard again, it is back."""
         now = self.get_clock().now()
+        before = set(self.lost)
         for i, r in enumerate(self.robots):
-            silent = r.heard_at is None or (now - r.heard_at).nanoseconds * 1e-9 > \
-                self.own["lost_after"]
-            if silent and r.heard_at is not None and i not in self.lost:
+            if r.heard_at is None:
+                continue
+            silent = (now - r.heard_at).nanoseconds * 1e-9 > self.own["lost_after"]
+            if silent and i not in self.lost:
                 self.get_logger().error(f"robot {i} lost: not heard from for "
                                         f"{self.own['lost_after']:g} s")
                 self.lost.add(i)
             elif not silent and i in self.lost:
                 self.get_logger().info(f"robot {i} heard again")
                 self.lost.discard(i)
+        if self.lost != before:
+            self.records.write_status(self.status())
+
+    def report(self):
+        for i in range(len(self.robots)):
             if self.count_publishers(f"/robot_{i}/pose") > 1 and i not in self.duplicates:
                 self.get_logger().error(f"two publishers on /robot_{i}/pose: duplicate robot_id {i}")
                 self.duplicates.add(i)

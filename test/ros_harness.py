@@ -94,3 +94,22 @@ def stop(*procs):
         except subprocess.TimeoutExpired:
             p.kill()
             p.wait()
+
+
+def processes_in_domain(domain):
+    """{pid: (argv, environment)} of every process on this machine in ROS_DOMAIN_ID ``domain``."""
+    import os
+    found = {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/environ", "rb") as fh:
+                env = dict(kv.split(b"=", 1) for kv in fh.read().split(b"\0") if b"=" in kv)
+            with open(f"/proc/{entry}/cmdline", "rb") as fh:
+                argv = [a.decode() for a in fh.read().split(b"\0") if a]
+        except OSError:
+            continue
+        if env.get(b"ROS_DOMAIN_ID") == str(domain).encode() and "formation_control" in " ".join(argv):
+            found[int(entry)] = (argv, {k.decode(): v.decode() for k, v in env.items()})
+    return found
