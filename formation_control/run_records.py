@@ -1,20 +1,23 @@
 """The supervisor's run folder: distances.csv, goal_errors.csv, bag/ (rosbag2, MCAP),
-status.json and summary.json. CSV rows are flushed as they are written."""
+status.json and summary.json. CSV rows are flushed as they are written; the bag is kept
+in short complete parts until it is closed (bag_recorder)."""
 import csv
 import json
 import os
 
 import numpy as np
-from rosbags.rosbag2 import StoragePlugin, Writer
-from rosbags.typesys import Stores, get_typestore
+
+from .bag_recorder import BagRecorder, recover_bag
 
 POSE_TYPE = "geometry_msgs/msg/Pose2D"
 
 
 def fresh_folder(path):
-    """``path`` itself if it holds no run yet, else the first free ``path.K`` (K = 2, 3, ...)."""
+    """``path`` itself if it holds no run yet, else the first free ``path.K`` (K = 2, 3, ...).
+    A run found cut short by a crash gets its bag rebuilt from the complete parts."""
     candidate, k = path, 1
     while os.path.exists(os.path.join(candidate, "distances.csv")):
+        recover_bag(os.path.join(candidate, "bag"))
         k += 1
         candidate = f"{path}.{k}"
     os.makedirs(candidate, exist_ok=True)
@@ -36,13 +39,9 @@ class RunRecords:
                                     ["t"] + [f"d_{i}_{j}" for i, j in zip(*self.pairs)])
         self._errors = self._csv("goal_errors.csv", ["t"] + [f"e_{i}" for i in range(n)]
                                  + [f"heading_deg_{i}" for i in range(n)])
-        self.bag = Writer(os.path.join(self.folder, "bag"), version=9,
-                          storage_plugin=StoragePlugin.MCAP)
-        self.bag.open()
-        store = get_typestore(Stores.ROS2_JAZZY)
-        self.connections = {topic: self.bag.add_connection(topic, POSE_TYPE, typestore=store)
-                            for i in range(n) for topic in (f"/robot_{i}/pose",
-                                                            f"/robot_{i}/goal")}
+        self.bag = BagRecorder(os.path.join(self.folder, "bag"),
+                               {f"/robot_{i}/{kind}": POSE_TYPE
+                                for i in range(n) for kind in ("pose", "goal")})
 
     def _csv(self, name, header):
         fh = open(os.path.join(self.folder, name), "w", newline="", encoding="utf-8")
@@ -60,7 +59,7 @@ class RunRecords:
 
     def bag_write(self, topic, data, t_ns):
         if self.bag is not None:
-            self.bag.write(self.connections[topic], t_ns, data)
+            self.bag.write(topic, data, t_ns)
 
     def write_status(self, status):
         _atomic_json(os.path.join(self.folder, "status.json"), status)

@@ -250,6 +250,12 @@ def test_a_killed_supervisor_loses_no_record_and_a_new_one_records_anew(tmp_path
         finally:
             stop(again)
         assert (folder / "goal_errors.csv").read_text().splitlines()[:len(rows)] == rows
+        # the old run's bag was rebuilt from its complete parts: at most the last 2 s lost
+        from rosbags.highlevel import AnyReader
+        with AnyReader([folder / "bag"]) as reader:
+            stamps = [t for c, t, _ in reader.messages() if c.topic == "/robot_0/pose"]
+        recorded_s = float(rows[-1].split(",")[0])
+        assert (stamps[-1] - stamps[0]) * 1e-9 > recorded_s - 2.5
     finally:
         stop(*agents)
         if sup.poll() is None:

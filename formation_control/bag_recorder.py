@@ -1,0 +1,78 @@
+"""A rosbag2 (MCAP) recording that survives a crash.
+
+Messages go to short complete bags, `parts/part_NNNN/`, closed every ``part_seconds``; a
+kill loses at most the open part. ``close`` merges the parts, in order, into one bag
+(readable by `ros2 bag info`, Foxglove, rosbags) and removes them. After a crash,
+:func:`merge` joins whatever parts are complete.
+"""
+import os
+import shutil
+import time
+from pathlib import Path
+
+from rosbags.highlevel import AnyReader
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
+
+STORE = get_typestore(Stores.ROS2_JAZZY)
+
+
+def _writer(path, topics):
+    writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
+    writer.open()
+    return writer, {topic: writer.add_connection(topic, msgtype, typestore=STORE)
+                    for topic, msgtype in topics.items()}
+
+
+class BagRecorder:
+    def __init__(self, path, topics, part_seconds=2.0):
+        """``topics``: {topic: message type name, e.g. geometry_msgs/msg/Pose2D}."""
+        self.path, self.topics, self.part_seconds = path, topics, part_seconds
+        self.parts_dir = path + ".parts"
+        os.makedirs(self.parts_dir, exist_ok=True)
+        self.count = 0
+        self.writer = None
+        self._rotate()
+
+    def _rotate(self):
+        if self.writer is not None:
+            self.writer.close()
+        part = os.path.join(self.parts_dir, f"part_{self.count:05d}")
+        self.count += 1
+        self.writer, self.connections = _writer(part, self.topics)
+        self.opened = time.monotonic()
+
+    def write(self, topic, data, t_ns):
+        self.writer.write(self.connections[topic], t_ns, data)
+        if time.monotonic() - self.opened > self.part_seconds:
+            self._rotate()
+
+    def close(self):
+        """Close the open part and merge all parts into the bag."""
+        if self.writer is None:
+            return
+        self.writer.close()
+        self.writer = None
+        merge(self.parts_dir, self.path)
+
+
+def merge(parts_dir, path):
+    """One bag at ``path`` from the complete parts in ``parts_dir``, which is then removed."""
+    parts = [Path(parts_dir, p) for p in sorted(os.listdir(parts_dir))
+             if Path(parts_dir, p, "metadata.yaml").exists()]
+    with AnyReader(parts) as reader:
+        topics = {c.topic: c.msgtype for c in reader.connections}
+        writer, connections = _writer(path, topics)
+        try:
+            for conn, t_ns, raw in reader.messages():
+                writer.write(connections[conn.topic], t_ns, raw)
+        finally:
+            writer.close()
+    shutil.rmtree(parts_dir)
+
+
+def recover_bag(path):
+    """After a crash: the bag at ``path`` from its complete parts, if it was never closed."""
+    parts_dir = path + ".parts"
+    if os.path.isdir(parts_dir) and not os.path.exists(path):
+        merge(parts_dir, path)
