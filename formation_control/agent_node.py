@@ -49,8 +49,10 @@ class Peer:
 
 
 class AgentNode(Node):
-    def __init__(self):
-        super().__init__("agent")
+    def __init__(self, **node_options):
+        """``node_options`` go to rclpy's Node (namespace, parameter_overrides, cli_args):
+        an agent group runs several agents in one process this way."""
+        super().__init__("agent", **node_options)
         values = ros_params.declare(self, params.TABLE)
         own = ros_params.declare(self, AGENT_TABLE)
         self.cfg = params.validate(values)

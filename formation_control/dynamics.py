@@ -11,9 +11,14 @@ import numpy as np
 
 def bicycle(q, u, wheelbase):
     """x' = V cos th, y' = V sin th, th' = V tan(phi) / d, phi' = omega (eq. 23)."""
-    v, w = u[:, 0], u[:, 1]
-    th, phi = q[:, 2], q[:, 3]
-    return np.stack([v * np.cos(th), v * np.sin(th), v * np.tan(phi) / wheelbase, w], axis=1)
+    v = u[:, 0]
+    dq = np.empty_like(q)
+    np.multiply(v, np.cos(q[:, 2]), out=dq[:, 0])
+    np.multiply(v, np.sin(q[:, 2]), out=dq[:, 1])
+    np.multiply(v, np.tan(q[:, 3]), out=dq[:, 2])
+    dq[:, 2] /= wheelbase
+    dq[:, 3] = u[:, 1]
+    return dq
 
 
 def chained(z, u, _params=None):

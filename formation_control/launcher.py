@@ -11,6 +11,7 @@ is 0 if the team converged without collision and lost no agent, or if the stop w
 requested; 1 otherwise; 2 for a bad configuration.
 """
 import argparse
+import ctypes
 import json
 import os
 import signal
@@ -22,10 +23,11 @@ import yaml
 
 from . import params, scenario
 from .controllers import LAWS
-from .ros_env import private_domain_env
+from .ros_env import private_domain_env, shipped_config
 from .run_records import fresh_folder
 from .sim_cli import OneLineParser
 
+PR_SET_PDEATHSIG = 1
 STOP_GRACE = 5.0      # seconds a child gets between SIGINT and SIGKILL
 SUPERVISOR_SLACK = 60.0
 
@@ -40,6 +42,11 @@ def parser():
     p.add_argument("--config", help="YAML parameter file (config/formation.yaml format)")
     p.add_argument("--controller", choices=sorted(LAWS), help="control law (default pose)")
     p.add_argument("--rate-hz", type=float, help="control rate [Hz] (default 50)")
+    p.add_argument("--agents-per-process", type=int, default=1, metavar="K",
+                   help="K agent nodes per process on one executor (default 1)")
+    p.add_argument("--shm", action="store_true",
+                   help="shared-memory-only Fast DDS (config/fastdds_shm.xml) instead of "
+                        "LOCALHOST discovery: for more than ~30 processes")
     p.add_argument("--restart", action="store_true",
                    help="restart an agent that dies, from its last recorded pose")
     return p
@@ -57,10 +64,32 @@ def supervisor_command(params_file, folder):
             "-r", "__node:=supervisor", "--params-file", params_file, "-p", f"out_dir:={folder}"]
 
 
-def agent_command(params_file, i, pose):
-    return [sys.executable, "-m", "formation_control.agent_node", "--ros-args",
-            "-r", f"__ns:=/robot_{i}", "--params-file", params_file, "-p", f"robot_id:={i}",
-            "-p", "initial_pose:=[" + ",".join(repr(float(v)) for v in pose) + "]"]
+def agent_command(params_file, folder, ids, poses):
+    """One agent process for one robot, or an agent group (one executor) for several."""
+    if len(ids) == 1:
+        return [sys.executable, "-m", "formation_control.agent_node", "--ros-args",
+                "-r", f"__ns:=/robot_{ids[0]}", "--params-file", params_file,
+                "-p", f"robot_id:={ids[0]}",
+                "-p", "initial_pose:=[" + ",".join(repr(float(v)) for v in poses[0]) + "]"]
+    pose_file = os.path.join(folder, f"poses_{ids[0]}_{ids[-1]}.json")
+    with open(pose_file, "w", encoding="utf-8") as fh:
+        json.dump({str(i): [float(v) for v in p] for i, p in zip(ids, poses)}, fh)
+    return [sys.executable, "-m", "formation_control.agent_group", "--robots",
+            f"{ids[0]}:{ids[-1] + 1}", "--poses", pose_file, "--ros-args",
+            "--params-file", params_file]
+
+
+def agent_units(n, per_process):
+    """{child name: robot ids}: one robot per process, or groups of ``per_process``."""
+    if per_process == 1:
+        return {f"agent_{i}": [i] for i in range(n)}
+    return {f"agents_{a}_{min(a + per_process, n) - 1}": list(range(a, min(a + per_process, n)))
+            for a in range(0, n, per_process)}
+
+
+def _die_with_parent():
+    """In the child: SIGTERM when the launcher dies, even by SIGKILL (Linux prctl)."""
+    ctypes.CDLL(None).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
 
 
 class Team:
@@ -74,7 +103,8 @@ class Team:
         log = open(os.path.join(self.log_dir, f"{name}.log"), "a", encoding="utf-8")
         self.children[name] = subprocess.Popen(argv, env=self.env, stdout=log,
                                                stderr=subprocess.STDOUT,
-                                               stdin=subprocess.DEVNULL)
+                                               stdin=subprocess.DEVNULL,
+                                               preexec_fn=_die_with_parent)
         log.close()
 
     def dead(self):
@@ -120,9 +150,10 @@ def _raise_interrupted(signum, frame):
     raise Interrupted(signal.Signals(signum).name)
 
 
-def supervise(team, folder, cfg, params_file, restart):
-    """Wait for the supervisor to finish. An agent that dies is reported at once and, with
-    ``restart``, started again from its last recorded pose. Returns (reason, lost agents)."""
+def supervise(team, folder, cfg, params_file, units, restart):
+    """Wait for the supervisor to finish. An agent process that dies is reported at once
+    and, with ``restart``, started again from its robots' last recorded poses.
+    Returns (reason, lost agent processes)."""
     tty = sys.stdout.isatty()
     last_print = 0.0
     deadline = time.monotonic() + cfg.duration + SUPERVISOR_SLACK + 60.0
@@ -134,14 +165,15 @@ def supervise(team, folder, cfg, params_file, restart):
         status = read_json(os.path.join(folder, "status.json"))
         for name in sorted(set(dead) - handled):
             handled.add(name)
-            i = int(name.split("_")[1])
-            print(f"\nformation-launch: {name} exited with status {dead[name]}: robot {i} lost",
+            ids = units[name]
+            print(f"\nformation-launch: {name} exited with status {dead[name]}: "
+                  f"robot{'s' if len(ids) > 1 else ''} {', '.join(map(str, ids))} lost",
                   file=sys.stderr, flush=True)
-            pose = (status or {}).get("poses", [None] * (i + 1))[i]
-            if restart and pose is not None:
-                print(f"formation-launch: restarting {name} at ({pose[0]:.3f}, {pose[1]:.3f}, "
-                      f"{pose[2]:.3f})", file=sys.stderr, flush=True)
-                team.start(name, agent_command(params_file, i, pose))
+            poses = [(status or {}).get("poses", [None] * cfg.num_robots)[i] for i in ids]
+            if restart and None not in poses:
+                print(f"formation-launch: restarting {name} from its last recorded poses",
+                      file=sys.stderr, flush=True)
+                team.start(name, agent_command(params_file, folder, ids, poses))
                 handled.discard(name)
             else:
                 lost.append(name)
@@ -166,6 +198,9 @@ def main(argv=None):
             raise params.ConfigError(f"parameter 'model' = {cfg.model!r} is invalid for the "
                                      "distributed system: allowed car")
         scenario.from_config(cfg)
+        if args.agents_per_process < 1:
+            raise params.ConfigError(f"--agents-per-process {args.agents_per_process} is "
+                                     "invalid: allowed an integer >= 1")
     except params.ConfigError as exc:
         print(f"formation-launch: error: {exc}", file=sys.stderr)
         return 2
@@ -174,17 +209,22 @@ def main(argv=None):
     os.makedirs(log_dir, exist_ok=True)
     params_file = os.path.join(folder, "params.yaml")
     ros_params_file(params_file, cfg.values)
-    env = private_domain_env(domain=os.environ.get("ROS_DOMAIN_ID") or None)
-    print(f"formation-launch: {cfg.num_robots} agents + supervisor, ROS_DOMAIN_ID="
-          f"{env['ROS_DOMAIN_ID']}, LOCALHOST discovery, records in {folder}", flush=True)
+    env = private_domain_env(domain=os.environ.get("ROS_DOMAIN_ID") or None,
+                             shm_profile=shipped_config("fastdds_shm.xml") if args.shm else None)
+    transport = "shared memory only" if args.shm else "LOCALHOST discovery"
+    print(f"formation-launch: {cfg.num_robots} agents in {len(agent_units(cfg.num_robots, args.agents_per_process))} "
+          f"processes + supervisor, ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}, {transport}, "
+          f"records in {folder}", flush=True)
     team = Team(env, log_dir)
+    units = agent_units(cfg.num_robots, args.agents_per_process)
     old = {s: signal.signal(s, _raise_interrupted) for s in (signal.SIGINT, signal.SIGTERM)}
     start = time.monotonic()
     try:
         team.start("supervisor", supervisor_command(params_file, folder))
-        for i, pose in enumerate(scenario.from_config(cfg)):
-            team.start(f"agent_{i}", agent_command(params_file, i, pose))
-        reason, lost = supervise(team, folder, cfg, params_file, args.restart)
+        poses = scenario.from_config(cfg)
+        for name, ids in units.items():
+            team.start(name, agent_command(params_file, folder, ids, poses[ids]))
+        reason, lost = supervise(team, folder, cfg, params_file, units, args.restart)
     except Interrupted as exc:
         reason, lost = f"stop requested ({exc})", []
     finally:

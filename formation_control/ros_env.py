@@ -2,6 +2,7 @@
 import os
 import random
 import socket
+import sys
 
 DISCOVERY = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
 DOMAIN_RANGE = (1, 101)     # ROS_DOMAIN_ID values Fast DDS maps to distinct ports
@@ -28,9 +29,29 @@ def free_domain(rng=random):
     raise RuntimeError("no free ROS_DOMAIN_ID in 1..100")
 
 
-def private_domain_env(base=None, domain=None):
-    """A copy of ``base`` (os.environ) with LOCALHOST discovery and a free private domain."""
+def private_domain_env(base=None, domain=None, shm_profile=None):
+    """A copy of ``base`` (os.environ) with LOCALHOST discovery and a free private domain;
+    with ``shm_profile`` (a Fast DDS XML file), shared memory only instead (SPEC S7)."""
     env = dict(os.environ if base is None else base)
     env.update(DISCOVERY)
     env["ROS_DOMAIN_ID"] = str(free_domain() if domain is None else domain)
+    if shm_profile:
+        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "SYSTEM_DEFAULT"
+        env["FASTRTPS_DEFAULT_PROFILES_FILE"] = shm_profile
     return env
+
+
+def shipped_config(name):
+    """Path of config/<name>: in a colcon install, a pip install, or the source tree."""
+    candidates = [os.path.join(sys.prefix, "share", "formation_control", "config", name),
+                  os.path.join(os.path.dirname(__file__), "..", "config", name)]
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        candidates.insert(0, os.path.join(get_package_share_directory("formation_control"),
+                                          "config", name))
+    except (ImportError, LookupError, ValueError, OSError):
+        pass
+    for path in candidates:
+        if os.path.exists(path):
+            return os.path.abspath(path)
+    raise FileNotFoundError(f"config/{name} is not installed")

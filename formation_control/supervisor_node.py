@@ -159,16 +159,17 @@ class SupervisorNode(Node):
                 self.t0 = self.get_clock().now()
                 self.publish_goals()
             return
+        t = self.elapsed(self.t0)
+        if t >= self.cfg.duration:
+            self.finish()
+            return
         if any(r.pose is None for r in self.robots):
             return
-        t = self.elapsed(self.t0)
         poses = np.array([r.pose for r in self.robots])
         self.metrics.observe(t, poses)
         self.history.add(t, poses)
         pos, head = goal_errors(poses, self.goals)
         self.records.sample(t, poses, pos, head)
-        if t >= self.cfg.duration:
-            self.finish()
 
     def status(self):
         pos, head = self.metrics.final if self.metrics.final else (np.array([]), np.array([]))

@@ -144,3 +144,15 @@ def test_a_formation_change_at_run_time_re_forms_the_team(tmp_path, ros_env):
     final, _ = last_poses(tmp_path / "run" / "bag", 4)
     np.testing.assert_allclose(np.sort(final[:, 0]), [-4.5, -1.5, 1.5, 4.5], atol=0.02)
     np.testing.assert_allclose(final[:, 1], 0.0, atol=0.02)
+
+
+def test_several_agents_per_process_converge(tmp_path, ros_env):
+    """--agents-per-process: two processes of two agent nodes each, one executor each."""
+    cfg = write_config(tmp_path / "four.yaml", {"num_robots": 4, "formation_radius": 5.0})
+    code, text = finish(launch(ros_env, tmp_path / "run", "--config", str(cfg),
+                               "--agents-per-process", "2", "--duration", "30"))
+    assert code == 0, text
+    assert "4 agents in 2 processes" in text
+    assert json.loads((tmp_path / "run" / "summary.json").read_text())["converged"]
+    logs = sorted(p.name for p in (tmp_path / "run" / "logs").iterdir())
+    assert logs == ["agents_0_1.log", "agents_2_3.log", "supervisor.log"]

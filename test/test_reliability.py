@@ -275,3 +275,18 @@ def test_with_message_loss_and_delay_the_paper_scenario_still_converges(tmp_path
     assert proc.returncode == 0, text
     assert summary["converged"] and summary["collisions"] == 0
     assert "debug_drop_fraction: 0.2" in (out / "params.yaml").read_text()
+
+
+def test_a_killed_launcher_takes_its_children_with_it(tmp_path, ros_env):
+    """Even SIGKILL, which the launcher cannot catch, leaves no orphan: each child asked the
+    kernel for SIGTERM when its parent dies."""
+    out = tmp_path / "run"
+    proc = launch(ros_env, out, "--num-robots", "2", "--duration", "60")
+    assert wait_status(out, lambda s: s["started"], 60)
+    assert len(processes_in_domain(ros_env["ROS_DOMAIN_ID"])) >= 3
+    proc.kill()
+    proc.wait()
+    deadline = time.monotonic() + 10
+    while processes_in_domain(ros_env["ROS_DOMAIN_ID"]) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert processes_in_domain(ros_env["ROS_DOMAIN_ID"]) == {}

@@ -1,0 +1,155 @@
+"""The distributed system under load: `formation-launch` for N = 8, 16, 32 at the default
+rate, measured from outside by a probe node and /proc.
+
+    python benchmarks/launch_bench.py                     # N = 8 16 32, 30 s each
+    python benchmarks/launch_bench.py --sizes 8 --duration 20 --rate-hz 10
+
+Per run: the achieved control rate of each agent (mean and min over agents), the control
+loop's jitter (p50/p99 of the interval between an agent's telemetry samples, stamped with
+the agent's own clock), the pose age (probe receive time minus the send time the agent
+stamps on its telemetry side channel, published with the same QoS right after the pose),
+CPU % of the agents and the supervisor, and peak RSS. Figures only.
+"""
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+import numpy as np
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from std_msgs.msg import Float64MultiArray
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "test"))
+from ros_harness import processes_in_domain  # noqa: E402
+
+from formation_control.agent_node import TELEMETRY  # noqa: E402
+from formation_control.qos import POSE_QOS  # noqa: E402
+from formation_control.ros_env import private_domain_env  # noqa: E402
+
+SEND = TELEMETRY.index("send_time")
+CLK_TCK = os.sysconf("SC_CLK_TCK")
+
+
+class Listener:
+    """Telemetry of every agent: (probe receive wall time, agent send wall time)."""
+
+    def __init__(self, env, n):
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=int(env["ROS_DOMAIN_ID"]))
+        self.node = rclpy.create_node("bench_probe", context=self.context)
+        self.samples = {i: [] for i in range(n)}
+        for i in range(n):
+            self.node.create_subscription(
+                Float64MultiArray, f"/robot_{i}/telemetry",
+                lambda m, i=i: self.samples[i].append((time.time(), m.data[SEND])), POSE_QOS)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.thread = threading.Thread(target=self._spin, daemon=True)
+        self.thread.start()
+
+    def _spin(self):
+        while self.context.ok():
+            try:
+                self.executor.spin_once(timeout_sec=0.05)
+            except Exception:
+                return
+
+    def close(self):
+        self.executor.shutdown(timeout_sec=1.0)
+        rclpy.try_shutdown(context=self.context)
+
+
+def cpu_seconds(pid):
+    with open(f"/proc/{pid}/stat") as fh:
+        fields = fh.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / CLK_TCK
+
+
+def peak_rss_mb(pid):
+    with open(f"/proc/{pid}/status") as fh:
+        for line in fh:
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024
+    return float("nan")
+
+
+def run(n, duration, rate_hz):
+    env = private_domain_env()
+    out = tempfile.mkdtemp(prefix=f"bench{n}_")
+    listener = Listener(env, n)
+    proc = subprocess.Popen([shutil.which("formation-launch"), "--num-robots", str(n),
+                             "--duration", str(duration), "--rate-hz", str(rate_hz),
+                             "--out", os.path.join(out, "run")], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+    cpu0, t_cpu0, peak = {}, None, {}
+    window = (duration * 0.3, duration * 0.7)     # measure in the middle of the run
+    started = time.monotonic()
+    while proc.poll() is None:
+        time.sleep(0.5)
+        elapsed = time.monotonic() - started
+        kids = {pid: argv for pid, (argv, _) in processes_in_domain(env["ROS_DOMAIN_ID"]).items()
+                if "-m" in argv}
+        for pid in kids:
+            try:
+                peak[pid] = (kids[pid], peak_rss_mb(pid))
+            except OSError:
+                pass
+        if t_cpu0 is None and all(listener.samples.values()) and elapsed > 10 + window[0]:
+            t_cpu0, cpu0 = time.monotonic(), {p: cpu_seconds(p) for p in kids}
+            t0_wall = time.time()
+        if t_cpu0 is not None and time.monotonic() - t_cpu0 > window[1] - window[0]:
+            t_cpu1 = time.monotonic()
+            cpu = {p: (cpu_seconds(p) - c) / (t_cpu1 - t_cpu0) for p, c in cpu0.items()
+                   if p in kids}
+            t1_wall = time.time()
+            break
+    proc.wait()
+    listener.close()
+    rates, jitter, age = [], [], []
+    for i, samples in listener.samples.items():
+        sel = np.array([s for s in samples if t0_wall <= s[0] <= t1_wall])
+        if len(sel) < 2:
+            rates.append(0.0)
+            continue
+        rates.append((len(sel) - 1) / (sel[-1, 1] - sel[0, 1]))
+        jitter.extend(np.abs(np.diff(sel[:, 1]) - 1.0 / rate_hz))
+        age.extend(sel[:, 0] - sel[:, 1])
+    agents = [c for p, c in cpu.items() if "formation_control.agent_node" in peak[p][0]]
+    sup = [c for p, c in cpu.items() if "formation_control.supervisor_node" in peak[p][0]]
+    rss = [r for _, r in peak.values()]
+    shutil.rmtree(out, ignore_errors=True)
+    return {"n": n, "rate_mean": np.mean(rates), "rate_min": np.min(rates),
+            "jitter_p50_ms": 1e3 * np.percentile(jitter, 50),
+            "jitter_p99_ms": 1e3 * np.percentile(jitter, 99),
+            "age_p50_ms": 1e3 * np.percentile(age, 50), "age_p99_ms": 1e3 * np.percentile(age, 99),
+            "agent_cpu_pct": 100 * np.mean(agents), "all_cpu_pct": 100 * sum(cpu.values()),
+            "supervisor_cpu_pct": 100 * sum(sup), "peak_rss_mb": max(rss)}
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--sizes", type=int, nargs="+", default=[8, 16, 32])
+    p.add_argument("--duration", type=float, default=30.0)
+    p.add_argument("--rate-hz", type=float, default=50.0)
+    args = p.parse_args()
+    print(f"rate {args.rate_hz:g} Hz, {args.duration:g} s runs, measured over the middle of "
+          "each run")
+    print(f"{'N':>4} {'rate mean/min [Hz]':>19} {'jitter p50/p99 [ms]':>20} "
+          f"{'pose age p50/p99 [ms]':>22} {'CPU agent/sup/all [%]':>22} {'peak RSS [MB]':>14}")
+    for n in args.sizes:
+        r = run(n, args.duration, args.rate_hz)
+        print(f"{n:>4} {r['rate_mean']:>9.1f} / {r['rate_min']:<7.1f} "
+              f"{r['jitter_p50_ms']:>9.2f} / {r['jitter_p99_ms']:<8.2f} "
+              f"{r['age_p50_ms']:>10.2f} / {r['age_p99_ms']:<9.2f} "
+              f"{r['agent_cpu_pct']:>6.1f} / {r['supervisor_cpu_pct']:.1f} / "
+              f"{r['all_cpu_pct']:<6.0f} {r['peak_rss_mb']:>10.0f}", flush=True)
+
+
+if __name__ == "__main__":
+    main()

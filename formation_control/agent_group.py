@@ -1,0 +1,69 @@
+"""Several agent nodes in one process, on one executor: each still its own node, namespace
+and topics (/robot_<i>/...). One process is one DDS participant, so a team larger than
+LOCALHOST discovery's ~32 processes fits (SPEC S7).
+
+    python -m formation_control.agent_group --robots 0:16 --poses poses.json \
+        --ros-args --params-file params.yaml
+"""
+import argparse
+import json
+import sys
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.parameter import Parameter
+
+from . import params, ros_params
+from .agent_node import AgentNode
+
+
+def make_executor(context=None):
+    """rclpy's EventsExecutor where this rclpy has it (several times the callback rate of
+    the SingleThreadedExecutor with many nodes in one process, SPEC S7), else the latter."""
+    try:
+        from rclpy.experimental import EventsExecutor
+    except ImportError:
+        return SingleThreadedExecutor(context=context)
+    return EventsExecutor(context=context)
+
+
+def parse(argv):
+    p = argparse.ArgumentParser(prog="formation-agent-group", description=__doc__)
+    p.add_argument("--robots", required=True, help="ids A:B (A included, B excluded)")
+    p.add_argument("--poses", required=True, help="JSON file: {id: [x, y, theta]}")
+    return p.parse_args(argv)
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    ros_args = argv[argv.index("--ros-args"):] if "--ros-args" in argv else []
+    args = parse(argv[:len(argv) - len(ros_args)])
+    first, last = (int(x) for x in args.robots.split(":"))
+    with open(args.poses, encoding="utf-8") as fh:
+        poses = json.load(fh)
+    rclpy.init(args=["formation-agent-group", *ros_args])
+    nodes = []
+    try:
+        for i in range(first, last):
+            nodes.append(AgentNode(namespace=f"/robot_{i}", parameter_overrides=[
+                Parameter("robot_id", value=i),
+                Parameter("initial_pose", value=[float(v) for v in poses[str(i)]])]))
+    except params.ConfigError as exc:
+        rclpy.try_shutdown()
+        ros_params.exit_on_config_error("formation-agent-group", exc)
+    executor = make_executor()
+    for node in nodes:
+        executor.add_node(node)
+    try:
+        while rclpy.ok():       # EventsExecutor.spin() of rclpy 7.1 runs no callback: spin_once
+            executor.spin_once(timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        for node in nodes:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()
