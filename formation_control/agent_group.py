@@ -10,21 +10,11 @@ import json
 import sys
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.parameter import Parameter
 
 from . import params, ros_params
 from .agent_node import AgentNode
-
-
-def make_executor(context=None):
-    """rclpy's EventsExecutor where this rclpy has it (several times the callback rate of
-    the SingleThreadedExecutor with many nodes in one process, SPEC S7), else the latter."""
-    try:
-        from rclpy.experimental import EventsExecutor
-    except ImportError:
-        return SingleThreadedExecutor(context=context)
-    return EventsExecutor(context=context)
+from .spinning import spin
 
 
 def parse(argv):
@@ -51,14 +41,8 @@ def main(argv=None):
     except params.ConfigError as exc:
         rclpy.try_shutdown()
         ros_params.exit_on_config_error("formation-agent-group", exc)
-    executor = make_executor()
-    for node in nodes:
-        executor.add_node(node)
     try:
-        while rclpy.ok():       # EventsExecutor.spin() of rclpy 7.1 runs no callback: spin_once
-            executor.spin_once(timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        spin(nodes)
     finally:
         for node in nodes:
             node.destroy_node()

@@ -12,7 +12,6 @@ import time
 import numpy as np
 import rclpy
 from geometry_msgs.msg import Pose2D
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 
@@ -20,6 +19,7 @@ from . import params, ros_params, scenario
 from .control_loop import ControlLoop
 from .neighbours import from_list
 from .qos import GOAL_QOS, POSE_QOS
+from .spinning import spin
 
 AGENT_TABLE = (
     params.Param("robot_id", 0, int, "this robot's id i (topics /robot_<i>/...)", 0, 4095),
@@ -201,9 +201,7 @@ def main(args=None):
         rclpy.try_shutdown()
         ros_params.exit_on_config_error("formation-agent", exc)
     try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        spin([node])
     finally:
         node.destroy_node()
         rclpy.try_shutdown()

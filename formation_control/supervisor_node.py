@@ -15,7 +15,6 @@ import numpy as np
 import rclpy
 from geometry_msgs.msg import Pose2D
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.serialization import serialize_message
 from std_msgs.msg import Float64MultiArray, String
@@ -28,6 +27,7 @@ from .metrics import Metrics, goal_errors
 from .qos import GOAL_QOS, POSE_QOS
 from .recording import History
 from .run_records import RunRecords
+from .spinning import spin
 
 FORMATION_PARAMS = ("formation", "formation_radius", "formation_spacing", "formation_poses")
 SUPERVISOR_TABLE = (
@@ -254,10 +254,7 @@ def main(args=None):
         rclpy.try_shutdown()
         ros_params.exit_on_config_error("formation-supervisor", exc)
     try:
-        while rclpy.ok() and not node.finished:
-            rclpy.spin_once(node, timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        spin([node], done=lambda: node.finished)
     finally:
         node.finish()
         node.destroy_node()
