@@ -16,19 +16,15 @@ import shutil
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 
 import numpy as np
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from std_msgs.msg import Float64MultiArray
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "test"))
-from ros_harness import processes_in_domain  # noqa: E402
+from ros_harness import Probe, processes_in_domain  # noqa: E402
 
 from formation_control.agent_node import TELEMETRY  # noqa: E402
-from formation_control.qos import POSE_QOS  # noqa: E402
 from formation_control.ros_env import private_domain_env  # noqa: E402
 
 SEND = TELEMETRY.index("send_time")
@@ -39,29 +35,20 @@ class Listener:
     """Telemetry of every agent: (probe receive wall time, agent send wall time)."""
 
     def __init__(self, env, n):
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=int(env["ROS_DOMAIN_ID"]))
-        self.node = rclpy.create_node("bench_probe", context=self.context)
-        self.samples = {i: [] for i in range(n)}
+        self.probe = Probe(env)
+        self.wall_offset = time.time() - time.monotonic()
+        self.n = n
         for i in range(n):
-            self.node.create_subscription(
-                Float64MultiArray, f"/robot_{i}/telemetry",
-                lambda m, i=i: self.samples[i].append((time.time(), m.data[SEND])), POSE_QOS)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self.thread = threading.Thread(target=self._spin, daemon=True)
-        self.thread.start()
+            self.probe.record(f"/robot_{i}/telemetry", Float64MultiArray)
 
-    def _spin(self):
-        while self.context.ok():
-            try:
-                self.executor.spin_once(timeout_sec=0.05)
-            except Exception:
-                return
+    @property
+    def samples(self):
+        return {i: [(t + self.wall_offset, m.data[SEND])
+                    for t, m in self.probe.messages(f"/robot_{i}/telemetry")]
+                for i in range(self.n)}
 
     def close(self):
-        self.executor.shutdown(timeout_sec=1.0)
-        rclpy.try_shutdown(context=self.context)
+        self.probe.close()
 
 
 def cpu_seconds(pid):

@@ -9,12 +9,10 @@ import argparse
 import json
 import sys
 
-import rclpy
 from rclpy.parameter import Parameter
 
-from . import params, ros_params
 from .agent_node import AgentNode
-from .spinning import spin
+from .spinning import run
 
 
 def parse(argv):
@@ -31,22 +29,14 @@ def main(argv=None):
     first, last = (int(x) for x in args.robots.split(":"))
     with open(args.poses, encoding="utf-8") as fh:
         poses = json.load(fh)
-    rclpy.init(args=["formation-agent-group", *ros_args])
-    nodes = []
-    try:
-        for i in range(first, last):
-            nodes.append(AgentNode(namespace=f"/robot_{i}", parameter_overrides=[
-                Parameter("robot_id", value=i),
-                Parameter("initial_pose", value=[float(v) for v in poses[str(i)]])]))
-    except params.ConfigError as exc:
-        rclpy.try_shutdown()
-        ros_params.exit_on_config_error("formation-agent-group", exc)
-    try:
-        spin(nodes)
-    finally:
-        for node in nodes:
-            node.destroy_node()
-        rclpy.try_shutdown()
+
+    def make():
+        return [AgentNode(namespace=f"/robot_{i}", parameter_overrides=[
+            Parameter("robot_id", value=i),
+            Parameter("initial_pose", value=[float(v) for v in poses[str(i)]])])
+            for i in range(first, last)]
+
+    run("formation-agent-group", make, ["formation-agent-group", *ros_args])
 
 
 if __name__ == "__main__":

@@ -10,7 +10,6 @@ import random
 import time
 
 import numpy as np
-import rclpy
 from geometry_msgs.msg import Pose2D
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
@@ -19,7 +18,7 @@ from . import params, ros_params, scenario
 from .control_loop import ControlLoop
 from .neighbours import from_list
 from .qos import GOAL_QOS, POSE_QOS
-from .spinning import spin
+from .spinning import run
 
 AGENT_TABLE = (
     params.Param("robot_id", 0, int, "this robot's id i (topics /robot_<i>/...)", 0, 4095),
@@ -194,17 +193,7 @@ class AgentNode(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
-    try:
-        node = AgentNode()
-    except params.ConfigError as exc:
-        rclpy.try_shutdown()
-        ros_params.exit_on_config_error("formation-agent", exc)
-    try:
-        spin([node])
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run("formation-agent", lambda: [AgentNode()], args)
 
 
 if __name__ == "__main__":

@@ -12,7 +12,6 @@ import json
 import math
 
 import numpy as np
-import rclpy
 from geometry_msgs.msg import Pose2D
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
@@ -27,7 +26,7 @@ from .metrics import Metrics, goal_errors
 from .qos import GOAL_QOS, POSE_QOS
 from .recording import History
 from .run_records import RunRecords
-from .spinning import spin
+from .spinning import run
 
 FORMATION_PARAMS = ("formation", "formation_radius", "formation_spacing", "formation_poses")
 SUPERVISOR_TABLE = (
@@ -247,18 +246,14 @@ class SupervisorNode(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
-    try:
-        node = SupervisorNode()
-    except params.ConfigError as exc:
-        rclpy.try_shutdown()
-        ros_params.exit_on_config_error("formation-supervisor", exc)
-    try:
-        spin([node], done=lambda: node.finished)
-    finally:
-        node.finish()
-        node.destroy_node()
-        rclpy.try_shutdown()
+    nodes = []
+
+    def make():
+        nodes.append(SupervisorNode())
+        return nodes
+
+    run("formation-supervisor", make, args, done=lambda: nodes[0].finished,
+        at_exit=lambda: nodes[0].finish())
 
 
 if __name__ == "__main__":

@@ -3,7 +3,6 @@ in its own ROS_DOMAIN_ID on loopback-only discovery."""
 import json
 import shutil
 import subprocess
-import time
 
 import numpy as np
 import pytest
