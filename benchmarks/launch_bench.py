@@ -65,12 +65,13 @@ def peak_rss_mb(pid):
     return float("nan")
 
 
-def run(n, duration, rate_hz):
+def run(n, duration, rate_hz, per_process=1):
     env = private_domain_env()
     out = tempfile.mkdtemp(prefix=f"bench{n}_")
     listener = Listener(env, n)
     proc = subprocess.Popen([shutil.which("formation-launch"), "--num-robots", str(n),
                              "--duration", str(duration), "--rate-hz", str(rate_hz),
+                             "--agents-per-process", str(per_process),
                              "--out", os.path.join(out, "run")], env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
     cpu0, t_cpu0, peak = {}, None, {}
@@ -106,8 +107,8 @@ def run(n, duration, rate_hz):
         rates.append((len(sel) - 1) / (sel[-1, 1] - sel[0, 1]))
         jitter.extend(np.abs(np.diff(sel[:, 1]) - 1.0 / rate_hz))
         age.extend(sel[:, 0] - sel[:, 1])
-    agents = [c for p, c in cpu.items() if "formation_control.agent_node" in peak[p][0]]
-    sup = [c for p, c in cpu.items() if "formation_control.supervisor_node" in peak[p][0]]
+    agents = [c for p, c in cpu.items() if "formation_control.agent" in " ".join(peak[p][0])]
+    sup = [c for p, c in cpu.items() if "formation_control.supervisor_node" in " ".join(peak[p][0])]
     rss = [r for _, r in peak.values()]
     shutil.rmtree(out, ignore_errors=True)
     return {"n": n, "rate_mean": np.mean(rates), "rate_min": np.min(rates),
@@ -124,13 +125,14 @@ def main():
     p.add_argument("--sizes", type=int, nargs="+", default=[8, 16, 32])
     p.add_argument("--duration", type=float, default=30.0)
     p.add_argument("--rate-hz", type=float, default=50.0)
+    p.add_argument("--agents-per-process", type=int, default=1)
     args = p.parse_args()
-    print(f"rate {args.rate_hz:g} Hz, {args.duration:g} s runs, measured over the middle of "
-          "each run")
+    print(f"rate {args.rate_hz:g} Hz, {args.duration:g} s runs, {args.agents_per_process} agent(s) "
+          "per process, measured over the middle of each run")
     print(f"{'N':>4} {'rate mean/min [Hz]':>19} {'jitter p50/p99 [ms]':>20} "
           f"{'pose age p50/p99 [ms]':>22} {'CPU agent/sup/all [%]':>22} {'peak RSS [MB]':>14}")
     for n in args.sizes:
-        r = run(n, args.duration, args.rate_hz)
+        r = run(n, args.duration, args.rate_hz, args.agents_per_process)
         print(f"{n:>4} {r['rate_mean']:>9.1f} / {r['rate_min']:<7.1f} "
               f"{r['jitter_p50_ms']:>9.2f} / {r['jitter_p99_ms']:<8.2f} "
               f"{r['age_p50_ms']:>10.2f} / {r['age_p99_ms']:<9.2f} "
