@@ -24,9 +24,6 @@ class Neighbours:
         return cls(np.zeros((n, k, 2)), np.zeros((n, k)), np.full((n, k), np.inf),
                    np.full((n, k), -1, dtype=int), np.zeros((n, k), dtype=bool))
 
-    def count(self):
-        return self.mask.sum(axis=1)
-
 
 def sense(poses, radius, goals=None):
     """Neighbours of every robot within ``radius`` (spatial index, not all pairs).
