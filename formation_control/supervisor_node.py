@@ -41,6 +41,12 @@ SUPERVISOR_TABLE = (
 )
 
 
+def formation_overrides(changed):
+    """{name: value} of the formation parameters among ``changed`` ROS parameters."""
+    return {p.name: (list(p.value) if p.name == "formation_poses" else p.value)
+            for p in changed if p.name in FORMATION_PARAMS}
+
+
 class Robot:
     """The supervisor's view of one robot."""
 
@@ -105,9 +111,7 @@ class SupervisorNode(Node):
 
     def check_formation(self, changed):
         """Reject a formation that cannot be built, naming the parameter."""
-        overrides = {p.name: p.value for p in changed if p.name in FORMATION_PARAMS}
-        if overrides.get("formation_poses") is not None:
-            overrides["formation_poses"] = list(overrides["formation_poses"])
+        overrides = formation_overrides(changed)
         try:
             formations.make(params.validate(overrides, self.cfg))
         except params.ConfigError as exc:
@@ -115,8 +119,7 @@ class SupervisorNode(Node):
         return SetParametersResult(successful=True)
 
     def apply_formation(self, changed):
-        overrides = {p.name: (list(p.value) if p.name == "formation_poses" else p.value)
-                     for p in changed if p.name in FORMATION_PARAMS}
+        overrides = formation_overrides(changed)
         if not overrides:
             return
         self.cfg = params.validate(overrides, self.cfg)

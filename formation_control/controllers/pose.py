@@ -78,7 +78,7 @@ class PoseController(Law):
         ctx = _Context(self, q, goals, nbrs)
         self._transitions(t, q, goals, nbrs, ctx)
         ctx.targets(self)
-        s0 = ctx.speed_function(q)
+        s0 = ctx.speed_function(q, ctx.geometry)
         base = -self.cfg.gain_c * ctx.sign * np.tanh(ctx.gain * s0)
         alternate = base * self.last_v < 0.0
         self.rho = np.where(alternate, 0.5 * self.rho, np.minimum(1.0, 1.05 * self.rho))
@@ -243,11 +243,14 @@ class _Context:
         self.x_star = np.where(mode == BACKUP, -law.sigma * BACKUP_DISTANCE, 0.0)
         self.gain = np.where(self.line, G_LINE, G_POLAR)
         self.sign = np.where(self.line, 1.0, self.polar_sigma)
+        self.geometry = polar.polar(self._q, self.polar_target, self.polar_sigma)
 
-    def speed_function(self, q):
-        """S of each robot's mode potential plus the common barrier, in its driving frame."""
+    def speed_function(self, q, geometry=None):
+        """S of each robot's mode potential plus the common barrier, in its driving frame;
+        ``geometry``: the polar coordinates of ``q`` if already known."""
         force = collision_force(q[:, :2], self.nbrs, self.cfg.bump, s_goal=np.inf)
-        geometry = polar.polar(q, self.polar_target, self.polar_sigma)
+        if geometry is None:
+            geometry = polar.polar(q, self.polar_target, self.polar_sigma)
         s_polar = polar.speed_function(geometry, force, self.cfg.wheelbase)
         c, s = np.cos(self.goals[:, 2]), np.sin(self.goals[:, 2])
         xt = c * (q[:, 0] - self.goals[:, 0]) + s * (q[:, 1] - self.goals[:, 1])
@@ -258,8 +261,7 @@ class _Context:
     def steering(self, v):
         """phi_d = phi_max tanh(atan(d kappa) / phi_max) with the mode's curvature."""
         cfg = self.cfg
-        geometry = polar.polar(self._q, self.polar_target, self.polar_sigma)
-        kappa_polar = self.polar_sigma * polar.curvature(geometry, v * self.polar_sigma,
+        kappa_polar = self.polar_sigma * polar.curvature(self.geometry, v * self.polar_sigma,
                                                          self._q[:, :2], self.nbrs)
         motion = np.where(v != 0.0, np.sign(v), 1.0)
         look = 0.25 + 0.2 * np.abs(v)
