@@ -105,7 +105,7 @@ class AgentNode(Node):
         goal = np.array([[msg.x, msg.y, msg.theta]])
         if self.loop.goals is not None and np.array_equal(goal, self.loop.goals):
             return
-        self.loop.set_goals(goal)
+        self.loop.set_goals(goal, self._known_goals(goal))
         if self.t0 is None:
             self.t0 = self.get_clock().now()
         self.get_logger().info(f"goal ({msg.x:.3f}, {msg.y:.3f}, {msg.theta:.3f})")
@@ -143,9 +143,17 @@ class AgentNode(Node):
                 if p.pose is not None and p.heard_at >= horizon]
 
     def on_peer_goal(self, j, msg):
-        if pose_is_finite(msg):
-            self.peers[j].goal = (msg.x, msg.y)
-            self._update_goal_distances()
+        if not pose_is_finite(msg) or self.peers[j].goal == (msg.x, msg.y):
+            return
+        self.peers[j].goal = (msg.x, msg.y)
+        self._update_goal_distances()
+        if self.loop.goals is not None:
+            self.loop.set_known_goals(self._known_goals(self.loop.goals))
+
+    def _known_goals(self, own):
+        """Own goal position and every peer goal heard so far: (M, 2)."""
+        peers = [p.goal for p in self.peers.values() if p.goal is not None]
+        return np.array([tuple(own[0, :2])] + peers, dtype=float)
 
     def _update_goal_distances(self):
         """s_f = ||p_if - p_jf||^2 / 2 for every peer whose goal is known (SPEC S2)."""

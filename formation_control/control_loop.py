@@ -30,9 +30,15 @@ class ControlLoop:
     def steering(self):
         return self.model.steering(self.state)
 
-    def set_goals(self, goals):
+    def set_goals(self, goals, known_goals=None):
+        """New goals; ``known_goals`` (M, 2) the goal positions known besides (see Law.reset)."""
         self.goals = np.array(goals, dtype=float).reshape(len(self.state), 3)
-        self.law.reset(self.state, self.goals)
+        self.law.reset(self.state, self.goals, known_goals)
+
+    def set_known_goals(self, known_goals):
+        """Other robots' goal positions (M, 2) changed; the own goals are kept."""
+        if self.goals is not None:
+            self.law.replan(self.goals, known_goals)
 
     def control(self, t, nbrs):
         """The input for the current sample; zero until there is a goal."""

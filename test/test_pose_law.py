@@ -3,7 +3,7 @@ breaker, the paper's scenario, and the bounds that hold by construction."""
 import numpy as np
 import pytest
 
-from formation_control import params
+from formation_control import formations, params
 from formation_control.control_loop import ControlLoop
 from formation_control.controllers.pose import MODES, YIELD
 from formation_control.metrics import goal_errors
@@ -20,12 +20,20 @@ def docking_grid():
     return np.array(starts)
 
 
-def test_a_single_robot_docks_from_every_start_of_a_grid():
-    """No neighbours: 128 independent robots, vectorised; each reaches 1 cm / 1 deg and stays."""
+# goals 0.4 m beside the goal's heading line, ahead and behind: every docking path is an arc
+BLOCKING_GOALS = np.array([[0.0, 0.0], [-2.5, 0.4], [2.5, 0.4]])
+
+
+@pytest.mark.parametrize("known", [None, BLOCKING_GOALS], ids=["straight", "arc"])
+def test_a_single_robot_docks_from_every_start_of_a_grid(known):
+    """No neighbours: 128 independent robots, vectorised; each reaches 1 cm / 1 deg and stays
+    (docking along the goal's heading line, or along an arc when other goals block it)."""
     cfg = params.validate({})
     starts = docking_grid()
     goals = np.zeros((len(starts), 3))
-    loop = ControlLoop(cfg, starts, goals)
+    loop = ControlLoop(cfg, starts)
+    loop.set_goals(goals, known)
+    assert np.all((loop.law.k_dock != 0.0) == (known is not None))
     since = np.full(len(starts), np.nan)
     for k in range(60 * 50):
         loop.advance(loop.control(k * cfg.period, Neighbours.empty(len(starts))))
@@ -57,9 +65,22 @@ def test_two_robots_both_reach_their_goals_without_collision(initial, goals):
     assert s["collisions"] == 0 and s["min_separation"] >= min(1.0, start_gap) - 1e-9
 
 
+def test_two_neighbours_of_a_dense_polygon_dock_along_arcs():
+    """Goals 8 and 9 of the N = 32, R_f = 20 polygon: each heading line passes 0.38 m from
+    the other goal, inside the 1.5 m barrier (SPEC S4.3's N = 32 failure, reduced to two
+    robots; robot 1 starts on its goal). Both dock along arcs round each other."""
+    goals = formations.polygon(32, 20.0)[[8, 9]]
+    sim = pair([15.0, -1.0, 0.5, *goals[1]], [*goals[0], *goals[1]], 60)
+    assert np.all(sim.loop.law.k_dock != 0.0)
+    s = sim.summary()
+    assert s["converged"] and s["collisions"] == 0, s
+
+
 def test_the_deadlock_breaker_fires_and_is_recorded():
-    """Head-on, both robots stop at the barrier; robot 1 (the higher id) yields first."""
-    sim = pair(*HEAD_ON, 12)
+    """Antipodal goals, tail to tail: both stop at the barrier; robot 1 (the higher id)
+    yields first. (Head-on robots no longer meet: each one's goal lies on the other's
+    heading line, so both dock along arcs.)"""
+    sim = pair(*ANTIPODAL, 12)
     law = sim.loop.law
     yields = [e for e in law.events if e[3] == MODES[YIELD]]
     assert yields and yields[0][1] == 1 and 1.0 < yields[0][0] < 5.0

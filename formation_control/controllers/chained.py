@@ -21,7 +21,7 @@ class ChainedController(Law):
         super().__init__(cfg, n, ids)
         self.clamped = 0
 
-    def reset(self, states, goals):
+    def reset(self, states, goals, known_goals=None):
         self.clamped = 0
 
     def __call__(self, t, x, goals, nbrs):

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..dynamics import bicycle, rk4_step
 from ..potentials import collision_force, wrap_angle
-from . import polar
+from . import docking_path, polar
 from .base import Law
 
 STAGE, DOCK, BACKUP, YIELD = 0, 1, 2, 3
@@ -46,12 +46,14 @@ class PoseController(Law):
                        "limited_steps": 0}
         self.reset(np.zeros((n, 4)), np.zeros((n, 3)))
 
-    def reset(self, q, goals):
-        """New goals: drive direction sigma (forwards if behind the goal line), mode STAGE."""
+    def reset(self, q, goals, known_goals=None):
+        """New goals: drive direction sigma (forwards if behind the goal line), the docking
+        path (clear of the ``known_goals`` of others, default the rows of ``goals``), STAGE."""
         n = len(q)
         along = (np.cos(goals[:, 2]) * (q[:, 0] - goals[:, 0])
                  + np.sin(goals[:, 2]) * (q[:, 1] - goals[:, 1]))
         self.sigma = np.where(along < 0.0, 1.0, -1.0)
+        self.replan(goals, known_goals)
         self.mode = np.full(n, STAGE)
         self.switches = np.zeros(n, dtype=int)
         self.staging_extra = np.zeros(n)
@@ -62,6 +64,12 @@ class PoseController(Law):
         self.yield_target = np.zeros((n, 3))
         self.yield_sigma = np.ones(n)
         self.clock = None                 # per-robot timers start at the first sample
+
+    def replan(self, goals, known_goals=None):
+        """The docking paths, clear of the other known goals; modes are kept."""
+        # bent paths use at most half the steering limit: the rest is for tracking
+        k_max = 0.5 * np.tan(self.cfg.max_steering) / self.cfg.wheelbase
+        self.k_dock = docking_path.choose_curvature(goals, self.sigma, known_goals, k_max)
 
     def _start_clock(self, t, n):
         self.t_mode = np.full(n, t)
@@ -115,28 +123,29 @@ class PoseController(Law):
     def _transitions(self, t, q, goals, nbrs, ctx):
         mode, free = self.mode, self.switches < MAX_SWITCHES
         at_rest = np.abs(self.last_v) < REST_SPEED
-        xi = self.sigma * ctx.xt
+        xi = self.sigma * ctx.s
         self.lower_at = np.where(ctx.lower_in_range, t, self.lower_at)
         # STAGE -> DOCK inside the funnel behind the goal
         funnel = ((-(6.0 + 2.0 * self.staging_extra) < xi) & (xi < -0.5)
-                  & (np.abs(ctx.yt) < 0.12 * np.abs(xi))
-                  & (np.abs(ctx.dth) < np.minimum(np.radians(20.0), np.radians(7.0) * np.abs(xi))))
+                  & (np.abs(ctx.y) < 0.12 * np.abs(xi))
+                  & (np.abs(ctx.dth_path) < np.minimum(np.radians(20.0),
+                                                       np.radians(7.0) * np.abs(xi))))
         self._enter((mode == STAGE) & funnel & free, DOCK, t)
         self._push_back(t, ctx)
         # DOCK: a cusp when at rest on the goal but not yet within tolerance; off the line
         on_goal = (ctx.e_goal < POSITION_TOL) & (np.abs(ctx.dth) < HEADING_TOL)
-        cusp = (self.mode == DOCK) & at_rest & (np.abs(ctx.xt) < ALONG_TOL) & ~on_goal & free
+        cusp = (self.mode == DOCK) & at_rest & (np.abs(ctx.s) < ALONG_TOL) & ~on_goal & free
         self.backups += cusp
         self.totals["backups"] += int(cusp.sum())
         self._enter(cusp & (self.backups <= MAX_BACKUPS), BACKUP, t)
         self._enter(cusp & (self.backups > MAX_BACKUPS), STAGE, t)
-        off_line = (np.abs(ctx.yt) > np.maximum(1.0, 0.3 * np.abs(xi))) | \
-            (np.abs(ctx.dth) > np.radians(60.0))
+        off_line = (np.abs(ctx.y) > np.maximum(1.0, 0.3 * np.abs(xi))) | \
+            (np.abs(ctx.dth_path) > np.radians(60.0))
         # pushed aside while passing a neighbour is expected: the line is kept meanwhile
         self._enter((self.mode == DOCK) & off_line & ~ctx.sensed & free, STAGE, t)
         # BACKUP -> DOCK at the backup point, or stopped there
         x_back = -self.sigma * BACKUP_DISTANCE
-        back_done = (np.abs(ctx.xt - x_back) < 0.05) | (at_rest & (t - self.t_mode > 0.5))
+        back_done = (np.abs(ctx.s - x_back) < 0.05) | (at_rest & (t - self.t_mode > 0.5))
         self._enter((self.mode == BACKUP) & back_done & free, DOCK, t)
         # YIELD: the deadlock tie-break
         in_yield = t - self.t_mode
@@ -205,20 +214,18 @@ class PoseController(Law):
 
 
 class _Context:
-    """One sample's geometry: the goal frame, the neighbours, the mode targets."""
+    """One sample's geometry: the docking path frame, the neighbours, the mode targets."""
 
     def __init__(self, law, q, goals, nbrs):
         cfg = law.cfg
         self.cfg, self.goals, self.nbrs, self._q = cfg, goals, nbrs, q
-        c, s = np.cos(goals[:, 2]), np.sin(goals[:, 2])
-        dx, dy = q[:, 0] - goals[:, 0], q[:, 1] - goals[:, 1]
-        self.xt, self.yt = c * dx + s * dy, -s * dx + c * dy
+        self.k_dock, self.sigma = law.k_dock, law.sigma
+        self.s, self.y, self.dth_path, self.k_path = docking_path.frame(q, goals, self.k_dock,
+                                                                        self.sigma)
         self.dth = wrap_angle(q[:, 2] - goals[:, 2])
-        self.e_goal = np.hypot(dx, dy)
-        self.u_f = np.column_stack([c, s])
+        self.e_goal = np.hypot(q[:, 0] - goals[:, 0], q[:, 1] - goals[:, 1])
         staging = STAGING_DISTANCE + law.staging_extra
-        self.staging = np.column_stack([goals[:, :2] - (law.sigma * staging)[:, None] * self.u_f,
-                                        goals[:, 2]])
+        self.staging = docking_path.point(goals, self.k_dock, self.sigma, -self.sigma * staging)
         self.e_stage = np.hypot(*(self.staging[:, :2] - q[:, :2]).T)
         dist = np.where(nbrs.mask, np.hypot(*(nbrs.pos - q[:, None, :2]).transpose(2, 0, 1)),
                         np.inf)
@@ -231,7 +238,7 @@ class _Context:
     def distance_to_target(self, law):
         return np.select([law.mode == STAGE, law.mode == DOCK, law.mode == BACKUP],
                          [self.e_stage, self.e_goal,
-                          np.abs(self.xt + law.sigma * BACKUP_DISTANCE)], np.inf)
+                          np.abs(self.s + law.sigma * BACKUP_DISTANCE)], np.inf)
 
     def targets(self, law):
         """The mode's target: a pose for the polar law (STAGE, YIELD), a line point for
@@ -252,14 +259,16 @@ class _Context:
         if geometry is None:
             geometry = polar.polar(q, self.polar_target, self.polar_sigma)
         s_polar = polar.speed_function(geometry, force, self.cfg.wheelbase)
-        c, s = np.cos(self.goals[:, 2]), np.sin(self.goals[:, 2])
-        xt = c * (q[:, 0] - self.goals[:, 0]) + s * (q[:, 1] - self.goals[:, 1])
-        s_line = (LAM_DOCK * (xt - self.x_star) * np.cos(q[:, 2] - self.goals[:, 2])
+        along, lateral, dth, k = docking_path.frame(q, self.goals, self.k_dock, self.sigma)
+        # d/dt of lam_d (s - x*)^2 / 2 per unit speed: s' = cos(dth) / (1 - k y) (Frenet);
+        # exact wherever DOCK runs (|y| < 1 m, |k| <= 0.3 1/m: 1 - k y >= 0.7)
+        s_line = (LAM_DOCK * (along - self.x_star) * np.cos(dth)
+                  / np.maximum(1.0 - k * lateral, 0.1)
                   + force[:, 0] * np.cos(q[:, 2]) + force[:, 1] * np.sin(q[:, 2]))
         return np.where(self.line, s_line, s_polar)
 
     def steering(self, v):
-        """phi_d = phi_max tanh(atan(d kappa) / phi_max) with the mode's curvature."""
+        """phi_d = phi_max tanh(atan(d kappa) / phi_max) with the mode's curvature (S4.3)."""
         cfg = self.cfg
         kappa_polar = self.polar_sigma * polar.curvature(self.geometry, v * self.polar_sigma,
                                                          self._q[:, :2], self.nbrs)
@@ -267,10 +276,13 @@ class _Context:
         look = 0.25 + 0.2 * np.abs(v)
         heading_m = self._q[:, 2] + np.where(motion < 0, np.pi, 0.0)
         # keep right of neighbours ahead on the line: track a line shifted to the right
-        y_m = motion * self.yt + LANE_SHIFT * polar.right_hand(self._q[:, :2], heading_m,
+        y_m = motion * self.y + LANE_SHIFT * polar.right_hand(self._q[:, :2], heading_m,
                                                                 self.nbrs)
-        kappa_m = -KAPPA_MAX * np.tanh((y_m / look ** 2 + 2.0 * np.sin(self.dth) / look)
+        kappa_m = -KAPPA_MAX * np.tanh((y_m / look ** 2 + 2.0 * np.sin(self.dth_path) / look)
                                        / KAPPA_MAX)
-        kappa = np.where(self.line, motion * kappa_m, kappa_polar)
-        phi_max = cfg.max_steering
-        return phi_max * np.tanh(np.arctan(cfg.wheelbase * kappa) / phi_max)
+        kappa = np.where(self.line, self.k_path + motion * kappa_m, kappa_polar)
+        # a soft limit centred on the path's own steering angle phi_0 (0 off an arc), so that
+        # the arc is tracked without bias: phi_d = phi_0 + w tanh((atan(d kappa) - phi_0) / w)
+        phi_0 = np.where(self.line, np.arctan(cfg.wheelbase * self.k_path), 0.0)
+        width = cfg.max_steering - np.abs(phi_0)
+        return phi_0 + width * np.tanh((np.arctan(cfg.wheelbase * kappa) - phi_0) / width)

@@ -1,0 +1,96 @@
+"""The docking path of the `pose` law: the curve a robot follows onto its goal pose.
+
+In the goal frame (x~ along the goal heading u_f, y~ to its left) the path ends at the
+goal with the goal's heading. On the approach side (xi = sigma x~ < 0) it is an arc of
+signed curvature k for an arc length L_arc, then the straight tangent line at the arc's
+start; past the goal it is the goal's heading line. k = 0 is the goal's heading line
+itself. A robot's k is chosen once per goal set: straight when that line keeps clear of
+the other robots' goals, else the bent path that keeps the most clearance
+(docs/controller.md, "docking path").
+"""
+import numpy as np
+from scipy.spatial import cKDTree
+
+from ..potentials import wrap_angle
+
+ARC_LENGTH = 3.0                 # m, L_arc
+CURVATURE = 0.3                  # 1/m, |k| of a bent path (at most half the steering limit's)
+CLEARANCE = 2.0                  # m, wanted distance from another goal to the path
+CHECKED_LENGTH = 5.0             # m of path, from the goal back, checked for clearance
+
+
+def frame(q, goals, k, sigma):
+    """Path coordinates of poses ``q`` (N, >=3): arc length s (signed like x~, 0 at the
+    goal), lateral offset y (left of the path tangent), heading error dth, and the path
+    curvature at the projection."""
+    c, sn = np.cos(goals[:, 2]), np.sin(goals[:, 2])
+    dx, dy = q[:, 0] - goals[:, 0], q[:, 1] - goals[:, 1]
+    xt, yt = c * dx + sn * dy, -sn * dx + c * dy
+    dth = q[:, 2] - goals[:, 2]
+    if not np.any(k):
+        return xt, yt, wrap_angle(dth), np.zeros(len(q))
+    bent = k != 0.0
+    kk = np.where(bent, k, 1.0)
+    sgn = np.sign(kk)
+    ry = yt - 1.0 / kk
+    s_arc = np.arctan2(sgn * xt, -sgn * ry) / kk
+    y_arc = sgn * (1.0 / np.abs(kk) - np.hypot(xt, ry))
+    # past the arc's start: the tangent line there
+    s0 = -sigma * ARC_LENGTH
+    h0 = kk * s0
+    ch, sh = np.cos(h0), np.sin(h0)
+    ex, ey = xt - sh / kk, yt - (1.0 - ch) / kk
+    xi = sigma * s_arc
+    on_arc = bent & (xi <= 0.0) & (xi >= -ARC_LENGTH)
+    on_line = bent & (xi < -ARC_LENGTH)
+    s = np.where(on_arc, s_arc, np.where(on_line, s0 + ch * ex + sh * ey, xt))
+    y = np.where(on_arc, y_arc, np.where(on_line, ch * ey - sh * ex, yt))
+    heading = np.where(on_arc, k * s_arc, np.where(on_line, h0, 0.0))
+    return s, y, wrap_angle(dth - heading), np.where(on_arc, k, 0.0)
+
+
+def point(goals, k, sigma, s):
+    """The path pose (x, y, theta) at arc length ``s`` (signed like x~, sigma s <= 0)."""
+    kk = np.where(k != 0.0, k, 1.0)
+    s_arc = np.clip(sigma * s, -ARC_LENGTH, 0.0) * sigma
+    arc_x = np.where(k != 0.0, np.sin(kk * s_arc) / kk, s_arc)
+    arc_y = np.where(k != 0.0, (1.0 - np.cos(kk * s_arc)) / kk, 0.0)
+    h = k * s_arc
+    rest = s - s_arc
+    xt, yt = arc_x + rest * np.cos(h), arc_y + rest * np.sin(h)
+    c, sn = np.cos(goals[:, 2]), np.sin(goals[:, 2])
+    return np.column_stack([goals[:, 0] + c * xt - sn * yt, goals[:, 1] + sn * xt + c * yt,
+                            wrap_angle(goals[:, 2] + h)])
+
+
+def choose_curvature(goals, sigma, known=None, max_curvature=CURVATURE):
+    """Each robot's k: 0 if its path keeps CLEARANCE from every other known goal, else
+    whichever of 0, +k_b, -k_b keeps the most, k_b = min(CURVATURE, max_curvature).
+    ``known`` (M, 2) goal positions (default: the rows of ``goals``); a robot's own goal is
+    not an obstacle."""
+    known = goals[:, :2] if known is None else np.asarray(known, dtype=float).reshape(-1, 2)
+    n = len(goals)
+    if len(known) == 0:
+        return np.zeros(n)
+    tree = cKDTree(known)
+    k_b = min(CURVATURE, max_curvature)
+    ks = np.array([0.0, k_b, -k_b])
+    samples = np.linspace(0.0, CHECKED_LENGTH, 21)
+    clearance = np.empty((n, len(ks)))
+    for c, kc in enumerate(ks):
+        pts = np.stack([point(goals, np.full(n, kc), sigma, -sigma * d)[:, :2]
+                        for d in samples], axis=1)            # (N, samples, 2)
+        clearance[:, c] = _clearance(tree, known, pts, goals[:, :2])
+    best = np.argmax(clearance, axis=1)
+    return np.where(clearance[:, 0] >= CLEARANCE, 0.0, ks[best])
+
+
+def _clearance(tree, known, pts, own):
+    """Smallest distance from each robot's path samples to a known goal that is not its own."""
+    n, m, _ = pts.shape
+    k = min(2, len(known))
+    dist, idx = tree.query(pts.reshape(-1, 2), k=k)
+    dist, idx = dist.reshape(n, m, k), idx.reshape(n, m, k)
+    own_hit = np.all(np.isclose(known[idx], own[:, None, None, :], atol=1e-9), axis=-1)
+    dist = np.where(own_hit, np.inf, dist)
+    return dist.min(axis=(1, 2))
