@@ -3,14 +3,21 @@ rate, measured from outside by a probe node and /proc.
 
     python benchmarks/launch_bench.py                     # N = 8 16 32, 30 s each
     python benchmarks/launch_bench.py --sizes 8 --duration 20 --rate-hz 10
+    python benchmarks/launch_bench.py --sizes 64 --rate-hz 10 --agents-per-process 8 --shm
+
+The team is the issue's scaled scenario: goals on a circle of radius max(10, 0.625 N) m
+(10 m at N = 8 and 16, 20 m at 32, 40 m at 64), starts in a disc of radius sqrt(N/8) m.
 
 Per run: the achieved control rate of each agent (mean and min over agents), the control
 loop's jitter (p50/p99 of the interval between an agent's telemetry samples, stamped with
 the agent's own clock), the pose age (probe receive time minus the send time the agent
 stamps on its telemetry side channel, published with the same QoS right after the pose),
-CPU % of the agents and the supervisor, and peak RSS. Figures only.
+CPU % of the agents and the supervisor, peak RSS, whether every agent held >= 95 % of the
+rate, and the run's outcome from its summary.json. Figures only.
 """
 import argparse
+import json
+import math
 import os
 import shutil
 import subprocess
@@ -19,6 +26,7 @@ import tempfile
 import time
 
 import numpy as np
+import yaml
 from std_msgs.msg import Float64MultiArray
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "test"))
@@ -65,13 +73,23 @@ def peak_rss_mb(pid):
     return float("nan")
 
 
-def run(n, duration, rate_hz, per_process=1):
+def scaled_config(folder, n):
+    """The issue's scaled team: goals on radius max(10, 0.625 N), starts in radius sqrt(N/8)."""
+    path = os.path.join(folder, "team.yaml")
+    with open(path, "w", encoding="utf-8") as fh:
+        yaml.safe_dump({"/**": {"ros__parameters": {
+            "formation_radius": max(10.0, 0.625 * n), "init_radius": math.sqrt(n / 8.0)}}}, fh)
+    return path
+
+
+def run(n, duration, rate_hz, per_process=1, shm=False):
     env = private_domain_env()
     out = tempfile.mkdtemp(prefix=f"bench{n}_")
     listener = Listener(env, n)
     proc = subprocess.Popen([shutil.which("formation-launch"), "--num-robots", str(n),
                              "--duration", str(duration), "--rate-hz", str(rate_hz),
                              "--agents-per-process", str(per_process),
+                             "--config", scaled_config(out, n), *(["--shm"] if shm else []),
                              "--out", os.path.join(out, "run")], env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
     cpu0, t_cpu0, peak = {}, None, {}
@@ -110,13 +128,20 @@ def run(n, duration, rate_hz, per_process=1):
     agents = [c for p, c in cpu.items() if "formation_control.agent" in " ".join(peak[p][0])]
     sup = [c for p, c in cpu.items() if "formation_control.supervisor_node" in " ".join(peak[p][0])]
     rss = [r for _, r in peak.values()]
+    try:
+        with open(os.path.join(out, "run", "summary.json"), encoding="utf-8") as fh:
+            outcome = json.load(fh)
+    except (OSError, ValueError):
+        outcome = {}
     shutil.rmtree(out, ignore_errors=True)
     return {"n": n, "rate_mean": np.mean(rates), "rate_min": np.min(rates),
             "jitter_p50_ms": 1e3 * np.percentile(jitter, 50),
             "jitter_p99_ms": 1e3 * np.percentile(jitter, 99),
             "age_p50_ms": 1e3 * np.percentile(age, 50), "age_p99_ms": 1e3 * np.percentile(age, 99),
             "agent_cpu_pct": 100 * np.mean(agents), "all_cpu_pct": 100 * sum(cpu.values()),
-            "supervisor_cpu_pct": 100 * sum(sup), "peak_rss_mb": max(rss)}
+            "supervisor_cpu_pct": 100 * sum(sup), "peak_rss_mb": max(rss),
+            "holds": np.min(rates) >= 0.95 * rate_hz, "converged": outcome.get("converged"),
+            "t_conv": outcome.get("t_conv"), "min_separation": outcome.get("min_separation")}
 
 
 def main():
@@ -126,18 +151,26 @@ def main():
     p.add_argument("--duration", type=float, default=30.0)
     p.add_argument("--rate-hz", type=float, default=50.0)
     p.add_argument("--agents-per-process", type=int, default=1)
+    p.add_argument("--shm", action="store_true", help="formation-launch --shm")
     args = p.parse_args()
     print(f"rate {args.rate_hz:g} Hz, {args.duration:g} s runs, {args.agents_per_process} agent(s) "
-          "per process, measured over the middle of each run")
+          f"per process{', shared memory' if args.shm else ''}, measured over the middle of "
+          "each run")
     print(f"{'N':>4} {'rate mean/min [Hz]':>19} {'jitter p50/p99 [ms]':>20} "
-          f"{'pose age p50/p99 [ms]':>22} {'CPU agent/sup/all [%]':>22} {'peak RSS [MB]':>14}")
+          f"{'pose age p50/p99 [ms]':>22} {'CPU agent/sup/all [%]':>22} {'peak RSS [MB]':>14}"
+          f" {'>=95%':>6}  outcome")
     for n in args.sizes:
-        r = run(n, args.duration, args.rate_hz, args.agents_per_process)
+        r = run(n, args.duration, args.rate_hz, args.agents_per_process, args.shm)
+        outcome = ("converged, t_conv %.1f s" % r["t_conv"] if r["converged"]
+                   else "not converged" if r["converged"] is False else "no summary")
+        if r["min_separation"] is not None:
+            outcome += f", min separation {r['min_separation']:.3f} m"
         print(f"{n:>4} {r['rate_mean']:>9.1f} / {r['rate_min']:<7.1f} "
               f"{r['jitter_p50_ms']:>9.2f} / {r['jitter_p99_ms']:<8.2f} "
               f"{r['age_p50_ms']:>10.2f} / {r['age_p99_ms']:<9.2f} "
               f"{r['agent_cpu_pct']:>6.1f} / {r['supervisor_cpu_pct']:.1f} / "
-              f"{r['all_cpu_pct']:<6.0f} {r['peak_rss_mb']:>10.0f}", flush=True)
+              f"{r['all_cpu_pct']:<6.0f} {r['peak_rss_mb']:>10.0f} "
+              f"{'yes' if r['holds'] else 'no':>6}  {outcome}", flush=True)
 
 
 if __name__ == "__main__":

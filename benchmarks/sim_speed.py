@@ -44,7 +44,9 @@ def per_robot(n, seconds):
     """Baseline: each robot its own law instance (as in an agent node), its neighbours found
     by a Python loop over all robots, its dynamics integrated alone."""
     cfg, start, goals = team(n)
-    robots = [ControlLoop(cfg, start[i:i + 1], goals[i:i + 1], ids=[i]) for i in range(n)]
+    robots = [ControlLoop(cfg, start[i:i + 1], ids=[i]) for i in range(n)]
+    for i, robot in enumerate(robots):
+        robot.set_goals(goals[i:i + 1], goals[:, :2])     # every goal known, as in the node
     r2 = cfg.sensing_radius ** 2
     steps, t0 = 0, time.perf_counter()
     while time.perf_counter() - t0 < seconds:

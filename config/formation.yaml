@@ -14,7 +14,7 @@
     wheelbase: 1.0            # m
     max_steering: 0.55        # rad
     rate_hz: 50.0             # control rate, input held between samples
-    integration_step: 0.005   # s, largest RK4 sub-step
+    integration_step: 0.005   # s, largest integration sub-interval
     formation: polygon        # polygon | line | grid | poses
     formation_radius: 10.0    # m
     formation_spacing: 3.0    # m

@@ -79,6 +79,7 @@ class AgentNode(Node):
         self.delayed = collections.deque()  # (release time [ns], j, pose) with debug_delay
         self.rng = random.Random(self.robot_id)
         self.t0 = None
+        self.last_plan = ""
         self.last_tick = None
         self.last_u = np.zeros((1, 2))
         self.create_timer(self.cfg.period, self.tick)
@@ -109,6 +110,7 @@ class AgentNode(Node):
         if self.t0 is None:
             self.t0 = self.get_clock().now()
         self.get_logger().info(f"goal ({msg.x:.3f}, {msg.y:.3f}, {msg.theta:.3f})")
+        self._log_plan()
         self._update_goal_distances()
 
     def on_peer_pose(self, j, msg):
@@ -149,6 +151,13 @@ class AgentNode(Node):
         self._update_goal_distances()
         if self.loop.goals is not None:
             self.loop.set_known_goals(self._known_goals(self.loop.goals))
+            self._log_plan()
+
+    def _log_plan(self):
+        plan = self.loop.law.plan()
+        if plan and plan != self.last_plan:
+            self.get_logger().info(plan)
+        self.last_plan = plan
 
     def _known_goals(self, own):
         """Own goal position and every peer goal heard so far: (M, 2)."""

@@ -1,12 +1,11 @@
 """Sampled-data control, shared by the simulator and the agent node.
 
 At each sample the law computes the input from the state at that instant; the
-input is then held (zero-order hold) while RK4 integrates one period.
+input is then held (zero-order hold) while the model integrates one period.
 """
 import numpy as np
 
 from . import controllers, models
-from .dynamics import hold
 
 
 class ControlLoop:
@@ -49,5 +48,6 @@ class ControlLoop:
     def advance(self, u, period=None):
         """Hold ``u`` for ``period`` seconds (default one control period)."""
         cfg = self.cfg
-        self.state = hold(self.model.f, self.state, u, cfg.period if period is None else period,
-                          cfg.integration_step, self.model.params)
+        self.state = self.model.advance(self.state, u,
+                                        cfg.period if period is None else period,
+                                        cfg.integration_step)

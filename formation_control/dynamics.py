@@ -2,8 +2,10 @@
 
 A model is a function ``f(x, u, params) -> x'`` on (N, n) states and (N, 2)
 inputs. ``hold`` integrates one sampled-data interval with the input held
-constant (zero-order hold), in RK4 sub-steps of at most ``max_step``.
+constant (zero-order hold), in RK4 sub-steps of at most ``max_step``; the bicycle
+has its own, near-exact ``bicycle_flow`` for the same interval.
 """
+import functools
 import math
 
 import numpy as np
@@ -19,6 +21,54 @@ def bicycle(q, u, wheelbase):
     dq[:, 2] /= wheelbase
     dq[:, 3] = u[:, 1]
     return dq
+
+
+GAUSS_NODES, GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(3)
+
+
+def bicycle_flow(q, u, period, max_step, wheelbase, phi_stop):
+    """The bicycle (eq. 23) with (V, omega) held for ``period`` and the steering against a
+    stop at +-``phi_stop``: phi = clip(phi0 + omega t) and th = th0 + (V/d) int_0^t tan(phi)
+    in closed form, x and y by 3-node Gauss-Legendre on sub-intervals <= ``max_step``, all
+    sub-intervals in one vectorised pass."""
+    t, weights = _quadrature(period, max_step)
+    th = _heading(q, u, t, wheelbase, phi_stop)
+    v = u[:, 0]
+    out = np.empty_like(q)
+    out[:, 0] = q[:, 0] + v * (np.cos(th[:, :-1]) @ weights)
+    out[:, 1] = q[:, 1] + v * (np.sin(th[:, :-1]) @ weights)
+    out[:, 2] = th[:, -1]
+    out[:, 3] = np.clip(q[:, 3] + u[:, 1] * period, -phi_stop, phi_stop)
+    return out
+
+
+@functools.lru_cache(maxsize=64)
+def _quadrature(period, max_step):
+    """Gauss-Legendre nodes on equal sub-intervals <= max_step, then ``period`` itself (1, M+1);
+    the weights of the nodes (M,)."""
+    steps = max(1, math.ceil(period / max_step - 1e-9))
+    h = period / steps
+    t = ((np.arange(steps)[:, None] + 0.5 * (GAUSS_NODES + 1.0)) * h).ravel()
+    return np.append(t, period)[None, :], np.tile(0.5 * h * GAUSS_WEIGHTS, steps)
+
+
+def _heading(q, u, t, wheelbase, phi_stop):
+    """th at times t (1, M), (N, M): int_0^t tan(phi0 + w s) ds = -log1p(cos(w t) - 1 -
+    tan(phi0) sin(w t)) / w up to the stop (t tan(phi0) for w = 0), then tan(+-phi_stop)
+    per second."""
+    phi0, w = q[:, 3:4], u[:, 1:2]
+    tan0 = np.tan(phi0)
+    straight = w == 0.0
+    ws = np.where(straight, 1.0, w)
+    stop = np.where(w > 0.0, phi_stop, -phi_stop)
+    t_stop = np.where(straight, np.inf, (stop - phi0) / ws)
+    blocked = np.any(t_stop < t[0, -1])
+    t_free = np.minimum(t, np.maximum(t_stop, 0.0)) if blocked else t
+    integral = -np.log1p(-2.0 * np.sin(0.5 * ws * t_free) ** 2 - tan0 * np.sin(ws * t_free)) / ws
+    if blocked:
+        integral += np.tan(stop) * (t - t_free)
+    integral = np.where(straight, t * tan0, integral)
+    return q[:, 2:3] + u[:, 0:1] / wheelbase * integral
 
 
 def chained(z, u, _params=None):

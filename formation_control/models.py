@@ -1,7 +1,7 @@
 """Robot models the simulator and the agent node can integrate.
 
 A model maps between its state vector and the planar pose (x, y, theta) that
-robots publish and sense, and names its dynamics for :func:`dynamics.hold`.
+robots publish and sense, and integrates itself over a sampled-data interval.
 """
 import numpy as np
 
@@ -10,15 +10,18 @@ from .potentials import wrap_angle
 
 
 class Car:
-    """Bicycle model q = (x, y, theta, phi), inputs (V, omega) (eq. 23)."""
+    """Bicycle model q = (x, y, theta, phi), inputs (V, omega) (eq. 23), the steering
+    against a mechanical stop at +-phi_max."""
 
     name = "car"
     dim = 4
 
-    def __init__(self, wheelbase):
-        self.params = wheelbase
+    def __init__(self, wheelbase, max_steering):
+        self.wheelbase, self.max_steering = wheelbase, max_steering
 
-    f = staticmethod(dynamics.bicycle)
+    def advance(self, q, u, period, max_step):
+        """``u`` held for ``period`` s (near-exact flow, sub-intervals <= ``max_step``)."""
+        return dynamics.bicycle_flow(q, u, period, max_step, self.wheelbase, self.max_steering)
 
     def initial(self, poses):
         poses = np.asarray(poses, dtype=float)
@@ -41,9 +44,11 @@ class Chained:
 
     def __init__(self, n):
         self.dim = n
-        self.params = None
 
-    f = staticmethod(dynamics.chained)
+    @staticmethod
+    def advance(z, u, period, max_step):
+        """``u`` held for ``period`` s, RK4 sub-steps <= ``max_step``."""
+        return dynamics.hold(dynamics.chained, z, u, period, max_step, None)
 
     def initial(self, poses):
         poses = np.asarray(poses, dtype=float)
@@ -62,4 +67,5 @@ class Chained:
 
 
 def make(cfg):
-    return Car(cfg.wheelbase) if cfg.model == "car" else Chained(cfg.chain_states)
+    return (Car(cfg.wheelbase, cfg.max_steering) if cfg.model == "car"
+            else Chained(cfg.chain_states))

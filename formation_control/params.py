@@ -90,7 +90,7 @@ TABLE = (
     Param("wheelbase", 1.0, float, "wheelbase d [m]", 0.0, 100.0, True),
     Param("max_steering", 0.55, float, "steering limit phi_max [rad] (pose law)", 0.0, 1.5, True),
     Param("rate_hz", 50.0, float, "control rate [Hz]: input held between samples", 0.0, 1000.0, True),
-    Param("integration_step", 0.005, float, "largest RK4 sub-step [s]", 0.0, 0.01, True),
+    Param("integration_step", 0.005, float, "largest integration sub-interval [s]", 0.0, 0.01, True),
     Param("formation", "polygon", str, "goal formation", choices=FORMATIONS),
     Param("formation_radius", 10.0, float, "polygon radius R_f [m]", 0.0, 1e5, True),
     Param("formation_spacing", 3.0, float, "line and grid spacing [m]", 0.0, 1e4, True),

@@ -85,3 +85,23 @@ def test_a_neighbour_inside_the_radius_deflects_outside_changes_nothing(ros_env,
     far = drive(ros_env, probe, neighbour=(2.5, 3.0), seconds=5.0)
     assert np.abs(far[:, 1]).max() < 1e-9              # 3 m away: never sensed, still straight
     assert path_gap(far, alone) < 0.01
+
+
+def test_a_peer_goal_beside_the_heading_line_bends_the_docking_path(ros_env, probe):
+    """Robot 1's goal (published like the supervisor's, latched) lies 0.4 m beside robot 0's
+    heading line, 2 m behind its goal: robot 0 plans an arc, says so, and drives it."""
+    probe.record("/robot_0/pose")
+    probe.publisher("/robot_1/goal", latched=True).publish(Pose2D(x=6.0, y=0.4, theta=0.0))
+    goal_pub = probe.publisher("/robot_0/goal", latched=True)
+    proc = agent(ros_env, 0, 2, [0.0, 0.0, 0.0])
+    try:
+        assert probe.wait_for(lambda: probe.messages("/robot_0/pose"), 20), "no pose published"
+        goal_pub.publish(GOAL)
+        start = len(probe.messages("/robot_0/pose"))
+        probe.wait_for(lambda: len(probe.messages("/robot_0/pose")) - start > 6 * 50, 26)
+    finally:
+        stop(proc)
+    log = proc.stdout.read()
+    assert "docking forwards along an arc, k = -0.30 1/m" in log, log
+    ys = [m.y for _, m in probe.messages("/robot_0/pose")[start:]]
+    assert min(ys) < -0.5          # off the heading line, toward the arc's start on the right

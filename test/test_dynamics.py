@@ -1,4 +1,5 @@
-"""Robot models, RK4 under a held input, and the chained-form transformation (SPEC S1, S4.2)."""
+"""Robot models, their flow under a held input (the bicycle's closed form + quadrature, RK4),
+and the chained-form transformation (SPEC S1, S4.2)."""
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -18,6 +19,34 @@ def test_straight_line_and_circle_closed_forms():
     r = D / np.tan(0.4)                                  # turning radius
     ang = 2.0 / r
     np.testing.assert_allclose(q[1, :3], [r * np.sin(ang), r * (1 - np.cos(ang)), ang], atol=1e-9)
+
+
+STOP = 1.5       # rad, a steering stop out of reach of the inputs below
+
+
+def test_the_bicycle_flow_matches_fine_rk4():
+    """Random states and held inputs, omega = 0 and tiny omega included; 20 ms to 0.2 s."""
+    rng = np.random.default_rng(1)
+    q = np.column_stack([rng.normal(size=(60, 3)), rng.uniform(-0.55, 0.55, 60)])
+    u = rng.uniform(-2, 2, (60, 2))
+    u[:5, 1], u[5:10, 1] = 0.0, 1e-11
+    for period in (0.02, 0.1, 0.2):
+        fine = dynamics.hold(dynamics.bicycle, q, u, period, 1e-4, D)
+        flow = dynamics.bicycle_flow(q, u, period, 0.005, D, STOP)
+        np.testing.assert_allclose(flow, fine, atol=1e-12)
+
+
+def test_the_steering_stops_at_its_limit_and_the_car_then_circles():
+    """phi0 = 0.5, omega = 1 against a stop at 0.55: phi reaches it after 0.05 s, then the car
+    drives the circle of radius d / tan(0.55)."""
+    q0, u = np.array([[0.0, 0.0, 0.0, 0.5]]), np.array([[1.0, 1.0]])
+    at_stop = dynamics.bicycle_flow(q0, u, 0.05, 0.005, D, 0.55)
+    assert at_stop[0, 3] == pytest.approx(0.55)
+    later = dynamics.bicycle_flow(q0, u, 1.05, 0.005, D, 0.55)
+    circle = dynamics.bicycle_flow(at_stop, np.array([[1.0, 0.0]]), 1.0, 0.005, D, 0.55)
+    np.testing.assert_allclose(later, circle, atol=1e-12)
+    assert np.isfinite(dynamics.bicycle_flow(q0, np.array([[2.0, 2.0]]), 10.0, 0.005, D,
+                                             0.55)).all()
 
 
 def test_rk4_is_fourth_order():

@@ -22,5 +22,9 @@ class Law:
     def replan(self, goals, known_goals=None):
         """Other robots' goals changed (``known_goals`` as in reset); the robots' own did not."""
 
+    def plan(self, i=0):
+        """A line on robot i's current plan, for a log; empty for a law without one."""
+        return ""
+
     def stats(self):
         return {}

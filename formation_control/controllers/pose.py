@@ -8,7 +8,7 @@ keeps robots apart. The step limiter mu and the chatter damper rho only shrink |
 """
 import numpy as np
 
-from ..dynamics import bicycle, rk4_step
+from ..dynamics import bicycle_flow
 from ..potentials import collision_force, wrap_angle
 from . import docking_path, polar
 from .base import Law
@@ -71,6 +71,14 @@ class PoseController(Law):
         k_max = 0.5 * np.tan(self.cfg.max_steering) / self.cfg.wheelbase
         self.k_dock = docking_path.choose_curvature(goals, self.sigma, known_goals, k_max)
 
+    def plan(self, i=0):
+        k = self.k_dock[i]
+        drive = "forwards" if self.sigma[i] > 0 else "in reverse"
+        if k == 0.0:
+            return f"docking {drive} along the goal's heading line"
+        return (f"docking {drive} along an arc, k = {k:+.2f} 1/m: another goal lies within "
+                f"{docking_path.CLEARANCE:g} m of the heading line")
+
     def _start_clock(self, t, n):
         self.t_mode = np.full(n, t)
         self.fast_at = np.full(n, t)      # last time |V| >= STUCK_SPEED
@@ -86,7 +94,7 @@ class PoseController(Law):
         ctx = _Context(self, q, goals, nbrs)
         self._transitions(t, q, goals, nbrs, ctx)
         ctx.targets(self)
-        s0 = ctx.speed_function(q, ctx.geometry)
+        s0 = ctx.speed_function(q, current=True)
         base = -self.cfg.gain_c * ctx.sign * np.tanh(ctx.gain * s0)
         alternate = base * self.last_v < 0.0
         self.rho = np.where(alternate, 0.5 * self.rho, np.minimum(1.0, 1.05 * self.rho))
@@ -102,8 +110,9 @@ class PoseController(Law):
         (two secant steps, neighbours frozen)."""
         def s_at(m):
             u = np.column_stack([m * v, omega])
-            return ctx.speed_function(rk4_step(bicycle, q, u, self.cfg.period,
-                                               self.cfg.wheelbase))
+            cfg = self.cfg
+            return ctx.speed_function(bicycle_flow(q, u, cfg.period, cfg.integration_step,
+                                                   cfg.wheelbase, cfg.max_steering))
         s1 = s_at(np.ones(len(q)))
         cross = s0 * s1 < 0.0
         if not np.any(cross):
@@ -236,9 +245,10 @@ class _Context:
         self.sensed = np.any(nbrs.mask, axis=1)
 
     def distance_to_target(self, law):
-        return np.select([law.mode == STAGE, law.mode == DOCK, law.mode == BACKUP],
-                         [self.e_stage, self.e_goal,
-                          np.abs(self.s + law.sigma * BACKUP_DISTANCE)], np.inf)
+        mode = law.mode
+        return np.where(mode == STAGE, self.e_stage, np.where(
+            mode == DOCK, self.e_goal, np.where(
+                mode == BACKUP, np.abs(self.s + law.sigma * BACKUP_DISTANCE), np.inf)))
 
     def targets(self, law):
         """The mode's target: a pose for the polar law (STAGE, YIELD), a line point for
@@ -250,39 +260,62 @@ class _Context:
         self.x_star = np.where(mode == BACKUP, -law.sigma * BACKUP_DISTANCE, 0.0)
         self.gain = np.where(self.line, G_LINE, G_POLAR)
         self.sign = np.where(self.line, 1.0, self.polar_sigma)
-        self.geometry = polar.polar(self._q, self.polar_target, self.polar_sigma)
+        self.geometry = (None if self.line.all()      # only the polar modes need it
+                         else polar.polar(self._q, self.polar_target, self.polar_sigma))
 
-    def speed_function(self, q, geometry=None):
+    def speed_function(self, q, current=False):
         """S of each robot's mode potential plus the common barrier, in its driving frame;
-        ``geometry``: the polar coordinates of ``q`` if already known."""
+        ``current``: ``q`` is this sample's state (its geometry is known)."""
         force = collision_force(q[:, :2], self.nbrs, self.cfg.bump, s_goal=np.inf)
-        if geometry is None:
-            geometry = polar.polar(q, self.polar_target, self.polar_sigma)
-        s_polar = polar.speed_function(geometry, force, self.cfg.wheelbase)
-        along, lateral, dth, k = docking_path.frame(q, self.goals, self.k_dock, self.sigma)
-        # d/dt of lam_d (s - x*)^2 / 2 per unit speed: s' = cos(dth) / (1 - k y) (Frenet);
-        # exact wherever DOCK runs (|y| < 1 m, |k| <= 0.3 1/m: 1 - k y >= 0.7)
-        s_line = (LAM_DOCK * (along - self.x_star) * np.cos(dth)
-                  / np.maximum(1.0 - k * lateral, 0.1)
-                  + force[:, 0] * np.cos(q[:, 2]) + force[:, 1] * np.sin(q[:, 2]))
-        return np.where(self.line, s_line, s_polar)
+
+        def on_polar():
+            g = self.geometry if current else polar.polar(q, self.polar_target,
+                                                          self.polar_sigma)
+            return polar.speed_function(g, force, self.cfg.wheelbase)
+
+        def on_line():
+            along, lateral, dth, k = ((self.s, self.y, self.dth_path, self.k_path) if current
+                                      else docking_path.frame(q, self.goals, self.k_dock,
+                                                              self.sigma))
+            # d/dt of lam_d (s - x*)^2 / 2 per unit speed: s' = cos(dth) / (1 - k y) (Frenet);
+            # exact wherever DOCK runs (|y| < 1 m, |k| <= 0.3 1/m: 1 - k y >= 0.7)
+            return (LAM_DOCK * (along - self.x_star) * np.cos(dth)
+                    / np.maximum(1.0 - k * lateral, 0.1)
+                    + force[:, 0] * np.cos(q[:, 2]) + force[:, 1] * np.sin(q[:, 2]))
+
+        return _lazy(self.line, on_line, on_polar)
 
     def steering(self, v):
         """phi_d = phi_max tanh(atan(d kappa) / phi_max) with the mode's curvature (S4.3)."""
         cfg = self.cfg
-        kappa_polar = self.polar_sigma * polar.curvature(self.geometry, v * self.polar_sigma,
-                                                         self._q[:, :2], self.nbrs)
         motion = np.where(v != 0.0, np.sign(v), 1.0)
-        look = 0.25 + 0.2 * np.abs(v)
-        heading_m = self._q[:, 2] + np.where(motion < 0, np.pi, 0.0)
-        # keep right of neighbours ahead on the line: track a line shifted to the right
-        y_m = motion * self.y + LANE_SHIFT * polar.right_hand(self._q[:, :2], heading_m,
-                                                                self.nbrs)
-        kappa_m = -KAPPA_MAX * np.tanh((y_m / look ** 2 + 2.0 * np.sin(self.dth_path) / look)
-                                       / KAPPA_MAX)
-        kappa = np.where(self.line, self.k_path + motion * kappa_m, kappa_polar)
+
+        def on_polar():
+            return self.polar_sigma * polar.curvature(self.geometry, v * self.polar_sigma,
+                                                      self._q[:, :2], self.nbrs)
+
+        def on_line():
+            look = 0.25 + 0.2 * np.abs(v)
+            heading_m = self._q[:, 2] + np.where(motion < 0, np.pi, 0.0)
+            # keep right of neighbours ahead on the line: track a line shifted to the right
+            y_m = motion * self.y + LANE_SHIFT * polar.right_hand(self._q[:, :2], heading_m,
+                                                                    self.nbrs)
+            kappa_m = -KAPPA_MAX * np.tanh(
+                (y_m / look ** 2 + 2.0 * np.sin(self.dth_path) / look) / KAPPA_MAX)
+            return self.k_path + motion * kappa_m
+
+        kappa = _lazy(self.line, on_line, on_polar)
         # a soft limit centred on the path's own steering angle phi_0 (0 off an arc), so that
         # the arc is tracked without bias: phi_d = phi_0 + w tanh((atan(d kappa) - phi_0) / w)
         phi_0 = np.where(self.line, np.arctan(cfg.wheelbase * self.k_path), 0.0)
         width = cfg.max_steering - np.abs(phi_0)
         return phi_0 + width * np.tanh((np.arctan(cfg.wheelbase * kappa) - phi_0) / width)
+
+
+def _lazy(mask, when_true, when_false):
+    """np.where(mask, when_true(), when_false()), calling only the branches some robot needs."""
+    if mask.all():
+        return when_true()
+    if not mask.any():
+        return when_false()
+    return np.where(mask, when_true(), when_false())
