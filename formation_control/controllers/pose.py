@@ -20,6 +20,7 @@ STAGING_DISTANCE = 3.0      # m behind the goal on its heading line
 PUSH_BACK, MAX_PUSH_BACKS, NO_PROGRESS_S, STAGING_NEAR = 2.0, 3, 4.0, 1.5
 LAM_DOCK = 0.5              # line potential lam_d (x~ - x*)^2 / 2
 BACKUP_DISTANCE, MAX_BACKUPS = 1.5, 6
+BACKUP_MAX_OFFSET, BACKUP_MAX_TURN = 0.15, np.radians(10.0)   # m, rad: a cusp's BACKUP
 KAPPA_MAX = 0.58            # 1/m, docking curvature limit
 LANE_SHIFT = 1.5            # m per unit right-hand weight: passing a neighbour ahead in DOCK
 G_POLAR, G_LINE = 1.0, 10.0
@@ -146,8 +147,11 @@ class PoseController(Law):
         cusp = (self.mode == DOCK) & at_rest & (np.abs(ctx.s) < ALONG_TOL) & ~on_goal & free
         self.backups += cusp
         self.totals["backups"] += int(cusp.sum())
-        self._enter(cusp & (self.backups <= MAX_BACKUPS), BACKUP, t)
-        self._enter(cusp & (self.backups > MAX_BACKUPS), STAGE, t)
+        # a 1.5 m backup corrects only a small offset: a larger one is staged again
+        small = (np.abs(ctx.y) <= BACKUP_MAX_OFFSET) & (np.abs(ctx.dth_path) <= BACKUP_MAX_TURN)
+        again = cusp & small & (self.backups <= MAX_BACKUPS)
+        self._enter(again, BACKUP, t)
+        self._enter(cusp & ~again, STAGE, t)
         off_line = (np.abs(ctx.y) > np.maximum(1.0, 0.3 * np.abs(xi))) | \
             (np.abs(ctx.dth_path) > np.radians(60.0))
         # pushed aside while passing a neighbour is expected: the line is kept meanwhile
