@@ -33,7 +33,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "test"))
 from ros_harness import Probe, processes_in_domain  # noqa: E402
 
 from formation_control.agent_node import TELEMETRY  # noqa: E402
-from formation_control.ros_env import private_domain_env  # noqa: E402
+from formation_control.ros_env import private_domain_env, shipped_config  # noqa: E402
 
 SEND = TELEMETRY.index("send_time")
 CLK_TCK = os.sysconf("SC_CLK_TCK")
@@ -83,7 +83,8 @@ def scaled_config(folder, n):
 
 
 def run(n, duration, rate_hz, per_process=1, shm=False):
-    env = private_domain_env()
+    env = private_domain_env(shm_profile=shipped_config("fastdds_shm.xml") if shm else None)
+    os.environ.update(env)             # the probe joins the same transport as the team
     out = tempfile.mkdtemp(prefix=f"bench{n}_")
     listener = Listener(env, n)
     proc = subprocess.Popen([shutil.which("formation-launch"), "--num-robots", str(n),
@@ -92,7 +93,7 @@ def run(n, duration, rate_hz, per_process=1, shm=False):
                              "--config", scaled_config(out, n), *(["--shm"] if shm else []),
                              "--out", os.path.join(out, "run")], env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
-    cpu0, t_cpu0, peak = {}, None, {}
+    cpu0, t_cpu0, peak, cpu = {}, None, {}, None
     window = (duration * 0.3, duration * 0.7)     # measure in the middle of the run
     started = time.monotonic()
     while proc.poll() is None:
@@ -116,6 +117,9 @@ def run(n, duration, rate_hz, per_process=1, shm=False):
             break
     proc.wait()
     listener.close()
+    if cpu is None:
+        raise SystemExit(f"N = {n}: the run ended before the measurement window; agents heard: "
+                         f"{sum(map(bool, listener.samples.values()))}/{n}")
     rates, jitter, age = [], [], []
     for i, samples in listener.samples.items():
         sel = np.array([s for s in samples if t0_wall <= s[0] <= t1_wall])
