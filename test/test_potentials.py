@@ -108,10 +108,12 @@ def test_gradient_is_numerical_gradient_of_total_potential(seed):
     adjacency = np.ones((n, n), dtype=bool)
     omega = pot.gradient(q, q_f, nbrs, (A, B, 2))
     eps = 1e-6
+    # central differences lose ~1e-16 |Phi| / eps to rounding: Phi is large for close pairs
+    rounding = 1e-9 * abs(pot.total_potential(q, q_f, s_goal, (A, B, 2), adjacency))
     for i in range(n):
         for k in range(4):
             dq = np.zeros_like(q)
             dq[i, k] = eps
             fd = (pot.total_potential(q + dq, q_f, s_goal, (A, B, 2), adjacency)
                   - pot.total_potential(q - dq, q_f, s_goal, (A, B, 2), adjacency)) / (2 * eps)
-            assert omega[i, k] == pytest.approx(fd, rel=1e-4, abs=1e-4)
+            assert omega[i, k] == pytest.approx(fd, rel=1e-4, abs=1e-4 + rounding)
