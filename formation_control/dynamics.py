@@ -42,14 +42,21 @@ def bicycle_flow(q, u, period, max_step, wheelbase, phi_stop):
     return out
 
 
-@functools.lru_cache(maxsize=64)
 def _quadrature(period, max_step):
     """Gauss-Legendre nodes on equal sub-intervals <= max_step, then ``period`` itself (1, M+1);
     the weights of the nodes (M,)."""
     steps = max(1, math.ceil(period / max_step - 1e-9))
     h = period / steps
-    t = ((np.arange(steps)[:, None] + 0.5 * (GAUSS_NODES + 1.0)) * h).ravel()
-    return np.append(t, period)[None, :], np.tile(0.5 * h * GAUSS_WEIGHTS, steps)
+    nodes, weights = _unit_quadrature(steps)
+    return np.append(nodes * h, period)[None, :], (0.5 * h) * weights
+
+
+@functools.lru_cache(maxsize=None)
+def _unit_quadrature(steps):
+    """The nodes in units of one sub-interval, and the tiled weights, for ``steps``
+    sub-intervals: cached by count, since an agent's held interval differs at every tick."""
+    return (np.arange(steps)[:, None] + 0.5 * (GAUSS_NODES + 1.0)).ravel(), \
+        np.tile(GAUSS_WEIGHTS, steps)
 
 
 def _heading(q, u, t, wheelbase, phi_stop):

@@ -11,6 +11,7 @@ the other robots' goals, else the bent path that keeps the most clearance
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ..chained_form import goal_frame
 from ..potentials import wrap_angle
 
 ARC_LENGTH = 3.0                 # m, L_arc
@@ -23,12 +24,9 @@ def frame(q, goals, k, sigma):
     """Path coordinates of poses ``q`` (N, >=3): arc length s (signed like x~, 0 at the
     goal), lateral offset y (left of the path tangent), heading error dth, and the path
     curvature at the projection."""
-    c, sn = np.cos(goals[:, 2]), np.sin(goals[:, 2])
-    dx, dy = q[:, 0] - goals[:, 0], q[:, 1] - goals[:, 1]
-    xt, yt = c * dx + sn * dy, -sn * dx + c * dy
-    dth = q[:, 2] - goals[:, 2]
+    xt, yt, dth_goal = goal_frame(q, goals)
     if not np.any(k):
-        return xt, yt, wrap_angle(dth), np.zeros(len(q))
+        return xt, yt, dth_goal, np.zeros(len(q))
     bent = k != 0.0
     kk = np.where(bent, k, 1.0)
     sgn = np.sign(kk)
@@ -46,7 +44,7 @@ def frame(q, goals, k, sigma):
     s = np.where(on_arc, s_arc, np.where(on_line, s0 + ch * ex + sh * ey, xt))
     y = np.where(on_arc, y_arc, np.where(on_line, ch * ey - sh * ex, yt))
     heading = np.where(on_arc, k * s_arc, np.where(on_line, h0, 0.0))
-    return s, y, wrap_angle(dth - heading), np.where(on_arc, k, 0.0)
+    return s, y, wrap_angle(q[:, 2] - goals[:, 2] - heading), np.where(on_arc, k, 0.0)
 
 
 def point(goals, k, sigma, s):

@@ -8,6 +8,7 @@ keeps robots apart. The step limiter mu and the chatter damper rho only shrink |
 """
 import numpy as np
 
+from ..chained_form import goal_frame
 from ..dynamics import bicycle_flow
 from ..potentials import collision_force, wrap_angle
 from . import docking_path, polar
@@ -51,8 +52,7 @@ class PoseController(Law):
         """New goals: drive direction sigma (forwards if behind the goal line), the docking
         path (clear of the ``known_goals`` of others, default the rows of ``goals``), STAGE."""
         n = len(q)
-        along = (np.cos(goals[:, 2]) * (q[:, 0] - goals[:, 0])
-                 + np.sin(goals[:, 2]) * (q[:, 1] - goals[:, 1]))
+        along = goal_frame(q, goals)[0]
         self.sigma = np.where(along < 0.0, 1.0, -1.0)
         self.replan(goals, known_goals)
         self.mode = np.full(n, STAGE)
