@@ -4,9 +4,7 @@ the neighbours it senses within R, and publishes its pose on /robot_<i>/pose.
     ros2 run formation_control agent --ros-args -r __ns:=/robot_3 -p robot_id:=3 \
         --params-file config/formation.yaml          # or: formation-agent --ros-args ...
 """
-import collections
 import math
-import random
 import time
 
 import numpy as np
@@ -16,7 +14,7 @@ from std_msgs.msg import Float64MultiArray
 
 from . import params, ros_params, scenario
 from .control_loop import ControlLoop
-from .neighbours import from_list
+from .peer_table import PeerTable
 from .qos import GOAL_QOS, POSE_QOS
 from .spinning import run
 
@@ -35,22 +33,52 @@ def pose_is_finite(msg, limit=1e6):
     return all(math.isfinite(v) and abs(v) <= limit for v in (msg.x, msg.y, msg.theta))
 
 
-class Peer:
-    """What the agent last heard of another robot."""
+def make_table(cfg, seed):
+    """The peer table of one process, with the configuration's fault injection."""
+    return PeerTable(cfg.num_robots, cfg.peer_timeout, cfg.debug_drop_fraction, cfg.debug_delay,
+                     seed)
 
-    __slots__ = ("pose", "heard_at", "goal", "s_goal")
 
-    def __init__(self):
-        self.pose = None
-        self.heard_at = None
-        self.goal = None
-        self.s_goal = math.inf
+class TableFeed:
+    """Subscriptions of ``node`` that feed ``table`` the pose and goal of each robot in
+    ``remote`` (those of other processes), one subscription per topic for the whole process.
+    A bad message is counted, warned about at most once a second, and leaves the last good
+    view in place."""
+
+    def __init__(self, node, table, remote):
+        self.node, self.table = node, table
+        self.rejected = 0
+        for j in remote:
+            node.create_subscription(Pose2D, f"/robot_{j}/pose",
+                                     lambda m, j=j: self.on_pose(j, m), POSE_QOS)
+            node.create_subscription(Pose2D, f"/robot_{j}/goal",
+                                     lambda m, j=j: self.on_goal(j, m), GOAL_QOS)
+
+    def on_pose(self, j, msg):
+        if self._bad("pose", j, msg):
+            return
+        self.table.hear_pose(j, (msg.x, msg.y, msg.theta),
+                             self.node.get_clock().now().nanoseconds)
+
+    def on_goal(self, j, msg):
+        if not self._bad("goal", j, msg):
+            self.table.hear_goal(j, (msg.x, msg.y, msg.theta))
+
+    def _bad(self, what, j, msg):
+        if pose_is_finite(msg):
+            return False
+        self.rejected += 1
+        self.node.get_logger().warn(
+            f"{what} of robot {j} ({msg.x}, {msg.y}, {msg.theta}) ignored: not finite or "
+            f"|value| > 1e6 ({self.rejected} ignored so far)", throttle_duration_sec=1.0)
+        return True
 
 
 class AgentNode(Node):
-    def __init__(self, **node_options):
-        """``node_options`` go to rclpy's Node (namespace, parameter_overrides, cli_args):
-        an agent group runs several agents in one process this way."""
+    def __init__(self, table=None, **node_options):
+        """``node_options`` go to rclpy's Node (namespace, parameter_overrides, cli_args).
+        ``table``: the PeerTable of an agent group, fed by the group (agent_group); by
+        default the agent has its own and subscribes to every other robot itself."""
         super().__init__("agent", **node_options)
         values = ros_params.declare(self, params.TABLE)
         own = ros_params.declare(self, AGENT_TABLE)
@@ -69,15 +97,12 @@ class AgentNode(Node):
         self.telemetry_pub = self.create_publisher(Float64MultiArray, prefix + "telemetry",
                                                    POSE_QOS)
         self.create_subscription(Pose2D, prefix + "goal", self.on_goal, GOAL_QOS)
-        self.peers = {j: Peer() for j in range(self.cfg.num_robots) if j != self.robot_id}
-        for j in self.peers:
-            self.create_subscription(Pose2D, f"/robot_{j}/pose",
-                                     lambda m, j=j: self.on_peer_pose(j, m), POSE_QOS)
-            self.create_subscription(Pose2D, f"/robot_{j}/goal",
-                                     lambda m, j=j: self.on_peer_goal(j, m), GOAL_QOS)
-        self.rejected = 0                  # neighbour poses rejected as not finite or absurd
-        self.delayed = collections.deque()  # (release time [ns], j, pose) with debug_delay
-        self.rng = random.Random(self.robot_id)
+        if table is None:
+            table = make_table(self.cfg, self.robot_id)
+            TableFeed(self, table, [j for j in range(self.cfg.num_robots) if j != self.robot_id])
+        self.table = table
+        table.goal_listeners.append(self.on_goal_change)
+        self.replan_due = False
         self.t0 = None
         self.last_plan = ""
         self.last_tick = None
@@ -97,81 +122,32 @@ class AgentNode(Node):
                                      "[x, y, theta], three finite numbers")
         return given
 
-    # -- messages in ---------------------------------------------------------------------
+    # -- goals -----------------------------------------------------------------------------
     def on_goal(self, msg):
         if not pose_is_finite(msg):
             self.get_logger().error(f"goal ({msg.x}, {msg.y}, {msg.theta}) rejected: not finite "
                                     "or |value| > 1e6; keeping the previous goal")
             return
-        goal = np.array([[msg.x, msg.y, msg.theta]])
-        if self.loop.goals is not None and np.array_equal(goal, self.loop.goals):
+        self.table.hear_goal(self.robot_id, (msg.x, msg.y, msg.theta))
+
+    def on_goal_change(self, j):
+        """Robot j's goal changed: a new own goal applies at once; another robot's goal
+        changes the docking path (S4.3), replanned at the next tick."""
+        if j != self.robot_id:
+            self.replan_due = self.loop.goals is not None
             return
-        self.loop.set_goals(goal, self._known_goals(goal))
+        goal = self.table.goals[j]
+        self.loop.set_goals(goal[None], self.table.known_goals(j))
         if self.t0 is None:
             self.t0 = self.get_clock().now()
-        self.get_logger().info(f"goal ({msg.x:.3f}, {msg.y:.3f}, {msg.theta:.3f})")
+        self.get_logger().info(f"goal ({goal[0]:.3f}, {goal[1]:.3f}, {goal[2]:.3f})")
         self._log_plan()
-        self._update_goal_distances()
-
-    def on_peer_pose(self, j, msg):
-        """Keep the newest good pose of robot j; a bad one is counted, warned about at most
-        once a second, and leaves the last good view in place."""
-        if not pose_is_finite(msg):
-            self.rejected += 1
-            self.get_logger().warn(
-                f"pose of robot {j} ({msg.x}, {msg.y}, {msg.theta}) ignored: not finite or "
-                f"|value| > 1e6 ({self.rejected} ignored so far)", throttle_duration_sec=1.0)
-            return
-        if self.cfg.debug_drop_fraction and self.rng.random() < self.cfg.debug_drop_fraction:
-            return
-        now = self.get_clock().now().nanoseconds
-        pose = (msg.x, msg.y, msg.theta)
-        if self.cfg.debug_delay:
-            self.delayed.append((now + int(self.cfg.debug_delay * 1e9), j, pose))
-        else:
-            self._heard(j, pose, now)
-
-    def _heard(self, j, pose, now_ns):
-        peer = self.peers[j]
-        peer.pose, peer.heard_at = pose, now_ns
-
-    def sensed(self, now_ns):
-        """(id, x, y, theta, s_f) of every neighbour heard within peer_timeout."""
-        while self.delayed and self.delayed[0][0] <= now_ns:
-            _, j, pose = self.delayed.popleft()
-            self._heard(j, pose, now_ns)
-        horizon = now_ns - int(self.cfg.peer_timeout * 1e9)
-        return [(j, *p.pose, p.s_goal) for j, p in self.peers.items()
-                if p.pose is not None and p.heard_at >= horizon]
-
-    def on_peer_goal(self, j, msg):
-        if not pose_is_finite(msg) or self.peers[j].goal == (msg.x, msg.y):
-            return
-        self.peers[j].goal = (msg.x, msg.y)
-        self._update_goal_distances()
-        if self.loop.goals is not None:
-            self.loop.set_known_goals(self._known_goals(self.loop.goals))
-            self._log_plan()
 
     def _log_plan(self):
         plan = self.loop.law.plan()
         if plan and plan != self.last_plan:
             self.get_logger().info(plan)
         self.last_plan = plan
-
-    def _known_goals(self, own):
-        """Own goal position and every peer goal heard so far: (M, 2)."""
-        peers = [p.goal for p in self.peers.values() if p.goal is not None]
-        return np.array([tuple(own[0, :2])] + peers, dtype=float)
-
-    def _update_goal_distances(self):
-        """s_f = ||p_if - p_jf||^2 / 2 for every peer whose goal is known (SPEC S2)."""
-        if self.loop.goals is None:
-            return
-        gx, gy = self.loop.goals[0, :2]
-        for peer in self.peers.values():
-            if peer.goal is not None:
-                peer.s_goal = 0.5 * ((gx - peer.goal[0]) ** 2 + (gy - peer.goal[1]) ** 2)
 
     # -- the control step ----------------------------------------------------------------
     def tick(self):
@@ -183,16 +159,22 @@ class AgentNode(Node):
             self.loop.advance(self.last_u, held)
         pose = self.loop.poses[0]
         self.pose_pub.publish(Pose2D(x=float(pose[0]), y=float(pose[1]), theta=float(pose[2])))
+        self.table.put(self.robot_id, pose, now.nanoseconds)
         t = 0.0 if self.t0 is None else (now - self.t0).nanoseconds * 1e-9
-        heard = self.sensed(now.nanoseconds)
-        u = self.loop.control(t, from_list(pose[:2], heard, self.cfg.sensing_radius))
+        nbrs, heard = self.table.neighbours(self.robot_id, pose[:2], now.nanoseconds,
+                                            self.cfg.sensing_radius)
+        if self.replan_due:
+            self.loop.set_known_goals(self.table.known_goals(self.robot_id))
+            self._log_plan()
+            self.replan_due = False
+        u = self.loop.control(t, nbrs)
         law = self.loop.law
         for when, _, old, new in law.events:
             self.get_logger().info(f"t = {when:.2f} s: mode {old} -> {new}")
         law.events.clear()
         self.telemetry_pub.publish(Float64MultiArray(data=[
             t, *map(float, pose), float(self.loop.steering[0]), float(u[0, 0]), float(u[0, 1]),
-            float(len(heard)), time.time(), float(-1 if law.mode is None else law.mode[0]),
+            float(heard), time.time(), float(-1 if law.mode is None else law.mode[0]),
             float(law.stats().get("yields", 0))]))
         self.last_u = u
 

@@ -54,17 +54,12 @@ def sense(poses, radius, goals=None):
     return nb
 
 
-def from_list(own_xy, others, radius):
-    """One robot's neighbours from a list of (id, x, y, theta, s_goal) it has heard.
-
-    Used by the agent node; keeps only those within ``radius`` of ``own_xy``.
-    """
-    rows = [o for o in others if np.hypot(o[1] - own_xy[0], o[2] - own_xy[1]) <= radius]
-    nb = Neighbours.empty(1, len(rows))
-    for k, (rid, x, y, th, s_goal) in enumerate(rows):
-        nb.pos[0, k] = (x, y)
-        nb.theta[0, k] = th
-        nb.s_goal[0, k] = s_goal
-        nb.ids[0, k] = rid
-        nb.mask[0, k] = True
-    return nb
+def within(own_xy, ids, poses, s_goal, radius):
+    """One robot's neighbours among candidates it has heard: those within ``radius`` of
+    ``own_xy``. ``ids`` (M,), ``poses`` (M, >=3), ``s_goal`` (M,). Used by the agent node."""
+    poses = np.asarray(poses, dtype=float)
+    near = np.hypot(poses[:, 0] - own_xy[0], poses[:, 1] - own_xy[1]) <= radius
+    k = int(np.count_nonzero(near))
+    return Neighbours(poses[near, :2].reshape(1, k, 2), poses[near, 2].reshape(1, k),
+                      np.asarray(s_goal, dtype=float)[near].reshape(1, k),
+                      np.asarray(ids, dtype=int)[near].reshape(1, k), np.ones((1, k), dtype=bool))

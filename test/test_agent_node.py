@@ -105,3 +105,43 @@ def test_a_peer_goal_beside_the_heading_line_bends_the_docking_path(ros_env, pro
     assert "docking forwards along an arc, k = -0.30 1/m" in log, log
     ys = [m.y for _, m in probe.messages("/robot_0/pose")[start:]]
     assert min(ys) < -0.5          # off the heading line, toward the arc's start on the right
+
+
+def test_an_agent_group_shares_one_subscription_per_peer_topic(ros_env, probe, tmp_path):
+    """Three agents of a team of four in one process: one subscription per topic of the
+    robot outside it (robot 3, faked by the probe), none to the group's own poses, and every
+    agent hears all three others."""
+    from std_msgs.msg import Float64MultiArray
+    import json
+    import subprocess
+    import sys
+    from formation_control.agent_node import TELEMETRY
+    poses = tmp_path / "poses.json"
+    poses.write_text(json.dumps({"0": [0.0, 0.0, 0.0], "1": [0.0, 2.0, 0.0],
+                                 "2": [0.0, 4.0, 0.0]}))
+    for i in range(3):
+        probe.record(f"/robot_{i}/telemetry", Float64MultiArray)
+    fake = probe.publisher("/robot_3/pose")
+    proc = subprocess.Popen([sys.executable, "-m", "formation_control.agent_group",
+                             "--robots", "0:3", "--poses", str(poses), "--ros-args",
+                             "-p", "num_robots:=4"], env=ros_env, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    heard = TELEMETRY.index("peers_heard")
+
+    def all_hear_three():
+        fake.publish(Pose2D(x=6.0, y=0.0, theta=0.0))
+        return all(probe.messages(f"/robot_{i}/telemetry") and
+                   probe.messages(f"/robot_{i}/telemetry")[-1][1].data[heard] == 3
+                   for i in range(3))
+    try:
+        assert probe.wait_for(all_hear_three, 30), [
+            probe.messages(f"/robot_{i}/telemetry")[-1:] for i in range(3)]
+        node = probe.node
+        assert node.count_subscribers("/robot_3/pose") == 1       # the group's, once
+        assert node.count_subscribers("/robot_3/goal") == 1
+        for i in range(3):   # only the probe listens to the group's own robots
+            assert node.count_subscribers(f"/robot_{i}/telemetry") == 1
+            assert node.count_subscribers(f"/robot_{i}/pose") == 0
+            assert node.count_subscribers(f"/robot_{i}/goal") == 1  # the agent's own goal
+    finally:
+        stop(proc)

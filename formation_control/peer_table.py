@@ -1,0 +1,79 @@
+"""What one process's agents have heard of the team: each robot's newest good pose, when it
+was heard, and its goal. One table per process, fed once per message and read by every agent
+of the process, so K agents in one process cost N subscriptions, not K (N - 1) (SPEC S7).
+
+Pure numpy: the ROS side (subscriptions, checks, logging) lives in the agent node.
+"""
+import collections
+import random
+
+import numpy as np
+
+from .neighbours import within
+
+NEVER = np.iinfo(np.int64).min
+
+
+class PeerTable:
+    """Poses (N, 3) with the time each was heard [ns of the reading node's clock], and goals
+    (N, 3), NaN until heard. ``drop_fraction`` and ``delay`` are fault injection: the share of
+    pose messages lost and the time each is held back before it counts as heard."""
+
+    def __init__(self, num_robots, timeout, drop_fraction=0.0, delay=0.0, seed=0):
+        self.poses = np.zeros((num_robots, 3))
+        self.heard_at = np.full(num_robots, NEVER, dtype=np.int64)
+        self.goals = np.full((num_robots, 3), np.nan)
+        self.timeout_ns = int(timeout * 1e9)
+        self.drop_fraction = drop_fraction
+        self.delay_ns = int(delay * 1e9)
+        self.rng = random.Random(seed)
+        self.delayed = collections.deque()   # (release time [ns], j, pose)
+        self.goal_listeners = []             # f(j), called when robot j's goal changes
+
+    def hear_pose(self, j, pose, now_ns):
+        """A pose message of robot j arrived at ``now_ns``."""
+        if self.drop_fraction and self.rng.random() < self.drop_fraction:
+            return
+        if self.delay_ns:
+            self.delayed.append((now_ns + self.delay_ns, j, pose))
+        else:
+            self.put(j, pose, now_ns)
+
+    def put(self, j, pose, now_ns):
+        """Robot j's pose as of ``now_ns``, without transport (a robot of this process)."""
+        self.poses[j] = pose
+        self.heard_at[j] = now_ns
+
+    def hear_goal(self, j, goal):
+        """Robot j's goal (x, y, theta); the listeners hear of a change."""
+        goal = np.asarray(goal, dtype=float)
+        if np.array_equal(self.goals[j], goal):
+            return
+        self.goals[j] = goal
+        for listener in self.goal_listeners:
+            listener(j)
+
+    def heard(self, me, now_ns):
+        """(N,) bool: the robots other than ``me`` heard within the timeout."""
+        while self.delayed and self.delayed[0][0] <= now_ns:
+            _, j, pose = self.delayed.popleft()
+            self.put(j, pose, now_ns)
+        mask = self.heard_at >= now_ns - self.timeout_ns
+        mask[me] = False
+        return mask
+
+    def neighbours(self, me, own_xy, now_ns, radius):
+        """What robot ``me`` at ``own_xy`` senses: (Neighbours, number of robots heard)."""
+        ids = np.flatnonzero(self.heard(me, now_ns))
+        return within(own_xy, ids, self.poses[ids], self.goal_distances(me)[ids], radius), len(ids)
+
+    def goal_distances(self, me):
+        """(N,) s_f = ||p_if - p_jf||^2 / 2 (SPEC S2); inf where either goal is unknown."""
+        d = self.goals[:, :2] - self.goals[me, :2]
+        s = 0.5 * np.sum(d * d, axis=1)
+        return np.where(np.isnan(s), np.inf, s)
+
+    def known_goals(self, me):
+        """(M, 2): robot ``me``'s goal position first, then every other goal heard."""
+        others = np.delete(self.goals[:, :2], me, axis=0)
+        return np.vstack([self.goals[me, :2], others[~np.isnan(others[:, 0])]])
