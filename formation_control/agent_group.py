@@ -1,8 +1,9 @@
 """Several agent nodes in one process, on one executor: each still its own node, namespace
 and topics (/robot_<i>/...). One process is one DDS participant, so a team larger than
-LOCALHOST discovery's ~32 processes fits (SPEC S7). The agents share one peer table, fed by
-one subscription per topic of the robots in other processes (node /agent_group_<A>/peers);
-the group's own robots hand their poses to it directly, as an intra-process channel would.
+LOCALHOST discovery's ~32 processes fits (SPEC S7). The agents are stepped together
+(local_team: one law call per tick for all of them) and share one peer table, fed by one
+subscription per topic of the robots in other processes (node /agent_group_<A>/peers); the
+group's own robots hand their poses to it directly, as an intra-process channel would.
 
     python -m formation_control.agent_group --robots 0:16 --poses poses.json \
         --ros-args --params-file params.yaml
@@ -14,19 +15,9 @@ import sys
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from . import params, ros_params
-from .agent_node import AgentNode, TableFeed, make_table
+from . import local_team
+from .agent_node import AgentNode
 from .spinning import run
-
-
-class GroupFeed(Node):
-    """The node that subscribes the group's peer table to the robots of other processes."""
-
-    def __init__(self, ids):
-        super().__init__("peers", namespace=f"/agent_group_{ids[0]}")
-        cfg = params.validate(ros_params.declare(self, params.TABLE))
-        self.table = make_table(cfg, ids[0])
-        TableFeed(self, self.table, [j for j in range(cfg.num_robots) if j not in ids])
 
 
 def parse(argv):
@@ -45,11 +36,13 @@ def main(argv=None):
         poses = json.load(fh)
 
     def make():
-        feed = GroupFeed(range(first, last))
-        return [feed] + [AgentNode(feed.table, namespace=f"/robot_{i}", parameter_overrides=[
+        agents = [AgentNode(namespace=f"/robot_{i}", parameter_overrides=[
             Parameter("robot_id", value=i),
             Parameter("initial_pose", value=[float(v) for v in poses[str(i)]])])
             for i in range(first, last)]
+        feed = Node("peers", namespace=f"/agent_group_{first}")
+        feed.team = local_team.start(feed, agents)
+        return [feed] + agents
 
     run("formation-agent-group", make, ["formation-agent-group", *ros_args])
 

@@ -9,7 +9,7 @@ from . import controllers, models
 
 
 class ControlLoop:
-    """N robots (N = 1 in an agent node) under one control law."""
+    """N robots (those of one agent process, or all in the simulator) under one law."""
 
     def __init__(self, cfg, initial_poses, goals=None, ids=None):
         self.cfg = cfg
@@ -17,6 +17,7 @@ class ControlLoop:
         self.state = self.model.initial(initial_poses)
         self.law = controllers.make(cfg, len(self.state), ids)
         self.goals = None
+        self.has_goal = np.zeros(len(self.state), dtype=bool)
         if goals is not None:
             self.set_goals(goals)
 
@@ -29,10 +30,19 @@ class ControlLoop:
     def steering(self):
         return self.model.steering(self.state)
 
-    def set_goals(self, goals, known_goals=None):
-        """New goals; ``known_goals`` (M, 2) the goal positions known besides (see Law.reset)."""
-        self.goals = np.array(goals, dtype=float).reshape(len(self.state), 3)
-        self.law.reset(self.state, self.goals, known_goals)
+    def set_goals(self, goals, known_goals=None, rows=None):
+        """New goals for ``rows`` (bool (N,), default all); ``goals`` (N, 3), the other rows
+        ignored; ``known_goals`` (M, 2) the goal positions known besides (see Law.reset).
+        A robot that never had a goal holds still."""
+        n = len(self.state)
+        rows = np.ones(n, dtype=bool) if rows is None else np.asarray(rows, dtype=bool)
+        goals = np.array(goals, dtype=float).reshape(n, 3)
+        self.has_goal = self.has_goal | rows
+        # a robot without a goal yet stands in for one at its own pose (its input is zero)
+        old = self.poses if self.goals is None else self.goals
+        self.goals = np.where(rows[:, None], goals, np.where(self.has_goal[:, None], old,
+                                                             self.poses))
+        self.law.reset(self.state, self.goals, known_goals, rows)
 
     def set_known_goals(self, known_goals):
         """Other robots' goal positions (M, 2) changed; the own goals are kept."""
@@ -40,10 +50,11 @@ class ControlLoop:
             self.law.replan(self.goals, known_goals)
 
     def control(self, t, nbrs):
-        """The input for the current sample; zero until there is a goal."""
+        """The input for the current sample; zero for a robot without a goal."""
         if self.goals is None:
             return np.zeros((len(self.state), 2))
-        return self.law(t, self.state, self.goals, nbrs)
+        u = self.law(t, self.state, self.goals, nbrs)
+        return np.where(self.has_goal[:, None], u, 0.0)
 
     def advance(self, u, period=None):
         """Hold ``u`` for ``period`` seconds (default one control period)."""

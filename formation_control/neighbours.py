@@ -40,26 +40,23 @@ def sense(poses, radius, goals=None):
     j = np.concatenate([pairs[:, 1], pairs[:, 0]])
     order = np.lexsort((j, i))
     i, j = i[order], j[order]
+    s_goal = None
+    if goals is not None:
+        d = np.asarray(goals, dtype=float)[i, :2] - np.asarray(goals, dtype=float)[j, :2]
+        s_goal = 0.5 * np.sum(d * d, axis=1)
+    return from_pairs(n, i, j, poses[j], s_goal)
+
+
+def from_pairs(n, i, ids, poses, s_goal=None):
+    """Padded neighbours of n robots from pairs sorted by ``i``: robot i[p] senses robot
+    ids[p] at poses[p] (x, y, theta), with s_f s_goal[p] (default unknown: inf)."""
     counts = np.bincount(i, minlength=n)
     slot = np.arange(len(i)) - np.repeat(np.cumsum(counts) - counts, counts)
-    nb = Neighbours.empty(n, int(counts.max()))
-    nb.pos[i, slot] = poses[j, :2]
-    nb.theta[i, slot] = poses[j, 2]
-    nb.ids[i, slot] = j
+    nb = Neighbours.empty(n, int(counts.max()) if len(i) else 0)
+    nb.pos[i, slot] = poses[:, :2]
+    nb.theta[i, slot] = poses[:, 2]
+    nb.ids[i, slot] = ids
     nb.mask[i, slot] = True
-    if goals is not None:
-        g = np.asarray(goals, dtype=float)[:, :2]
-        d = g[i] - g[j]
-        nb.s_goal[i, slot] = 0.5 * np.sum(d * d, axis=1)
+    if s_goal is not None:
+        nb.s_goal[i, slot] = s_goal
     return nb
-
-
-def within(own_xy, ids, poses, s_goal, radius):
-    """One robot's neighbours among candidates it has heard: those within ``radius`` of
-    ``own_xy``. ``ids`` (M,), ``poses`` (M, >=3), ``s_goal`` (M,). Used by the agent node."""
-    poses = np.asarray(poses, dtype=float)
-    near = np.hypot(poses[:, 0] - own_xy[0], poses[:, 1] - own_xy[1]) <= radius
-    k = int(np.count_nonzero(near))
-    return Neighbours(poses[near, :2].reshape(1, k, 2), poses[near, 2].reshape(1, k),
-                      np.asarray(s_goal, dtype=float)[near].reshape(1, k),
-                      np.asarray(ids, dtype=int)[near].reshape(1, k), np.ones((1, k), dtype=bool))

@@ -9,7 +9,7 @@ import random
 
 import numpy as np
 
-from .neighbours import within
+from .neighbours import from_pairs
 
 NEVER = np.iinfo(np.int64).min
 
@@ -53,27 +53,28 @@ class PeerTable:
         for listener in self.goal_listeners:
             listener(j)
 
-    def heard(self, me, now_ns):
-        """(N,) bool: the robots other than ``me`` heard within the timeout."""
+    def heard(self, now_ns):
+        """(N,) bool: the robots heard within the timeout."""
         while self.delayed and self.delayed[0][0] <= now_ns:
             _, j, pose = self.delayed.popleft()
             self.put(j, pose, now_ns)
-        mask = self.heard_at >= now_ns - self.timeout_ns
-        mask[me] = False
-        return mask
+        return self.heard_at >= now_ns - self.timeout_ns
 
-    def neighbours(self, me, own_xy, now_ns, radius):
-        """What robot ``me`` at ``own_xy`` senses: (Neighbours, number of robots heard)."""
-        ids = np.flatnonzero(self.heard(me, now_ns))
-        return within(own_xy, ids, self.poses[ids], self.goal_distances(me)[ids], radius), len(ids)
+    def neighbours(self, ids, own_xy, now_ns, radius):
+        """What robots ``ids`` (K,) at ``own_xy`` (K, 2) sense: Neighbours (K robots) of the
+        others heard within ``radius``, and (K,) how many others each has heard at all."""
+        ids = np.asarray(ids)
+        heard = self.heard(now_ns)
+        cand = np.flatnonzero(heard)
+        gap = self.poses[cand, :2] - np.asarray(own_xy, dtype=float)[:, None, :]
+        near = (np.hypot(gap[..., 0], gap[..., 1]) <= radius) & (cand != ids[:, None])
+        i, c = np.nonzero(near)
+        j = cand[c]
+        d = self.goals[ids[i], :2] - self.goals[j, :2]       # s_f (SPEC S2), inf if unknown
+        s_goal = np.nan_to_num(0.5 * np.sum(d * d, axis=1), nan=np.inf)
+        return from_pairs(len(ids), i, j, self.poses[j], s_goal), len(cand) - heard[ids]
 
-    def goal_distances(self, me):
-        """(N,) s_f = ||p_if - p_jf||^2 / 2 (SPEC S2); inf where either goal is unknown."""
-        d = self.goals[:, :2] - self.goals[me, :2]
-        s = 0.5 * np.sum(d * d, axis=1)
-        return np.where(np.isnan(s), np.inf, s)
-
-    def known_goals(self, me):
-        """(M, 2): robot ``me``'s goal position first, then every other goal heard."""
-        others = np.delete(self.goals[:, :2], me, axis=0)
-        return np.vstack([self.goals[me, :2], others[~np.isnan(others[:, 0])]])
+    def known_goals(self):
+        """(M, 2): every goal position heard (the laws skip a robot's own)."""
+        known = ~np.isnan(self.goals[:, 0])
+        return self.goals[known, :2]

@@ -20,7 +20,7 @@ from std_msgs.msg import Float64MultiArray, String
 from visualization_msgs.msg import MarkerArray
 
 from . import figures, formations, params, ros_params
-from .agent_node import TELEMETRY, pose_is_finite
+from .local_team import TELEMETRY, pose_is_finite
 from .markers import team_markers
 from .metrics import Metrics, goal_errors
 from .qos import GOAL_QOS, POSE_QOS

@@ -15,9 +15,10 @@ class Law:
         self.cfg = cfg
         self.events = []
 
-    def reset(self, states, goals, known_goals=None):
-        """New goals; ``known_goals`` (M, 2): every goal position the law may know, its
-        robots' own included (default: the rows of ``goals``)."""
+    def reset(self, states, goals, known_goals=None, rows=None):
+        """New goals for ``rows`` (bool (N,), default all; the others keep their state);
+        ``known_goals`` (M, 2): every goal position the law may know, its robots' own
+        included (default: the rows of ``goals``)."""
 
     def replan(self, goals, known_goals=None):
         """Other robots' goals changed (``known_goals`` as in reset); the robots' own did not."""

@@ -21,8 +21,9 @@ class ChainedController(Law):
         super().__init__(cfg, n, ids)
         self.clamped = 0
 
-    def reset(self, states, goals, known_goals=None):
-        self.clamped = 0
+    def reset(self, states, goals, known_goals=None, rows=None):
+        if rows is None:
+            self.clamped = 0
 
     def __call__(self, t, x, goals, nbrs):
         cfg = self.cfg

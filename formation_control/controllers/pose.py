@@ -32,6 +32,13 @@ YIELD_CHORD, YIELD_CHORD_ANGLE, YIELD_TURN = 3.0, np.radians(-35.0), np.radians(
 YIELD_MIN_S, YIELD_MAX_S = 2.0, 8.0
 MAX_SWITCHES = 30
 K_PHI = 4.0
+# per-robot state a reset starts afresh, with its initial value
+FRESH = {"mode": STAGE, "switches": 0, "staging_extra": 0.0, "push_backs": 0, "backups": 0,
+         "rho": 1.0, "last_v": 0.0, "yield_sigma": 1.0}
+# per-robot timers started at a robot's first sample after a reset (None: that sample's t)
+CLOCKS = {"t_mode": None, "fast_at": None,  # fast_at: the last time |V| >= STUCK_SPEED
+          "lower_at": -np.inf,               # the last time a lower-id robot was within R
+          "best_stage": np.inf, "best_at": None}
 
 
 class PoseController(Law):
@@ -46,25 +53,27 @@ class PoseController(Law):
         self.k_phi = min(K_PHI, 0.8 / (cfg.period * cfg.gain_c))
         self.totals = {"mode_switches": 0, "yields": 0, "backups": 0, "push_backs": 0,
                        "limited_steps": 0}
+        for name, value in FRESH.items():
+            setattr(self, name, np.full(n, value))
+        self.sigma = np.ones(n)
+        self.yield_target = np.zeros((n, 3))
+        for name in CLOCKS:
+            setattr(self, name, np.zeros(n))
+        self.unclocked = np.ones(n, dtype=bool)
         self.reset(np.zeros((n, 4)), np.zeros((n, 3)))
 
-    def reset(self, q, goals, known_goals=None):
-        """New goals: drive direction sigma (forwards if behind the goal line), the docking
-        path (clear of the ``known_goals`` of others, default the rows of ``goals``), STAGE."""
-        n = len(q)
+    def reset(self, q, goals, known_goals=None, rows=None):
+        """New goals for ``rows`` (default all): drive direction sigma (forwards if behind
+        the goal line), the docking paths (clear of the ``known_goals`` of others, default
+        the rows of ``goals``), STAGE; their timers start at the next sample."""
+        rows = np.ones(len(q), dtype=bool) if rows is None else np.asarray(rows, dtype=bool)
         along = goal_frame(q, goals)[0]
-        self.sigma = np.where(along < 0.0, 1.0, -1.0)
+        self.sigma = np.where(rows, np.where(along < 0.0, 1.0, -1.0), self.sigma)
         self.replan(goals, known_goals)
-        self.mode = np.full(n, STAGE)
-        self.switches = np.zeros(n, dtype=int)
-        self.staging_extra = np.zeros(n)
-        self.push_backs = np.zeros(n, dtype=int)
-        self.backups = np.zeros(n, dtype=int)
-        self.rho = np.ones(n)
-        self.last_v = np.zeros(n)
-        self.yield_target = np.zeros((n, 3))
-        self.yield_sigma = np.ones(n)
-        self.clock = None                 # per-robot timers start at the first sample
+        for name, value in FRESH.items():
+            setattr(self, name, np.where(rows, value, getattr(self, name)))
+        self.yield_target = np.where(rows[:, None], 0.0, self.yield_target)
+        self.unclocked = self.unclocked | rows
 
     def replan(self, goals, known_goals=None):
         """The docking paths, clear of the other known goals; modes are kept."""
@@ -80,18 +89,18 @@ class PoseController(Law):
         return (f"docking {drive} along an arc, k = {k:+.2f} 1/m: another goal lies within "
                 f"{docking_path.CLEARANCE:g} m of the heading line")
 
-    def _start_clock(self, t, n):
-        self.t_mode = np.full(n, t)
-        self.fast_at = np.full(n, t)      # last time |V| >= STUCK_SPEED
-        self.lower_at = np.full(n, -np.inf)  # last time a lower-id robot was within R
-        self.best_stage = np.full(n, np.inf)
-        self.best_at = np.full(n, t)
-        self.clock = t
+    def _start_clocks(self, t):
+        """The timers of the robots reset since the last sample start now."""
+        rows = self.unclocked
+        for name, value in CLOCKS.items():
+            setattr(self, name, np.where(rows, t if value is None else value,
+                                         getattr(self, name)))
+        self.unclocked = np.zeros_like(rows)
 
     # -- the law -------------------------------------------------------------------------
     def __call__(self, t, q, goals, nbrs):
-        if self.clock is None:
-            self._start_clock(t, len(q))
+        if np.any(self.unclocked):
+            self._start_clocks(t)
         ctx = _Context(self, q, goals, nbrs)
         self._transitions(t, q, goals, nbrs, ctx)
         ctx.targets(self)

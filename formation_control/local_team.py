@@ -1,0 +1,180 @@
+"""The agents of one process, stepped together: one ControlLoop over their robots (one
+vectorised law call per tick, not one per agent), sensing from the process's PeerTable, on
+one timer. An agent process is a team of one; an agent group a team of K (SPEC S7).
+
+Each agent stays its own node, namespace and topics: the team publishes every robot's pose
+and telemetry through that robot's node and logs through its logger.
+"""
+import math
+import time
+
+import numpy as np
+from geometry_msgs.msg import Pose2D
+
+from . import params
+from .control_loop import ControlLoop
+from .peer_table import PeerTable
+from .qos import GOAL_QOS, POSE_QOS
+
+MAX_HOLD = 10        # control periods: the longest interval one held input is integrated over
+# telemetry layout, std_msgs/Float64MultiArray on <ns>/telemetry
+TELEMETRY = ("t", "x", "y", "theta", "phi", "v", "omega", "peers_heard", "send_time", "mode",
+             "yields")
+
+
+def pose_is_finite(msg, limit=1e6):
+    return all(math.isfinite(v) and abs(v) <= limit for v in (msg.x, msg.y, msg.theta))
+
+
+class TableFeed:
+    """Subscriptions of ``node`` that feed ``table``. A bad message is counted and logged
+    (a bad pose at most once a second) and leaves the last good view in place."""
+
+    def __init__(self, node, table):
+        self.node, self.table = node, table
+        self.ignored = 0
+
+    def pose(self, j, topic):
+        def heard(msg):
+            if pose_is_finite(msg):
+                self.table.hear_pose(j, (msg.x, msg.y, msg.theta),
+                                     self.node.get_clock().now().nanoseconds)
+                return
+            self.ignored += 1
+            self.node.get_logger().warn(
+                f"pose of robot {j} {_values(msg)} ignored: {BAD}; the last good one is kept "
+                f"({self.ignored} ignored so far)", throttle_duration_sec=1.0)
+        self.node.create_subscription(Pose2D, topic, heard, POSE_QOS)
+
+    def goal(self, j, topic):
+        def heard(msg):
+            if pose_is_finite(msg):
+                self.table.hear_goal(j, (msg.x, msg.y, msg.theta))
+                return
+            self.node.get_logger().error(
+                f"goal of robot {j} {_values(msg)} rejected: {BAD}; keeping the previous goal")
+        self.node.create_subscription(Pose2D, topic, heard, GOAL_QOS)
+
+
+BAD = "not finite or |value| > 1e6"
+
+
+def _values(msg):
+    return f"({msg.x}, {msg.y}, {msg.theta})"
+
+
+def start(clock_node, agents):
+    """The team of ``agents`` (AgentNode), its peer table fed by subscriptions of
+    ``clock_node`` to the robots outside the team and of each agent to its own goal."""
+    cfg = agents[0].cfg
+    local = [a.robot_id for a in agents]
+    table = PeerTable(cfg.num_robots, cfg.peer_timeout, cfg.debug_drop_fraction,
+                      cfg.debug_delay, local[0])
+    feed = TableFeed(clock_node, table)
+    for j in sorted(set(range(cfg.num_robots)) - set(local)):
+        feed.pose(j, f"/robot_{j}/pose")
+        feed.goal(j, f"/robot_{j}/goal")
+    for agent in agents:
+        TableFeed(agent, table).goal(agent.robot_id, agent.topic("goal"))
+    return LocalTeam(clock_node, agents, table)
+
+
+class LocalTeam:
+    """K agents on one timer of ``clock_node``, sensing from ``table``."""
+
+    def __init__(self, clock_node, agents, table):
+        self.cfg = agents[0].cfg
+        for agent in agents[1:]:
+            if agent.cfg != self.cfg:
+                raise params.ConfigError(
+                    f"robot {agent.robot_id}'s parameters differ from robot "
+                    f"{agents[0].robot_id}'s: allowed one parameter set per process")
+        self.node, self.agents, self.table = clock_node, agents, table
+        self.ids = np.array([a.robot_id for a in agents])
+        self.row = {int(rid): k for k, rid in enumerate(self.ids)}
+        self.loop = ControlLoop(self.cfg, [a.initial_pose for a in agents], ids=self.ids)
+        table.goal_listeners.append(self.on_goal_change)
+        self.replan_due = False
+        self.t0 = None
+        self.last_tick = None
+        self.last_u = np.zeros((len(agents), 2))
+        self.plans = [""] * len(agents)
+        self.yields = np.zeros(len(agents))
+        clock_node.create_timer(self.cfg.period, self.tick)
+
+    # -- goals ---------------------------------------------------------------------------
+    def on_goal_change(self, j):
+        """A new goal of one of the team's robots applies at once; any goal change changes
+        the docking paths (S4.3): the others are replanned at the next tick."""
+        k = self.row.get(j)
+        if k is None:
+            self.replan_due = self.replan_due or bool(self.loop.has_goal.any())
+            return
+        rows = np.arange(len(self.agents)) == k
+        self.loop.set_goals(self.table.goals[self.ids], self.table.known_goals(), rows)
+        if self.t0 is None:
+            self.t0 = self.node.get_clock().now()
+        goal = self.table.goals[j]
+        self.agents[k].get_logger().info(f"goal ({goal[0]:.3f}, {goal[1]:.3f}, {goal[2]:.3f})")
+        self._log_plans()
+
+    def _log_plans(self):
+        for k, agent in enumerate(self.agents):
+            plan = self.loop.law.plan(k) if self.loop.has_goal[k] else ""
+            if plan and plan != self.plans[k]:
+                agent.get_logger().info(plan)
+            self.plans[k] = plan
+
+    # -- the control step ----------------------------------------------------------------
+    def tick(self):
+        """Publish each pose at this sample, compute the inputs from what is sensed, and hold
+        them until the next tick: the dynamics follow the node clock (use_sim_time)."""
+        now = self.node.get_clock().now()
+        now_ns = now.nanoseconds
+        held = self.held_interval(now)
+        if held > 0.0:
+            self.loop.advance(self.last_u, held)
+        poses = self.loop.poses
+        for agent, rid, pose in zip(self.agents, self.ids, poses):
+            agent.publish_pose(pose)
+            self.table.put(rid, pose, now_ns)
+        t = 0.0 if self.t0 is None else (now - self.t0).nanoseconds * 1e-9
+        nbrs, heard = self.table.neighbours(self.ids, poses[:, :2], now_ns,
+                                            self.cfg.sensing_radius)
+        if self.replan_due:
+            self.loop.set_known_goals(self.table.known_goals())
+            self._log_plans()
+            self.replan_due = False
+        u = self.loop.control(t, nbrs)
+        self._log_events()
+        mode = self.loop.law.mode
+        phi = self.loop.steering
+        sent = time.time()
+        for k, agent in enumerate(self.agents):
+            agent.publish_telemetry([
+                t, *map(float, poses[k]), float(phi[k]), float(u[k, 0]), float(u[k, 1]),
+                float(heard[k]), sent, float(-1 if mode is None else mode[k]),
+                float(self.yields[k])])
+        self.last_u = u
+
+    def _log_events(self):
+        law = self.loop.law
+        for when, rid, old, new in law.events:
+            k = self.row[rid]
+            if self.loop.has_goal[k]:
+                self.agents[k].get_logger().info(f"t = {when:.2f} s: mode {old} -> {new}")
+                self.yields[k] += new == "YIELD"
+        law.events.clear()
+
+    def held_interval(self, now):
+        """Seconds since the last tick; a stall longer than MAX_HOLD periods is cut short."""
+        last, self.last_tick = self.last_tick, now
+        if last is None:
+            return 0.0
+        dt = (now - last).nanoseconds * 1e-9
+        limit = MAX_HOLD * self.cfg.period
+        if dt > limit:
+            self.node.get_logger().warn(
+                f"control tick {dt * 1e3:.0f} ms late: holding the input for "
+                f"{limit * 1e3:.0f} ms only", throttle_duration_sec=1.0)
+        return min(max(dt, 0.0), limit)

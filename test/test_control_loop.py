@@ -1,0 +1,57 @@
+"""The sampled-data loop over the robots of one process: goals arriving robot by robot."""
+import numpy as np
+import pytest
+
+from formation_control import formations, params, scenario
+from formation_control.control_loop import ControlLoop
+from formation_control.neighbours import sense
+
+CFG = params.validate({"num_robots": 6})
+
+
+def run(loop, steps, goals=None, first=0):
+    for k in range(first, first + steps):
+        u = loop.control(k * CFG.period, sense(loop.poses, CFG.sensing_radius, goals))
+        loop.advance(u)
+    return loop
+
+
+@pytest.mark.parametrize("controller", ["pose", "seed", "chained"])
+def test_goals_given_robot_by_robot_before_the_start_act_as_one_reset(controller):
+    cfg = params.validate({"num_robots": 6, "controller": controller})
+    starts, goals = scenario.from_config(cfg), formations.make(cfg)
+    together = ControlLoop(cfg, starts, goals)
+    one_by_one = ControlLoop(cfg, starts)
+    for i in (3, 0, 5, 1, 4, 2):
+        one_by_one.set_goals(np.where(np.arange(6)[:, None] == i, goals, np.nan),
+                             goals[:, :2], np.arange(6) == i)
+    for loop in (together, one_by_one):
+        for k in range(200):
+            u = loop.control(k * cfg.period, sense(loop.poses, cfg.sensing_radius, goals))
+            loop.advance(u)
+    np.testing.assert_array_equal(together.state, one_by_one.state)
+
+
+def test_a_robot_without_a_goal_holds_still_and_a_late_goal_resets_only_its_robot():
+    starts, goals = scenario.from_config(CFG), formations.make(CFG)
+    loop = ControlLoop(CFG, starts)
+    first = np.arange(6) < 3
+    loop.set_goals(np.where(first[:, None], goals, np.nan), goals[:, :2], first)
+    run(loop, 150, goals)                        # 3 s: robots 0-2 drive, 3-5 wait
+    np.testing.assert_array_equal(loop.poses[3:], starts[3:])
+    assert np.all(np.hypot(*(loop.poses[:3, :2] - starts[:3, :2]).T) > 0.1)
+    law = loop.law
+    before = (law.mode.copy(), law.t_mode.copy(), law.rho.copy())
+    for late in (4, 5):                          # two goals before the next sample
+        loop.set_goals(np.where(np.arange(6)[:, None] == late, goals, np.nan), goals[:, :2],
+                       np.arange(6) == late)
+    np.testing.assert_array_equal(loop.goals[:3], goals[:3])        # kept
+    np.testing.assert_array_equal(loop.goals[4:], goals[4:])
+    np.testing.assert_array_equal(loop.goals[3], starts[3])         # a stand-in
+    for old, new in zip(before, (law.mode, law.t_mode, law.rho)):
+        np.testing.assert_array_equal(new[:4], old[:4])
+    assert law.unclocked.tolist() == [False] * 4 + [True] * 2
+    run(loop, 100, goals, first=150)
+    np.testing.assert_array_equal(law.t_mode[4:], 3.0)   # timers started at their first sample
+    np.testing.assert_array_equal(loop.poses[3], starts[3])
+    assert np.all(np.hypot(*(loop.poses[4:, :2] - starts[4:, :2]).T) > 0.1)
