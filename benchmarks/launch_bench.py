@@ -2,8 +2,9 @@
 rate, measured from outside by a probe node and /proc.
 
     python benchmarks/launch_bench.py                     # N = 8 16 32, 30 s each
-    python benchmarks/launch_bench.py --sizes 8 --duration 20 --rate-hz 10
-    python benchmarks/launch_bench.py --sizes 64 --rate-hz 10 --agents-per-process 8 --shm
+    python benchmarks/launch_bench.py --agents-per-process 1 8     # both layouts, side by side
+    python benchmarks/launch_bench.py --sizes 16 --rate-hz 10 --largest --agents-per-process 1 8
+    python benchmarks/launch_bench.py --sizes 64 --rate-hz 20 --agents-per-process 8 --shm
 
 The team is the issue's scaled scenario: goals on a circle of radius max(10, 0.625 N) m
 (10 m at N = 8 and 16, 20 m at 32, 40 m at 64), starts in a disc of radius sqrt(N/8) m.
@@ -87,12 +88,13 @@ def run(n, duration, rate_hz, per_process=1, shm=False):
     os.environ.update(env)             # the probe joins the same transport as the team
     out = tempfile.mkdtemp(prefix=f"bench{n}_")
     listener = Listener(env, n)
-    proc = subprocess.Popen([shutil.which("formation-launch"), "--num-robots", str(n),
-                             "--duration", str(duration), "--rate-hz", str(rate_hz),
-                             "--agents-per-process", str(per_process),
-                             "--config", scaled_config(out, n), *(["--shm"] if shm else []),
-                             "--out", os.path.join(out, "run")], env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+    with open(os.path.join(out, "stderr.txt"), "w", encoding="utf-8") as err:
+        proc = subprocess.Popen([shutil.which("formation-launch"), "--num-robots", str(n),
+                                 "--duration", str(duration), "--rate-hz", str(rate_hz),
+                                 "--agents-per-process", str(per_process),
+                                 "--config", scaled_config(out, n), *(["--shm"] if shm else []),
+                                 "--out", os.path.join(out, "run")], env=env,
+                                stdout=subprocess.DEVNULL, stderr=err)
     cpu0, t_cpu0, peak, cpu = {}, None, {}, None
     window = (duration * 0.3, duration * 0.7)     # measure in the middle of the run
     started = time.monotonic()
@@ -117,6 +119,11 @@ def run(n, duration, rate_hz, per_process=1, shm=False):
             break
     proc.wait()
     listener.close()
+    if proc.returncode == 2:          # a layout the launcher refuses (e.g. too many processes)
+        with open(os.path.join(out, "stderr.txt"), encoding="utf-8") as fh:
+            refused = fh.read().strip()
+        shutil.rmtree(out, ignore_errors=True)
+        return {"n": n, "k": per_process, "holds": False, "refused": refused}
     if cpu is None:
         raise SystemExit(f"N = {n}: the run ended before the measurement window; agents heard: "
                          f"{sum(map(bool, listener.samples.values()))}/{n}")
@@ -138,7 +145,7 @@ def run(n, duration, rate_hz, per_process=1, shm=False):
     except (OSError, ValueError):
         outcome = {}
     shutil.rmtree(out, ignore_errors=True)
-    return {"n": n, "rate_mean": np.mean(rates), "rate_min": np.min(rates),
+    return {"n": n, "k": per_process, "rate_mean": np.mean(rates), "rate_min": np.min(rates),
             "jitter_p50_ms": 1e3 * np.percentile(jitter, 50),
             "jitter_p99_ms": 1e3 * np.percentile(jitter, 99),
             "age_p50_ms": 1e3 * np.percentile(age, 50), "age_p99_ms": 1e3 * np.percentile(age, 99),
@@ -148,33 +155,70 @@ def run(n, duration, rate_hz, per_process=1, shm=False):
             "t_conv": outcome.get("t_conv"), "min_separation": outcome.get("min_separation")}
 
 
+def describe(r):
+    if "refused" in r:
+        return f"{r['n']:>4} {r['k']:>3}  refused: {r['refused']}"
+    outcome = ("converged, t_conv %.1f s" % r["t_conv"] if r["converged"]
+               else "not converged" if r["converged"] is False else "no summary")
+    if r["min_separation"] is not None:
+        outcome += f", min separation {r['min_separation']:.3f} m"
+    return (f"{r['n']:>4} {r['k']:>3} {r['rate_mean']:>9.1f} / {r['rate_min']:<7.1f} "
+            f"{r['jitter_p50_ms']:>9.2f} / {r['jitter_p99_ms']:<8.2f} "
+            f"{r['age_p50_ms']:>10.2f} / {r['age_p99_ms']:<9.2f} "
+            f"{r['agent_cpu_pct']:>6.1f} / {r['supervisor_cpu_pct']:.1f} / "
+            f"{r['all_cpu_pct']:<6.0f} {r['peak_rss_mb']:>10.0f} "
+            f"{'yes' if r['holds'] else 'no':>6}  {outcome}")
+
+
+def largest(args, k, measure):
+    """The largest N whose every agent holds >= 95 % of the rate: doubling from the first
+    size, then bisection to within an eighth."""
+    good, bad, n = None, None, args.sizes[0]
+    while bad is None:
+        if measure(n, k)["holds"]:
+            good, n = n, 2 * n
+        else:
+            bad = n
+    if good is None:
+        return f"none from N = {bad}"
+    while bad - good > max(1, good // 8):
+        mid = (good + bad) // 2
+        good, bad = (mid, bad) if measure(mid, k)["holds"] else (good, mid)
+    return f"{good} (N = {bad} did not)"
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--sizes", type=int, nargs="+", default=[8, 16, 32])
     p.add_argument("--duration", type=float, default=30.0)
     p.add_argument("--rate-hz", type=float, default=50.0)
-    p.add_argument("--agents-per-process", type=int, default=1)
+    p.add_argument("--agents-per-process", type=int, nargs="+", default=[1], metavar="K",
+                   help="layouts to compare, each run for every size (default 1)")
     p.add_argument("--shm", action="store_true", help="formation-launch --shm")
+    p.add_argument("--largest", action="store_true",
+                   help="per layout: the largest N holding >= 95 %% of the rate, searched "
+                        "from the first size up")
     args = p.parse_args()
-    print(f"rate {args.rate_hz:g} Hz, {args.duration:g} s runs, {args.agents_per_process} agent(s) "
-          f"per process{', shared memory' if args.shm else ''}, measured over the middle of "
-          "each run")
-    print(f"{'N':>4} {'rate mean/min [Hz]':>19} {'jitter p50/p99 [ms]':>20} "
+    print(f"rate {args.rate_hz:g} Hz, {args.duration:g} s runs"
+          f"{', shared memory' if args.shm else ''}, measured over the middle of each run; "
+          "K agents per process, CPU per agent process")
+    print(f"{'N':>4} {'K':>3} {'rate mean/min [Hz]':>19} {'jitter p50/p99 [ms]':>20} "
           f"{'pose age p50/p99 [ms]':>22} {'CPU agent/sup/all [%]':>22} {'peak RSS [MB]':>14}"
           f" {'>=95%':>6}  outcome")
+
+    def measure(n, k):
+        r = run(n, args.duration, args.rate_hz, k, args.shm)
+        print(describe(r), flush=True)
+        return r
+    if args.largest:
+        found = {k: largest(args, k, measure) for k in args.agents_per_process}
+        for k, text in found.items():
+            print(f"largest N at >= 95 % of {args.rate_hz:g} Hz with K = {k}: {text}")
+        return
     for n in args.sizes:
-        r = run(n, args.duration, args.rate_hz, args.agents_per_process, args.shm)
-        outcome = ("converged, t_conv %.1f s" % r["t_conv"] if r["converged"]
-                   else "not converged" if r["converged"] is False else "no summary")
-        if r["min_separation"] is not None:
-            outcome += f", min separation {r['min_separation']:.3f} m"
-        print(f"{n:>4} {r['rate_mean']:>9.1f} / {r['rate_min']:<7.1f} "
-              f"{r['jitter_p50_ms']:>9.2f} / {r['jitter_p99_ms']:<8.2f} "
-              f"{r['age_p50_ms']:>10.2f} / {r['age_p99_ms']:<9.2f} "
-              f"{r['agent_cpu_pct']:>6.1f} / {r['supervisor_cpu_pct']:.1f} / "
-              f"{r['all_cpu_pct']:<6.0f} {r['peak_rss_mb']:>10.0f} "
-              f"{'yes' if r['holds'] else 'no':>6}  {outcome}", flush=True)
+        for k in args.agents_per_process:
+            measure(n, k)
 
 
 if __name__ == "__main__":

@@ -13,6 +13,7 @@ requested; 1 otherwise; 2 for a bad configuration.
 import argparse
 import ctypes
 import json
+import math
 import os
 import signal
 import subprocess
@@ -30,6 +31,7 @@ from .sim_cli import OneLineParser
 PR_SET_PDEATHSIG = 1
 STOP_GRACE = 5.0      # seconds a child gets between SIGINT and SIGKILL
 SUPERVISOR_SLACK = 60.0
+LOCALHOST_PROCESSES = 30  # with a test's or a benchmark's probe, under the ~32 of SPEC S7
 
 
 def parser():
@@ -85,6 +87,18 @@ def agent_units(n, per_process):
         return {f"agent_{i}": [i] for i in range(n)}
     return {f"agents_{a}_{min(a + per_process, n) - 1}": list(range(a, min(a + per_process, n)))
             for a in range(0, n, per_process)}
+
+
+def check_discovery(n, per_process, shm):
+    """LOCALHOST discovery finds only ~32 participants (SPEC S7): refuse a layout that
+    needs more than LOCALHOST_PROCESSES processes (the supervisor and a probe included)."""
+    processes = len(agent_units(n, per_process)) + 1
+    if shm or processes <= LOCALHOST_PROCESSES:
+        return
+    raise params.ConfigError(
+        f"--agents-per-process {per_process} is invalid for {n} robots: {processes} processes, "
+        f"LOCALHOST discovery finds about {LOCALHOST_PROCESSES}; allowed --agents-per-process "
+        f">= {math.ceil(n / (LOCALHOST_PROCESSES - 1))}, or --shm")
 
 
 def _die_with_parent():
@@ -201,6 +215,7 @@ def main(argv=None):
         if args.agents_per_process < 1:
             raise params.ConfigError(f"--agents-per-process {args.agents_per_process} is "
                                      "invalid: allowed an integer >= 1")
+        check_discovery(cfg.num_robots, args.agents_per_process, args.shm)
     except params.ConfigError as exc:
         print(f"formation-launch: error: {exc}", file=sys.stderr)
         return 2
