@@ -44,11 +44,6 @@ class AgentNode(Node):
         self.pose_pub = self.create_publisher(Pose2D, self.topic("pose"), POSE_QOS)
         self.telemetry_pub = self.create_publisher(Float64MultiArray, self.topic("telemetry"),
                                                    POSE_QOS)
-        x, y, th = self.initial_pose
-        self.get_logger().info(
-            f"robot {self.robot_id} at ({x:.3f}, {y:.3f}, {th:.3f}), controller "
-            f"{self.cfg.controller}, {self.cfg.rate_hz:g} Hz, R = {self.cfg.sensing_radius:g} m; "
-            "waiting for a goal")
 
     def topic(self, name):
         """The robot's own topic ``name``: relative to its namespace (/robot_<i>/ if none)."""

@@ -101,6 +101,12 @@ class LocalTeam:
         self.plans = [""] * len(agents)
         self.yields = np.zeros(len(agents))
         clock_node.create_timer(self.cfg.period, self.tick)
+        for agent in agents:
+            x, y, th = agent.initial_pose
+            agent.get_logger().info(
+                f"robot {agent.robot_id} at ({x:.3f}, {y:.3f}, {th:.3f}), controller "
+                f"{self.cfg.controller}, {self.cfg.rate_hz:g} Hz, R = "
+                f"{self.cfg.sensing_radius:g} m; waiting for a goal")
 
     # -- goals ---------------------------------------------------------------------------
     def on_goal_change(self, j):

@@ -1,7 +1,8 @@
 """ros2 launch formation_control formation.launch.py num_robots:=8 seed:=0 controller:=pose
 
-N agent nodes (one process each, namespace /robot_<i>) and the supervisor, every node
-reading the package's config/formation.yaml. Set ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+N agent nodes (one process each, namespace /robot_<i>; with agents_per_process:=K, agent
+groups of K nodes per process) and the supervisor, every node reading the package's
+config/formation.yaml. Set ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 and a private ROS_DOMAIN_ID in the shell first (formation-launch does this for you).
 """
 import os
@@ -15,7 +16,7 @@ from launch_ros.actions import Node
 from formation_control import params, scenario
 
 ARGUMENTS = {"num_robots": "8", "seed": "0", "controller": "pose", "duration": "60.0",
-             "out_dir": "formation_run", "config": ""}
+             "out_dir": "formation_run", "config": "", "agents_per_process": "1"}
 
 
 def team(context):
@@ -29,6 +30,14 @@ def team(context):
                  "duration": cfg.duration}
     nodes = [Node(package="formation_control", executable="supervisor", name="supervisor",
                   output="screen", parameters=[config, overrides, {"out_dir": arg["out_dir"]}])]
+    per_process = int(arg["agents_per_process"])
+    if per_process > 1:      # robots A..B-1 in one process, each at its seeded start
+        for a in range(0, cfg.num_robots, per_process):
+            b = min(a + per_process, cfg.num_robots)
+            nodes.append(Node(package="formation_control", executable="agent_group",
+                              output="screen", arguments=["--robots", f"{a}:{b}"],
+                              parameters=[config, overrides]))
+        return nodes
     for i, pose in enumerate(scenario.from_config(cfg)):
         nodes.append(Node(package="formation_control", executable="agent", name="agent",
                           namespace=f"robot_{i}", output="screen",

@@ -47,7 +47,7 @@ def colcon_install(tmp_path_factory):
 
 def test_colcon_installs_executables_launch_config_and_marker(colcon_install):
     lib = colcon_install / "lib" / "formation_control"
-    for exe in ("agent", "supervisor", "formation-sim", "formation-launch"):
+    for exe in ("agent", "agent_group", "supervisor", "formation-sim", "formation-launch"):
         assert os.access(lib / exe, os.X_OK), exe
     share = colcon_install / "share"
     assert (share / "ament_index" / "resource_index" / "packages" / "formation_control").exists()
@@ -57,16 +57,17 @@ def test_colcon_installs_executables_launch_config_and_marker(colcon_install):
 
 
 @pytest.mark.parametrize("exe, args, needle", [
-    ("agent", ["-p", "robot_id:=8"], "robot_id"),
-    ("supervisor", ["-p", "num_robots:=1"], "num_robots"),
+    ("agent", ["--ros-args", "-p", "robot_id:=8"], "robot_id"),
+    ("agent_group", ["--robots", "0:9", "--ros-args", "-p", "num_robots:=8"], "robot_id"),
+    ("supervisor", ["--ros-args", "-p", "num_robots:=1"], "num_robots"),
 ])
 def test_installed_executables_run_as_ros2_run_would(colcon_install, ros_env, exe, args, needle):
     """`ros2 run formation_control <exe>` executes lib/formation_control/<exe>."""
     site = next((colcon_install / "lib").glob("python3*/site-packages"))
     env = {**ros_env, "PYTHONPATH": f"{site}{os.pathsep}{ros_env.get('PYTHONPATH', '')}",
            "AMENT_PREFIX_PATH": str(colcon_install)}
-    r = subprocess.run([str(colcon_install / "lib" / "formation_control" / exe), "--ros-args",
-                        *args], env=env, capture_output=True, text=True, timeout=60)
+    r = subprocess.run([str(colcon_install / "lib" / "formation_control" / exe), *args],
+                       env=env, capture_output=True, text=True, timeout=60)
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0], r.stderr
@@ -97,7 +98,8 @@ def _stand_in_launch_modules():
     return mods
 
 
-def test_launch_file_spawns_n_agents_and_the_supervisor(monkeypatch):
+def launch_nodes(monkeypatch, **args):
+    """The nodes formation.launch.py builds for launch arguments ``args``; and its actions."""
     for name, mod in _stand_in_launch_modules().items():
         monkeypatch.setitem(sys.modules, name, mod)
     namespace = {}
@@ -107,8 +109,11 @@ def test_launch_file_spawns_n_agents_and_the_supervisor(monkeypatch):
     defaults = {a.args[0]: a.kwargs["default_value"] for a in actions
                 if "default_value" in a.kwargs}
     opaque = [a for a in actions if "function" in a.kwargs][0]
-    context = {**defaults, "num_robots": "5"}
-    nodes = opaque.kwargs["function"](context)
+    return opaque.kwargs["function"]({**defaults, **args}), actions
+
+
+def test_launch_file_spawns_n_agents_and_the_supervisor(monkeypatch):
+    nodes, actions = launch_nodes(monkeypatch, num_robots="5")
     assert len(nodes) == 6
     assert nodes[0].kwargs["executable"] == "supervisor"
     agents = nodes[1:]
@@ -117,3 +122,12 @@ def test_launch_file_spawns_n_agents_and_the_supervisor(monkeypatch):
     assert [n.kwargs["parameters"][2]["robot_id"] for n in agents] == list(range(5))
     assert all(n.kwargs["parameters"][1]["num_robots"] == 5 for n in nodes)
     assert any(a.args == ("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST") for a in actions)
+
+
+def test_launch_file_groups_agents_per_process(monkeypatch):
+    nodes, _ = launch_nodes(monkeypatch, num_robots="5", agents_per_process="2")
+    groups = nodes[1:]
+    assert [n.kwargs["executable"] for n in groups] == ["agent_group"] * 3
+    assert [n.kwargs["arguments"] for n in groups] == [["--robots", "0:2"], ["--robots", "2:4"],
+                                                       ["--robots", "4:5"]]
+    assert all(n.kwargs["parameters"][1]["num_robots"] == 5 for n in groups)
