@@ -145,3 +145,54 @@ def test_an_agent_group_shares_one_subscription_per_peer_topic(ros_env, probe, t
             assert node.count_subscribers(f"/robot_{i}/goal") == 1  # the agent's own goal
     finally:
         stop(proc)
+
+
+def test_a_group_on_simulated_time_ticks_with_the_clock_topic(ros_env, probe, tmp_path):
+    """use_sim_time:=true: the group's timer and dynamics follow /clock, not the wall: no
+    tick while /clock is silent, 50 ticks per simulated second while it runs at 2x."""
+    import json
+    import subprocess
+    import sys
+    import time
+    from builtin_interfaces.msg import Time
+    from rosgraph_msgs.msg import Clock
+    from std_msgs.msg import Float64MultiArray
+    poses = tmp_path / "poses.json"
+    poses.write_text(json.dumps({"0": [0.0, 0.0, 0.0], "1": [0.0, 5.0, 0.0]}))
+    probe.record("/robot_0/telemetry", Float64MultiArray)
+    clock = probe.publisher("/clock", Clock)
+    proc = subprocess.Popen([sys.executable, "-m", "formation_control.agent_group",
+                             "--robots", "0:2", "--poses", str(poses), "--ros-args",
+                             "-p", "num_robots:=2", "-p", "use_sim_time:=true"], env=ros_env,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+    def tick_clock(seconds, start_ns):
+        """Publish /clock in 10 ms steps at twice the wall rate; return the last time."""
+        now = start_ns
+        for _ in range(int(round(seconds / 0.01))):
+            now += 10_000_000
+            clock.publish(Clock(clock=Time(sec=now // 10 ** 9, nanosec=now % 10 ** 9)))
+            time.sleep(0.005)
+        return now
+    try:
+        probe.wait_for(lambda: probe.node.count_subscribers("/clock") >= 2, 20)
+        probe.wait_for(lambda: False, 2.0)
+        assert probe.messages("/robot_0/telemetry") == []          # /clock silent: no tick
+        probe.publisher("/robot_0/goal", latched=True).publish(Pose2D(x=8.0, y=0.0))
+        now = tick_clock(1.0, 10 ** 9)                              # settle on the clock
+        first = len(probe.messages("/robot_0/telemetry"))
+        wall = time.monotonic()
+        now = tick_clock(4.0, now)
+        wall = time.monotonic() - wall
+        probe.wait_for(lambda: False, 0.5)
+        got = probe.messages("/robot_0/telemetry")[first:]
+        probe.wait_for(lambda: False, 1.0)                          # /clock silent again
+        assert len(probe.messages("/robot_0/telemetry")) == first + len(got)
+    finally:
+        stop(proc)
+    assert 1.5 < wall < 3.5                                     # ~2 s of wall for 4 s of clock
+    assert 0.85 * 200 < len(got) < 1.1 * 200, len(got)          # 50 Hz of simulated time
+    t = np.array([m.data[0] for _, m in got])
+    x = np.array([m.data[1] for _, m in got])
+    assert 3.5 < t[-1] - t[0] <= 4.0 + 1e-9                     # the law's t is clock time
+    assert 0.0 < x[-1] - x[0] <= 2.0 * (t[-1] - t[0]) + 1e-9    # |V| <= c over clock time
