@@ -5,7 +5,7 @@ import pytest
 
 from formation_control import formations, params
 from formation_control.control_loop import ControlLoop
-from formation_control.controllers.pose import MODES, YIELD
+from formation_control.controllers.pose import MODES, YIELD, PoseController
 from formation_control.metrics import goal_errors
 from formation_control.neighbours import Neighbours
 from formation_control.simulator import Simulation
@@ -95,6 +95,24 @@ def test_the_paper_scenario_converges_within_bounds():
     assert s["converged"] and s["collisions"] == 0
     assert s["max_position_error"] <= 0.01 and s["max_heading_error_deg"] <= 1.0
     assert s["max_abs_v"] <= 2.0 and s["max_abs_omega"] <= 2.0 and s["max_abs_phi"] < 0.55
+
+
+@pytest.mark.parametrize("seed", [7, 8])
+def test_the_paper_scenario_converges_at_10_hz(seed):
+    """Seeds that failed at 10 Hz while the chatter damper recovered per sample (x1.05 per
+    0.1 s instead of per 20 ms): a robot alone in STAGE crept with rho ~0.03 for 20 s."""
+    sim = Simulation(params.validate({"seed": seed, "rate_hz": 10.0}))
+    for k in range(sim.steps + 1):
+        sim.step(k)
+    s = sim.summary()
+    assert s["converged"] and s["collisions"] == 0, s
+
+
+def test_the_chatter_damper_recovers_at_one_rate_per_second():
+    laws = [PoseController(params.validate({"rate_hz": r}), 1) for r in (10.0, 50.0, 200.0)]
+    per_second = [law.rho_growth ** law.cfg.rate_hz for law in laws]
+    np.testing.assert_allclose(per_second, 1.05 ** 50, rtol=1e-12)
+    assert laws[1].rho_growth == 1.05          # 50 Hz, the rate the law is tuned at: as before
 
 
 def test_speed_lemma_every_sample_every_mode(monkeypatch):

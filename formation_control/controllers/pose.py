@@ -32,6 +32,7 @@ YIELD_CHORD, YIELD_CHORD_ANGLE, YIELD_TURN = 3.0, np.radians(-35.0), np.radians(
 YIELD_MIN_S, YIELD_MAX_S = 2.0, 8.0
 MAX_SWITCHES = 30
 K_PHI = 4.0
+RHO_GROWTH, RHO_SAMPLE = 1.05, 0.02   # the chatter damper's recovery: x1.05 per 20 ms
 # per-robot state a reset starts afresh, with its initial value
 FRESH = {"mode": STAGE, "switches": 0, "staging_extra": 0.0, "push_backs": 0, "backups": 0,
          "rho": 1.0, "last_v": 0.0, "yield_sigma": 1.0}
@@ -51,6 +52,8 @@ class PoseController(Law):
         self.ids = np.arange(n) if ids is None else np.asarray(ids)
         # T c k_phi < 1: the held steering update cannot overshoot phi_d (|phi| < phi_max)
         self.k_phi = min(K_PHI, 0.8 / (cfg.period * cfg.gain_c))
+        # rho recovers by RHO_GROWTH per RHO_SAMPLE of time, whatever the rate
+        self.rho_growth = RHO_GROWTH ** (cfg.period / RHO_SAMPLE)
         self.totals = {"mode_switches": 0, "yields": 0, "backups": 0, "push_backs": 0,
                        "limited_steps": 0}
         for name, value in FRESH.items():
@@ -107,7 +110,8 @@ class PoseController(Law):
         s0 = ctx.speed_function(q, current=True)
         base = -self.cfg.gain_c * ctx.sign * np.tanh(ctx.gain * s0)
         alternate = base * self.last_v < 0.0
-        self.rho = np.where(alternate, 0.5 * self.rho, np.minimum(1.0, 1.05 * self.rho))
+        self.rho = np.where(alternate, 0.5 * self.rho,
+                            np.minimum(1.0, self.rho_growth * self.rho))
         v = self.rho * base
         omega = self.cfg.gain_c * np.tanh(self.k_phi * (ctx.steering(v) - q[:, 3]))
         v = v * self._step_limit(q, v, omega, s0, ctx)
