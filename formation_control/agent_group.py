@@ -20,7 +20,7 @@ from rclpy.parameter import Parameter
 
 from . import local_team
 from .agent_node import AgentNode
-from .params import ConfigError
+from .params import ConfigError, parse_range
 from .ros_params import exit_on_config_error
 from .spinning import run
 
@@ -35,24 +35,12 @@ def parse(argv):
     return p.parse_args(argv)
 
 
-def robot_range(text):
-    """'A:B' -> (A, B), 0 <= A < B."""
-    try:
-        first, last = (int(x) for x in text.split(":"))
-    except ValueError:
-        first = last = -1
-    if not 0 <= first < last:
-        raise ConfigError(f"--robots {text!r} is invalid: allowed A:B, integers with "
-                          "0 <= A < B")
-    return first, last
-
-
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
     ros_args = argv[argv.index("--ros-args"):] if "--ros-args" in argv else []
     args = parse(argv[:len(argv) - len(ros_args)])
     try:
-        first, last = robot_range(args.robots)
+        robots = parse_range("--robots", args.robots)
     except ConfigError as exc:
         exit_on_config_error(PROGRAM, exc)
     poses = {}
@@ -65,8 +53,8 @@ def main(argv=None):
             Parameter("robot_id", value=i),
             *([Parameter("initial_pose", value=[float(v) for v in poses[str(i)]])]
               if str(i) in poses else [])])
-            for i in range(first, last)]
-        feed = Node("peers", namespace=f"/agent_group_{first}")
+            for i in robots]
+        feed = Node("peers", namespace=f"/agent_group_{robots[0]}")
         feed.team = local_team.start(feed, agents)
         return [feed] + agents
 

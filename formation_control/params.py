@@ -160,6 +160,18 @@ def validate(overrides=None, base=None):
     return Config(values)
 
 
+def parse_range(option, text):
+    """A command-line range 'A:B' (A included, B excluded, 0 <= A < B) -> range(A, B)."""
+    try:
+        a, b = (int(x) for x in text.split(":"))
+    except ValueError:
+        a = b = -1
+    if not 0 <= a < b:
+        raise ConfigError(f"{option} {text!r} is invalid: allowed A:B, integers with "
+                          "0 <= A < B")
+    return range(a, b)
+
+
 def read_yaml(path):
     """Parameter overrides from a YAML file (flat or ``/**: ros__parameters:``)."""
     try:

@@ -2,7 +2,7 @@
 was heard, and its goal. One table per process, fed once per message and read by every agent
 of the process, so K agents in one process cost N subscriptions, not K (N - 1) (SPEC S7).
 
-Pure numpy: the ROS side (subscriptions, checks, logging) lives in the agent node.
+Pure numpy: the ROS side (subscriptions, checks, logging) is local_team.TableFeed.
 """
 import collections
 import random

@@ -48,17 +48,6 @@ def overrides(args):
     return {n: getattr(args, n) for n in names if getattr(args, n) is not None}
 
 
-def parse_seeds(text):
-    try:
-        a, b = (int(x) for x in text.split(":"))
-    except ValueError:
-        raise params.ConfigError(f"--seeds {text!r} is invalid: allowed A:B, integers, A < B") \
-            from None
-    if not 0 <= a < b:
-        raise params.ConfigError(f"--seeds {text!r} is invalid: allowed A:B with 0 <= A < B")
-    return range(a, b)
-
-
 def _one(job):
     cfg, out_dir, plots = job
     os.makedirs(out_dir, exist_ok=True)
@@ -101,7 +90,7 @@ def main(argv=None):
     args = parser().parse_args(argv)
     try:
         cfg = params.load(args.config, overrides(args))
-        seeds = parse_seeds(args.seeds) if args.seeds else None
+        seeds = params.parse_range("--seeds", args.seeds) if args.seeds else None
         os.makedirs(args.out, exist_ok=True)
         if seeds is None:
             rows = [simulator.run(cfg, args.out, progress=True, plots=not args.no_figures)]
