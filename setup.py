@@ -8,13 +8,13 @@ from setuptools import find_packages, setup
 PACKAGE = "formation_control"
 COMMANDS = {
     "formation-sim": "sim_cli:main",
-    "formation-agent": "agent_node:main",
-    "formation-agent-group": "agent_group:main",
-    "formation-supervisor": "supervisor_node:main",
+    "formation-agent": "cli:agent",
+    "formation-agent-group": "cli:agent_group",
+    "formation-supervisor": "cli:supervisor",
     "formation-launch": "launcher:main",
 }
-ROS_EXECUTABLES = {"agent": "agent_node:main", "agent_group": "agent_group:main",
-                   "supervisor": "supervisor_node:main"}
+ROS_EXECUTABLES = {"agent": "cli:agent", "agent_group": "cli:agent_group",
+                   "supervisor": "cli:supervisor"}
 # A pip build (wheel or editable) puts only the formation-* names on PATH; colcon's
 # `setup.py install/develop` also installs the short names `ros2 run` expects.
 PIP_BUILD = any(cmd in sys.argv for cmd in ("bdist_wheel", "editable_wheel", "dist_info"))

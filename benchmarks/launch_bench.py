@@ -33,7 +33,7 @@ from std_msgs.msg import Float64MultiArray
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "test"))
 from ros_harness import Probe, processes_in_domain  # noqa: E402
 
-from formation_control.local_team import TELEMETRY  # noqa: E402
+from formation_control.wire import TELEMETRY  # noqa: E402
 from formation_control.ros_env import private_domain_env, shipped_config  # noqa: E402
 
 SEND = TELEMETRY.index("send_time")

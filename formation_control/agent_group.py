@@ -11,55 +11,34 @@ group's own robots hand their poses to it directly, as an intra-process channel 
 Without --poses, each robot starts at its pose in the seeded scenario (S5), as an agent
 node without initial_pose does.
 """
-import argparse
-import json
-import sys
-
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from . import local_team
 from .agent_node import AgentNode
-from .params import ConfigError, parse_range
-from .ros_params import exit_on_config_error
 from .spinning import run
+from .wire import robot_namespace
 
 PROGRAM = "formation-agent-group"
 
 
-def parse(argv):
-    p = argparse.ArgumentParser(prog=PROGRAM, description=__doc__)
-    p.add_argument("--robots", required=True, help="ids A:B (A included, B excluded)")
-    p.add_argument("--poses", help="JSON file {id: [x, y, theta]} of initial poses "
-                                   "(default: the seeded scenario's)")
-    return p.parse_args(argv)
-
-
-def main(argv=None):
-    argv = sys.argv[1:] if argv is None else argv
-    ros_args = argv[argv.index("--ros-args"):] if "--ros-args" in argv else []
-    args = parse(argv[:len(argv) - len(ros_args)])
-    try:
-        robots = parse_range("--robots", args.robots)
-    except ConfigError as exc:
-        exit_on_config_error(PROGRAM, exc)
-    poses = {}
-    if args.poses:
-        with open(args.poses, encoding="utf-8") as fh:
-            poses = json.load(fh)
-
+def main(robots, poses, args):
+    """The agents of ``robots`` (a range of ids), started at ``poses`` ({id: [x, y, theta]};
+    a robot not in it starts at its seeded pose), with the ROS arguments ``args``."""
     def make():
-        agents = [AgentNode(namespace=f"/robot_{i}", parameter_overrides=[
+        agents = [AgentNode(namespace=robot_namespace(i), parameter_overrides=[
             Parameter("robot_id", value=i),
-            *([Parameter("initial_pose", value=[float(v) for v in poses[str(i)]])]
-              if str(i) in poses else [])])
+            *([Parameter("initial_pose", value=poses[i])] if i in poses else [])])
             for i in robots]
         feed = Node("peers", namespace=f"/agent_group_{robots[0]}")
         feed.team = local_team.start(feed, agents)
-        return [feed] + agents
+        nodes.extend([feed] + agents)
+        return nodes
 
-    run(PROGRAM, make, [PROGRAM, *ros_args])
+    nodes = []
+    run(PROGRAM, make, args, at_exit=lambda reason: nodes[0].team.close())
 
 
 if __name__ == "__main__":
-    main()
+    from .cli import agent_group
+    agent_group()

@@ -14,8 +14,8 @@ from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 
 from . import local_team, params, ros_params, scenario
-from .qos import POSE_QOS
 from .spinning import run
+from .wire import POSE, POSE_QOS, TELEMETRY_TOPIC, robot_namespace
 
 AGENT_TABLE = (
     params.Param("robot_id", 0, int, "this robot's id i (topics /robot_<i>/...)", 0, 4095),
@@ -40,9 +40,10 @@ class AgentNode(Node):
             raise params.ConfigError(f"parameter 'model' = {self.cfg.model!r} is invalid for an "
                                      "agent node: allowed car")
         self.initial_pose = self._initial_pose(own.get("initial_pose", []))
-        self.prefix = "" if self.get_namespace() != "/" else f"robot_{self.robot_id}/"
-        self.pose_pub = self.create_publisher(Pose2D, self.topic("pose"), POSE_QOS)
-        self.telemetry_pub = self.create_publisher(Float64MultiArray, self.topic("telemetry"),
+        self.prefix = ("" if self.get_namespace() != "/"
+                       else robot_namespace(self.robot_id).lstrip("/") + "/")
+        self.pose_pub = self.create_publisher(Pose2D, self.topic(POSE), POSE_QOS)
+        self.telemetry_pub = self.create_publisher(Float64MultiArray, self.topic(TELEMETRY_TOPIC),
                                                    POSE_QOS)
 
     def topic(self, name):
@@ -61,17 +62,21 @@ class AgentNode(Node):
         self.pose_pub.publish(Pose2D(x=float(pose[0]), y=float(pose[1]), theta=float(pose[2])))
 
     def publish_telemetry(self, values):
-        """``values`` in the order of local_team.TELEMETRY."""
+        """``values`` in the order of wire.TELEMETRY."""
         self.telemetry_pub.publish(Float64MultiArray(data=values))
 
 
 def main(args=None):
+    agents = []
+
     def make():
         agent = AgentNode()
         agent.team = local_team.start(agent, [agent])
-        return [agent]
-    run("formation-agent", make, args)
+        agents.append(agent)
+        return agents
+    run("formation-agent", make, args, at_exit=lambda reason: agents[0].team.close())
 
 
 if __name__ == "__main__":
-    main()
+    from .cli import agent
+    agent()

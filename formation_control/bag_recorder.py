@@ -2,31 +2,36 @@
 
 Messages go to short complete bags, `parts/part_NNNN/`, closed every ``part_seconds``; a
 kill loses at most the open part. ``close`` merges the parts, in order, into one bag
-(readable by `ros2 bag info`, Foxglove, rosbags) and removes them. After a crash,
-:func:`merge` joins whatever parts are complete.
+(readable by `ros2 bag info` / `ros2 bag play`, Foxglove, rosbags, mcap) and removes them.
+After a crash, :func:`merge` joins whatever parts are complete. Each topic keeps the QoS
+its publisher offered, so that `ros2 bag play` republishes latched topics as latched.
 """
 import os
 import shutil
 import time
 from pathlib import Path
 
+import yaml
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 STORE = get_typestore(Stores.ROS2_JAZZY)
+ROS_DISTRO = "jazzy"
 
 
 def _writer(path, topics):
+    """An open writer and its connections; ``topics``: {topic: (message type, [Qos])}."""
     writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
     writer.open()
-    return writer, {topic: writer.add_connection(topic, msgtype, typestore=STORE)
-                    for topic, msgtype in topics.items()}
+    return writer, {topic: writer.add_connection(topic, msgtype, typestore=STORE,
+                                                 offered_qos_profiles=qos)
+                    for topic, (msgtype, qos) in topics.items()}
 
 
 class BagRecorder:
     def __init__(self, path, topics, part_seconds=2.0):
-        """``topics``: {topic: message type name, e.g. geometry_msgs/msg/Pose2D}."""
+        """``topics``: {topic: (message type name, e.g. geometry_msgs/msg/Pose2D, [Qos])}."""
         self.path, self.topics, self.part_seconds = path, topics, part_seconds
         self.parts_dir = path + ".parts"
         os.makedirs(self.parts_dir, exist_ok=True)
@@ -61,18 +66,34 @@ def merge(parts_dir, path):
     parts = [Path(parts_dir, p) for p in sorted(os.listdir(parts_dir))
              if Path(parts_dir, p, "metadata.yaml").exists()]
     with AnyReader(parts) as reader:
-        topics = {c.topic: c.msgtype for c in reader.connections}
+        topics = {c.topic: (c.msgtype, c.ext.offered_qos_profiles) for c in reader.connections}
         writer, connections = _writer(path, topics)
         try:
             for conn, t_ns, raw in reader.messages():
                 writer.write(connections[conn.topic], t_ns, raw)
         finally:
             writer.close()
+    _set_distro(path)
     shutil.rmtree(parts_dir)
 
 
+def _set_distro(path):
+    """rosbags writes ``ros_distro: rosbags``; the bag is Jazzy's."""
+    meta = os.path.join(path, "metadata.yaml")
+    with open(meta, encoding="utf-8") as fh:
+        data = yaml.safe_load(fh)
+    data["rosbag2_bagfile_information"]["ros_distro"] = ROS_DISTRO
+    tmp = meta + ".tmp"
+    with open(tmp, "w", encoding="utf-8") as fh:
+        yaml.safe_dump(data, fh, sort_keys=False)
+    os.replace(tmp, meta)
+
+
 def recover_bag(path):
-    """After a crash: the bag at ``path`` from its complete parts, if it was never closed."""
+    """After a crash: the bag at ``path`` from its complete parts, if it was never closed.
+    Returns True if it rebuilt one."""
     parts_dir = path + ".parts"
     if os.path.isdir(parts_dir) and not os.path.exists(path):
         merge(parts_dir, path)
+        return True
+    return False

@@ -23,13 +23,15 @@ import time
 import yaml
 
 from . import params, scenario
-from .controllers import LAWS
 from .ros_env import private_domain_env, shipped_config
-from .run_records import fresh_folder
-from .sim_cli import OneLineParser
+from .bag_recorder import recover_bag
+from .run_records import fresh_folder, write_json
+from .run_summary import from_csvs, verdict
+from .cli import OneLineParser
 
 PR_SET_PDEATHSIG = 1
-STOP_GRACE = 5.0      # seconds a child gets between SIGINT and SIGKILL
+STOP_GRACE = 5.0      # seconds an agent process gets between SIGINT and SIGKILL
+SUPERVISOR_GRACE = 60.0   # the supervisor's: it closes the bag and draws the figures
 SUPERVISOR_SLACK = 60.0
 LOCALHOST_PROCESSES = 30  # with a test's or a benchmark's probe, under the ~32 of SPEC S7
 
@@ -42,7 +44,7 @@ def parser():
     p.add_argument("--duration", type=float, help="run length [s] after the goals go out")
     p.add_argument("--out", default="run_out", help="run folder (default run_out)")
     p.add_argument("--config", help="YAML parameter file (config/formation.yaml format)")
-    p.add_argument("--controller", choices=sorted(LAWS), help="control law (default pose)")
+    p.add_argument("--controller", choices=params.CONTROLLERS, help="control law (default pose)")
     p.add_argument("--rate-hz", type=float, help="control rate [Hz] (default 50)")
     p.add_argument("--agents-per-process", type=int, default=1, metavar="K",
                    help="K agent nodes per process on one executor (default 1)")
@@ -124,13 +126,13 @@ class Team:
     def dead(self):
         return {n: p.returncode for n, p in self.children.items() if p.poll() is not None}
 
-    def stop(self, names=None):
-        """SIGINT, then SIGKILL after STOP_GRACE; waits for all of them."""
+    def stop(self, names=None, grace=STOP_GRACE):
+        """SIGINT, then SIGKILL after ``grace`` seconds; waits for all of them."""
         procs = [p for n, p in self.children.items() if names is None or n in names]
         for p in procs:
             if p.poll() is None:
                 p.send_signal(signal.SIGINT)
-        deadline = time.monotonic() + STOP_GRACE
+        deadline = time.monotonic() + grace
         for p in procs:
             try:
                 p.wait(max(0.1, deadline - time.monotonic()))
@@ -162,6 +164,11 @@ class Interrupted(Exception):
 
 def _raise_interrupted(signum, frame):
     raise Interrupted(signal.Signals(signum).name)
+
+
+def _already_stopping(signum, frame):
+    print(f"\nformation-launch: {signal.Signals(signum).name}: already stopping, finishing "
+          "the records", file=sys.stderr, flush=True)
 
 
 def supervise(team, folder, cfg, params_file, units, restart):
@@ -243,13 +250,55 @@ def main(argv=None):
     except Interrupted as exc:
         reason, lost = f"stop requested ({exc})", []
     finally:
+        for s in old:
+            signal.signal(s, _already_stopping)
+    try:
+        return finish(team, reason, lost, folder, cfg, log_dir, start)
+    finally:
         for s, handler in old.items():
             signal.signal(s, handler)
-    team.stop(["supervisor"])      # the supervisor first, so that it records the end
+
+
+def finish(team, reason, lost, folder, cfg, log_dir, start):
+    """Stop the team, complete the records, report; returns the exit status."""
+    team.stop(["supervisor"], SUPERVISOR_GRACE)   # first, so that it records the end
     team.stop()
     wall = time.monotonic() - start
     print()
+    if reason == "supervisor failed":
+        print(f"formation-launch: the supervisor exited with status "
+              f"{team.children['supervisor'].returncode}: {last_error(log_dir, 'supervisor')}",
+              file=sys.stderr)
+    complete_records(folder, cfg)
     return report(reason, lost, folder, wall)
+
+
+def last_error(log_dir, name):
+    """The last line of a child's log that says what went wrong (else its last line)."""
+    try:
+        with open(os.path.join(log_dir, f"{name}.log"), encoding="utf-8",
+                  errors="replace") as fh:
+            lines = [line.strip() for line in fh if line.strip()]
+    except OSError:
+        return "(no log)"
+    marked = [line for line in lines
+              if any(k in line for k in ("Error", "error", "ERROR", "FATAL", "Exception"))]
+    return (marked or lines or ["(empty log)"])[-1]
+
+
+def complete_records(folder, cfg):
+    """Finish what a supervisor that died left undone: the bag from its complete 2 s parts,
+    summary.json from the CSVs (marked as such). Says what it did."""
+    if recover_bag(os.path.join(folder, "bag")):
+        print(f"formation-launch: {folder}/bag rebuilt from its complete parts",
+              file=sys.stderr)
+    path = os.path.join(folder, "summary.json")
+    if os.path.exists(path) or not os.path.exists(os.path.join(folder, "distances.csv")):
+        return
+    summary = from_csvs(folder, cfg, read_json(os.path.join(folder, "status.json")))
+    write_json(path, summary)
+    print(f"formation-launch: the supervisor left no summary: {path} written from the CSVs",
+          file=sys.stderr)
 
 
 def report(reason, lost, folder, wall):
@@ -259,10 +308,7 @@ def report(reason, lost, folder, wall):
     if summary is None:
         print(f"formation-launch: {reason}, no summary written ({folder})", file=sys.stderr)
         return 0 if reason.startswith("stop requested") else 1
-    print(f"formation-launch: {reason} after {wall:.1f} s wall: converged "
-          f"{summary['converged']}, t_conv {summary['t_conv']}, min separation "
-          f"{summary['min_separation']:.3f} m, collisions {summary['collisions']}, "
-          f"lost {summary['lost_robots']}; {folder}")
+    print(f"formation-launch: {reason} after {wall:.1f} s wall: {verdict(summary)}; {folder}")
     if reason.startswith("stop requested"):
         return 0
     ok = not lost and reason == "finished" and summary["converged"] and \

@@ -5,7 +5,6 @@ one timer. An agent process is a team of one; an agent group a team of K (SPEC S
 Each agent stays its own node, namespace and topics: the team publishes every robot's pose
 and telemetry through that robot's node and logs through its logger.
 """
-import math
 import time
 
 import numpy as np
@@ -14,16 +13,9 @@ from geometry_msgs.msg import Pose2D
 from . import params
 from .control_loop import ControlLoop
 from .peer_table import PeerTable
-from .qos import GOAL_QOS, POSE_QOS
+from .wire import BAD_POSE, GOAL, GOAL_QOS, POSE, POSE_QOS, pose_is_finite, robot_topic
 
 MAX_HOLD = 10        # control periods: the longest interval one held input is integrated over
-# telemetry layout, std_msgs/Float64MultiArray on <ns>/telemetry
-TELEMETRY = ("t", "x", "y", "theta", "phi", "v", "omega", "peers_heard", "send_time", "mode",
-             "yields")
-
-
-def pose_is_finite(msg, limit=1e6):
-    return all(math.isfinite(v) and abs(v) <= limit for v in (msg.x, msg.y, msg.theta))
 
 
 class TableFeed:
@@ -42,7 +34,7 @@ class TableFeed:
                 return
             self.ignored += 1
             self.node.get_logger().warn(
-                f"pose of robot {j} {_values(msg)} ignored: {BAD}; the last good one is kept "
+                f"pose of robot {j} {_values(msg)} ignored: {BAD_POSE}; the last good one is kept "
                 f"({self.ignored} ignored so far)", throttle_duration_sec=1.0)
         self.node.create_subscription(Pose2D, topic, heard, POSE_QOS)
 
@@ -52,11 +44,8 @@ class TableFeed:
                 self.table.hear_goal(j, (msg.x, msg.y, msg.theta))
                 return
             self.node.get_logger().error(
-                f"goal of robot {j} {_values(msg)} rejected: {BAD}; keeping the previous goal")
+                f"goal of robot {j} {_values(msg)} rejected: {BAD_POSE}; keeping the previous goal")
         self.node.create_subscription(Pose2D, topic, heard, GOAL_QOS)
-
-
-BAD = "not finite or |value| > 1e6"
 
 
 def _values(msg):
@@ -72,10 +61,10 @@ def start(clock_node, agents):
                       cfg.debug_delay, local[0])
     feed = TableFeed(clock_node, table)
     for j in sorted(set(range(cfg.num_robots)) - set(local)):
-        feed.pose(j, f"/robot_{j}/pose")
-        feed.goal(j, f"/robot_{j}/goal")
+        feed.pose(j, robot_topic(j, POSE))
+        feed.goal(j, robot_topic(j, GOAL))
     for agent in agents:
-        TableFeed(agent, table).goal(agent.robot_id, agent.topic("goal"))
+        TableFeed(agent, table).goal(agent.robot_id, agent.topic(GOAL))
     return LocalTeam(clock_node, agents, table)
 
 
@@ -100,6 +89,7 @@ class LocalTeam:
         self.last_u = np.zeros((len(agents), 2))
         self.plans = [""] * len(agents)
         self.yields = np.zeros(len(agents))
+        self.late_ticks, self.longest_late = 0, 0.0
         clock_node.create_timer(self.cfg.period, self.tick)
         for agent in agents:
             x, y, th = agent.initial_pose
@@ -173,14 +163,27 @@ class LocalTeam:
         law.events.clear()
 
     def held_interval(self, now):
-        """Seconds since the last tick; a stall longer than MAX_HOLD periods is cut short."""
+        """Seconds since the last tick; a stall longer than MAX_HOLD periods is cut short.
+        The first such stall is logged; later ones are counted, and the count is logged
+        by close()."""
         last, self.last_tick = self.last_tick, now
         if last is None:
             return 0.0
         dt = (now - last).nanoseconds * 1e-9
         limit = MAX_HOLD * self.cfg.period
         if dt > limit:
-            self.node.get_logger().warn(
-                f"control tick {dt * 1e3:.0f} ms late: holding the input for "
-                f"{limit * 1e3:.0f} ms only", throttle_duration_sec=1.0)
+            self.late_ticks += 1
+            self.longest_late = max(self.longest_late, dt)
+            if self.late_ticks == 1:
+                self.node.get_logger().warn(
+                    f"control tick {dt * 1e3:.0f} ms late: holding the input for "
+                    f"{limit * 1e3:.0f} ms only (later late ticks are counted, the count "
+                    "is logged at the end)")
         return min(max(dt, 0.0), limit)
+
+    def close(self):
+        """The process stops: say how many ticks came late, if any did."""
+        if self.late_ticks:
+            self.node.get_logger().warn(
+                f"{self.late_ticks} control tick(s) came more than {MAX_HOLD} periods late "
+                f"(longest {self.longest_late * 1e3:.0f} ms)")

@@ -18,6 +18,11 @@ def goal_errors(poses, goals):
     return pos, head
 
 
+def within_tolerance(pos_err, head_err_deg):
+    """Which robots are at their goals: within POSITION_TOL and HEADING_TOL_DEG."""
+    return (pos_err <= POSITION_TOL) & (head_err_deg <= HEADING_TOL_DEG)
+
+
 def nearest_distances(xy):
     """Each robot's distance to its nearest other robot."""
     d, _ = cKDTree(xy).query(xy, k=2)
@@ -43,7 +48,7 @@ class Metrics:
     def observe(self, t, poses):
         pos, head = goal_errors(poses, self.goals)
         self.final = (pos, head)
-        inside = np.all((pos <= POSITION_TOL) & (head <= HEADING_TOL_DEG))
+        inside = np.all(within_tolerance(pos, head))
         self.since = (self.since if self.since is not None else t) if inside else None
         self.min_separation = min(self.min_separation, float(nearest_distances(poses[:, :2]).min()))
         if self.min_separation < COLLISION_DISTANCE:
@@ -59,15 +64,16 @@ class Metrics:
         self.since = None
 
     def summary(self):
-        """converged: every robot within tolerance at the last sample and since t_conv."""
-        pos, head = self.final
+        """converged: every robot within tolerance at the last sample and since t_conv.
+        Before the first sample the measures are None."""
+        seen = self.final is not None
         return {
             "converged": self.since is not None,
             "t_conv": self.since,
-            "min_separation": self.min_separation,
+            "min_separation": self.min_separation if seen else None,
             "collisions": len(self.collision_pairs),
-            "max_position_error": float(pos.max()),
-            "max_heading_error_deg": float(head.max()),
+            "max_position_error": float(self.final[0].max()) if seen else None,
+            "max_heading_error_deg": float(self.final[1].max()) if seen else None,
             "max_abs_v": self.max_abs["v"],
             "max_abs_omega": self.max_abs["omega"],
             "max_abs_phi": self.max_abs["phi"],

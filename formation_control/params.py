@@ -29,7 +29,7 @@ class Param:
         if self.choices:
             return "one of " + ", ".join(self.choices)
         if self.kind is list:
-            return "a list of numbers"
+            return "a list of finite numbers"
         lo = "" if self.low is None else f"{'>' if self.low_open else '>='} {self.low}"
         hi = "" if self.high is None else f"<= {self.high}"
         kind = {int: "an integer", float: "a number", str: "a string"}[self.kind]
@@ -42,6 +42,8 @@ class Param:
         except (TypeError, ValueError):
             raise self.error(value) from None
         if self.choices and v not in self.choices:
+            raise self.error(value)
+        if self.kind is list and not all(map(math.isfinite, v)):
             raise self.error(value)
         if self.kind in (int, float):
             if not math.isfinite(v):
@@ -170,6 +172,27 @@ def parse_range(option, text):
         raise ConfigError(f"{option} {text!r} is invalid: allowed A:B, integers with "
                           "0 <= A < B")
     return range(a, b)
+
+
+def read_pose_file(path):
+    """{robot id: [x, y, theta]} from a JSON file {"<id>": [x, y, theta], ...}."""
+    import json
+    try:
+        with open(path, encoding="utf-8") as fh:
+            data = json.load(fh)
+    except OSError as exc:
+        raise ConfigError(f"pose file {path}: {exc.strerror}") from None
+    except ValueError as exc:
+        raise ConfigError(f"pose file {path}: malformed JSON ({exc})") from None
+    try:
+        poses = {int(k): [float(v) for v in p] for k, p in data.items()}
+    except (AttributeError, TypeError, ValueError):
+        poses = None
+    if poses is None or any(len(p) != 3 or not all(map(math.isfinite, p))
+                            for p in poses.values()):
+        raise ConfigError(f"pose file {path}: allowed a JSON object "
+                          '{"<robot id>": [x, y, theta], ...} of finite numbers')
+    return poses
 
 
 def read_yaml(path):

@@ -29,17 +29,29 @@ def declare(node, table, dynamic=()):
     """
     values = {}
     for p in table:
+        desc = descriptor(p, p.name not in dynamic)
         default = ROS_TYPE[p.kind] if p.kind is list and not p.default else p.default
         try:
-            value = node.declare_parameter(p.name, default,
-                                           descriptor(p, p.name not in dynamic)).value
+            value = node.declare_parameter(p.name, default, desc).value
         except ParameterException as exc:
             given = _override(node, p.name)
             raise params.ConfigError(f"parameter '{p.name}' = {given!r} is invalid: allowed "
                                      f"{p.allowed()} ({type(exc).__name__})") from None
-        if value is not None:
-            values[p.name] = list(value) if p.kind is list else value
+        if value is None:
+            value = _empty_double_array(node, p.name, desc)
+        values[p.name] = list(value) if p.kind is list else value
     return values
+
+
+def _empty_double_array(node, name, desc):
+    """Give a list parameter declared without a value its empty default. rclpy reads an
+    empty list as a byte array and cannot declare an empty double array; and one parameter
+    left unset empties rclpy's whole get_parameters answer (``ros2 param dump`` prints
+    ``{}``). rclpy's declare step, with the descriptor, sets it read-only or not as
+    declared."""
+    node._declare_parameter_common([Parameter(name, Parameter.Type.DOUBLE_ARRAY, [])],
+                                   {name: desc})
+    return []
 
 
 def _override(node, name):

@@ -6,10 +6,10 @@ import json
 import os
 
 import numpy as np
+from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
+                                QosReliability, QosTime)
 
 from .bag_recorder import BagRecorder, recover_bag
-
-POSE_TYPE = "geometry_msgs/msg/Pose2D"
 
 
 def fresh_folder(path):
@@ -24,15 +24,32 @@ def fresh_folder(path):
     return candidate
 
 
-def _atomic_json(path, data):
+def write_json(path, data):
+    """``data`` as JSON at ``path``, replaced at once (a reader never sees half a file)."""
     tmp = path + ".tmp"
     with open(tmp, "w", encoding="utf-8") as fh:
         json.dump(data, fh, indent=2)
     os.replace(tmp, path)
 
 
+def _qos_time(duration):
+    sec, nsec = divmod(duration.nanoseconds, 10 ** 9)
+    return QosTime(sec, nsec)
+
+
+def bag_qos(profile):
+    """rclpy's QoSProfile as rosbag2 metadata's offered QoS (the enums share rmw's values)."""
+    return Qos(QosHistory(profile.history.value), profile.depth,
+               QosReliability(profile.reliability.value),
+               QosDurability(profile.durability.value), _qos_time(profile.deadline),
+               _qos_time(profile.lifespan), QosLiveliness(profile.liveliness.value),
+               _qos_time(profile.liveliness_lease_duration),
+               profile.avoid_ros_namespace_conventions)
+
+
 class RunRecords:
-    def __init__(self, out_dir, n):
+    def __init__(self, out_dir, n, topics):
+        """``topics``: [(topic, message type, rclpy QoSProfile)] to record in the bag."""
         self.folder = fresh_folder(out_dir)
         self.pairs = np.triu_indices(n, 1)
         self._distances = self._csv("distances.csv",
@@ -40,8 +57,7 @@ class RunRecords:
         self._errors = self._csv("goal_errors.csv", ["t"] + [f"e_{i}" for i in range(n)]
                                  + [f"heading_deg_{i}" for i in range(n)])
         self.bag = BagRecorder(os.path.join(self.folder, "bag"),
-                               {f"/robot_{i}/{kind}": POSE_TYPE
-                                for i in range(n) for kind in ("pose", "goal")})
+                               {topic: (kind, [bag_qos(qos)]) for topic, kind, qos in topics})
 
     def _csv(self, name, header):
         fh = open(os.path.join(self.folder, name), "w", newline="", encoding="utf-8")
@@ -62,10 +78,10 @@ class RunRecords:
             self.bag.write(topic, data, t_ns)
 
     def write_status(self, status):
-        _atomic_json(os.path.join(self.folder, "status.json"), status)
+        write_json(os.path.join(self.folder, "status.json"), status)
 
     def write_summary(self, summary):
-        _atomic_json(os.path.join(self.folder, "summary.json"), summary)
+        write_json(os.path.join(self.folder, "summary.json"), summary)
 
     def close(self):
         for fh, _ in (self._distances, self._errors):

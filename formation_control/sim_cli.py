@@ -8,23 +8,16 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 
 from . import params, simulator
-from .controllers import LAWS
+from .cli import OneLineParser
 
 SUMMARY_COLUMNS = ("seed", "converged", "t_conv", "min_separation", "collisions",
                    "max_position_error", "max_heading_error_deg", "max_abs_v", "max_abs_omega",
                    "max_abs_phi")
 
 
-class OneLineParser(argparse.ArgumentParser):
-    """Argument errors as one line naming the problem."""
-
-    def error(self, message):
-        self.exit(2, f"{self.prog}: error: {message}\n")
-
-
 def parser():
     p = OneLineParser(prog="formation-sim", description=__doc__)
-    p.add_argument("--controller", choices=sorted(LAWS), help="control law (default: pose)")
+    p.add_argument("--controller", choices=params.CONTROLLERS, help="control law (default: pose)")
     p.add_argument("--model", choices=("car", "chained"), help="robot model (default: car)")
     p.add_argument("--chain-states", type=int, help="states n of a chained agent (eq. 9)")
     p.add_argument("--num-robots", type=int, help="number of robots N (default 8)")

@@ -6,7 +6,7 @@ import time
 
 from . import figures, formations, scenario
 from .control_loop import ControlLoop
-from .metrics import Metrics
+from .metrics import Metrics, within_tolerance
 from .neighbours import sense
 from .recording import History, TrajectoryWriter
 
@@ -70,6 +70,6 @@ def run(cfg, out_dir=None, progress=False, plots=True):
 
 def _progress(t, duration, metrics):
     pos, head = metrics.final
-    done = int(((pos <= 0.01) & (head <= 1.0)).sum())
+    done = int(within_tolerance(pos, head).sum())
     print(f"  t = {t:6.1f} / {duration:g} s   at goal {done}/{len(pos)}   "
           f"min separation {metrics.min_separation:.3f} m", file=sys.stderr, flush=True)

@@ -1,9 +1,23 @@
-"""How the project's processes run their nodes: one executor per process."""
+"""How the project's processes run their nodes: one executor per process, and a clean stop.
+
+A stop (SIGINT, as a terminal's Ctrl-C sends to the whole process group, or SIGTERM) only
+sets a flag: the spin loop ends between two callbacks, never inside one, and the process
+then finishes its work (``at_exit``: records, a last log line) while its ROS context is
+still valid, before it destroys its nodes and shuts rclpy down. rclpy's own handlers
+would shut the context down at once, under a running timer or publisher: tracebacks,
+"[FATAL] Exception in 'timers' callback", "publisher's context is invalid" and, with the
+EventsExecutor, an abort of the whole process.
+"""
+import signal
+
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
 
 from .params import ConfigError
 from .ros_params import exit_on_config_error
+
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 def make_executor():
@@ -16,32 +30,50 @@ def make_executor():
     return EventsExecutor()
 
 
-def spin(nodes, done=lambda: False):
-    """Run ``nodes`` until shutdown (SIGINT / SIGTERM) or ``done()``. spin_once in a loop:
-    EventsExecutor.spin() of rclpy 7.1 runs no callback."""
-    executor = make_executor()
-    for node in nodes:
-        executor.add_node(node)
+class StopRequest:
+    """A signal handler that remembers the first stop signal; later ones change nothing."""
+
+    def __init__(self):
+        self.signal = None
+
+    def __call__(self, signum, frame):
+        self.signal = self.signal or signal.Signals(signum).name
+
+    def install(self):
+        for s in STOP_SIGNALS:
+            signal.signal(s, self)
+
+
+def spin(executor, stop, done):
+    """Run ``executor`` until a stop signal, ``done()``, or an external rclpy shutdown.
+    spin_once in a loop: EventsExecutor.spin() of rclpy 7.1 runs no callback."""
     try:
-        while rclpy.ok() and not done():
+        while stop.signal is None and not done() and rclpy.ok():
             executor.spin_once(timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except ExternalShutdownException:
         pass
 
 
-def run(program, make_nodes, args=None, done=lambda: False, at_exit=lambda: None):
+def run(program, make_nodes, args=None, done=lambda: False, at_exit=lambda reason: None):
     """A process's main: init, build the nodes (a ConfigError ends it with one line and exit
-    status 2), spin until shutdown or ``done()``, then ``at_exit()`` and clean up."""
-    rclpy.init(args=args)
+    status 2), spin until a stop signal or ``done()``, then ``at_exit(reason)`` (reason:
+    None when ``done()`` ended the run, else the signal's name) and clean up."""
+    stop = StopRequest()
+    stop.install()
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     try:
         nodes = make_nodes()
     except ConfigError as exc:
         rclpy.try_shutdown()
         exit_on_config_error(program, exc)
+    executor = make_executor()
     try:
-        spin(nodes, done)
+        for node in nodes:
+            executor.add_node(node)
+        spin(executor, stop, done)
+        at_exit(stop.signal)
     finally:
-        at_exit()
+        executor.shutdown()
         for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown()

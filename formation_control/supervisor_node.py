@@ -9,7 +9,6 @@ formation_radius, formation_spacing, formation_poses), e.g. with
 `ros2 param set /supervisor formation line`: the goals are re-published and the team re-forms.
 """
 import json
-import math
 
 import numpy as np
 from geometry_msgs.msg import Pose2D
@@ -20,13 +19,14 @@ from std_msgs.msg import Float64MultiArray, String
 from visualization_msgs.msg import MarkerArray
 
 from . import figures, formations, params, ros_params
-from .local_team import TELEMETRY, pose_is_finite
 from .markers import team_markers
-from .metrics import Metrics, goal_errors
-from .qos import GOAL_QOS, POSE_QOS
+from .metrics import Metrics, goal_errors, within_tolerance
 from .recording import History
 from .run_records import RunRecords
+from .run_summary import verdict
 from .spinning import run
+from .wire import (GOAL, GOAL_QOS, MARKERS, POSE, POSE_QOS, STATUS, TELEMETRY, TELEMETRY_TOPIC,
+                   VIEW_QOS, pose_is_finite, recorded_topics, robot_topic, telemetry_is_valid)
 
 FORMATION_PARAMS = ("formation", "formation_radius", "formation_spacing", "formation_poses")
 SUPERVISOR_TABLE = (
@@ -68,18 +68,18 @@ class SupervisorNode(Node):
         n = self.cfg.num_robots
         self.goals = formations.make(self.cfg)
         self.robots = [Robot() for _ in range(n)]
-        self.records = RunRecords(own["out_dir"], n)
+        self.records = RunRecords(own["out_dir"], n, recorded_topics(n))
         self.metrics = Metrics(self.goals)
         self.history = History(round(self.cfg.duration * own["record_rate_hz"]) + 1)
-        self.goal_pubs = [self.create_publisher(Pose2D, f"/robot_{i}/goal", GOAL_QOS)
+        self.goal_pubs = [self.create_publisher(Pose2D, robot_topic(i, GOAL), GOAL_QOS)
                           for i in range(n)]
         for i in range(n):
-            self.create_subscription(Pose2D, f"/robot_{i}/pose",
+            self.create_subscription(Pose2D, robot_topic(i, POSE),
                                      lambda m, i=i: self.on_pose(i, m), POSE_QOS)
-            self.create_subscription(Float64MultiArray, f"/robot_{i}/telemetry",
+            self.create_subscription(Float64MultiArray, robot_topic(i, TELEMETRY_TOPIC),
                                      lambda m, i=i: self.on_telemetry(i, m), POSE_QOS)
-        self.marker_pub = self.create_publisher(MarkerArray, "/formation/markers", 1)
-        self.status_pub = self.create_publisher(String, "/formation/status", 1)
+        self.marker_pub = self.create_publisher(MarkerArray, MARKERS, VIEW_QOS)
+        self.status_pub = self.create_publisher(String, STATUS, VIEW_QOS)
         self.add_on_set_parameters_callback(self.check_formation)
         self.add_post_set_parameters_callback(self.apply_formation)
         self.t0 = None               # when the goals first went out
@@ -101,13 +101,16 @@ class SupervisorNode(Node):
     def now_ns(self):
         return self.get_clock().now().nanoseconds
 
+    def record(self, topic, msg):
+        self.records.bag_write(topic, serialize_message(msg), self.now_ns())
+
     # -- goals ---------------------------------------------------------------------------
     def publish_goals(self):
         for i, pub in enumerate(self.goal_pubs):
             msg = Pose2D(x=float(self.goals[i, 0]), y=float(self.goals[i, 1]),
                          theta=float(self.goals[i, 2]))
             pub.publish(msg)
-            self.records.bag_write(f"/robot_{i}/goal", serialize_message(msg), self.now_ns())
+            self.record(robot_topic(i, GOAL), msg)
 
     def check_formation(self, changed):
         """Reject a formation that cannot be built, naming the parameter."""
@@ -131,7 +134,7 @@ class SupervisorNode(Node):
 
     # -- messages in ---------------------------------------------------------------------
     def on_pose(self, i, msg):
-        self.records.bag_write(f"/robot_{i}/pose", serialize_message(msg), self.now_ns())
+        self.record(robot_topic(i, POSE), msg)
         if not pose_is_finite(msg):
             return
         robot = self.robots[i]
@@ -139,7 +142,8 @@ class SupervisorNode(Node):
         robot.heard_at = self.get_clock().now()
 
     def on_telemetry(self, i, msg):
-        if len(msg.data) != len(TELEMETRY) or not all(math.isfinite(v) for v in msg.data):
+        self.record(robot_topic(i, TELEMETRY_TOPIC), msg)
+        if not telemetry_is_valid(msg):
             return
         self.robots[i].telemetry = msg.data
         data = dict(zip(TELEMETRY, msg.data))
@@ -163,7 +167,7 @@ class SupervisorNode(Node):
             return
         t = self.elapsed(self.t0)
         if t >= self.cfg.duration:
-            self.finish()
+            self.finish("completed")
             return
         if any(r.pose is None for r in self.robots):
             return
@@ -176,7 +180,7 @@ class SupervisorNode(Node):
     def status(self):
         pos, head = self.metrics.final if self.metrics.final else (np.array([]), np.array([]))
         return {"t": self.elapsed(self.t0) if self.t0 else 0.0, "started": self.t0 is not None,
-                "converged_robots": int(((pos <= 0.01) & (head <= 1.0)).sum()),
+                "converged_robots": int(within_tolerance(pos, head).sum()),
                 "num_robots": len(self.robots), "min_separation": self.metrics.min_separation,
                 "collisions": len(self.metrics.collision_pairs), "lost": sorted(self.lost),
                 "duplicate_ids": sorted(self.duplicates), "finished": self.finished,
@@ -202,12 +206,15 @@ class SupervisorNode(Node):
 
     def report(self):
         for i in range(len(self.robots)):
-            if self.count_publishers(f"/robot_{i}/pose") > 1 and i not in self.duplicates:
-                self.get_logger().error(f"two publishers on /robot_{i}/pose: duplicate robot_id {i}")
+            topic = robot_topic(i, POSE)
+            if self.count_publishers(topic) > 1 and i not in self.duplicates:
+                self.get_logger().error(f"two publishers on {topic}: duplicate robot_id {i}")
                 self.duplicates.add(i)
         status = self.status()
         self.records.write_status(status)
-        self.status_pub.publish(String(data=json.dumps(status)))
+        msg = String(data=json.dumps(status))
+        self.status_pub.publish(msg)
+        self.record(STATUS, msg)
         if self.t0 is not None:
             self.get_logger().info(
                 f"progress t = {status['t']:.1f} s, at goal {status['converged_robots']}/"
@@ -217,35 +224,35 @@ class SupervisorNode(Node):
     def publish_markers(self):
         poses = [r.pose for r in self.robots]
         stamp = self.get_clock().now().to_msg()
-        self.marker_pub.publish(team_markers(poses, self.goals, self.cfg.sensing_radius, stamp))
+        msg = team_markers(poses, self.goals, self.cfg.sensing_radius, stamp)
+        self.marker_pub.publish(msg)
+        self.record(MARKERS, msg)
 
     # -- the end -------------------------------------------------------------------------
-    def summary(self):
+    def summary(self, end):
         cfg = self.cfg
         return {**self.metrics.summary(), "controller": cfg.controller, "seed": cfg.seed,
                 "num_robots": cfg.num_robots, "duration": cfg.duration,
                 "lost_robots": sorted(self.lost), "duplicate_ids": sorted(self.duplicates),
-                "formation": cfg.formation}
+                "formation": cfg.formation, "started": self.t0 is not None,
+                "t_end": self.elapsed(self.t0) if self.t0 else 0.0, "end": end,
+                "written_by": "supervisor"}
 
-    def finish(self):
-        """summary.json and the figures from the recorded history; close the records."""
+    def finish(self, end):
+        """The verdict in summary.json, the bag closed, the figures from the recorded
+        history, and the verdict as the log's last line. ``end``: why the run ended."""
         if self.finished:
             return
         self.finished = True
-        if self.metrics.final is None:
-            self.records.close()
-            return
-        summary = self.summary()
+        summary = self.summary(end)
         self.records.write_summary(summary)
+        self.records.write_status(self.status())
+        self.records.close()
         t, poses = self.history.arrays()
         if len(t):
             figures.write_all(self.records.folder, t, poses, self.goals,
                               f"distributed, {summary['controller']}, N = {summary['num_robots']}")
-        self.records.write_status(self.status())
-        self.records.close()
-        self.get_logger().info(f"finished: converged {summary['converged']}, t_conv "
-                               f"{summary['t_conv']}, min separation "
-                               f"{summary['min_separation']:.3f} m; {self.records.folder}")
+        self.get_logger().info(f"{end}: {verdict(summary)}; {self.records.folder}")
 
 
 def main(args=None):
@@ -256,8 +263,9 @@ def main(args=None):
         return nodes
 
     run("formation-supervisor", make, args, done=lambda: nodes[0].finished,
-        at_exit=lambda: nodes[0].finish())
+        at_exit=lambda reason: nodes[0].finish(f"stopped by {reason}"))
 
 
 if __name__ == "__main__":
-    main()
+    from .cli import supervisor
+    supervisor()

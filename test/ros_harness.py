@@ -8,7 +8,7 @@ import rclpy
 from geometry_msgs.msg import Pose2D
 from rclpy.executors import SingleThreadedExecutor
 
-from formation_control.qos import GOAL_QOS, POSE_QOS
+from formation_control.wire import GOAL_QOS, POSE_QOS
 
 
 class Probe:

@@ -115,7 +115,7 @@ def test_an_agent_group_shares_one_subscription_per_peer_topic(ros_env, probe, t
     import json
     import subprocess
     import sys
-    from formation_control.local_team import TELEMETRY
+    from formation_control.wire import TELEMETRY
     poses = tmp_path / "poses.json"
     poses.write_text(json.dumps({"0": [0.0, 0.0, 0.0], "1": [0.0, 2.0, 0.0],
                                  "2": [0.0, 4.0, 0.0]}))

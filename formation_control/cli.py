@@ -1,0 +1,96 @@
+"""What every executable shares on the command line: argument errors as one line, and the
+ROS nodes' ``--help``, answered before any ROS work (no node, no file, no rclpy import).
+
+The console scripts ``formation-agent`` / ``agent`` and ``formation-supervisor`` /
+``supervisor`` enter here; the node itself is imported only to run it.
+"""
+import argparse
+import importlib
+import sys
+
+ROS_ARGS = "--ros-args"
+ROS_EPILOG = """ROS arguments (after --ros-args), as for any ROS 2 node:
+  -p NAME:=VALUE          set a parameter (every parameter, its default and its range:
+                          config/formation.yaml, or `ros2 param describe` on a running node)
+  --params-file FILE      a YAML parameter file, e.g. config/formation.yaml
+  -r __ns:=/robot_<i>     the node's namespace (an agent: its robot's topics)
+  -r __node:=NAME         the node's name"""
+
+AGENT_USAGE = """One robot's agent node: it integrates its own bicycle model, runs its local
+control law on the neighbours it senses within the sensing radius, and publishes its pose
+on <ns>/pose and its telemetry on <ns>/telemetry; it takes its goal from <ns>/goal.
+
+  ros2 run formation_control agent --ros-args -r __ns:=/robot_3 -p robot_id:=3 \\
+      --params-file config/formation.yaml        # or: formation-agent --ros-args ..."""
+
+SUPERVISOR_USAGE = """The supervisor node: publishes each robot's goal (the formation, latched),
+records the run (distances.csv, goal_errors.csv, bag/, status.json, summary.json, figures
+in out_dir) and reports convergence, separation, collisions and lost robots. The formation
+parameters are dynamic: `ros2 param set /supervisor formation line` re-forms the team.
+
+  ros2 run formation_control supervisor --ros-args -p out_dir:=run_out \\
+      --params-file config/formation.yaml        # or: formation-supervisor --ros-args ..."""
+
+
+AGENT_GROUP_USAGE = """Several agent nodes in one process, on one executor, stepped together
+(one law evaluation per tick for all of them): each still its own node /robot_<i>/agent
+with its own topics. One process is one DDS participant, so a team larger than LOCALHOST
+discovery's ~30 processes fits. Without --poses, each robot starts at its pose in the
+seeded scenario.
+
+  ros2 run formation_control agent_group --robots 0:16 --ros-args \\
+      --params-file config/formation.yaml     # or: formation-agent-group --robots 0:16 ..."""
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """Argument errors as one line naming the problem (exit status 2)."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def split_ros_args(argv):
+    """(the program's own arguments, the ROS arguments from the first --ros-args on)."""
+    if ROS_ARGS in argv:
+        k = argv.index(ROS_ARGS)
+        return argv[:k], argv[k:]
+    return list(argv), []
+
+
+def node_parser(program, usage):
+    return OneLineParser(prog=program, description=usage, epilog=ROS_EPILOG,
+                         formatter_class=argparse.RawDescriptionHelpFormatter)
+
+
+def _node_main(program, usage, module, argv):
+    argv = sys.argv[1:] if argv is None else argv
+    own, ros = split_ros_args(argv)
+    node_parser(program, usage).parse_args(own)        # --help exits here
+    importlib.import_module(f"formation_control.{module}").main([program, *ros])
+
+
+def agent_group(argv=None):
+    """``--robots A:B [--poses FILE] [--ros-args ...]``: the agents of robots A..B-1."""
+    from .params import ConfigError, parse_range, read_pose_file
+    argv = sys.argv[1:] if argv is None else argv
+    own, ros = split_ros_args(argv)
+    p = node_parser("formation-agent-group", AGENT_GROUP_USAGE)
+    p.add_argument("--robots", required=True, help="ids A:B (A included, B excluded)")
+    p.add_argument("--poses", help="JSON file {id: [x, y, theta]} of initial poses "
+                                   "(default: the seeded scenario's)")
+    args = p.parse_args(own)
+    try:
+        robots = parse_range("--robots", args.robots)
+        poses = read_pose_file(args.poses) if args.poses else {}
+    except ConfigError as exc:
+        p.exit(2, f"{p.prog}: error: {exc}\n")
+    importlib.import_module("formation_control.agent_group").main(robots, poses,
+                                                                  [p.prog, *ros])
+
+
+def agent(argv=None):
+    _node_main("formation-agent", AGENT_USAGE, "agent_node", argv)
+
+
+def supervisor(argv=None):
+    _node_main("formation-supervisor", SUPERVISOR_USAGE, "supervisor_node", argv)

@@ -1,0 +1,66 @@
+"""The wire contract of the distributed system, in one place: topic names, QoS profiles,
+the telemetry layout and the checks every received message passes.
+
+Every robot's topics live under its namespace /robot_<i>: ``pose`` and ``telemetry``
+(published by its agent), ``goal`` (published by the supervisor, latched). The supervisor
+also publishes ``/formation/markers`` and ``/formation/status``.
+"""
+import math
+
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+POSE, GOAL, TELEMETRY_TOPIC = "pose", "goal", "telemetry"
+MARKERS = "/formation/markers"
+STATUS = "/formation/status"
+
+# Poses, telemetry: a stream where only the newest sample matters (like sensor data):
+# best effort, keep the last 5, volatile. Every pose publisher and subscriber uses it.
+POSE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5,
+                      reliability=ReliabilityPolicy.BEST_EFFORT,
+                      durability=DurabilityPolicy.VOLATILE)
+
+# Goals: latched, so an agent that starts (or restarts) late still gets its goal.
+GOAL_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+# Markers and status: for viewers, the newest message only, reliable.
+VIEW_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)
+
+# std_msgs/Float64MultiArray on /robot_<i>/telemetry, in this order
+TELEMETRY = ("t", "x", "y", "theta", "phi", "v", "omega", "peers_heard", "send_time", "mode",
+             "yields")
+
+POSE_LIMIT = 1e6   # m, rad: a pose or goal with a larger |value| is rejected
+BAD_POSE = f"not finite or |value| > {POSE_LIMIT:g}"
+
+
+def robot_namespace(i):
+    return f"/robot_{i}"
+
+
+def robot_topic(i, name):
+    """The absolute name of robot ``i``'s topic ``name`` (POSE, GOAL, TELEMETRY_TOPIC)."""
+    return f"{robot_namespace(i)}/{name}"
+
+
+def pose_is_finite(msg):
+    """A Pose2D whose x, y and theta are finite and within POSE_LIMIT."""
+    return all(math.isfinite(v) and abs(v) <= POSE_LIMIT for v in (msg.x, msg.y, msg.theta))
+
+
+def telemetry_is_valid(msg):
+    """A Float64MultiArray of TELEMETRY's length with finite values only."""
+    return len(msg.data) == len(TELEMETRY) and all(math.isfinite(v) for v in msg.data)
+
+
+def recorded_topics(n):
+    """[(topic, message type, QoS)] of what the supervisor records in the bag."""
+    pose, telemetry = "geometry_msgs/msg/Pose2D", "std_msgs/msg/Float64MultiArray"
+    robots = [(robot_topic(i, name), kind, qos) for i in range(n)
+              for name, kind, qos in ((POSE, pose, POSE_QOS), (GOAL, pose, GOAL_QOS),
+                                      (TELEMETRY_TOPIC, telemetry, POSE_QOS))]
+    return robots + [(MARKERS, "visualization_msgs/msg/MarkerArray", VIEW_QOS),
+                     (STATUS, "std_msgs/msg/String", VIEW_QOS)]
