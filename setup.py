@@ -35,7 +35,8 @@ setup(
         # ROS 2 Jazzy from PyPI wheels, where there is no system ROS (a colcon workspace has it)
         "ros": ["ros-jazzy-rclpy[fastrtps]", "ros-jazzy-geometry-msgs", "ros-jazzy-std-msgs",
                 "ros-jazzy-rosgraph-msgs", "ros-jazzy-visualization-msgs"],
-        "test": ["pytest", "hypothesis", "colcon-common-extensions", "ros-jazzy-ament-package"],
+        "test": ["pytest", "hypothesis", "colcon-common-extensions", "ros-jazzy-ament-package",
+                 "mcap", "mcap-ros2-support"],
     },
     zip_safe=True,
     maintainer="formation_control developers",

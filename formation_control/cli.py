@@ -8,6 +8,8 @@ import argparse
 import importlib
 import sys
 
+from .stop_request import STOP
+
 ROS_ARGS = "--ros-args"
 ROS_EPILOG = """ROS arguments (after --ros-args), as for any ROS 2 node:
   -p NAME:=VALUE          set a parameter (every parameter, its default and its range:
@@ -66,6 +68,7 @@ def _node_main(program, usage, module, argv):
     argv = sys.argv[1:] if argv is None else argv
     own, ros = split_ros_args(argv)
     node_parser(program, usage).parse_args(own)        # --help exits here
+    STOP.install()
     importlib.import_module(f"formation_control.{module}").main([program, *ros])
 
 
@@ -79,6 +82,7 @@ def agent_group(argv=None):
     p.add_argument("--poses", help="JSON file {id: [x, y, theta]} of initial poses "
                                    "(default: the seeded scenario's)")
     args = p.parse_args(own)
+    STOP.install()
     try:
         robots = parse_range("--robots", args.robots)
         poses = read_pose_file(args.poses) if args.poses else {}

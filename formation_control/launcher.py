@@ -27,6 +27,7 @@ from .ros_env import private_domain_env, shipped_config
 from .bag_recorder import recover_bag
 from .run_records import fresh_folder, write_json
 from .run_summary import from_csvs, verdict
+from .stop_request import STOP_SIGNALS
 from .cli import OneLineParser
 
 PR_SET_PDEATHSIG = 1
@@ -103,9 +104,12 @@ def check_discovery(n, per_process, shm):
         f">= {math.ceil(n / (LOCALHOST_PROCESSES - 1))}, or --shm")
 
 
-def _die_with_parent():
-    """In the child: SIGTERM when the launcher dies, even by SIGKILL (Linux prctl)."""
+def _child_setup():
+    """In the child, before exec: SIGTERM when the launcher dies, even by SIGKILL (Linux
+    prctl); the stop signals blocked until the child installs its handler (stop_request),
+    so that a Ctrl-C during its start-up waits for it instead of a traceback."""
     ctypes.CDLL(None).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+    signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
 
 
 class Team:
@@ -120,18 +124,18 @@ class Team:
         self.children[name] = subprocess.Popen(argv, env=self.env, stdout=log,
                                                stderr=subprocess.STDOUT,
                                                stdin=subprocess.DEVNULL,
-                                               preexec_fn=_die_with_parent)
+                                               preexec_fn=_child_setup)
         log.close()
 
     def dead(self):
         return {n: p.returncode for n, p in self.children.items() if p.poll() is not None}
 
-    def stop(self, names=None, grace=STOP_GRACE):
-        """SIGINT, then SIGKILL after ``grace`` seconds; waits for all of them."""
+    def stop(self, names=None, grace=STOP_GRACE, sig=signal.SIGINT):
+        """``sig``, then SIGKILL after ``grace`` seconds; waits for all of them."""
         procs = [p for n, p in self.children.items() if names is None or n in names]
         for p in procs:
             if p.poll() is None:
-                p.send_signal(signal.SIGINT)
+                p.send_signal(sig)
         deadline = time.monotonic() + grace
         for p in procs:
             try:
@@ -159,11 +163,15 @@ def progress_line(status):
 
 
 class Interrupted(Exception):
-    pass
+    """A stop signal; the launcher passes the same signal on to its children."""
+
+    def __init__(self, signum):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
 
 
 def _raise_interrupted(signum, frame):
-    raise Interrupted(signal.Signals(signum).name)
+    raise Interrupted(signum)
 
 
 def _already_stopping(signum, frame):
@@ -234,35 +242,36 @@ def main(argv=None):
     env = private_domain_env(domain=os.environ.get("ROS_DOMAIN_ID") or None,
                              shm_profile=shipped_config("fastdds_shm.xml") if args.shm else None)
     transport = "shared memory only" if args.shm else "LOCALHOST discovery"
-    print(f"formation-launch: {cfg.num_robots} agents in {len(agent_units(cfg.num_robots, args.agents_per_process))} "
-          f"processes + supervisor, ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}, {transport}, "
-          f"records in {folder}", flush=True)
     team = Team(env, log_dir)
     units = agent_units(cfg.num_robots, args.agents_per_process)
-    old = {s: signal.signal(s, _raise_interrupted) for s in (signal.SIGINT, signal.SIGTERM)}
+    old = {s: signal.signal(s, _raise_interrupted) for s in STOP_SIGNALS}
     start = time.monotonic()
+    reason, lost, sig = "stop requested (before the start)", [], signal.SIGINT
     try:
+        print(f"formation-launch: {cfg.num_robots} agents in {len(units)} processes + "
+              f"supervisor, ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}, {transport}, records in "
+              f"{folder}", flush=True)
         team.start("supervisor", supervisor_command(params_file, folder))
         poses = scenario.from_config(cfg)
         for name, ids in units.items():
             team.start(name, agent_command(params_file, folder, ids, poses[ids]))
         reason, lost = supervise(team, folder, cfg, params_file, units, args.restart)
     except Interrupted as exc:
-        reason, lost = f"stop requested ({exc})", []
+        reason, lost, sig = f"stop requested ({exc})", [], exc.signum
     finally:
         for s in old:
             signal.signal(s, _already_stopping)
     try:
-        return finish(team, reason, lost, folder, cfg, log_dir, start)
+        return finish(team, reason, lost, folder, cfg, log_dir, start, sig)
     finally:
         for s, handler in old.items():
             signal.signal(s, handler)
 
 
-def finish(team, reason, lost, folder, cfg, log_dir, start):
-    """Stop the team, complete the records, report; returns the exit status."""
-    team.stop(["supervisor"], SUPERVISOR_GRACE)   # first, so that it records the end
-    team.stop()
+def finish(team, reason, lost, folder, cfg, log_dir, start, sig):
+    """Stop the team with ``sig``, complete the records, report; returns the exit status."""
+    team.stop(["supervisor"], SUPERVISOR_GRACE, sig)   # first, so that it records the end
+    team.stop(sig=sig)
     wall = time.monotonic() - start
     print()
     if reason == "supervisor failed":

@@ -8,16 +8,13 @@ would shut the context down at once, under a running timer or publisher: traceba
 "[FATAL] Exception in 'timers' callback", "publisher's context is invalid" and, with the
 EventsExecutor, an abort of the whole process.
 """
-import signal
-
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
 from .params import ConfigError
 from .ros_params import exit_on_config_error
-
-STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+from .stop_request import STOP
 
 
 def make_executor():
@@ -28,20 +25,6 @@ def make_executor():
     except ImportError:
         return SingleThreadedExecutor()
     return EventsExecutor()
-
-
-class StopRequest:
-    """A signal handler that remembers the first stop signal; later ones change nothing."""
-
-    def __init__(self):
-        self.signal = None
-
-    def __call__(self, signum, frame):
-        self.signal = self.signal or signal.Signals(signum).name
-
-    def install(self):
-        for s in STOP_SIGNALS:
-            signal.signal(s, self)
 
 
 def spin(executor, stop, done):
@@ -58,7 +41,7 @@ def run(program, make_nodes, args=None, done=lambda: False, at_exit=lambda reaso
     """A process's main: init, build the nodes (a ConfigError ends it with one line and exit
     status 2), spin until a stop signal or ``done()``, then ``at_exit(reason)`` (reason:
     None when ``done()`` ended the run, else the signal's name) and clean up."""
-    stop = StopRequest()
+    stop = STOP
     stop.install()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     try:

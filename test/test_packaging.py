@@ -1,5 +1,6 @@
 """The ament_python layout: a real `colcon build` installs what `ros2 run` and `ros2 launch`
 look for, and the installed executables run. The launch file builds N + 1 nodes."""
+import ast
 import os
 import shutil
 import subprocess
@@ -26,6 +27,56 @@ def test_package_xml_is_format_3_ament_python():
     cfg = (ROOT / "setup.cfg").read_text()
     assert "script_dir=$base/lib/formation_control" in cfg
     assert "install_scripts=$base/lib/formation_control" in cfg
+
+
+# the rosdep key of each top-level module the code imports (the standard library has none)
+ROSDEP_KEY = {"numpy": "python3-numpy", "scipy": "python3-scipy",
+              "matplotlib": "python3-matplotlib", "yaml": "python3-yaml",
+              "rosbags": "python3-rosbags-pip", "hypothesis": "python3-hypothesis",
+              "pytest": "python3-pytest", "mcap": "python3-mcap-pip",
+              "mcap_ros2": "python3-mcap-ros2-support-pip"}
+OWN_MODULES = {"formation_control", "ros_harness"}
+
+
+def imported_modules(folders):
+    """The top-level modules imported by the .py files in ``folders``, minus the standard
+    library's and the project's own."""
+    found = set()
+    for folder in folders:
+        for path in (ROOT / folder).rglob("*.py"):
+            for node in ast.walk(ast.parse(path.read_text(), str(path))):
+                if isinstance(node, ast.Import):
+                    found |= {a.name.split(".")[0] for a in node.names}
+                elif isinstance(node, ast.ImportFrom) and node.level == 0:
+                    found.add(node.module.split(".")[0])
+    return found - set(sys.stdlib_module_names) - OWN_MODULES
+
+
+def declared(tag):
+    return {e.text for e in ET.parse(ROOT / "package.xml").getroot().findall(tag)}
+
+
+def test_package_xml_declares_exactly_what_the_code_imports():
+    """exec_depend: what formation_control/ and launch/ import; test_depend: what test/
+    imports besides; no key that nothing imports."""
+    run = {ROSDEP_KEY.get(m, m) for m in imported_modules(["formation_control", "launch"])}
+    tests = {ROSDEP_KEY.get(m, m) for m in imported_modules(["test"])} - run
+    assert declared("exec_depend") == run
+    assert declared("test_depend") == tests
+
+
+@pytest.mark.parametrize("command", ["formation-agent", "formation-agent-group",
+                                     "formation-supervisor", "formation-sim",
+                                     "formation-launch"])
+def test_every_executable_answers_help_without_starting_anything(tmp_path, ros_env, command):
+    """--help prints the usage and exits 0; no node is started and no file is made."""
+    r = subprocess.run([shutil.which(command), "--help"], cwd=tmp_path, env=ros_env,
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.startswith(f"usage: {command}")
+    assert command in ("formation-sim", "formation-launch") or "--ros-args" in r.stdout
+    assert r.stderr == ""
+    assert list(tmp_path.iterdir()) == []
 
 
 @pytest.fixture(scope="module")
