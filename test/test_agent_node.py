@@ -196,3 +196,45 @@ def test_a_group_on_simulated_time_ticks_with_the_clock_topic(ros_env, probe, tm
     x = np.array([m.data[1] for _, m in got])
     assert 3.5 < t[-1] - t[0] <= 4.0 + 1e-9                     # the law's t is clock time
     assert 0.0 < x[-1] - x[0] <= 2.0 * (t[-1] - t[0]) + 1e-9    # |V| <= c over clock time
+
+
+def parameter_dump(probe, node_name, timeout=30.0):
+    """What `ros2 param dump` gets from ``node_name``: list_parameters, then get_parameters
+    of every listed name, through the node's services. {name: ParameterValue}."""
+    from rcl_interfaces.srv import GetParameters, ListParameters
+
+    def call(srv, suffix, request):
+        client = probe.node.create_client(srv, f"{node_name}/{suffix}")
+        assert client.wait_for_service(timeout_sec=timeout), f"no {node_name}/{suffix}"
+        future = client.call_async(request)
+        assert probe.wait_for(future.done, timeout)
+        return future.result()
+    names = call(ListParameters, "list_parameters", ListParameters.Request()).result.names
+    values = call(GetParameters, "get_parameters", GetParameters.Request(names=names)).values
+    return dict(zip(names, values)) if len(values) == len(names) else {}
+
+
+def test_ros2_param_dump_of_every_node_returns_every_declared_parameter(ros_env, probe,
+                                                                        tmp_path):
+    """One unset parameter would empty rclpy's whole get_parameters answer."""
+    import subprocess
+    import sys
+
+    from rcl_interfaces.msg import ParameterType
+    from formation_control import params
+    from formation_control.agent_node import AGENT_TABLE
+    from formation_control.supervisor_node import SUPERVISOR_TABLE
+    sup = subprocess.Popen([sys.executable, "-m", "formation_control.supervisor_node",
+                            "--ros-args", "-p", "num_robots:=2", "-p", f"out_dir:={tmp_path}"],
+                           env=ros_env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = agent(ros_env, 0, 2, [0.0, 0.0, 0.0])
+    try:
+        for node, table in (("/robot_0/agent", params.TABLE + AGENT_TABLE),
+                            ("/supervisor", params.TABLE + SUPERVISOR_TABLE)):
+            dump = parameter_dump(probe, node)
+            assert {p.name for p in table} <= set(dump), node
+            unset = [n for n, v in dump.items() if v.type == ParameterType.PARAMETER_NOT_SET]
+            assert unset == [], node
+            assert dump["formation_poses"].type == ParameterType.PARAMETER_DOUBLE_ARRAY
+    finally:
+        stop(proc, sup)
