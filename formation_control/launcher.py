@@ -28,6 +28,7 @@ from .bag_recorder import recover_bag
 from .run_records import fresh_folder, write_json
 from .run_summary import from_csvs, verdict
 from .stop_request import STOP_SIGNALS
+from .team_layout import agent_units, scenario_overrides
 from .cli import OneLineParser
 
 PR_SET_PDEATHSIG = 1
@@ -82,14 +83,6 @@ def agent_command(params_file, folder, ids, poses):
     return [sys.executable, "-m", "formation_control.agent_group", "--robots",
             f"{ids[0]}:{ids[-1] + 1}", "--poses", pose_file, "--ros-args",
             "--params-file", params_file]
-
-
-def agent_units(n, per_process):
-    """{child name: robot ids}: one robot per process, or groups of ``per_process``."""
-    if per_process == 1:
-        return {f"agent_{i}": [i] for i in range(n)}
-    return {f"agents_{a}_{min(a + per_process, n) - 1}": list(range(a, min(a + per_process, n)))
-            for a in range(0, n, per_process)}
 
 
 def check_discovery(n, per_process, shm):
@@ -218,18 +211,15 @@ def supervise(team, folder, cfg, params_file, units, restart):
 
 def main(argv=None):
     args = parser().parse_args(argv)
-    overrides = {k: v for k, v in (("num_robots", args.num_robots), ("seed", args.seed),
-                                   ("duration", args.duration), ("controller", args.controller),
-                                   ("rate_hz", args.rate_hz)) if v is not None}
+    overrides = scenario_overrides(num_robots=args.num_robots, seed=args.seed,
+                                   duration=args.duration, controller=args.controller,
+                                   rate_hz=args.rate_hz)
     try:
         cfg = params.load(args.config, overrides)
         if cfg.model != "car":
             raise params.ConfigError(f"parameter 'model' = {cfg.model!r} is invalid for the "
                                      "distributed system: allowed car")
         scenario.from_config(cfg)
-        if args.agents_per_process < 1:
-            raise params.ConfigError(f"--agents-per-process {args.agents_per_process} is "
-                                     "invalid: allowed an integer >= 1")
         check_discovery(cfg.num_robots, args.agents_per_process, args.shm)
     except params.ConfigError as exc:
         print(f"formation-launch: error: {exc}", file=sys.stderr)

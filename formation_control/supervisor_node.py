@@ -9,6 +9,8 @@ formation_radius, formation_spacing, formation_poses), e.g. with
 `ros2 param set /supervisor formation line`: the goals are re-published and the team re-forms.
 """
 import json
+import os
+import time
 
 import numpy as np
 from geometry_msgs.msg import Pose2D
@@ -30,7 +32,9 @@ from .wire import (GOAL, GOAL_QOS, MARKERS, POSE, POSE_QOS, STATUS, TELEMETRY, T
 
 FORMATION_PARAMS = ("formation", "formation_radius", "formation_spacing", "formation_poses")
 SUPERVISOR_TABLE = (
-    params.Param("out_dir", "formation_run", str, "folder for the run's records"),
+    params.Param("out_dir", "", str, "folder for the run's records (an existing run is never "
+                 "overwritten: DIR.2, ...); empty: $ROS_HOME/formation_control/"
+                 "run_<date>_<time>, ROS_HOME ~/.ros"),
     params.Param("record_rate_hz", 20.0, float, "sampling rate of distances.csv, goal_errors.csv",
                  0.0, 1000.0, True),
     params.Param("start_timeout", 30.0, float,
@@ -39,6 +43,13 @@ SUPERVISOR_TABLE = (
     params.Param("lost_after", 1.0, float, "a robot not heard from this long [s] is lost",
                  0.0, 3600.0, True),
 )
+
+
+def default_run_folder():
+    """$ROS_HOME/formation_control/run_<date>_<time> (ROS_HOME defaults to ~/.ros, as for
+    ROS 2's own logs)."""
+    home = os.environ.get("ROS_HOME") or os.path.join(os.path.expanduser("~"), ".ros")
+    return os.path.join(home, "formation_control", time.strftime("run_%Y%m%d_%H%M%S"))
 
 
 def formation_overrides(changed):
@@ -68,7 +79,8 @@ class SupervisorNode(Node):
         n = self.cfg.num_robots
         self.goals = formations.make(self.cfg)
         self.robots = [Robot() for _ in range(n)]
-        self.records = RunRecords(own["out_dir"], n, recorded_topics(n))
+        self.records = RunRecords(own["out_dir"] or default_run_folder(), n,
+                                  recorded_topics(n))
         self.metrics = Metrics(self.goals)
         self.history = History(round(self.cfg.duration * own["record_rate_hz"]) + 1)
         self.goal_pubs = [self.create_publisher(Pose2D, robot_topic(i, GOAL), GOAL_QOS)

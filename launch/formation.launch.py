@@ -1,53 +1,76 @@
 """ros2 launch formation_control formation.launch.py num_robots:=8 seed:=0 controller:=pose
 
-N agent nodes (one process each, namespace /robot_<i>; with agents_per_process:=K, agent
-groups of K nodes per process) and the supervisor, every node reading the package's
-config/formation.yaml. Set ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
-and a private ROS_DOMAIN_ID in the shell first (formation-launch does this for you).
+The supervisor and N agent nodes (one process each, namespace /robot_<i>; with
+agents_per_process:=K, agent groups of K nodes per process), every node reading the
+package's config/formation.yaml (or config:=FILE). The processes are those formation-launch
+starts (formation_control.team_layout). The launch ends when the supervisor ends (its
+verdict is the last line of its log and in summary.json): the agents then get SIGINT and
+exit cleanly. Set ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and a private ROS_DOMAIN_ID in
+the shell first (formation-launch does this for you).
 """
 import os
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, OpaqueFunction, SetEnvironmentVariable
+from launch.actions import (DeclareLaunchArgument, EmitEvent, OpaqueFunction,
+                            RegisterEventHandler, SetEnvironmentVariable)
+from launch.event_handlers import OnProcessExit
+from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
 from formation_control import params, scenario
+from formation_control.team_layout import agent_units, scenario_overrides
 
-ARGUMENTS = {"num_robots": "8", "seed": "0", "controller": "pose", "duration": "60.0",
-             "out_dir": "formation_run", "config": "", "agents_per_process": "1"}
+# name: (default, description); "" means: the parameter file's value
+ARGUMENTS = {
+    "num_robots": ("8", "number of robots N"),
+    "seed": ("0", "seed of the initial poses (the seeded scenario)"),
+    "controller": ("pose", f"control law: one of {', '.join(params.CONTROLLERS)}"),
+    "duration": ("60.0", "run length [s] after the goals go out; the launch ends then"),
+    "rate_hz": ("", "control rate [Hz] (default: the parameter file's, 50)"),
+    "out_dir": ("", "the supervisor's run folder (default: "
+                    "$ROS_HOME/formation_control/run_<date>_<time>, ROS_HOME ~/.ros)"),
+    "config": ("", "YAML parameter file (default: the package's config/formation.yaml)"),
+    "agents_per_process": ("1", "agent nodes per process: 1, or K for agent groups"),
+}
 
 
 def team(context):
     arg = {k: LaunchConfiguration(k).perform(context) for k in ARGUMENTS}
     config = arg["config"] or os.path.join(get_package_share_directory("formation_control"),
                                            "config", "formation.yaml")
-    cfg = params.load(config, {"num_robots": int(arg["num_robots"]), "seed": int(arg["seed"]),
-                               "controller": arg["controller"],
-                               "duration": float(arg["duration"])})
-    overrides = {"num_robots": cfg.num_robots, "seed": cfg.seed, "controller": cfg.controller,
-                 "duration": cfg.duration}
-    nodes = [Node(package="formation_control", executable="supervisor", name="supervisor",
-                  output="screen", parameters=[config, overrides, {"out_dir": arg["out_dir"]}])]
-    per_process = int(arg["agents_per_process"])
-    if per_process > 1:      # robots A..B-1 in one process, each at its seeded start
-        for a in range(0, cfg.num_robots, per_process):
-            b = min(a + per_process, cfg.num_robots)
+    overrides = scenario_overrides(
+        num_robots=int(arg["num_robots"]), seed=int(arg["seed"]),
+        controller=arg["controller"], duration=float(arg["duration"]),
+        rate_hz=float(arg["rate_hz"]) if arg["rate_hz"] else None)
+    cfg = params.load(config, overrides)
+    supervisor = Node(package="formation_control", executable="supervisor", name="supervisor",
+                      output="screen",
+                      parameters=[config, overrides, {"out_dir": arg["out_dir"]}])
+    nodes = [supervisor]
+    poses = scenario.from_config(cfg)
+    for ids in agent_units(cfg.num_robots, int(arg["agents_per_process"])).values():
+        if len(ids) > 1:      # robots A..B-1 in one process, each at its seeded start
             nodes.append(Node(package="formation_control", executable="agent_group",
-                              output="screen", arguments=["--robots", f"{a}:{b}"],
+                              output="screen", arguments=["--robots", f"{ids[0]}:{ids[-1] + 1}"],
                               parameters=[config, overrides]))
-        return nodes
-    for i, pose in enumerate(scenario.from_config(cfg)):
+            continue
+        i = ids[0]
         nodes.append(Node(package="formation_control", executable="agent", name="agent",
                           namespace=f"robot_{i}", output="screen",
-                          parameters=[config, overrides, {"robot_id": i,
-                                                          "initial_pose": [float(v) for v in pose]}]))
-    return nodes
+                          parameters=[config, overrides,
+                                      {"robot_id": i,
+                                       "initial_pose": [float(v) for v in poses[i]]}]))
+    ended = RegisterEventHandler(OnProcessExit(
+        target_action=supervisor,
+        on_exit=[EmitEvent(event=Shutdown(reason="the supervisor ended the run"))]))
+    return nodes + [ended]
 
 
 def generate_launch_description():
     return LaunchDescription(
-        [DeclareLaunchArgument(k, default_value=v) for k, v in ARGUMENTS.items()]
+        [DeclareLaunchArgument(k, default_value=v, description=d)
+         for k, (v, d) in ARGUMENTS.items()]
         + [SetEnvironmentVariable("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST"),
            OpaqueFunction(function=team)])

@@ -35,7 +35,7 @@ ROSDEP_KEY = {"numpy": "python3-numpy", "scipy": "python3-scipy",
               "rosbags": "python3-rosbags-pip", "hypothesis": "python3-hypothesis",
               "pytest": "python3-pytest", "mcap": "python3-mcap-pip",
               "mcap_ros2": "python3-mcap-ros2-support-pip"}
-OWN_MODULES = {"formation_control", "ros_harness"}
+OWN_MODULES = {"formation_control", "ros_harness", "run_folder"}
 
 
 def imported_modules(folders):
@@ -139,7 +139,10 @@ def _stand_in_launch_modules():
     mods = {
         "launch": types.SimpleNamespace(LaunchDescription=lambda actions: actions),
         "launch.actions": types.SimpleNamespace(
-            DeclareLaunchArgument=Action, OpaqueFunction=Action, SetEnvironmentVariable=Action),
+            DeclareLaunchArgument=Action, OpaqueFunction=Action, SetEnvironmentVariable=Action,
+            EmitEvent=Action, RegisterEventHandler=Action),
+        "launch.event_handlers": types.SimpleNamespace(OnProcessExit=Action),
+        "launch.events": types.SimpleNamespace(Shutdown=Action),
         "launch.substitutions": types.SimpleNamespace(LaunchConfiguration=LaunchConfiguration),
         "launch_ros": types.SimpleNamespace(),
         "launch_ros.actions": types.SimpleNamespace(Node=Action),
@@ -150,7 +153,8 @@ def _stand_in_launch_modules():
 
 
 def launch_nodes(monkeypatch, **args):
-    """The nodes formation.launch.py builds for launch arguments ``args``; and its actions."""
+    """The nodes formation.launch.py builds for launch arguments ``args``; and its actions
+    (the launch arguments, the environment, the team and the event handlers it returns)."""
     for name, mod in _stand_in_launch_modules().items():
         monkeypatch.setitem(sys.modules, name, mod)
     namespace = {}
@@ -160,7 +164,8 @@ def launch_nodes(monkeypatch, **args):
     defaults = {a.args[0]: a.kwargs["default_value"] for a in actions
                 if "default_value" in a.kwargs}
     opaque = [a for a in actions if "function" in a.kwargs][0]
-    return opaque.kwargs["function"]({**defaults, **args}), actions
+    built = opaque.kwargs["function"]({**defaults, **args})
+    return [a for a in built if "package" in a.kwargs], actions + built
 
 
 def test_launch_file_spawns_n_agents_and_the_supervisor(monkeypatch):
@@ -175,10 +180,27 @@ def test_launch_file_spawns_n_agents_and_the_supervisor(monkeypatch):
     assert any(a.args == ("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST") for a in actions)
 
 
-def test_launch_file_groups_agents_per_process(monkeypatch):
+def test_launch_file_describes_every_argument_and_ends_with_the_supervisor(monkeypatch):
+    nodes, actions = launch_nodes(monkeypatch, num_robots="3")
+    declared = [a for a in actions if "default_value" in a.kwargs]
+    assert len(declared) >= 8 and all(a.kwargs.get("description") for a in declared)
+    handlers = [a.args[0] for a in actions if a.args and hasattr(a.args[0], "kwargs")
+                and "target_action" in a.args[0].kwargs]
+    assert len(handlers) == 1 and handlers[0].kwargs["target_action"] is nodes[0]
+    (emit,) = handlers[0].kwargs["on_exit"]
+    assert "reason" in emit.kwargs["event"].kwargs            # a Shutdown of the whole launch
+    assert nodes[0].kwargs["parameters"][2] == {"out_dir": ""}    # the supervisor's default
+
+
+def test_launch_file_groups_agents_per_process_as_the_launcher_does(monkeypatch):
+    """The same processes as formation-launch --agents-per-process 2 (team_layout): a
+    robot left alone is an agent process."""
+    from formation_control.team_layout import agent_units
     nodes, _ = launch_nodes(monkeypatch, num_robots="5", agents_per_process="2")
     groups = nodes[1:]
-    assert [n.kwargs["executable"] for n in groups] == ["agent_group"] * 3
-    assert [n.kwargs["arguments"] for n in groups] == [["--robots", "0:2"], ["--robots", "2:4"],
-                                                       ["--robots", "4:5"]]
+    assert [n.kwargs["executable"] for n in groups] == ["agent_group", "agent_group", "agent"]
+    assert [n.kwargs["arguments"] for n in groups[:2]] == [["--robots", "0:2"],
+                                                           ["--robots", "2:4"]]
+    assert groups[2].kwargs["parameters"][2]["robot_id"] == 4
+    assert [len(ids) for ids in agent_units(5, 2).values()] == [2, 2, 1]
     assert all(n.kwargs["parameters"][1]["num_robots"] == 5 for n in groups)
