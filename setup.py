@@ -7,14 +7,14 @@ from setuptools import find_packages, setup
 
 PACKAGE = "formation_control"
 COMMANDS = {
-    "formation-sim": "sim_cli:main",
-    "formation-agent": "cli:agent",
-    "formation-agent-group": "cli:agent_group",
-    "formation-supervisor": "cli:supervisor",
-    "formation-launch": "launcher:main",
+    "formation-sim": "sim.cli:main",
+    "formation-agent": "ros.cli:agent",
+    "formation-agent-group": "ros.cli:agent_group",
+    "formation-supervisor": "ros.cli:supervisor",
+    "formation-launch": "ros.launcher:main",
 }
-ROS_EXECUTABLES = {"agent": "cli:agent", "agent_group": "cli:agent_group",
-                   "supervisor": "cli:supervisor"}
+ROS_EXECUTABLES = {"agent": "ros.cli:agent", "agent_group": "ros.cli:agent_group",
+                   "supervisor": "ros.cli:supervisor"}
 # A pip build (wheel or editable) puts only the formation-* names on PATH; colcon's
 # `setup.py install/develop` also installs the short names `ros2 run` expects.
 PIP_BUILD = any(cmd in sys.argv for cmd in ("bdist_wheel", "editable_wheel", "dist_info"))

@@ -33,8 +33,8 @@ from std_msgs.msg import Float64MultiArray
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "test"))
 from ros_harness import Probe, processes_in_domain  # noqa: E402
 
-from formation_control.wire import TELEMETRY  # noqa: E402
-from formation_control.ros_env import private_domain_env, shipped_config  # noqa: E402
+from formation_control.ros.wire import TELEMETRY  # noqa: E402
+from formation_control.ros.ros_env import private_domain_env, shipped_config  # noqa: E402
 
 SEND = TELEMETRY.index("send_time")
 CLK_TCK = os.sysconf("SC_CLK_TCK")
@@ -136,8 +136,8 @@ def run(n, duration, rate_hz, per_process=1, shm=False):
         rates.append((len(sel) - 1) / (sel[-1, 1] - sel[0, 1]))
         jitter.extend(np.abs(np.diff(sel[:, 1]) - 1.0 / rate_hz))
         age.extend(sel[:, 0] - sel[:, 1])
-    agents = [c for p, c in cpu.items() if "formation_control.agent" in " ".join(peak[p][0])]
-    sup = [c for p, c in cpu.items() if "formation_control.supervisor_node" in " ".join(peak[p][0])]
+    agents = [c for p, c in cpu.items() if "formation_control.ros.agent" in " ".join(peak[p][0])]
+    sup = [c for p, c in cpu.items() if "formation_control.ros.supervisor_node" in " ".join(peak[p][0])]
     rss = [r for _, r in peak.values()]
     try:
         with open(os.path.join(out, "run", "summary.json"), encoding="utf-8") as fh:

@@ -15,9 +15,9 @@ import time
 
 import numpy as np
 
-from formation_control import formations, params, scenario
-from formation_control.control_loop import ControlLoop
-from formation_control.neighbours import Neighbours, sense
+from formation_control.core import formations, params, scenario
+from formation_control.sim.control_loop import ControlLoop
+from formation_control.core.neighbours import Neighbours, sense
 
 
 def team(n, seed=0):
@@ -68,7 +68,7 @@ def per_robot(n, seconds):
 
 
 def paper_real_time_factor():
-    from formation_control import simulator
+    from formation_control.sim import simulator
     s = simulator.run(params.validate({}))
     return s["real_time_factor"], s["wall_time_s"]
 

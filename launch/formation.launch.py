@@ -3,7 +3,7 @@
 The supervisor and N agent nodes (one process each, namespace /robot_<i>; with
 agents_per_process:=K, agent groups of K nodes per process), every node reading the
 package's config/formation.yaml (or config:=FILE). The processes are those formation-launch
-starts (formation_control.team_layout). The launch ends when the supervisor ends (its
+starts (formation_control.ros.team_layout). The launch ends when the supervisor ends (its
 verdict is the last line of its log and in summary.json): the agents then get SIGINT and
 exit cleanly. Set ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and a private ROS_DOMAIN_ID in
 the shell first (formation-launch does this for you).
@@ -19,8 +19,8 @@ from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from formation_control import params, scenario
-from formation_control.team_layout import agent_units, scenario_overrides
+from formation_control.core import params, scenario
+from formation_control.ros.team_layout import agent_units, scenario_overrides
 
 # name: (default, description); "" means: the parameter file's value
 ARGUMENTS = {

@@ -8,7 +8,7 @@ import rclpy
 from geometry_msgs.msg import Pose2D
 from rclpy.executors import SingleThreadedExecutor
 
-from formation_control.wire import GOAL_QOS, POSE_QOS
+from formation_control.ros.wire import GOAL_QOS, POSE_QOS
 
 
 class Probe:
@@ -74,7 +74,7 @@ class Probe:
 
 def agent(env, robot_id, num_robots, initial_pose, **extra):
     """An agent process, /robot_<id>, with parameters as -p overrides."""
-    args = [sys.executable, "-m", "formation_control.agent_node", "--ros-args",
+    args = [sys.executable, "-m", "formation_control.ros.agent_node", "--ros-args",
             "-r", f"__ns:=/robot_{robot_id}", "-p", f"robot_id:={robot_id}",
             "-p", f"num_robots:={num_robots}",
             "-p", "initial_pose:=[" + ",".join(str(float(v)) for v in initial_pose) + "]"]

@@ -5,6 +5,8 @@ from geometry_msgs.msg import Pose2D
 
 from ros_harness import Probe, agent, stop
 
+pytestmark = pytest.mark.ros     # real ROS 2 processes
+
 GOAL = Pose2D(x=8.0, y=0.0, theta=0.0)     # STAGE toward (5, 0), then DOCK
 
 
@@ -115,14 +117,14 @@ def test_an_agent_group_shares_one_subscription_per_peer_topic(ros_env, probe, t
     import json
     import subprocess
     import sys
-    from formation_control.wire import TELEMETRY
+    from formation_control.ros.wire import TELEMETRY
     poses = tmp_path / "poses.json"
     poses.write_text(json.dumps({"0": [0.0, 0.0, 0.0], "1": [0.0, 2.0, 0.0],
                                  "2": [0.0, 4.0, 0.0]}))
     for i in range(3):
         probe.record(f"/robot_{i}/telemetry", Float64MultiArray)
     fake = probe.publisher("/robot_3/pose")
-    proc = subprocess.Popen([sys.executable, "-m", "formation_control.agent_group",
+    proc = subprocess.Popen([sys.executable, "-m", "formation_control.ros.agent_group",
                              "--robots", "0:3", "--poses", str(poses), "--ros-args",
                              "-p", "num_robots:=4"], env=ros_env, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
@@ -161,7 +163,7 @@ def test_a_group_on_simulated_time_ticks_with_the_clock_topic(ros_env, probe, tm
     poses.write_text(json.dumps({"0": [0.0, 0.0, 0.0], "1": [0.0, 5.0, 0.0]}))
     probe.record("/robot_0/telemetry", Float64MultiArray)
     clock = probe.publisher("/clock", Clock)
-    proc = subprocess.Popen([sys.executable, "-m", "formation_control.agent_group",
+    proc = subprocess.Popen([sys.executable, "-m", "formation_control.ros.agent_group",
                              "--robots", "0:2", "--poses", str(poses), "--ros-args",
                              "-p", "num_robots:=2", "-p", "use_sim_time:=true"], env=ros_env,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -221,10 +223,10 @@ def test_ros2_param_dump_of_every_node_returns_every_declared_parameter(ros_env,
     import sys
 
     from rcl_interfaces.msg import ParameterType
-    from formation_control import params
-    from formation_control.agent_node import AGENT_TABLE
-    from formation_control.supervisor_node import SUPERVISOR_TABLE
-    sup = subprocess.Popen([sys.executable, "-m", "formation_control.supervisor_node",
+    from formation_control.core import params
+    from formation_control.ros.agent_node import AGENT_TABLE
+    from formation_control.ros.supervisor_node import SUPERVISOR_TABLE
+    sup = subprocess.Popen([sys.executable, "-m", "formation_control.ros.supervisor_node",
                             "--ros-args", "-p", "num_robots:=2", "-p", f"out_dir:={tmp_path}"],
                            env=ros_env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     proc = agent(ros_env, 0, 2, [0.0, 0.0, 0.0])

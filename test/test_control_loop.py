@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from formation_control import formations, params, scenario
-from formation_control.control_loop import ControlLoop
-from formation_control.neighbours import sense
+from formation_control.core import formations, params, scenario
+from formation_control.sim.control_loop import ControlLoop
+from formation_control.core.neighbours import sense
 
 CFG = params.validate({"num_robots": 6})
 
@@ -16,7 +16,7 @@ def run(loop, steps, goals=None, first=0):
     return loop
 
 
-@pytest.mark.parametrize("controller", ["pose", "seed", "chained"])
+@pytest.mark.parametrize("controller", ["pose", "paper", "chained"])
 def test_goals_given_robot_by_robot_before_the_start_act_as_one_reset(controller):
     cfg = params.validate({"num_robots": 6, "controller": controller})
     starts, goals = scenario.from_config(cfg), formations.make(cfg)

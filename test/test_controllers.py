@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from formation_control import dynamics, params, potentials
-from formation_control.simulator import Simulation
+from formation_control.core import dynamics, params, potentials
+from formation_control.sim.simulator import Simulation
 
 
 def potential_along(sim):
@@ -27,7 +27,7 @@ def potential_along(sim):
 def test_seed_law_never_increases_phi(seed):
     """dPhi/dt <= 0 (SPEC S4.1). Sampled at 200 Hz; at 50 Hz the hold makes V chatter where a
     robot stops and Phi rises by ~1e-6 relative, which is the sampled-data error, not the law."""
-    sim = Simulation(params.validate({"controller": "seed", "seed": seed, "duration": 20,
+    sim = Simulation(params.validate({"controller": "paper", "seed": seed, "duration": 20,
                                       "rate_hz": 200}))
     phi = potential_along(sim)
     assert phi[-1] < 0.5 * phi[0]
@@ -36,7 +36,7 @@ def test_seed_law_never_increases_phi(seed):
 
 def test_seed_law_drives_straight_lines_and_misses_the_goals():
     """With phi0 = 0, omega = -c tanh(phi) keeps phi = 0: headings never change (SPEC S4.1)."""
-    sim = Simulation(params.validate({"controller": "seed", "duration": 30}))
+    sim = Simulation(params.validate({"controller": "paper", "duration": 30}))
     start = sim.loop.poses.copy()
     for k in range(sim.steps + 1):
         sim.step(k)
@@ -60,7 +60,7 @@ def run(overrides):
     return sim
 
 
-@pytest.mark.parametrize("controller", ["seed", "chained", "pose"])
+@pytest.mark.parametrize("controller", ["paper", "chained", "pose"])
 def test_every_law_keeps_its_inputs_bounded(controller):
     s = run({"controller": controller, "duration": 20}).summary()
     assert s["max_abs_v"] <= 2.0 + 1e-12 and s["max_abs_omega"] <= 2.0 + 1e-12

@@ -11,8 +11,11 @@ from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParametersAtomically
 from rosbags.highlevel import AnyReader
 
-from formation_control import params, simulator
+from formation_control.core import params
+from formation_control.sim import simulator
 from ros_harness import Probe
+
+pytestmark = pytest.mark.ros     # real ROS 2 processes
 
 EXE = shutil.which("formation-launch")
 
@@ -45,7 +48,7 @@ def last_poses(bag, n):
 
 @pytest.fixture(scope="module")
 def paper_run(tmp_path_factory):
-    from formation_control.ros_env import private_domain_env
+    from formation_control.ros.ros_env import private_domain_env
     out = tmp_path_factory.mktemp("paper") / "run"
     proc = launch(private_domain_env(), out, "--num-robots", "8", "--seed", "0",
                   "--duration", "40")

@@ -4,7 +4,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from formation_control import formations
+from formation_control.core import formations
 from formation_control.controllers import docking_path as dp
 
 GOAL = np.array([[1.0, -2.0, 0.7]])

@@ -5,8 +5,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from formation_control import dynamics
-from formation_control.chained_form import car_inputs, goal_frame, to_chained
+from formation_control.core import dynamics
+from formation_control.core.chained_form import car_inputs, goal_frame, to_chained
 
 D = 1.0
 

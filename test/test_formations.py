@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from formation_control import formations, params
+from formation_control.core import formations, params
 
 
 def test_polygon_is_the_papers_octagon():
@@ -34,7 +34,7 @@ def test_pose_list_from_yaml_and_too_few_poses():
 
 @pytest.mark.parametrize("name, value, needle", [
     ("sensing_radius", 0.0, "> 0.0"), ("bump_p", 1, ">= 2"), ("rate_hz", -1.0, "> 0.0"),
-    ("controller", "magic", "one of seed, chained, pose"), ("num_robots", 2.5, "an integer"),
+    ("controller", "magic", "one of paper, chained, pose"), ("num_robots", 2.5, "an integer"),
     ("gain_c", float("nan"), "a number"), ("integration_step", 0.05, "<= 0.01"),
 ])
 def test_bad_parameters_name_the_value_and_range(name, value, needle):

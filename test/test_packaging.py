@@ -96,6 +96,7 @@ def colcon_install(tmp_path_factory):
     return ws / "install" / "formation_control"
 
 
+@pytest.mark.ros
 def test_colcon_installs_executables_launch_config_and_marker(colcon_install):
     lib = colcon_install / "lib" / "formation_control"
     for exe in ("agent", "agent_group", "supervisor", "formation-sim", "formation-launch"):
@@ -107,6 +108,7 @@ def test_colcon_installs_executables_launch_config_and_marker(colcon_install):
     assert (share / "formation_control" / "config" / "formation.yaml").exists()
 
 
+@pytest.mark.ros
 @pytest.mark.parametrize("exe, args, needle", [
     ("agent", ["--ros-args", "-p", "robot_id:=8"], "robot_id"),
     ("agent_group", ["--robots", "0:9", "--ros-args", "-p", "num_robots:=8"], "robot_id"),
@@ -195,7 +197,7 @@ def test_launch_file_describes_every_argument_and_ends_with_the_supervisor(monke
 def test_launch_file_groups_agents_per_process_as_the_launcher_does(monkeypatch):
     """The same processes as formation-launch --agents-per-process 2 (team_layout): a
     robot left alone is an agent process."""
-    from formation_control.team_layout import agent_units
+    from formation_control.ros.team_layout import agent_units
     nodes, _ = launch_nodes(monkeypatch, num_robots="5", agents_per_process="2")
     groups = nodes[1:]
     assert [n.kwargs["executable"] for n in groups] == ["agent_group", "agent_group", "agent"]

@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from formation_control.neighbours import sense
-from formation_control.peer_table import PeerTable
+from formation_control.core.neighbours import sense
+from formation_control.core.peer_table import PeerTable
 
 S = 1_000_000_000       # one second in ns
 

@@ -3,12 +3,13 @@ breaker, the paper's scenario, and the bounds that hold by construction."""
 import numpy as np
 import pytest
 
-from formation_control import formations, params
-from formation_control.control_loop import ControlLoop
-from formation_control.controllers.pose import MODES, YIELD, PoseController
-from formation_control.metrics import goal_errors
-from formation_control.neighbours import Neighbours
-from formation_control.simulator import Simulation
+from formation_control.core import formations, params
+from formation_control.sim.control_loop import ControlLoop
+from formation_control.controllers.pose import PoseController
+from formation_control.controllers.pose.modes import MODES, YIELD
+from formation_control.core.metrics import goal_errors
+from formation_control.core.neighbours import Neighbours
+from formation_control.sim.simulator import Simulation
 
 
 def docking_grid():

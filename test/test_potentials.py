@@ -5,8 +5,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
 
-from formation_control import potentials as pot
-from formation_control.neighbours import sense
+from formation_control.core import potentials as pot
+from formation_control.core.neighbours import sense
 
 A, B = 1.0, 1.5
 SA, SB = A * A / 2, B * B / 2

@@ -15,6 +15,8 @@ import pytest
 import run_folder
 from ros_harness import processes_in_domain
 
+pytestmark = pytest.mark.ros     # real ROS 2 processes
+
 LAUNCH = shutil.which("formation-launch")
 
 
@@ -94,7 +96,7 @@ def test_a_killed_supervisor_leaves_the_launcher_to_complete_its_records(tmp_pat
         while time.monotonic() < deadline and not (out / "bag.parts" / "part_00002").exists():
             time.sleep(0.1)
         sup = [pid for pid, (argv, _) in processes_in_domain(ros_env["ROS_DOMAIN_ID"]).items()
-               if "formation_control.supervisor_node" in argv]
+               if "formation_control.ros.supervisor_node" in argv]
         assert len(sup) == 1
         os.kill(sup[0], signal.SIGKILL)
         killed_ns = time.time_ns()

@@ -7,9 +7,10 @@ import subprocess
 import numpy as np
 import pytest
 
-from formation_control import params, simulator
-from formation_control.metrics import Metrics
-from formation_control.recording import read_trajectory
+from formation_control.core import params
+from formation_control.sim import simulator
+from formation_control.core.metrics import Metrics
+from formation_control.sim.recording import read_trajectory
 
 EXE = shutil.which("formation-sim")
 
@@ -50,7 +51,7 @@ def test_summary_is_recomputed_from_the_trajectory(pose_run):
     assert len(t) == 40 * 50 + 1 and poses.shape == (len(t), 8, 3)
     summary = json.loads((out / "summary.json").read_text())
     cfg = params.validate({"seed": 2})
-    from formation_control import formations
+    from formation_control.core import formations
     m = Metrics(formations.make(cfg))
     for k in range(len(t)):
         m.update(t[k], poses[k], phi[k], u[k])
@@ -79,7 +80,7 @@ def test_simulator_is_deterministic_for_a_seed(tmp_path):
 
 
 def test_batch_writes_seeds_csv_and_tally(tmp_path):
-    r = sim("--controller", "seed", "--seeds", "0:3", "--duration", "5", "--no-figures",
+    r = sim("--controller", "paper", "--seeds", "0:3", "--duration", "5", "--no-figures",
             "--out", str(tmp_path))
     assert r.returncode == 0, r.stderr
     rows = list(csv.DictReader(open(tmp_path / "seeds.csv")))
@@ -129,7 +130,7 @@ def test_shipped_config_is_the_default_scenario():
 
 
 def test_initial_poses_respect_disc_and_separation():
-    from formation_control.scenario import initial_poses
+    from formation_control.core.scenario import initial_poses
     p = initial_poses(32, 2.0, 0.2, 7)
     assert np.all(np.hypot(p[:, 0], p[:, 1]) <= 2.0)
     d = np.linalg.norm(p[:, None, :2] - p[None, :, :2], axis=-1) + np.eye(32) * 9

@@ -2,9 +2,9 @@
 called as ``u = law(t, states, goals, neighbours)``, with ``reset`` on new goals."""
 from .chained import ChainedController
 from .pose import PoseController
-from .seed import SeedController
+from .paper import PaperController
 
-LAWS = {c.name: c for c in (SeedController, ChainedController, PoseController)}
+LAWS = {c.name: c for c in (PaperController, ChainedController, PoseController)}
 
 
 def make(cfg, n, ids=None):

@@ -1,8 +1,8 @@
 """The chained-form law, eq. (20), for chained agents and for the car via eq. (25) (SPEC S4.2)."""
 import numpy as np
 
-from ..chained_form import car_inputs, rotate_to_goal_frame, to_chained
-from ..potentials import collision_force
+from ..core.chained_form import car_inputs, rotate_to_goal_frame, to_chained
+from ..core.potentials import collision_force
 from .base import Law
 
 

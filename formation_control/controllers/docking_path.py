@@ -11,8 +11,8 @@ the other robots' goals, else the bent path that keeps the most clearance
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ..chained_form import goal_frame
-from ..potentials import wrap_angle
+from ..core.chained_form import goal_frame
+from ..core.potentials import wrap_angle
 
 ARC_LENGTH = 3.0                 # m, L_arc
 CURVATURE = 0.3                  # 1/m, |k| of a bent path (at most half the steering limit's)

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..potentials import bump, wrap_angle
+from ..core.potentials import bump, wrap_angle
 
 LAM, K, HH, EPS, K_R, DELTA = 0.25, 4.0, 20.0, 0.05, 2.0, 0.5
 RIGHT_HAND_RADII = (1.5, 2.0)  # bump radii [m] of the right-hand-rule weight w_j

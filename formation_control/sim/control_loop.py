@@ -5,7 +5,8 @@ input is then held (zero-order hold) while the model integrates one period.
 """
 import numpy as np
 
-from . import controllers, models
+from .. import controllers
+from ..core import models
 
 
 class ControlLoop:

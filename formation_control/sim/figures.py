@@ -5,7 +5,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .metrics import COLLISION_DISTANCE, nearest_distances  # noqa: E402
+from ..core.metrics import COLLISION_DISTANCE, nearest_distances  # noqa: E402
 
 PAIRWISE_LIMIT = 16  # above this, Fig. 3 shows each robot's nearest-neighbour distance
 

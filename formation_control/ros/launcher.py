@@ -22,7 +22,7 @@ import time
 
 import yaml
 
-from . import params, scenario
+from ..core import params, scenario
 from .ros_env import private_domain_env, shipped_config
 from .bag_recorder import recover_bag
 from .run_records import fresh_folder, write_json
@@ -46,7 +46,8 @@ def parser():
     p.add_argument("--duration", type=float, help="run length [s] after the goals go out")
     p.add_argument("--out", default="run_out", help="run folder (default run_out)")
     p.add_argument("--config", help="YAML parameter file (config/formation.yaml format)")
-    p.add_argument("--controller", choices=params.CONTROLLERS, help="control law (default pose)")
+    p.add_argument("--controller", choices=params.CONTROLLER_CHOICES,
+                   help="control law (default pose; seed: the old name of paper)")
     p.add_argument("--rate-hz", type=float, help="control rate [Hz] (default 50)")
     p.add_argument("--agents-per-process", type=int, default=1, metavar="K",
                    help="K agent nodes per process on one executor (default 1)")
@@ -66,21 +67,21 @@ def ros_params_file(path, values):
 
 
 def supervisor_command(params_file, folder):
-    return [sys.executable, "-m", "formation_control.supervisor_node", "--ros-args",
+    return [sys.executable, "-m", "formation_control.ros.supervisor_node", "--ros-args",
             "-r", "__node:=supervisor", "--params-file", params_file, "-p", f"out_dir:={folder}"]
 
 
 def agent_command(params_file, folder, ids, poses):
     """One agent process for one robot, or an agent group (one executor) for several."""
     if len(ids) == 1:
-        return [sys.executable, "-m", "formation_control.agent_node", "--ros-args",
+        return [sys.executable, "-m", "formation_control.ros.agent_node", "--ros-args",
                 "-r", f"__ns:=/robot_{ids[0]}", "--params-file", params_file,
                 "-p", f"robot_id:={ids[0]}",
                 "-p", "initial_pose:=[" + ",".join(repr(float(v)) for v in poses[0]) + "]"]
     pose_file = os.path.join(folder, f"poses_{ids[0]}_{ids[-1]}.json")
     with open(pose_file, "w", encoding="utf-8") as fh:
         json.dump({str(i): [float(v) for v in p] for i, p in zip(ids, poses)}, fh)
-    return [sys.executable, "-m", "formation_control.agent_group", "--robots",
+    return [sys.executable, "-m", "formation_control.ros.agent_group", "--robots",
             f"{ids[0]}:{ids[-1] + 1}", "--poses", pose_file, "--ros-args",
             "--params-file", params_file]
 

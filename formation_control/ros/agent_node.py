@@ -13,7 +13,8 @@ from geometry_msgs.msg import Pose2D
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 
-from . import local_team, params, ros_params, scenario
+from ..core import params, scenario
+from . import local_team, ros_params
 from .spinning import run
 from .wire import POSE, POSE_QOS, TELEMETRY_TOPIC, robot_namespace
 

@@ -5,6 +5,7 @@ is checked by the same rule wherever it enters. YAML files may be flat or
 ROS-style (``/**: ros__parameters: {...}``).
 """
 import math
+import warnings
 from dataclasses import dataclass, field
 
 import yaml
@@ -75,7 +76,16 @@ class Param:
         return value
 
 
-CONTROLLERS = ("seed", "chained", "pose")
+CONTROLLERS = ("paper", "chained", "pose")
+# old names still accepted for one release, with a warning
+RENAMED = {("controller", "seed"): "paper"}
+
+
+CONTROLLER_CHOICES = CONTROLLERS + tuple(old for (name, old) in RENAMED if name == "controller")
+
+
+class RenamedValue(FutureWarning):
+    """A parameter value given by its old name (shown to users by default)."""
 FORMATIONS = ("polygon", "line", "grid", "poses")
 
 TABLE = (
@@ -141,7 +151,7 @@ def validate(overrides=None, base=None):
     for name, value in (overrides or {}).items():
         if name not in BY_NAME:
             raise ConfigError(f"unknown parameter '{name}' (known: {', '.join(BY_NAME)})")
-        values[name] = BY_NAME[name].check(value)
+        values[name] = BY_NAME[name].check(_new_name(name, value))
     if values["bump_a"] >= values["bump_b"]:
         raise ConfigError(f"parameter 'bump_a' = {values['bump_a']} is invalid: allowed "
                           f"< bump_b = {values['bump_b']}")
@@ -160,6 +170,16 @@ def validate(overrides=None, base=None):
         raise ConfigError(f"parameter 'initial_poses' has {len(starts)} numbers: allowed "
                           f"3 * num_robots = {3 * values['num_robots']} (or none)")
     return Config(values)
+
+
+def _new_name(name, value):
+    """``value``, or its new name with a warning if it is a renamed one."""
+    new = RENAMED.get((name, value)) if isinstance(value, str) else None
+    if new is None:
+        return value
+    warnings.warn(f"{name} '{value}' is now called '{new}'; the old name will be removed in "
+                  "the next release", RenamedValue, stacklevel=3)
+    return new
 
 
 def parse_range(option, text):

@@ -12,7 +12,7 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
-from .params import ConfigError
+from ..core.params import ConfigError
 from .ros_params import exit_on_config_error
 from .stop_request import STOP
 

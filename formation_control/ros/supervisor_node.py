@@ -20,10 +20,11 @@ from rclpy.serialization import serialize_message
 from std_msgs.msg import Float64MultiArray, String
 from visualization_msgs.msg import MarkerArray
 
-from . import formations, params, ros_params
+from ..core import formations, params
+from . import ros_params
 from .markers import team_markers
-from .metrics import Metrics, goal_errors, within_tolerance
-from .recording import History
+from ..core.metrics import Metrics, goal_errors, within_tolerance
+from ..sim.recording import History
 from .run_records import RunRecords
 from .run_summary import verdict
 from .spinning import run
@@ -262,7 +263,7 @@ class SupervisorNode(Node):
         self.records.close()
         t, poses = self.history.arrays()
         if len(t):
-            from . import figures      # matplotlib: imported only where figures are drawn
+            from ..sim import figures  # matplotlib: imported only where figures are drawn
             figures.write_all(self.records.folder, t, poses, self.goals,
                               f"distributed, {summary['controller']}, N = {summary['num_robots']}")
         self.get_logger().info(f"{end}: {verdict(summary)}; {self.records.folder}")

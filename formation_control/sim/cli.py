@@ -1,5 +1,4 @@
 """`formation-sim`: the in-process simulator from the command line, one run or a seed batch."""
-import argparse
 import csv
 import os
 import sys
@@ -7,8 +6,9 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from . import params, simulator
-from .cli import OneLineParser
+from ..core import params
+from . import simulator
+from ..ros.cli import OneLineParser
 
 SUMMARY_COLUMNS = ("seed", "converged", "t_conv", "min_separation", "collisions",
                    "max_position_error", "max_heading_error_deg", "max_abs_v", "max_abs_omega",
@@ -17,7 +17,8 @@ SUMMARY_COLUMNS = ("seed", "converged", "t_conv", "min_separation", "collisions"
 
 def parser():
     p = OneLineParser(prog="formation-sim", description=__doc__)
-    p.add_argument("--controller", choices=params.CONTROLLERS, help="control law (default: pose)")
+    p.add_argument("--controller", choices=params.CONTROLLER_CHOICES,
+                   help="control law (default: pose; seed: the old name of paper)")
     p.add_argument("--model", choices=("car", "chained"), help="robot model (default: car)")
     p.add_argument("--chain-states", type=int, help="states n of a chained agent (eq. 9)")
     p.add_argument("--num-robots", type=int, help="number of robots N (default 8)")

@@ -5,7 +5,7 @@ import os
 
 import numpy as np
 
-from .metrics import COLLISION_DISTANCE, within_tolerance
+from ..core.metrics import COLLISION_DISTANCE, within_tolerance
 
 REBUILT = "formation-launch, from the CSVs, after the supervisor ended without a summary"
 

@@ -10,9 +10,9 @@ import time
 import numpy as np
 from geometry_msgs.msg import Pose2D
 
-from . import params
-from .control_loop import ControlLoop
-from .peer_table import PeerTable
+from ..core import params
+from ..sim.control_loop import ControlLoop
+from ..core.peer_table import PeerTable
 from .wire import BAD_POSE, GOAL, GOAL_QOS, POSE, POSE_QOS, pose_is_finite, robot_topic
 
 MAX_HOLD = 10        # control periods: the longest interval one held input is integrated over

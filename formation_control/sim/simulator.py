@@ -4,10 +4,10 @@ import os
 import sys
 import time
 
-from . import formations, scenario
-from .control_loop import ControlLoop
-from .metrics import Metrics, within_tolerance
-from .neighbours import sense
+from ..core import formations, scenario
+from ..sim.control_loop import ControlLoop
+from ..core.metrics import Metrics, within_tolerance
+from ..core.neighbours import sense
 from .recording import History, TrajectoryWriter
 
 
@@ -62,7 +62,7 @@ def run(cfg, out_dir=None, progress=False, plots=True):
         with open(os.path.join(out_dir, "summary.json"), "w", encoding="utf-8") as fh:
             json.dump(summary, fh, indent=2)
         if plots:
-            from . import figures      # matplotlib: imported only where figures are drawn
+            from . import figures  # matplotlib: imported only where figures are drawn
             t, poses = history.arrays()
             figures.write_all(out_dir, t, poses, sim.goals,
                               f"{cfg.controller}, N = {cfg.num_robots}, seed {cfg.seed}")

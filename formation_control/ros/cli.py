@@ -69,12 +69,12 @@ def _node_main(program, usage, module, argv):
     own, ros = split_ros_args(argv)
     node_parser(program, usage).parse_args(own)        # --help exits here
     STOP.install()
-    importlib.import_module(f"formation_control.{module}").main([program, *ros])
+    importlib.import_module(f"formation_control.ros.{module}").main([program, *ros])
 
 
 def agent_group(argv=None):
     """``--robots A:B [--poses FILE] [--ros-args ...]``: the agents of robots A..B-1."""
-    from .params import ConfigError, parse_range, read_pose_file
+    from ..core.params import ConfigError, parse_range, read_pose_file
     argv = sys.argv[1:] if argv is None else argv
     own, ros = split_ros_args(argv)
     p = node_parser("formation-agent-group", AGENT_GROUP_USAGE)
@@ -88,7 +88,7 @@ def agent_group(argv=None):
         poses = read_pose_file(args.poses) if args.poses else {}
     except ConfigError as exc:
         p.exit(2, f"{p.prog}: error: {exc}\n")
-    importlib.import_module("formation_control.agent_group").main(robots, poses,
+    importlib.import_module("formation_control.ros.agent_group").main(robots, poses,
                                                                   [p.prog, *ros])
 
 

@@ -1,7 +1,7 @@
 """How a team is laid out in processes, and how the scenario options of the command line
 and of the launch file become node parameters: one pure module, shared by formation-launch
 and launch/formation.launch.py so that both start the same processes."""
-from . import params
+from ..core import params
 
 # the scenario options both take, as (option / launch argument name, parameter name)
 SCENARIO_OPTIONS = ("num_robots", "seed", "duration", "controller", "rate_hz")

@@ -1,14 +1,14 @@
 """The paper's law for the car, eq. (28), kept exactly for reproduction (SPEC S4.1)."""
 import numpy as np
 
-from ..potentials import gradient
+from ..core.potentials import gradient
 from .base import Law
 
 
-class SeedController(Law):
+class PaperController(Law):
     """V = -c psi(S), omega = -c psi(Omega_4), S = Om1 cos th + Om2 sin th + Om3 tan(phi)/d."""
 
-    name = "seed"
+    name = "paper"
 
     def __call__(self, t, q, goals, nbrs):
         c, d = self.cfg.gain_c, self.cfg.wheelbase

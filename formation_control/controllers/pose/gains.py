@@ -1,0 +1,65 @@
+"""The `pose` law's gains and thresholds (math S4.3; controller.md), in one frozen record.
+
+Symbols as in controller.md: lam_d the docking line potential's gain, kappa_max the docking
+curvature limit, g the speed function's gain per mode, k_phi the steering actuator's gain.
+Distances in m, times in s, angles in rad.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class PoseGains:
+    # STAGE: the staging pose, L behind the goal on its path, moved back when stuck
+    staging_distance: float = 3.0       # L
+    push_back: float = 2.0              # how far a push-back moves the staging pose
+    max_push_backs: int = 3
+    no_progress_s: float = 4.0          # no progress this long near the staging pose: push back
+    staging_near: float = 1.5           # "near the staging pose"
+    # the STAGE -> DOCK funnel, in docking path coordinates xi = sigma s, y, th_m
+    funnel_far: float = 6.0             # -(funnel_far + 2 L_add) < xi
+    funnel_near: float = 0.5            # xi < -funnel_near
+    funnel_slope: float = 0.12          # |y| < funnel_slope |xi|
+    funnel_turn: float = np.radians(20.0)      # |th_m| < min(funnel_turn, funnel_turn_per_m |xi|)
+    funnel_turn_per_m: float = np.radians(7.0)
+    # DOCK and BACKUP: the path potential lam_d (s - s*)^2 / 2 and its tracking
+    lam_dock: float = 0.5               # lam_d
+    kappa_max: float = 0.58             # 1/m
+    lane_shift: float = 1.5             # m per unit right-hand weight of neighbours ahead
+    off_path: float = 1.0               # |y| > max(off_path, off_path_slope |xi|): pushed off
+    off_path_slope: float = 0.3
+    off_path_turn: float = np.radians(60.0)
+    # the cusp: at rest on the goal but not within tolerance -> BACKUP
+    along_tol: float = 0.02             # |s| below this: "on the goal" along the path
+    position_tol: float = 0.006         # within this and heading_tol: docked
+    heading_tol: float = np.radians(0.6)
+    backup_distance: float = 1.5        # s* = -sigma backup_distance in BACKUP
+    max_backups: int = 6
+    backup_max_offset: float = 0.15     # a larger |y| (or turn) stages again instead
+    backup_max_turn: float = np.radians(10.0)
+    backup_reached: float = 0.05        # BACKUP -> DOCK within this of s*
+    backup_rest_s: float = 0.5          # ... or at rest after this long
+    # speed
+    g_polar: float = 1.0                # g in STAGE and YIELD
+    g_line: float = 10.0                # g in DOCK and BACKUP
+    rest_speed: float = 0.01            # |V| below this: at rest
+    # YIELD, the deadlock tie-break
+    stuck_speed: float = 0.1            # |V| below this for stuck_s: stuck
+    stuck_s: float = 1.0
+    stuck_alone_s: float = 3.0          # stuck this long: yield even to a higher id
+    stuck_min_distance: float = 0.3     # not stuck if this close to the mode's target
+    near: float = 1.5                   # a neighbour this close counts for YIELD
+    yield_chord: float = 3.0
+    yield_chord_angle: float = np.radians(-35.0)
+    yield_turn: float = np.radians(-70.0)
+    yield_min_s: float = 2.0            # leave YIELD after this once no lower id is within R
+    yield_max_s: float = 8.0            # ... or after this
+    max_switches: int = 30              # mode switches per robot
+    # steering actuator and chatter damper
+    k_phi: float = 4.0                  # at most; T c k_phi < 1 caps it at low rates
+    rho_growth: float = 1.05            # rho recovers x rho_growth per rho_sample of time
+    rho_sample: float = 0.02
+
+
+GAINS = PoseGains()

@@ -1,0 +1,107 @@
+"""One sample's geometry for the `pose` law: the docking path frame, the neighbours, the
+mode targets, the speed function S of the mode potential (M9) and the steering."""
+import numpy as np
+
+from ...core.potentials import collision_force, wrap_angle
+from .. import docking_path, polar
+from .gains import GAINS as G
+from .modes import BACKUP, DOCK, STAGE, YIELD
+
+
+class SampleGeometry:
+    """One sample's geometry: the docking path frame, the neighbours, the mode targets."""
+
+    def __init__(self, law, q, goals, nbrs):
+        cfg = law.cfg
+        self.cfg, self.goals, self.nbrs, self._q = cfg, goals, nbrs, q
+        self.k_dock, self.sigma = law.k_dock, law.sigma
+        self.s, self.y, self.dth_path, self.k_path = docking_path.frame(q, goals, self.k_dock,
+                                                                        self.sigma)
+        self.dth = wrap_angle(q[:, 2] - goals[:, 2])
+        self.e_goal = np.hypot(q[:, 0] - goals[:, 0], q[:, 1] - goals[:, 1])
+        staging = G.staging_distance + law.staging_extra
+        self.staging = docking_path.point(goals, self.k_dock, self.sigma, -self.sigma * staging)
+        self.e_stage = np.hypot(*(self.staging[:, :2] - q[:, :2]).T)
+        dist = np.where(nbrs.mask, np.hypot(*(nbrs.pos - q[:, None, :2]).transpose(2, 0, 1)),
+                        np.inf)
+        lower = nbrs.ids < law.ids[:, None]
+        self.near = np.any(dist < G.near, axis=1)
+        self.lower_near = np.any((dist < G.near) & lower, axis=1)
+        self.lower_in_range = np.any(nbrs.mask & lower, axis=1)
+        self.sensed = np.any(nbrs.mask, axis=1)
+
+    def distance_to_target(self, law):
+        mode = law.mode
+        return np.where(mode == STAGE, self.e_stage, np.where(
+            mode == DOCK, self.e_goal, np.where(
+                mode == BACKUP, np.abs(self.s + law.sigma * G.backup_distance), np.inf)))
+
+    def targets(self, law):
+        """The mode's target: a pose for the polar law (STAGE, YIELD), a line point for
+        DOCK (x* = 0) and BACKUP (x* = -sigma 1.5 m)."""
+        mode = law.mode
+        self.line = (mode == DOCK) | (mode == BACKUP)
+        self.polar_target = np.where((mode == YIELD)[:, None], law.yield_target, self.staging)
+        self.polar_sigma = np.where(mode == YIELD, law.yield_sigma, law.sigma)
+        self.x_star = np.where(mode == BACKUP, -law.sigma * G.backup_distance, 0.0)
+        self.gain = np.where(self.line, G.g_line, G.g_polar)
+        self.sign = np.where(self.line, 1.0, self.polar_sigma)
+        self.geometry = (None if self.line.all()      # only the polar modes need it
+                         else polar.polar(self._q, self.polar_target, self.polar_sigma))
+
+    def speed_function(self, q, current=False):
+        """S of each robot's mode potential plus the common barrier, in its driving frame;
+        ``current``: ``q`` is this sample's state (its geometry is known)."""
+        force = collision_force(q[:, :2], self.nbrs, self.cfg.bump, s_goal=np.inf)
+
+        def on_polar():
+            g = self.geometry if current else polar.polar(q, self.polar_target,
+                                                          self.polar_sigma)
+            return polar.speed_function(g, force, self.cfg.wheelbase)
+
+        def on_line():
+            along, lateral, dth, k = ((self.s, self.y, self.dth_path, self.k_path) if current
+                                      else docking_path.frame(q, self.goals, self.k_dock,
+                                                              self.sigma))
+            # d/dt of lam_d (s - x*)^2 / 2 per unit speed: s' = cos(dth) / (1 - k y) (Frenet);
+            # exact wherever DOCK runs (|y| < 1 m, |k| <= 0.3 1/m: 1 - k y >= 0.7)
+            return (G.lam_dock * (along - self.x_star) * np.cos(dth)
+                    / np.maximum(1.0 - k * lateral, 0.1)
+                    + force[:, 0] * np.cos(q[:, 2]) + force[:, 1] * np.sin(q[:, 2]))
+
+        return _lazy(self.line, on_line, on_polar)
+
+    def steering(self, v):
+        """phi_d = phi_max tanh(atan(d kappa) / phi_max) with the mode's curvature (S4.3)."""
+        cfg = self.cfg
+        motion = np.where(v != 0.0, np.sign(v), 1.0)
+
+        def on_polar():
+            return self.polar_sigma * polar.curvature(self.geometry, v * self.polar_sigma,
+                                                      self._q[:, :2], self.nbrs)
+
+        def on_line():
+            look = 0.25 + 0.2 * np.abs(v)
+            heading_m = self._q[:, 2] + np.where(motion < 0, np.pi, 0.0)
+            # keep right of neighbours ahead on the line: track a line shifted to the right
+            y_m = motion * self.y + G.lane_shift * polar.right_hand(self._q[:, :2], heading_m,
+                                                                    self.nbrs)
+            kappa_m = -G.kappa_max * np.tanh(
+                (y_m / look ** 2 + 2.0 * np.sin(self.dth_path) / look) / G.kappa_max)
+            return self.k_path + motion * kappa_m
+
+        kappa = _lazy(self.line, on_line, on_polar)
+        # a soft limit centred on the path's own steering angle phi_0 (0 off an arc), so that
+        # the arc is tracked without bias: phi_d = phi_0 + w tanh((atan(d kappa) - phi_0) / w)
+        phi_0 = np.where(self.line, np.arctan(cfg.wheelbase * self.k_path), 0.0)
+        width = cfg.max_steering - np.abs(phi_0)
+        return phi_0 + width * np.tanh((np.arctan(cfg.wheelbase * kappa) - phi_0) / width)
+
+
+def _lazy(mask, when_true, when_false):
+    """np.where(mask, when_true(), when_false()), calling only the branches some robot needs."""
+    if mask.all():
+        return when_true()
+    if not mask.any():
+        return when_false()
+    return np.where(mask, when_true(), when_false())

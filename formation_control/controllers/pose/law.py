@@ -1,0 +1,136 @@
+"""The `pose` law: every car reaches its full goal pose, without collision (math S4.3).
+
+A hybrid law: a per-robot mode machine (STAGE, DOCK, BACKUP, YIELD; modes.py) over one
+common barrier beta_ij = h(s)/s^2. In every mode the speed comes from the speed lemma
+(M9), V = sigma c rho mu tanh(g S) with S = dPhi_m/dp . (cos th, sin th) + dPhi_m/dth
+tan(phi)/d, so V S <= 0 whatever the steering: inside a mode Phi_m cannot increase and the
+barrier keeps robots apart. The step limiter mu and the chatter damper rho only shrink |V|.
+Each sample's geometry (targets, speed function, steering) is geometry.py's; the gains are
+gains.py's.
+"""
+import numpy as np
+
+from ...core.chained_form import goal_frame
+from ...core.dynamics import bicycle_flow
+from .. import docking_path
+from ..base import Law
+from .gains import GAINS as G
+from .geometry import SampleGeometry
+from .modes import ModeMachine, STAGE
+
+
+class PoseController(ModeMachine, Law):
+    """Design B of SPEC S4.3, vectorised over robots; ``ids`` are the robots' ids."""
+
+    name = "pose"
+
+    def __init__(self, cfg, n, ids=None):
+        super().__init__(cfg, n, ids)
+        self.ids = np.arange(n) if ids is None else np.asarray(ids)
+        # T c k_phi < 1: the held steering update cannot overshoot phi_d (|phi| < phi_max)
+        self.k_phi = min(G.k_phi, 0.8 / (cfg.period * cfg.gain_c))
+        # rho recovers by G.rho_growth per G.rho_sample of time, whatever the rate
+        self.rho_growth = G.rho_growth ** (cfg.period / G.rho_sample)
+        self.totals = {"mode_switches": 0, "yields": 0, "backups": 0, "push_backs": 0,
+                       "limited_steps": 0}
+        # per-robot state (N,): the mode machine's, and the timers of modes.ModeMachine
+        self.mode, self.switches = np.full(n, STAGE), np.zeros(n, dtype=int)
+        self.staging_extra, self.push_backs = np.zeros(n), np.zeros(n, dtype=int)
+        self.backups = np.zeros(n, dtype=int)
+        self.rho, self.last_v = np.ones(n), np.zeros(n)          # chatter damper
+        self.sigma, self.yield_sigma = np.ones(n), np.ones(n)    # drive directions
+        self.yield_target = np.zeros((n, 3))
+        self.t_mode, self.fast_at, self.lower_at = np.zeros(n), np.zeros(n), np.zeros(n)
+        self.best_stage, self.best_at = np.zeros(n), np.zeros(n)
+        self.unclocked = np.ones(n, dtype=bool)
+        self.reset(np.zeros((n, 4)), np.zeros((n, 3)))
+
+    def reset(self, q, goals, known_goals=None, rows=None):
+        """New goals for ``rows`` (default all): drive direction sigma (forwards if behind
+        the goal line), the docking paths (clear of the ``known_goals`` of others, default
+        the rows of ``goals``), STAGE; their timers start at the next sample."""
+        rows = np.ones(len(q), dtype=bool) if rows is None else np.asarray(rows, dtype=bool)
+        along = goal_frame(q, goals)[0]
+        self.sigma = np.where(rows, np.where(along < 0.0, 1.0, -1.0), self.sigma)
+        self.replan(goals, known_goals)
+        self.mode = np.where(rows, STAGE, self.mode)
+        self.switches = np.where(rows, 0, self.switches)
+        self.staging_extra = np.where(rows, 0.0, self.staging_extra)
+        self.push_backs = np.where(rows, 0, self.push_backs)
+        self.backups = np.where(rows, 0, self.backups)
+        self.rho = np.where(rows, 1.0, self.rho)
+        self.last_v = np.where(rows, 0.0, self.last_v)
+        self.yield_sigma = np.where(rows, 1.0, self.yield_sigma)
+        self.yield_target = np.where(rows[:, None], 0.0, self.yield_target)
+        self.unclocked = self.unclocked | rows
+
+    def replan(self, goals, known_goals=None):
+        """The docking paths, clear of the other known goals; modes are kept."""
+        # bent paths use at most half the steering limit: the rest is for tracking
+        k_max = 0.5 * np.tan(self.cfg.max_steering) / self.cfg.wheelbase
+        self.k_dock = docking_path.choose_curvature(goals, self.sigma, known_goals, k_max)
+
+    def plan(self, i=0):
+        k = self.k_dock[i]
+        drive = "forwards" if self.sigma[i] > 0 else "in reverse"
+        if k == 0.0:
+            return f"docking {drive} along the goal's heading line"
+        return (f"docking {drive} along an arc, k = {k:+.2f} 1/m: another goal lies within "
+                f"{docking_path.CLEARANCE:g} m of the heading line")
+
+    def _start_clocks(self, t):
+        """The timers of the robots reset since the last sample start now: the time in the
+        mode, the last time |V| >= stuck_speed (fast_at), the last time a lower-id robot was
+        within R (lower_at), and the staging progress (best_stage, best_at)."""
+        rows = self.unclocked
+        self.t_mode = np.where(rows, t, self.t_mode)
+        self.fast_at = np.where(rows, t, self.fast_at)
+        self.lower_at = np.where(rows, -np.inf, self.lower_at)
+        self.best_stage = np.where(rows, np.inf, self.best_stage)
+        self.best_at = np.where(rows, t, self.best_at)
+        self.unclocked = np.zeros_like(rows)
+
+    # -- the law -------------------------------------------------------------------------
+    def __call__(self, t, q, goals, nbrs):
+        if np.any(self.unclocked):
+            self._start_clocks(t)
+        ctx = SampleGeometry(self, q, goals, nbrs)
+        self._transitions(t, q, goals, nbrs, ctx)
+        ctx.targets(self)
+        s0 = ctx.speed_function(q, current=True)
+        base = -self.cfg.gain_c * ctx.sign * np.tanh(ctx.gain * s0)
+        alternate = base * self.last_v < 0.0
+        self.rho = np.where(alternate, 0.5 * self.rho,
+                            np.minimum(1.0, self.rho_growth * self.rho))
+        v = self.rho * base
+        omega = self.cfg.gain_c * np.tanh(self.k_phi * (ctx.steering(v) - q[:, 3]))
+        v = v * self._step_limit(q, v, omega, s0, ctx)
+        self.fast_at = np.where(np.abs(v) >= G.stuck_speed, t, self.fast_at)
+        self.last_v = v
+        return np.column_stack([v, omega])
+
+    def _step_limit(self, q, v, omega, s0, ctx):
+        """mu: where S would change sign within one hold interval, cut |V| to the crossing
+        (two secant steps, neighbours frozen)."""
+        def s_at(m):
+            u = np.column_stack([m * v, omega])
+            cfg = self.cfg
+            return ctx.speed_function(bicycle_flow(q, u, cfg.period, cfg.integration_step,
+                                                   cfg.wheelbase, cfg.max_steering))
+        s1 = s_at(np.ones(len(q)))
+        cross = s0 * s1 < 0.0
+        if not np.any(cross):
+            return np.ones(len(q))
+        self.totals["limited_steps"] += int(cross.sum())
+        lo, hi, s_lo, s_hi = np.zeros(len(q)), np.ones(len(q)), s0, s1
+        m = hi
+        for _ in range(2):
+            m = np.clip(lo + (hi - lo) * s_lo / np.where(cross, s_lo - s_hi, 1.0), 0.0, 1.0)
+            sm = s_at(m)
+            keep_lo = sm * s_lo > 0.0
+            lo, s_lo = np.where(keep_lo, m, lo), np.where(keep_lo, sm, s_lo)
+            hi, s_hi = np.where(keep_lo, hi, m), np.where(keep_lo, s_hi, sm)
+        return np.where(cross, m, 1.0)
+
+    def stats(self):
+        return dict(self.totals)

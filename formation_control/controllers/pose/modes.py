@@ -1,0 +1,109 @@
+"""The `pose` law's mode machine (controller.md, "Switches"): per robot STAGE, DOCK,
+BACKUP or YIELD, switched by the sample's geometry; at most max_switches per robot.
+
+The state it switches lives on the law (law.PoseController), arrays (N,) over robots.
+"""
+import numpy as np
+
+from ...core.potentials import wrap_angle
+from .gains import GAINS as G
+
+STAGE, DOCK, BACKUP, YIELD = 0, 1, 2, 3
+MODES = ("STAGE", "DOCK", "BACKUP", "YIELD")
+PROGRESS = 0.05     # m: a staging distance this much shorter counts as progress
+
+
+class ModeMachine:
+    """The switches of the pose law (mixed into law.PoseController)."""
+
+    def _transitions(self, t, q, goals, nbrs, ctx):
+        mode, free = self.mode, self.switches < G.max_switches
+        at_rest = np.abs(self.last_v) < G.rest_speed
+        xi = self.sigma * ctx.s
+        self.lower_at = np.where(ctx.lower_in_range, t, self.lower_at)
+        # STAGE -> DOCK inside the funnel behind the goal
+        funnel = ((-(G.funnel_far + 2.0 * self.staging_extra) < xi) & (xi < -G.funnel_near)
+                  & (np.abs(ctx.y) < G.funnel_slope * np.abs(xi))
+                  & (np.abs(ctx.dth_path) < np.minimum(G.funnel_turn, G.funnel_turn_per_m * np.abs(xi))))
+        self._enter((mode == STAGE) & funnel & free, DOCK, t)
+        self._push_back(t, ctx)
+        # DOCK: a cusp when at rest on the goal but not yet within tolerance; off the line
+        on_goal = (ctx.e_goal < G.position_tol) & (np.abs(ctx.dth) < G.heading_tol)
+        cusp = (self.mode == DOCK) & at_rest & (np.abs(ctx.s) < G.along_tol) & ~on_goal & free
+        self.backups += cusp
+        self.totals["backups"] += int(cusp.sum())
+        # a 1.5 m backup corrects only a small offset: a larger one is staged again
+        small = (np.abs(ctx.y) <= G.backup_max_offset) & (np.abs(ctx.dth_path) <= G.backup_max_turn)
+        again = cusp & small & (self.backups <= G.max_backups)
+        self._enter(again, BACKUP, t)
+        self._enter(cusp & ~again, STAGE, t)
+        off_line = (np.abs(ctx.y) > np.maximum(G.off_path, G.off_path_slope * np.abs(xi))) | \
+            (np.abs(ctx.dth_path) > G.off_path_turn)
+        # pushed aside while passing a neighbour is expected: the line is kept meanwhile
+        self._enter((self.mode == DOCK) & off_line & ~ctx.sensed & free, STAGE, t)
+        # BACKUP -> DOCK at the backup point, or stopped there
+        x_back = -self.sigma * G.backup_distance
+        back_done = ((np.abs(ctx.s - x_back) < G.backup_reached)
+                     | (at_rest & (t - self.t_mode > G.backup_rest_s)))
+        self._enter((self.mode == BACKUP) & back_done & free, DOCK, t)
+        # YIELD: the deadlock tie-break
+        in_yield = t - self.t_mode
+        leave = (self.mode == YIELD) & (((in_yield >= G.yield_min_s) & ~ctx.lower_in_range)
+                                        | (in_yield >= G.yield_max_s))
+        self._enter(leave & free, STAGE, t)
+        slow = t - self.fast_at
+        stuck = ((self.mode != YIELD) & (slow > G.stuck_s) & ctx.near
+                 & (ctx.distance_to_target(self) > G.stuck_min_distance))
+        give_way = stuck & (ctx.lower_near | (slow > G.stuck_alone_s)) & free
+        if np.any(give_way):
+            self._yield(give_way, q, nbrs, t)
+
+    def _enter(self, mask, mode, t):
+        if not np.any(mask):
+            return
+        for i in np.flatnonzero(mask):
+            self.events.append((t, int(self.ids[i]), MODES[self.mode[i]], MODES[mode]))
+        self.mode = np.where(mask, mode, self.mode)
+        self.t_mode = np.where(mask, t, self.t_mode)
+        self.switches += mask
+        self.totals["mode_switches"] += int(mask.sum())
+        if mode == STAGE:
+            self.backups = np.where(mask, 0, self.backups)
+            self.best_stage = np.where(mask, np.inf, self.best_stage)
+            self.best_at = np.where(mask, t, self.best_at)
+
+    def _push_back(self, t, ctx):
+        """No progress for 4 s near the staging pose, no neighbour near: stage 2 m further back."""
+        staging = self.mode == STAGE
+        better = staging & (ctx.e_stage < self.best_stage - PROGRESS)
+        self.best_stage = np.where(better, ctx.e_stage, self.best_stage)
+        self.best_at = np.where(better, t, self.best_at)
+        push = (staging & (t - self.best_at > G.no_progress_s) & (ctx.e_stage < G.staging_near)
+                & ~ctx.near & (self.push_backs < G.max_push_backs))
+        if np.any(push):
+            self.staging_extra += G.push_back * push
+            self.push_backs += push
+            self.best_stage = np.where(push, np.inf, self.best_stage)
+            self.best_at = np.where(push, t, self.best_at)
+            self.totals["push_backs"] += int(push.sum())
+
+    def _yield(self, mask, q, nbrs, t):
+        """Target: the end of a circular arc to the right of the free direction (away from the
+        close neighbours): chord 3 m at -35 deg, heading change -70 deg, driven forwards or in
+        reverse, whichever starts closer to the free direction."""
+        d = nbrs.pos - q[:, None, :2]
+        dist = np.hypot(d[..., 0], d[..., 1])
+        close = nbrs.mask & (dist < G.near)
+        unit = np.where(close[..., None], d / np.maximum(dist, 1e-9)[..., None], 0.0)
+        away = -np.sum(unit, axis=1)
+        free_dir = np.arctan2(away[:, 1], away[:, 0])
+        sig = np.where(np.cos(free_dir - q[:, 2]) >= 0.0, 1.0, -1.0)
+        flip = np.where(sig < 0, np.pi, 0.0)
+        chord = free_dir + G.yield_chord_angle
+        target = np.column_stack([q[:, 0] + G.yield_chord * np.cos(chord),
+                                  q[:, 1] + G.yield_chord * np.sin(chord),
+                                  wrap_angle(free_dir + G.yield_turn - flip)])
+        self.yield_target = np.where(mask[:, None], target, self.yield_target)
+        self.yield_sigma = np.where(mask, sig, self.yield_sigma)
+        self.totals["yields"] += int(mask.sum())
+        self._enter(mask, YIELD, t)
