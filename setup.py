@@ -1,49 +1,49 @@
 """ament_python package: `colcon build` installs the ROS executables in lib/formation_control;
 `pip install .` puts the formation-* commands on PATH (see README, "Two ways to install")."""
-import sys
 from glob import glob
+import sys
 
 from setuptools import find_packages, setup
 
-PACKAGE = "formation_control"
+PACKAGE = 'formation_control'
 COMMANDS = {
-    "formation-sim": "sim.cli:main",
-    "formation-agent": "ros.cli:agent",
-    "formation-agent-group": "ros.cli:agent_group",
-    "formation-supervisor": "ros.cli:supervisor",
-    "formation-launch": "ros.launcher:main",
+    'formation-sim': 'sim.cli:main',
+    'formation-agent': 'ros.cli:agent',
+    'formation-agent-group': 'ros.cli:agent_group',
+    'formation-supervisor': 'ros.cli:supervisor',
+    'formation-launch': 'ros.launcher:main',
 }
-ROS_EXECUTABLES = {"agent": "ros.cli:agent", "agent_group": "ros.cli:agent_group",
-                   "supervisor": "ros.cli:supervisor"}
+ROS_EXECUTABLES = {'agent': 'ros.cli:agent', 'agent_group': 'ros.cli:agent_group',
+                   'supervisor': 'ros.cli:supervisor'}
 # A pip build (wheel or editable) puts only the formation-* names on PATH; colcon's
 # `setup.py install/develop` also installs the short names `ros2 run` expects.
-PIP_BUILD = any(cmd in sys.argv for cmd in ("bdist_wheel", "editable_wheel", "dist_info"))
+PIP_BUILD = any(cmd in sys.argv for cmd in ('bdist_wheel', 'editable_wheel', 'dist_info'))
 EXECUTABLES = COMMANDS if PIP_BUILD else {**COMMANDS, **ROS_EXECUTABLES}
 
 setup(
     name=PACKAGE,
-    version="0.1.0",
-    packages=find_packages(exclude=["test"]),
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
     data_files=[
-        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
-        (f"share/{PACKAGE}", ["package.xml"]),
-        (f"share/{PACKAGE}/launch", glob("launch/*.launch.py")),
-        (f"share/{PACKAGE}/config", glob("config/*.yaml") + glob("config/*.xml")),
+        ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),
+        (f'share/{PACKAGE}', ['package.xml']),
+        (f'share/{PACKAGE}/launch', glob('launch/*.launch.py')),
+        (f'share/{PACKAGE}/config', glob('config/*.yaml') + glob('config/*.xml')),
     ],
-    install_requires=["setuptools", "numpy", "scipy", "matplotlib", "pyyaml", "rosbags"],
+    install_requires=['setuptools', 'numpy', 'scipy', 'matplotlib', 'pyyaml', 'rosbags'],
     extras_require={
         # ROS 2 Jazzy from PyPI wheels, where there is no system ROS (a colcon workspace has it)
-        "ros": ["ros-jazzy-rclpy[fastrtps]", "ros-jazzy-geometry-msgs", "ros-jazzy-std-msgs",
-                "ros-jazzy-rosgraph-msgs", "ros-jazzy-visualization-msgs"],
-        "test": ["pytest", "hypothesis", "colcon-common-extensions", "ros-jazzy-ament-package",
-                 "mcap", "mcap-ros2-support"],
+        'ros': ['ros-jazzy-rclpy[fastrtps]', 'ros-jazzy-geometry-msgs', 'ros-jazzy-std-msgs',
+                'ros-jazzy-rosgraph-msgs', 'ros-jazzy-visualization-msgs'],
+        'test': ['pytest', 'hypothesis', 'colcon-common-extensions', 'ros-jazzy-ament-package',
+                 'mcap', 'mcap-ros2-support'],
     },
     zip_safe=True,
-    maintainer="formation_control developers",
-    maintainer_email="formation-control@example.com",
-    description="Multi-robot formation control with bounded potential-function laws (ROS 2 Jazzy)",
-    license="Apache-2.0",
-    entry_points={"console_scripts": [
-        f"{name} = {PACKAGE}.{target}" for name, target in EXECUTABLES.items()
+    maintainer='formation_control developers',
+    maintainer_email='formation-control@example.com',
+    description='Multi-robot formation control with bounded potential-function laws (ROS 2 Jazzy)',
+    license='Apache-2.0',
+    entry_points={'console_scripts': [
+        f'{name} = {PACKAGE}.{target}' for name, target in EXECUTABLES.items()
     ]},
 )

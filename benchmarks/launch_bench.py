@@ -27,17 +27,17 @@ import tempfile
 import time
 
 import numpy as np
-import yaml
 from std_msgs.msg import Float64MultiArray
+import yaml
 
-sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "test"))
-from ros_harness import Probe, processes_in_domain  # noqa: E402
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), '..', 'test'))
+from ros_harness import Probe, processes_in_domain  # noqa: E402, I100
 
-from formation_control.ros.wire import TELEMETRY  # noqa: E402
-from formation_control.ros.ros_env import private_domain_env, shipped_config  # noqa: E402
+from formation_control.ros.wire import TELEMETRY  # noqa: E402, I100
+from formation_control.ros.ros_env import private_domain_env, shipped_config  # noqa: E402, I100
 
-SEND = TELEMETRY.index("send_time")
-CLK_TCK = os.sysconf("SC_CLK_TCK")
+SEND = TELEMETRY.index('send_time')
+CLK_TCK = os.sysconf('SC_CLK_TCK')
 
 
 class Listener:
@@ -48,12 +48,12 @@ class Listener:
         self.wall_offset = time.time() - time.monotonic()
         self.n = n
         for i in range(n):
-            self.probe.record(f"/robot_{i}/telemetry", Float64MultiArray)
+            self.probe.record(f'/robot_{i}/telemetry', Float64MultiArray)
 
     @property
     def samples(self):
         return {i: [(t + self.wall_offset, m.data[SEND])
-                    for t, m in self.probe.messages(f"/robot_{i}/telemetry")]
+                    for t, m in self.probe.messages(f'/robot_{i}/telemetry')]
                 for i in range(self.n)}
 
     def close(self):
@@ -61,39 +61,39 @@ class Listener:
 
 
 def cpu_seconds(pid):
-    with open(f"/proc/{pid}/stat") as fh:
-        fields = fh.read().rsplit(")", 1)[1].split()
+    with open(f'/proc/{pid}/stat') as fh:
+        fields = fh.read().rsplit(')', 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / CLK_TCK
 
 
 def peak_rss_mb(pid):
-    with open(f"/proc/{pid}/status") as fh:
+    with open(f'/proc/{pid}/status') as fh:
         for line in fh:
-            if line.startswith("VmHWM:"):
+            if line.startswith('VmHWM:'):
                 return int(line.split()[1]) / 1024
-    return float("nan")
+    return float('nan')
 
 
 def scaled_config(folder, n):
     """The issue's scaled team: goals on radius max(10, 0.625 N), starts in radius sqrt(N/8)."""
-    path = os.path.join(folder, "team.yaml")
-    with open(path, "w", encoding="utf-8") as fh:
-        yaml.safe_dump({"/**": {"ros__parameters": {
-            "formation_radius": max(10.0, 0.625 * n), "init_radius": math.sqrt(n / 8.0)}}}, fh)
+    path = os.path.join(folder, 'team.yaml')
+    with open(path, 'w', encoding='utf-8') as fh:
+        yaml.safe_dump({'/**': {'ros__parameters': {
+            'formation_radius': max(10.0, 0.625 * n), 'init_radius': math.sqrt(n / 8.0)}}}, fh)
     return path
 
 
 def run(n, duration, rate_hz, per_process=1, shm=False):
-    env = private_domain_env(shm_profile=shipped_config("fastdds_shm.xml") if shm else None)
+    env = private_domain_env(shm_profile=shipped_config('fastdds_shm.xml') if shm else None)
     os.environ.update(env)             # the probe joins the same transport as the team
-    out = tempfile.mkdtemp(prefix=f"bench{n}_")
+    out = tempfile.mkdtemp(prefix=f'bench{n}_')
     listener = Listener(env, n)
-    with open(os.path.join(out, "stderr.txt"), "w", encoding="utf-8") as err:
-        proc = subprocess.Popen([shutil.which("formation-launch"), "--num-robots", str(n),
-                                 "--duration", str(duration), "--rate-hz", str(rate_hz),
-                                 "--agents-per-process", str(per_process),
-                                 "--config", scaled_config(out, n), *(["--shm"] if shm else []),
-                                 "--out", os.path.join(out, "run")], env=env,
+    with open(os.path.join(out, 'stderr.txt'), 'w', encoding='utf-8') as err:
+        proc = subprocess.Popen([shutil.which('formation-launch'), '--num-robots', str(n),
+                                 '--duration', str(duration), '--rate-hz', str(rate_hz),
+                                 '--agents-per-process', str(per_process),
+                                 '--config', scaled_config(out, n), *(['--shm'] if shm else []),
+                                 '--out', os.path.join(out, 'run')], env=env,
                                 stdout=subprocess.DEVNULL, stderr=err)
     cpu0, t_cpu0, peak, cpu = {}, None, {}, None
     window = (duration * 0.3, duration * 0.7)     # measure in the middle of the run
@@ -101,8 +101,8 @@ def run(n, duration, rate_hz, per_process=1, shm=False):
     while proc.poll() is None:
         time.sleep(0.5)
         elapsed = time.monotonic() - started
-        kids = {pid: argv for pid, (argv, _) in processes_in_domain(env["ROS_DOMAIN_ID"]).items()
-                if "-m" in argv}
+        kids = {pid: argv for pid, (argv, _) in processes_in_domain(env['ROS_DOMAIN_ID']).items()
+                if '-m' in argv}
         for pid in kids:
             try:
                 peak[pid] = (kids[pid], peak_rss_mb(pid))
@@ -120,13 +120,13 @@ def run(n, duration, rate_hz, per_process=1, shm=False):
     proc.wait()
     listener.close()
     if proc.returncode == 2:          # a layout the launcher refuses (e.g. too many processes)
-        with open(os.path.join(out, "stderr.txt"), encoding="utf-8") as fh:
+        with open(os.path.join(out, 'stderr.txt'), encoding='utf-8') as fh:
             refused = fh.read().strip()
         shutil.rmtree(out, ignore_errors=True)
-        return {"n": n, "k": per_process, "holds": False, "refused": refused}
+        return {'n': n, 'k': per_process, 'holds': False, 'refused': refused}
     if cpu is None:
-        raise SystemExit(f"N = {n}: the run ended before the measurement window; agents heard: "
-                         f"{sum(map(bool, listener.samples.values()))}/{n}")
+        raise SystemExit(f'N = {n}: the run ended before the measurement window; agents heard: '
+                         f'{sum(map(bool, listener.samples.values()))}/{n}')
     rates, jitter, age = [], [], []
     for i, samples in listener.samples.items():
         sel = np.array([s for s in samples if t0_wall <= s[0] <= t1_wall])
@@ -136,31 +136,32 @@ def run(n, duration, rate_hz, per_process=1, shm=False):
         rates.append((len(sel) - 1) / (sel[-1, 1] - sel[0, 1]))
         jitter.extend(np.abs(np.diff(sel[:, 1]) - 1.0 / rate_hz))
         age.extend(sel[:, 0] - sel[:, 1])
-    agents = [c for p, c in cpu.items() if "formation_control.ros.agent" in " ".join(peak[p][0])]
-    sup = [c for p, c in cpu.items() if "formation_control.ros.supervisor_node" in " ".join(peak[p][0])]
+    agents = [c for p, c in cpu.items() if 'formation_control.ros.agent' in ' '.join(peak[p][0])]
+    sup = [c for p, c in cpu.items()
+           if 'formation_control.ros.supervisor_node' in ' '.join(peak[p][0])]
     rss = [r for _, r in peak.values()]
     try:
-        with open(os.path.join(out, "run", "summary.json"), encoding="utf-8") as fh:
+        with open(os.path.join(out, 'run', 'summary.json'), encoding='utf-8') as fh:
             outcome = json.load(fh)
     except (OSError, ValueError):
         outcome = {}
     shutil.rmtree(out, ignore_errors=True)
-    return {"n": n, "k": per_process, "rate_mean": np.mean(rates), "rate_min": np.min(rates),
-            "jitter_p50_ms": 1e3 * np.percentile(jitter, 50),
-            "jitter_p99_ms": 1e3 * np.percentile(jitter, 99),
-            "age_p50_ms": 1e3 * np.percentile(age, 50), "age_p99_ms": 1e3 * np.percentile(age, 99),
-            "agent_cpu_pct": 100 * np.mean(agents), "all_cpu_pct": 100 * sum(cpu.values()),
-            "supervisor_cpu_pct": 100 * sum(sup), "peak_rss_mb": max(rss),
-            "holds": np.min(rates) >= 0.95 * rate_hz, "converged": outcome.get("converged"),
-            "t_conv": outcome.get("t_conv"), "min_separation": outcome.get("min_separation")}
+    return {'n': n, 'k': per_process, 'rate_mean': np.mean(rates), 'rate_min': np.min(rates),
+            'jitter_p50_ms': 1e3 * np.percentile(jitter, 50),
+            'jitter_p99_ms': 1e3 * np.percentile(jitter, 99),
+            'age_p50_ms': 1e3 * np.percentile(age, 50), 'age_p99_ms': 1e3 * np.percentile(age, 99),
+            'agent_cpu_pct': 100 * np.mean(agents), 'all_cpu_pct': 100 * sum(cpu.values()),
+            'supervisor_cpu_pct': 100 * sum(sup), 'peak_rss_mb': max(rss),
+            'holds': np.min(rates) >= 0.95 * rate_hz, 'converged': outcome.get('converged'),
+            't_conv': outcome.get('t_conv'), 'min_separation': outcome.get('min_separation')}
 
 
 def describe(r):
-    if "refused" in r:
+    if 'refused' in r:
         return f"{r['n']:>4} {r['k']:>3}  refused: {r['refused']}"
-    outcome = ("converged, t_conv %.1f s" % r["t_conv"] if r["converged"]
-               else "not converged" if r["converged"] is False else "no summary")
-    if r["min_separation"] is not None:
+    outcome = ('converged, t_conv %.1f s' % r['t_conv'] if r['converged']
+               else 'not converged' if r['converged'] is False else 'no summary')
+    if r['min_separation'] is not None:
         outcome += f", min separation {r['min_separation']:.3f} m"
     return (f"{r['n']:>4} {r['k']:>3} {r['rate_mean']:>9.1f} / {r['rate_min']:<7.1f} "
             f"{r['jitter_p50_ms']:>9.2f} / {r['jitter_p99_ms']:<8.2f} "
@@ -175,34 +176,34 @@ def largest(args, k, measure):
     size, then bisection to within an eighth."""
     good, bad, n = None, None, args.sizes[0]
     while bad is None:
-        if measure(n, k)["holds"]:
+        if measure(n, k)['holds']:
             good, n = n, 2 * n
         else:
             bad = n
     if good is None:
-        return f"none from N = {bad}"
+        return f'none from N = {bad}'
     while bad - good > max(1, good // 8):
         mid = (good + bad) // 2
-        good, bad = (mid, bad) if measure(mid, k)["holds"] else (good, mid)
-    return f"{good} (N = {bad} did not)"
+        good, bad = (mid, bad) if measure(mid, k)['holds'] else (good, mid)
+    return f'{good} (N = {bad} did not)'
 
 
 def main():
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--sizes", type=int, nargs="+", default=[8, 16, 32])
-    p.add_argument("--duration", type=float, default=30.0)
-    p.add_argument("--rate-hz", type=float, default=50.0)
-    p.add_argument("--agents-per-process", type=int, nargs="+", default=[1], metavar="K",
-                   help="layouts to compare, each run for every size (default 1)")
-    p.add_argument("--shm", action="store_true", help="formation-launch --shm")
-    p.add_argument("--largest", action="store_true",
-                   help="per layout: the largest N holding >= 95 %% of the rate, searched "
-                        "from the first size up")
+    p.add_argument('--sizes', type=int, nargs='+', default=[8, 16, 32])
+    p.add_argument('--duration', type=float, default=30.0)
+    p.add_argument('--rate-hz', type=float, default=50.0)
+    p.add_argument('--agents-per-process', type=int, nargs='+', default=[1], metavar='K',
+                   help='layouts to compare, each run for every size (default 1)')
+    p.add_argument('--shm', action='store_true', help='formation-launch --shm')
+    p.add_argument('--largest', action='store_true',
+                   help='per layout: the largest N holding >= 95 %% of the rate, searched '
+                        'from the first size up')
     args = p.parse_args()
-    print(f"rate {args.rate_hz:g} Hz, {args.duration:g} s runs"
+    print(f'rate {args.rate_hz:g} Hz, {args.duration:g} s runs'
           f"{', shared memory' if args.shm else ''}, measured over the middle of each run; "
-          "K agents per process, CPU per agent process")
+          'K agents per process, CPU per agent process')
     print(f"{'N':>4} {'K':>3} {'rate mean/min [Hz]':>19} {'jitter p50/p99 [ms]':>20} "
           f"{'pose age p50/p99 [ms]':>22} {'CPU agent/sup/all [%]':>22} {'peak RSS [MB]':>14}"
           f" {'>=95%':>6}  outcome")
@@ -214,12 +215,12 @@ def main():
     if args.largest:
         found = {k: largest(args, k, measure) for k in args.agents_per_process}
         for k, text in found.items():
-            print(f"largest N at >= 95 % of {args.rate_hz:g} Hz with K = {k}: {text}")
+            print(f'largest N at >= 95 % of {args.rate_hz:g} Hz with K = {k}: {text}')
         return
     for n in args.sizes:
         for k in args.agents_per_process:
             measure(n, k)
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     main()

@@ -13,18 +13,17 @@ import subprocess
 import sys
 import time
 
-import numpy as np
-
 from formation_control.core import formations, params, scenario
-from formation_control.sim.control_loop import ControlLoop
 from formation_control.core.neighbours import Neighbours, sense
+from formation_control.sim.control_loop import ControlLoop
+import numpy as np
 
 
 def team(n, seed=0):
     """Initial poses and goals scaled like issue 3's larger teams: disc sqrt(N/8),
     polygon radius growing with N so that neighbouring goals stay ~7.7 m apart."""
-    cfg = params.validate({"num_robots": n, "seed": seed, "init_radius": math.sqrt(n / 8),
-                           "formation_radius": max(10.0, 10.0 * n / 8)})
+    cfg = params.validate({'num_robots': n, 'seed': seed, 'init_radius': math.sqrt(n / 8),
+                           'formation_radius': max(10.0, 10.0 * n / 8)})
     return cfg, scenario.from_config(cfg), formations.make(cfg)
 
 
@@ -70,28 +69,28 @@ def per_robot(n, seconds):
 def paper_real_time_factor():
     from formation_control.sim import simulator
     s = simulator.run(params.validate({}))
-    return s["real_time_factor"], s["wall_time_s"]
+    return s['real_time_factor'], s['wall_time_s']
 
 
 def peak_memory_mb(n, duration):
     """Peak RSS of a child `formation-sim` run with trajectory.csv, without figures."""
-    code = ("import resource, tempfile; from formation_control import params, simulator, "
-            "formations; import math\n"
+    code = ('import resource, tempfile; from formation_control import params, simulator, '
+            'formations; import math\n'
             f"cfg = params.validate({{'num_robots': {n}, 'duration': {duration}, "
             f"'init_radius': math.sqrt({n} / 8), 'formation_radius': 10.0 * {n} / 8}})\n"
-            "d = tempfile.mkdtemp(); s = simulator.run(cfg, d, plots=False)\n"
+            'd = tempfile.mkdtemp(); s = simulator.run(cfg, d, plots=False)\n'
             "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, s['wall_time_s'])")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                          check=True).stdout.split()
     return float(out[0]), float(out[1])
 
 
 def main():
     p = argparse.ArgumentParser(description=__doc__)
-    p.add_argument("--sizes", type=int, nargs="+", default=[8, 64, 512, 1000])
-    p.add_argument("--seconds", type=float, default=8.0, help="time per measurement")
-    p.add_argument("--memory-duration", type=float, default=60.0)
-    p.add_argument("--skip-memory", action="store_true")
+    p.add_argument('--sizes', type=int, nargs='+', default=[8, 64, 512, 1000])
+    p.add_argument('--seconds', type=float, default=8.0, help='time per measurement')
+    p.add_argument('--memory-duration', type=float, default=60.0)
+    p.add_argument('--skip-memory', action='store_true')
     args = p.parse_args()
     print(f"{'N':>6} {'vectorised':>14} {'per-robot':>12} {'ratio':>7} {'us/agent-step':>14}")
     cost = {}
@@ -99,18 +98,18 @@ def main():
         v = vectorised(n, args.seconds)
         b = per_robot(n, args.seconds)
         cost[n] = 1e6 / v
-        print(f"{n:>6} {v:>14,.0f} {b:>12,.0f} {v / b:>7.1f} {cost[n]:>14.1f}", flush=True)
+        print(f'{n:>6} {v:>14,.0f} {b:>12,.0f} {v / b:>7.1f} {cost[n]:>14.1f}', flush=True)
     if 64 in cost and 1000 in cost:
-        print(f"cost per agent-step, N = 1000 vs N = 64: {cost[1000] / cost[64]:.2f}x")
+        print(f'cost per agent-step, N = 1000 vs N = 64: {cost[1000] / cost[64]:.2f}x')
     rtf, wall = paper_real_time_factor()
-    print(f"paper scenario (N = 8, 60 s at 50 Hz): {wall:.2f} s wall, {rtf:.1f}x real time")
+    print(f'paper scenario (N = 8, 60 s at 50 Hz): {wall:.2f} s wall, {rtf:.1f}x real time')
     if not args.skip_memory:
         mb, wall = peak_memory_mb(1000, args.memory_duration)
-        print(f"N = 1000, {args.memory_duration:g} s with trajectory.csv: peak RSS {mb:.0f} MB, "
-              f"{wall:.0f} s wall")
-    print(f"(this process peak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f}"
-          " MB)")
+        print(f'N = 1000, {args.memory_duration:g} s with trajectory.csv: peak RSS {mb:.0f} MB, '
+              f'{wall:.0f} s wall')
+    print(f'(this process peak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f}'
+          ' MB)')
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     main()

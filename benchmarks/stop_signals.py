@@ -11,6 +11,7 @@ Prints one line per run and a table of the tallies (docs/reliability.md).
 import argparse
 import json
 import os
+from pathlib import Path
 import random
 import shutil
 import signal
@@ -18,28 +19,27 @@ import subprocess
 import sys
 import tempfile
 import time
-from pathlib import Path
 
-sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "test"))
-import run_folder  # noqa: E402
-from ros_harness import processes_in_domain  # noqa: E402
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), '..', 'test'))
+import run_folder  # noqa: E402, I100
+from ros_harness import processes_in_domain  # noqa: E402, I100
 
-from formation_control.ros.ros_env import private_domain_env  # noqa: E402
+from formation_control.ros.ros_env import private_domain_env  # noqa: E402, I100
 
-LAUNCH = shutil.which("formation-launch")
+LAUNCH = shutil.which('formation-launch')
 
 
 def launcher_run(out, env, sig, delay, robots, duration):
     """formation-launch in its own process group; ``sig`` to the group ``delay`` s after its
     first line, or SIGKILL to the supervisor alone. Returns (exit status, output, problems)."""
-    proc = subprocess.Popen([LAUNCH, "--num-robots", str(robots), "--duration", str(duration),
-                             "--out", str(out)], env=env, stdout=subprocess.PIPE,
+    proc = subprocess.Popen([LAUNCH, '--num-robots', str(robots), '--duration', str(duration),
+                             '--out', str(out)], env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True, start_new_session=True)
     first = proc.stdout.readline()
     time.sleep(delay)
     if sig == signal.SIGKILL:
-        pids = [pid for pid, (argv, _) in processes_in_domain(env["ROS_DOMAIN_ID"]).items()
-                if "formation_control.ros.supervisor_node" in argv]
+        pids = [pid for pid, (argv, _) in processes_in_domain(env['ROS_DOMAIN_ID']).items()
+                if 'formation_control.ros.supervisor_node' in argv]
         for pid in pids:
             os.kill(pid, signal.SIGKILL)
     else:
@@ -47,17 +47,17 @@ def launcher_run(out, env, sig, delay, robots, duration):
     text = first + proc.communicate(timeout=180)[0]
     problems = run_folder.check(out, [text])
     if sig == signal.SIGKILL:     # the killed supervisor's own log ends where it was killed
-        problems = [p for p in problems if not p.startswith("supervisor.log")]
+        problems = [p for p in problems if not p.startswith('supervisor.log')]
     return proc.returncode, text, problems
 
 
 def nodes_run(out, env, sig, delay, robots, duration):
     """The supervisor and ``robots`` agents as the launch file starts them (the installed
     node executables), in one process group; ``sig`` to the group after ``delay`` s."""
-    common = ["-p", f"num_robots:={robots}", "-p", f"duration:={float(duration)}"]
-    commands = [["formation-supervisor", "--ros-args", *common, "-p", f"out_dir:={out}"]]
-    commands += [["formation-agent", "--ros-args", "-r", f"__ns:=/robot_{i}", *common,
-                  "-p", f"robot_id:={i}"] for i in range(robots)]
+    common = ['-p', f'num_robots:={robots}', '-p', f'duration:={float(duration)}']
+    commands = [['formation-supervisor', '--ros-args', *common, '-p', f'out_dir:={out}']]
+    commands += [['formation-agent', '--ros-args', '-r', f'__ns:=/robot_{i}', *common,
+                  '-p', f'robot_id:={i}'] for i in range(robots)]
     procs = []
     for argv in commands:
         procs.append(subprocess.Popen([shutil.which(argv[0]), *argv[1:]], env=env,
@@ -73,47 +73,47 @@ def nodes_run(out, env, sig, delay, robots, duration):
 def main():
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--runs", type=int, default=20, help="runs per signal and path")
-    p.add_argument("--seed", type=int, default=0, help="seed of the signal moments")
-    p.add_argument("--robots", type=int, default=4)
-    p.add_argument("--duration", type=float, default=30.0)
-    p.add_argument("--max-delay", type=float, default=20.0,
-                   help="signals come uniformly in 0.2 .. this many seconds after the start")
+    p.add_argument('--runs', type=int, default=20, help='runs per signal and path')
+    p.add_argument('--seed', type=int, default=0, help='seed of the signal moments')
+    p.add_argument('--robots', type=int, default=4)
+    p.add_argument('--duration', type=float, default=30.0)
+    p.add_argument('--max-delay', type=float, default=20.0,
+                   help='signals come uniformly in 0.2 .. this many seconds after the start')
     args = p.parse_args()
     rng = random.Random(args.seed)
-    cases = [("formation-launch", launcher_run, signal.SIGINT),
-             ("formation-launch", launcher_run, signal.SIGTERM),
-             ("launch-file nodes", nodes_run, signal.SIGINT),
-             ("launch-file nodes", nodes_run, signal.SIGTERM),
-             ("formation-launch, supervisor", launcher_run, signal.SIGKILL)]
+    cases = [('formation-launch', launcher_run, signal.SIGINT),
+             ('formation-launch', launcher_run, signal.SIGTERM),
+             ('launch-file nodes', nodes_run, signal.SIGINT),
+             ('launch-file nodes', nodes_run, signal.SIGTERM),
+             ('formation-launch, supervisor', launcher_run, signal.SIGKILL)]
     tally = {}
-    work = Path(tempfile.mkdtemp(prefix="stop_signals_"))
+    work = Path(tempfile.mkdtemp(prefix='stop_signals_'))
     for k in range(args.runs):
         for path, run, sig in cases:
             delay = rng.uniform(0.2, args.max_delay)
             env = private_domain_env()
-            out = work / f"{path.split()[0]}_{sig.name}_{k}"
+            out = work / f'{path.split()[0]}_{sig.name}_{k}'
             status, text, problems = run(out, env, sig, delay, args.robots, args.duration)
-            left = processes_in_domain(env["ROS_DOMAIN_ID"])
-            summary = json.loads((out / "summary.json").read_text()) \
-                if (out / "summary.json").exists() else {}
+            left = processes_in_domain(env['ROS_DOMAIN_ID'])
+            summary = json.loads((out / 'summary.json').read_text()) \
+                if (out / 'summary.json').exists() else {}
             expected = 1 if sig == signal.SIGKILL else 0
             ok = status == expected and not problems and not left
             row = tally.setdefault((path, sig.name), [0, 0])
             row[0] += ok
             row[1] += 1
-            print(f"{path:30s} {sig.name:7s} at {delay:5.1f} s: exit {status}, "
+            print(f'{path:30s} {sig.name:7s} at {delay:5.1f} s: exit {status}, '
                   f"{'clean' if ok else 'PROBLEMS'} (end: {summary.get('end')}, by "
                   f"{summary.get('written_by')})", flush=True)
-            for line in problems + [f"left running: {pid}" for pid in left]:
-                print(f"    {line}", flush=True)
+            for line in problems + [f'left running: {pid}' for pid in left]:
+                print(f'    {line}', flush=True)
             if ok:
                 shutil.rmtree(out)
-    print("\n| path | signal | clean runs |\n|---|---|---|")
+    print('\n| path | signal | clean runs |\n|---|---|---|')
     for (path, sig), (ok, n) in tally.items():
-        print(f"| {path} | {sig} | {ok}/{n} |")
-    print(f"(folders of runs with problems kept in {work})")
+        print(f'| {path} | {sig} | {ok}/{n} |')
+    print(f'(folders of runs with problems kept in {work})')
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     main()

@@ -11,6 +11,8 @@ the shell first (formation-launch does this for you).
 import os
 
 from ament_index_python.packages import get_package_share_directory
+from formation_control.core import params, scenario
+from formation_control.ros.team_layout import agent_units, scenario_overrides
 from launch import LaunchDescription
 from launch.actions import (DeclareLaunchArgument, EmitEvent, OpaqueFunction,
                             RegisterEventHandler, SetEnvironmentVariable)
@@ -19,52 +21,49 @@ from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from formation_control.core import params, scenario
-from formation_control.ros.team_layout import agent_units, scenario_overrides
-
 # name: (default, description); "" means: the parameter file's value
 ARGUMENTS = {
-    "num_robots": ("8", "number of robots N"),
-    "seed": ("0", "seed of the initial poses (the seeded scenario)"),
-    "controller": ("pose", f"control law: one of {', '.join(params.CONTROLLERS)}"),
-    "duration": ("60.0", "run length [s] after the goals go out; the launch ends then"),
-    "rate_hz": ("", "control rate [Hz] (default: the parameter file's, 50)"),
-    "out_dir": ("", "the supervisor's run folder (default: "
-                    "$ROS_HOME/formation_control/run_<date>_<time>, ROS_HOME ~/.ros)"),
-    "config": ("", "YAML parameter file (default: the package's config/formation.yaml)"),
-    "agents_per_process": ("1", "agent nodes per process: 1, or K for agent groups"),
+    'num_robots': ('8', 'number of robots N'),
+    'seed': ('0', 'seed of the initial poses (the seeded scenario)'),
+    'controller': ('pose', f"control law: one of {', '.join(params.CONTROLLERS)}"),
+    'duration': ('60.0', 'run length [s] after the goals go out; the launch ends then'),
+    'rate_hz': ('', "control rate [Hz] (default: the parameter file's, 50)"),
+    'out_dir': ('', "the supervisor's run folder (default: "
+                    '$ROS_HOME/formation_control/run_<date>_<time>, ROS_HOME ~/.ros)'),
+    'config': ('', "YAML parameter file (default: the package's config/formation.yaml)"),
+    'agents_per_process': ('1', 'agent nodes per process: 1, or K for agent groups'),
 }
 
 
 def team(context):
     arg = {k: LaunchConfiguration(k).perform(context) for k in ARGUMENTS}
-    config = arg["config"] or os.path.join(get_package_share_directory("formation_control"),
-                                           "config", "formation.yaml")
+    config = arg['config'] or os.path.join(get_package_share_directory('formation_control'),
+                                           'config', 'formation.yaml')
     overrides = scenario_overrides(
-        num_robots=int(arg["num_robots"]), seed=int(arg["seed"]),
-        controller=arg["controller"], duration=float(arg["duration"]),
-        rate_hz=float(arg["rate_hz"]) if arg["rate_hz"] else None)
+        num_robots=int(arg['num_robots']), seed=int(arg['seed']),
+        controller=arg['controller'], duration=float(arg['duration']),
+        rate_hz=float(arg['rate_hz']) if arg['rate_hz'] else None)
     cfg = params.load(config, overrides)
-    supervisor = Node(package="formation_control", executable="supervisor", name="supervisor",
-                      output="screen",
-                      parameters=[config, overrides, {"out_dir": arg["out_dir"]}])
+    supervisor = Node(package='formation_control', executable='supervisor', name='supervisor',
+                      output='screen',
+                      parameters=[config, overrides, {'out_dir': arg['out_dir']}])
     nodes = [supervisor]
     poses = scenario.from_config(cfg)
-    for ids in agent_units(cfg.num_robots, int(arg["agents_per_process"])).values():
+    for ids in agent_units(cfg.num_robots, int(arg['agents_per_process'])).values():
         if len(ids) > 1:      # robots A..B-1 in one process, each at its seeded start
-            nodes.append(Node(package="formation_control", executable="agent_group",
-                              output="screen", arguments=["--robots", f"{ids[0]}:{ids[-1] + 1}"],
+            nodes.append(Node(package='formation_control', executable='agent_group',
+                              output='screen', arguments=['--robots', f'{ids[0]}:{ids[-1] + 1}'],
                               parameters=[config, overrides]))
             continue
         i = ids[0]
-        nodes.append(Node(package="formation_control", executable="agent", name="agent",
-                          namespace=f"robot_{i}", output="screen",
+        nodes.append(Node(package='formation_control', executable='agent', name='agent',
+                          namespace=f'robot_{i}', output='screen',
                           parameters=[config, overrides,
-                                      {"robot_id": i,
-                                       "initial_pose": [float(v) for v in poses[i]]}]))
+                                      {'robot_id': i,
+                                       'initial_pose': [float(v) for v in poses[i]]}]))
     ended = RegisterEventHandler(OnProcessExit(
         target_action=supervisor,
-        on_exit=[EmitEvent(event=Shutdown(reason="the supervisor ended the run"))]))
+        on_exit=[EmitEvent(event=Shutdown(reason='the supervisor ended the run'))]))
     return nodes + [ended]
 
 
@@ -72,5 +71,5 @@ def generate_launch_description():
     return LaunchDescription(
         [DeclareLaunchArgument(k, default_value=v, description=d)
          for k, (v, d) in ARGUMENTS.items()]
-        + [SetEnvironmentVariable("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST"),
+        + [SetEnvironmentVariable('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST'),
            OpaqueFunction(function=team)])

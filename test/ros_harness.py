@@ -4,11 +4,10 @@ import sys
 import threading
 import time
 
-import rclpy
-from geometry_msgs.msg import Pose2D
-from rclpy.executors import SingleThreadedExecutor
-
 from formation_control.ros.wire import GOAL_QOS, POSE_QOS
+from geometry_msgs.msg import Pose2D
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
 
 
 class Probe:
@@ -16,8 +15,8 @@ class Probe:
 
     def __init__(self, env):
         self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=int(env["ROS_DOMAIN_ID"]))
-        self.node = rclpy.create_node("probe", context=self.context)
+        rclpy.init(context=self.context, domain_id=int(env['ROS_DOMAIN_ID']))
+        self.node = rclpy.create_node('probe', context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.lock = threading.Lock()
@@ -74,12 +73,12 @@ class Probe:
 
 def agent(env, robot_id, num_robots, initial_pose, **extra):
     """An agent process, /robot_<id>, with parameters as -p overrides."""
-    args = [sys.executable, "-m", "formation_control.ros.agent_node", "--ros-args",
-            "-r", f"__ns:=/robot_{robot_id}", "-p", f"robot_id:={robot_id}",
-            "-p", f"num_robots:={num_robots}",
-            "-p", "initial_pose:=[" + ",".join(str(float(v)) for v in initial_pose) + "]"]
+    args = [sys.executable, '-m', 'formation_control.ros.agent_node', '--ros-args',
+            '-r', f'__ns:=/robot_{robot_id}', '-p', f'robot_id:={robot_id}',
+            '-p', f'num_robots:={num_robots}',
+            '-p', 'initial_pose:=[' + ','.join(str(float(v)) for v in initial_pose) + ']']
     for name, value in extra.items():
-        args += ["-p", f"{name}:={value}"]
+        args += ['-p', f'{name}:={value}']
     return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True)
 
@@ -100,16 +99,17 @@ def processes_in_domain(domain):
     """{pid: (argv, environment)} of every process on this machine in ROS_DOMAIN_ID ``domain``."""
     import os
     found = {}
-    for entry in os.listdir("/proc"):
+    for entry in os.listdir('/proc'):
         if not entry.isdigit():
             continue
         try:
-            with open(f"/proc/{entry}/environ", "rb") as fh:
-                env = dict(kv.split(b"=", 1) for kv in fh.read().split(b"\0") if b"=" in kv)
-            with open(f"/proc/{entry}/cmdline", "rb") as fh:
-                argv = [a.decode() for a in fh.read().split(b"\0") if a]
+            with open(f'/proc/{entry}/environ', 'rb') as fh:
+                env = dict(kv.split(b'=', 1) for kv in fh.read().split(b'\0') if b'=' in kv)
+            with open(f'/proc/{entry}/cmdline', 'rb') as fh:
+                argv = [a.decode() for a in fh.read().split(b'\0') if a]
         except OSError:
             continue
-        if env.get(b"ROS_DOMAIN_ID") == str(domain).encode() and "formation_control" in " ".join(argv):
+        ours = 'formation_control' in ' '.join(argv)
+        if ours and env.get(b'ROS_DOMAIN_ID') == str(domain).encode():
             found[int(entry)] = (argv, {k.decode(): v.decode() for k, v in env.items()})
     return found

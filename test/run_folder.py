@@ -5,14 +5,14 @@ import csv
 import json
 from pathlib import Path
 
-import yaml
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
+import yaml
 
 # what a clean stop never prints: Python or rclpy tracebacks, an aborted interpreter, logging
 # into a context that was already shut down
-LOG_ERRORS = ("Traceback", "FATAL", "Fatal Python error", "Failed to publish log message",
-              "context is invalid", "Segmentation fault")
+LOG_ERRORS = ('Traceback', 'FATAL', 'Fatal Python error', 'Failed to publish log message',
+              'context is invalid', 'Segmentation fault')
 
 
 def log_problems(text):
@@ -23,10 +23,10 @@ def log_problems(text):
 def bag_messages(bag):
     """{topic: messages} of a rosbag2 MCAP folder, every message decoded; its metadata."""
     bag = Path(bag)
-    meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    meta = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     counts = {}
-    for name in meta["relative_file_paths"]:
-        with open(bag / name, "rb") as fh:
+    for name in meta['relative_file_paths']:
+        with open(bag / name, 'rb') as fh:
             reader = make_reader(fh, decoder_factories=[DecoderFactory()])
             for _, channel, message, decoded in reader.iter_decoded_messages():
                 counts.setdefault(channel.topic, []).append((message.log_time, decoded))
@@ -38,28 +38,28 @@ def check(folder, logs=()):
     outputs not in folder/logs."""
     folder = Path(folder)
     problems = []
-    texts = [(p.name, p.read_text(errors="replace")) for p in (folder / "logs").glob("*.log")]
-    for name, text in texts + [(f"output {k}", t) for k, t in enumerate(logs)]:
-        problems += [f"{name}: {line}" for line in log_problems(text)]
-    if (folder / "bag.parts").exists():
-        problems.append("bag.parts left: the bag was never merged")
-    if not (folder / "bag" / "metadata.yaml").exists():
-        return problems + ["no bag/metadata.yaml"]
-    messages, meta = bag_messages(folder / "bag")
+    texts = [(p.name, p.read_text(errors='replace')) for p in (folder / 'logs').glob('*.log')]
+    for name, text in texts + [(f'output {k}', t) for k, t in enumerate(logs)]:
+        problems += [f'{name}: {line}' for line in log_problems(text)]
+    if (folder / 'bag.parts').exists():
+        problems.append('bag.parts left: the bag was never merged')
+    if not (folder / 'bag' / 'metadata.yaml').exists():
+        return problems + ['no bag/metadata.yaml']
+    messages, meta = bag_messages(folder / 'bag')
     total = sum(len(m) for m in messages.values())
-    if total != meta["message_count"]:
+    if total != meta['message_count']:
         problems.append(f"bag: {total} messages read, metadata says {meta['message_count']}")
-    if meta["ros_distro"] != "jazzy":
+    if meta['ros_distro'] != 'jazzy':
         problems.append(f"bag: ros_distro {meta['ros_distro']}")
     try:
-        summary = json.loads((folder / "summary.json").read_text())
-        if "converged" not in summary or "end" not in summary:
-            problems.append(f"summary.json without a verdict: {summary}")
+        summary = json.loads((folder / 'summary.json').read_text())
+        if 'converged' not in summary or 'end' not in summary:
+            problems.append(f'summary.json without a verdict: {summary}')
     except (OSError, ValueError) as exc:
-        problems.append(f"summary.json: {exc}")
-    for name in ("distances.csv", "goal_errors.csv"):
-        with open(folder / name, newline="", encoding="utf-8") as fh:
+        problems.append(f'summary.json: {exc}')
+    for name in ('distances.csv', 'goal_errors.csv'):
+        with open(folder / name, newline='', encoding='utf-8') as fh:
             rows = list(csv.reader(fh))
         if any(len(r) != len(rows[0]) for r in rows):
-            problems.append(f"{name}: a row of another length than the header")
+            problems.append(f'{name}: a row of another length than the header')
     return problems

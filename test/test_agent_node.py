@@ -1,9 +1,8 @@
 """One agent process against test-side publishers and subscribers (topic level)."""
+from geometry_msgs.msg import Pose2D
 import numpy as np
 import pytest
-from geometry_msgs.msg import Pose2D
-
-from ros_harness import Probe, agent, stop
+from ros_harness import agent, Probe, stop
 
 pytestmark = pytest.mark.ros     # real ROS 2 processes
 
@@ -20,37 +19,37 @@ def probe(ros_env):
 def drive(ros_env, probe, neighbour=None, seconds=9.0):
     """Start robot 0 of 2 at the origin, send it GOAL, optionally hold a fake robot 1 still at
     ``neighbour``; return the poses robot 0 published after it started moving."""
-    probe.record("/robot_0/pose")
-    goal_pub = probe.publisher("/robot_0/goal", latched=True)
-    fake_pub = probe.publisher("/robot_1/pose")
+    probe.record('/robot_0/pose')
+    goal_pub = probe.publisher('/robot_0/goal', latched=True)
+    fake_pub = probe.publisher('/robot_1/pose')
     proc = agent(ros_env, 0, 2, [0.0, 0.0, 0.0])
     try:
-        assert probe.wait_for(lambda: probe.messages("/robot_0/pose"), 20), "no pose published"
+        assert probe.wait_for(lambda: probe.messages('/robot_0/pose'), 20), 'no pose published'
         goal_pub.publish(GOAL)
         fake = Pose2D(x=float(neighbour[0]), y=float(neighbour[1]), theta=np.pi / 2) \
             if neighbour is not None else None
-        start = len(probe.messages("/robot_0/pose"))
+        start = len(probe.messages('/robot_0/pose'))
 
         def moving_long_enough():
             if fake is not None:
                 fake_pub.publish(fake)
-            return len(probe.messages("/robot_0/pose")) - start > seconds * 50
+            return len(probe.messages('/robot_0/pose')) - start > seconds * 50
         probe.wait_for(moving_long_enough, seconds + 20)
     finally:
         stop(proc)
-    xy = np.array([[m.x, m.y, m.theta] for _, m in probe.messages("/robot_0/pose")])
+    xy = np.array([[m.x, m.y, m.theta] for _, m in probe.messages('/robot_0/pose')])
     moved = np.flatnonzero(np.hypot(xy[:, 0], xy[:, 1]) > 1e-9)
     return xy[moved[0] - 1:]
 
 
 def test_agent_publishes_its_pose_at_the_control_rate(ros_env, probe):
-    probe.record("/robot_3/pose")
+    probe.record('/robot_3/pose')
     proc = agent(ros_env, 3, 4, [1.0, 2.0, 0.5])
     try:
-        assert probe.wait_for(lambda: len(probe.messages("/robot_3/pose")) > 10, 20)
-        first = len(probe.messages("/robot_3/pose"))
+        assert probe.wait_for(lambda: len(probe.messages('/robot_3/pose')) > 10, 20)
+        first = len(probe.messages('/robot_3/pose'))
         probe.wait_for(lambda: False, 3.0)
-        got = probe.messages("/robot_3/pose")[first:]
+        got = probe.messages('/robot_3/pose')[first:]
     finally:
         stop(proc)
     rate = (len(got) - 1) / (got[-1][0] - got[0][0])
@@ -92,20 +91,20 @@ def test_a_neighbour_inside_the_radius_deflects_outside_changes_nothing(ros_env,
 def test_a_peer_goal_beside_the_heading_line_bends_the_docking_path(ros_env, probe):
     """Robot 1's goal (published like the supervisor's, latched) lies 0.4 m beside robot 0's
     heading line, 2 m behind its goal: robot 0 plans an arc, says so, and drives it."""
-    probe.record("/robot_0/pose")
-    probe.publisher("/robot_1/goal", latched=True).publish(Pose2D(x=6.0, y=0.4, theta=0.0))
-    goal_pub = probe.publisher("/robot_0/goal", latched=True)
+    probe.record('/robot_0/pose')
+    probe.publisher('/robot_1/goal', latched=True).publish(Pose2D(x=6.0, y=0.4, theta=0.0))
+    goal_pub = probe.publisher('/robot_0/goal', latched=True)
     proc = agent(ros_env, 0, 2, [0.0, 0.0, 0.0])
     try:
-        assert probe.wait_for(lambda: probe.messages("/robot_0/pose"), 20), "no pose published"
+        assert probe.wait_for(lambda: probe.messages('/robot_0/pose'), 20), 'no pose published'
         goal_pub.publish(GOAL)
-        start = len(probe.messages("/robot_0/pose"))
-        probe.wait_for(lambda: len(probe.messages("/robot_0/pose")) - start > 6 * 50, 26)
+        start = len(probe.messages('/robot_0/pose'))
+        probe.wait_for(lambda: len(probe.messages('/robot_0/pose')) - start > 6 * 50, 26)
     finally:
         stop(proc)
     log = proc.stdout.read()
-    assert "docking forwards along an arc, k = -0.30 1/m" in log, log
-    ys = [m.y for _, m in probe.messages("/robot_0/pose")[start:]]
+    assert 'docking forwards along an arc, k = -0.30 1/m' in log, log
+    ys = [m.y for _, m in probe.messages('/robot_0/pose')[start:]]
     assert min(ys) < -0.5          # off the heading line, toward the arc's start on the right
 
 
@@ -118,33 +117,33 @@ def test_an_agent_group_shares_one_subscription_per_peer_topic(ros_env, probe, t
     import subprocess
     import sys
     from formation_control.ros.wire import TELEMETRY
-    poses = tmp_path / "poses.json"
-    poses.write_text(json.dumps({"0": [0.0, 0.0, 0.0], "1": [0.0, 2.0, 0.0],
-                                 "2": [0.0, 4.0, 0.0]}))
+    poses = tmp_path / 'poses.json'
+    poses.write_text(json.dumps({'0': [0.0, 0.0, 0.0], '1': [0.0, 2.0, 0.0],
+                                 '2': [0.0, 4.0, 0.0]}))
     for i in range(3):
-        probe.record(f"/robot_{i}/telemetry", Float64MultiArray)
-    fake = probe.publisher("/robot_3/pose")
-    proc = subprocess.Popen([sys.executable, "-m", "formation_control.ros.agent_group",
-                             "--robots", "0:3", "--poses", str(poses), "--ros-args",
-                             "-p", "num_robots:=4"], env=ros_env, stdout=subprocess.PIPE,
+        probe.record(f'/robot_{i}/telemetry', Float64MultiArray)
+    fake = probe.publisher('/robot_3/pose')
+    proc = subprocess.Popen([sys.executable, '-m', 'formation_control.ros.agent_group',
+                             '--robots', '0:3', '--poses', str(poses), '--ros-args',
+                             '-p', 'num_robots:=4'], env=ros_env, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
-    heard = TELEMETRY.index("peers_heard")
+    heard = TELEMETRY.index('peers_heard')
 
     def all_hear_three():
         fake.publish(Pose2D(x=6.0, y=0.0, theta=0.0))
-        return all(probe.messages(f"/robot_{i}/telemetry") and
-                   probe.messages(f"/robot_{i}/telemetry")[-1][1].data[heard] == 3
+        return all(probe.messages(f'/robot_{i}/telemetry') and
+                   probe.messages(f'/robot_{i}/telemetry')[-1][1].data[heard] == 3
                    for i in range(3))
     try:
         assert probe.wait_for(all_hear_three, 30), [
-            probe.messages(f"/robot_{i}/telemetry")[-1:] for i in range(3)]
+            probe.messages(f'/robot_{i}/telemetry')[-1:] for i in range(3)]
         node = probe.node
-        assert node.count_subscribers("/robot_3/pose") == 1       # the group's, once
-        assert node.count_subscribers("/robot_3/goal") == 1
+        assert node.count_subscribers('/robot_3/pose') == 1       # the group's, once
+        assert node.count_subscribers('/robot_3/goal') == 1
         for i in range(3):   # only the probe listens to the group's own robots
-            assert node.count_subscribers(f"/robot_{i}/telemetry") == 1
-            assert node.count_subscribers(f"/robot_{i}/pose") == 0
-            assert node.count_subscribers(f"/robot_{i}/goal") == 1  # the agent's own goal
+            assert node.count_subscribers(f'/robot_{i}/telemetry') == 1
+            assert node.count_subscribers(f'/robot_{i}/pose') == 0
+            assert node.count_subscribers(f'/robot_{i}/goal') == 1  # the agent's own goal
     finally:
         stop(proc)
 
@@ -159,13 +158,13 @@ def test_a_group_on_simulated_time_ticks_with_the_clock_topic(ros_env, probe, tm
     from builtin_interfaces.msg import Time
     from rosgraph_msgs.msg import Clock
     from std_msgs.msg import Float64MultiArray
-    poses = tmp_path / "poses.json"
-    poses.write_text(json.dumps({"0": [0.0, 0.0, 0.0], "1": [0.0, 5.0, 0.0]}))
-    probe.record("/robot_0/telemetry", Float64MultiArray)
-    clock = probe.publisher("/clock", Clock)
-    proc = subprocess.Popen([sys.executable, "-m", "formation_control.ros.agent_group",
-                             "--robots", "0:2", "--poses", str(poses), "--ros-args",
-                             "-p", "num_robots:=2", "-p", "use_sim_time:=true"], env=ros_env,
+    poses = tmp_path / 'poses.json'
+    poses.write_text(json.dumps({'0': [0.0, 0.0, 0.0], '1': [0.0, 5.0, 0.0]}))
+    probe.record('/robot_0/telemetry', Float64MultiArray)
+    clock = probe.publisher('/clock', Clock)
+    proc = subprocess.Popen([sys.executable, '-m', 'formation_control.ros.agent_group',
+                             '--robots', '0:2', '--poses', str(poses), '--ros-args',
+                             '-p', 'num_robots:=2', '-p', 'use_sim_time:=true'], env=ros_env,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
     def tick_clock(seconds, start_ns):
@@ -177,19 +176,19 @@ def test_a_group_on_simulated_time_ticks_with_the_clock_topic(ros_env, probe, tm
             time.sleep(0.005)
         return now
     try:
-        probe.wait_for(lambda: probe.node.count_subscribers("/clock") >= 2, 20)
+        probe.wait_for(lambda: probe.node.count_subscribers('/clock') >= 2, 20)
         probe.wait_for(lambda: False, 2.0)
-        assert probe.messages("/robot_0/telemetry") == []          # /clock silent: no tick
-        probe.publisher("/robot_0/goal", latched=True).publish(Pose2D(x=8.0, y=0.0))
+        assert probe.messages('/robot_0/telemetry') == []          # /clock silent: no tick
+        probe.publisher('/robot_0/goal', latched=True).publish(Pose2D(x=8.0, y=0.0))
         now = tick_clock(1.0, 10 ** 9)                              # settle on the clock
-        first = len(probe.messages("/robot_0/telemetry"))
+        first = len(probe.messages('/robot_0/telemetry'))
         wall = time.monotonic()
         now = tick_clock(4.0, now)
         wall = time.monotonic() - wall
         probe.wait_for(lambda: False, 0.5)
-        got = probe.messages("/robot_0/telemetry")[first:]
+        got = probe.messages('/robot_0/telemetry')[first:]
         probe.wait_for(lambda: False, 1.0)                          # /clock silent again
-        assert len(probe.messages("/robot_0/telemetry")) == first + len(got)
+        assert len(probe.messages('/robot_0/telemetry')) == first + len(got)
     finally:
         stop(proc)
     assert 1.5 < wall < 3.5                                     # ~2 s of wall for 4 s of clock
@@ -206,13 +205,13 @@ def parameter_dump(probe, node_name, timeout=30.0):
     from rcl_interfaces.srv import GetParameters, ListParameters
 
     def call(srv, suffix, request):
-        client = probe.node.create_client(srv, f"{node_name}/{suffix}")
-        assert client.wait_for_service(timeout_sec=timeout), f"no {node_name}/{suffix}"
+        client = probe.node.create_client(srv, f'{node_name}/{suffix}')
+        assert client.wait_for_service(timeout_sec=timeout), f'no {node_name}/{suffix}'
         future = client.call_async(request)
         assert probe.wait_for(future.done, timeout)
         return future.result()
-    names = call(ListParameters, "list_parameters", ListParameters.Request()).result.names
-    values = call(GetParameters, "get_parameters", GetParameters.Request(names=names)).values
+    names = call(ListParameters, 'list_parameters', ListParameters.Request()).result.names
+    values = call(GetParameters, 'get_parameters', GetParameters.Request(names=names)).values
     return dict(zip(names, values)) if len(values) == len(names) else {}
 
 
@@ -226,17 +225,17 @@ def test_ros2_param_dump_of_every_node_returns_every_declared_parameter(ros_env,
     from formation_control.core import params
     from formation_control.ros.agent_node import AGENT_TABLE
     from formation_control.ros.supervisor_node import SUPERVISOR_TABLE
-    sup = subprocess.Popen([sys.executable, "-m", "formation_control.ros.supervisor_node",
-                            "--ros-args", "-p", "num_robots:=2", "-p", f"out_dir:={tmp_path}"],
+    sup = subprocess.Popen([sys.executable, '-m', 'formation_control.ros.supervisor_node',
+                            '--ros-args', '-p', 'num_robots:=2', '-p', f'out_dir:={tmp_path}'],
                            env=ros_env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     proc = agent(ros_env, 0, 2, [0.0, 0.0, 0.0])
     try:
-        for node, table in (("/robot_0/agent", params.TABLE + AGENT_TABLE),
-                            ("/supervisor", params.TABLE + SUPERVISOR_TABLE)):
+        for node, table in (('/robot_0/agent', params.TABLE + AGENT_TABLE),
+                            ('/supervisor', params.TABLE + SUPERVISOR_TABLE)):
             dump = parameter_dump(probe, node)
             assert {p.name for p in table} <= set(dump), node
             unset = [n for n, v in dump.items() if v.type == ParameterType.PARAMETER_NOT_SET]
             assert unset == [], node
-            assert dump["formation_poses"].type == ParameterType.PARAMETER_DOUBLE_ARRAY
+            assert dump['formation_poses'].type == ParameterType.PARAMETER_DOUBLE_ARRAY
     finally:
         stop(proc, sup)

@@ -1,12 +1,11 @@
 """The sampled-data loop over the robots of one process: goals arriving robot by robot."""
+from formation_control.core import formations, params, scenario
+from formation_control.core.neighbours import sense
+from formation_control.sim.control_loop import ControlLoop
 import numpy as np
 import pytest
 
-from formation_control.core import formations, params, scenario
-from formation_control.sim.control_loop import ControlLoop
-from formation_control.core.neighbours import sense
-
-CFG = params.validate({"num_robots": 6})
+CFG = params.validate({'num_robots': 6})
 
 
 def run(loop, steps, goals=None, first=0):
@@ -16,9 +15,9 @@ def run(loop, steps, goals=None, first=0):
     return loop
 
 
-@pytest.mark.parametrize("controller", ["pose", "paper", "chained"])
+@pytest.mark.parametrize('controller', ['pose', 'paper', 'chained'])
 def test_goals_given_robot_by_robot_before_the_start_act_as_one_reset(controller):
-    cfg = params.validate({"num_robots": 6, "controller": controller})
+    cfg = params.validate({'num_robots': 6, 'controller': controller})
     starts, goals = scenario.from_config(cfg), formations.make(cfg)
     together = ControlLoop(cfg, starts, goals)
     one_by_one = ControlLoop(cfg, starts)

@@ -1,9 +1,8 @@
 """The control laws: the paper's measured failure, Phi decreasing, bounds, chained agents."""
-import numpy as np
-import pytest
-
 from formation_control.core import dynamics, params, potentials
 from formation_control.sim.simulator import Simulation
+import numpy as np
+import pytest
 
 
 def potential_along(sim):
@@ -23,12 +22,15 @@ def potential_along(sim):
     return np.array(values)
 
 
-@pytest.mark.parametrize("seed", [0, 3])
+@pytest.mark.parametrize('seed', [0, 3])
 def test_seed_law_never_increases_phi(seed):
-    """dPhi/dt <= 0 (SPEC S4.1). Sampled at 200 Hz; at 50 Hz the hold makes V chatter where a
-    robot stops and Phi rises by ~1e-6 relative, which is the sampled-data error, not the law."""
-    sim = Simulation(params.validate({"controller": "paper", "seed": seed, "duration": 20,
-                                      "rate_hz": 200}))
+    """dPhi/dt <= 0 (SPEC S4.1).
+
+    Sampled at 200 Hz; at 50 Hz the hold makes V chatter where a robot stops and Phi rises by
+    ~1e-6 relative, which is the sampled-data error, not the law.
+    """
+    sim = Simulation(params.validate({'controller': 'paper', 'seed': seed, 'duration': 20,
+                                      'rate_hz': 200}))
     phi = potential_along(sim)
     assert phi[-1] < 0.5 * phi[0]
     assert np.max(np.diff(phi)) <= 1e-9 * phi[0]
@@ -36,7 +38,7 @@ def test_seed_law_never_increases_phi(seed):
 
 def test_seed_law_drives_straight_lines_and_misses_the_goals():
     """With phi0 = 0, omega = -c tanh(phi) keeps phi = 0: headings never change (SPEC S4.1)."""
-    sim = Simulation(params.validate({"controller": "paper", "duration": 30}))
+    sim = Simulation(params.validate({'controller': 'paper', 'duration': 30}))
     start = sim.loop.poses.copy()
     for k in range(sim.steps + 1):
         sim.step(k)
@@ -48,9 +50,9 @@ def test_seed_law_drives_straight_lines_and_misses_the_goals():
                + np.cos(start[:, 2]) * (end[:, 1] - start[:, 1]))
     np.testing.assert_allclose(lateral, 0.0, atol=1e-9)
     summary = sim.summary()
-    assert not summary["converged"]
-    assert summary["max_position_error"] > 0.5
-    assert summary["collisions"] == 0
+    assert not summary['converged']
+    assert summary['max_position_error'] > 0.5
+    assert summary['collisions'] == 0
 
 
 def run(overrides):
@@ -60,25 +62,28 @@ def run(overrides):
     return sim
 
 
-@pytest.mark.parametrize("controller", ["paper", "chained", "pose"])
+@pytest.mark.parametrize('controller', ['paper', 'chained', 'pose'])
 def test_every_law_keeps_its_inputs_bounded(controller):
-    s = run({"controller": controller, "duration": 20}).summary()
-    assert s["max_abs_v"] <= 2.0 + 1e-12 and s["max_abs_omega"] <= 2.0 + 1e-12
-    assert s["collisions"] == 0
+    s = run({'controller': controller, 'duration': 20}).summary()
+    assert s['max_abs_v'] <= 2.0 + 1e-12 and s['max_abs_omega'] <= 2.0 + 1e-12
+    assert s['collisions'] == 0
 
 
 def test_chained_law_on_the_car_clamps_and_counts():
-    s = run({"controller": "chained", "duration": 20, "seed": 1}).summary()
-    assert s["clamped_inputs"] > 0          # V reaches the singularity |th~| = pi/2 and is clamped
-    assert s["max_abs_v"] == pytest.approx(2.0)
+    s = run({'controller': 'chained', 'duration': 20, 'seed': 1}).summary()
+    assert s['clamped_inputs'] > 0          # V reaches the singularity |th~| = pi/2 and is clamped
+    assert s['max_abs_v'] == pytest.approx(2.0)
 
 
-@pytest.mark.parametrize("n", [3, 4, 6])
+@pytest.mark.parametrize('n', [3, 4, 6])
 def test_chained_agents_decrease_phi_and_stay_apart(n):
-    """Section 3: n-state chained agents (eq. 9) under eq. (20). At every sample the
-    instantaneous dPhi/dt = Omega . z' (Omega the gradient in z, eq. 21) is <= 0, and Phi falls."""
-    sim = Simulation(params.validate({"model": "chained", "controller": "chained",
-                                      "chain_states": n, "duration": 20}))
+    """Section 3: n-state chained agents (eq. 9) under eq. (20).
+
+    At every sample the instantaneous dPhi/dt = Omega . z' (Omega the
+    gradient in z, eq. 21) is <= 0, and Phi falls.
+    """
+    sim = Simulation(params.validate({'model': 'chained', 'controller': 'chained',
+                                      'chain_states': n, 'duration': 20}))
     goals, bump = sim.goals, sim.cfg.bump
     z_goal = np.zeros((len(goals), n))
     z_goal[:, 0], z_goal[:, -1] = goals[:, 0], goals[:, 1]
@@ -103,4 +108,4 @@ def test_chained_agents_decrease_phi_and_stay_apart(n):
     assert values[-1] < 0.2 * values[0]
     assert max(rates) <= 1e-9
     summary = sim.summary()
-    assert summary["collisions"] == 0 and summary["max_abs_v"] <= 2.0
+    assert summary['collisions'] == 0 and summary['max_abs_v'] <= 2.0

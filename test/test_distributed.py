@@ -4,25 +4,24 @@ import json
 import shutil
 import subprocess
 
-import numpy as np
-import pytest
-import yaml
-from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
-from rcl_interfaces.srv import SetParametersAtomically
-from rosbags.highlevel import AnyReader
-
 from formation_control.core import params
 from formation_control.sim import simulator
+import numpy as np
+import pytest
+from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParametersAtomically
 from ros_harness import Probe
+from rosbags.highlevel import AnyReader
+import yaml
 
 pytestmark = pytest.mark.ros     # real ROS 2 processes
 
-EXE = shutil.which("formation-launch")
+EXE = shutil.which('formation-launch')
 
 
 def launch(env, out, *args, timeout=240):
-    assert EXE, "formation-launch is not on PATH: install the package (pip install .)"
-    return subprocess.Popen([EXE, "--out", str(out), *args], env=env, stdout=subprocess.PIPE,
+    assert EXE, 'formation-launch is not on PATH: install the package (pip install .)'
+    return subprocess.Popen([EXE, '--out', str(out), *args], env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
 
 
@@ -39,19 +38,19 @@ def last_poses(bag, n):
     with AnyReader([bag]) as reader:
         last = {}
         for conn, _, raw in reader.messages():
-            if conn.topic.endswith("/pose"):
+            if conn.topic.endswith('/pose'):
                 msg = reader.deserialize(raw, conn.msgtype)
-                last[int(conn.topic.split("/")[1].split("_")[1])] = (msg.x, msg.y, msg.theta)
+                last[int(conn.topic.split('/')[1].split('_')[1])] = (msg.x, msg.y, msg.theta)
         counts = {c.topic: c.msgcount for c in reader.connections}
     return np.array([last[i] for i in range(n)]), counts
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope='module')
 def paper_run(tmp_path_factory):
     from formation_control.ros.ros_env import private_domain_env
-    out = tmp_path_factory.mktemp("paper") / "run"
-    proc = launch(private_domain_env(), out, "--num-robots", "8", "--seed", "0",
-                  "--duration", "40")
+    out = tmp_path_factory.mktemp('paper') / 'run'
+    proc = launch(private_domain_env(), out, '--num-robots', '8', '--seed', '0',
+                  '--duration', '40')
     code, text = finish(proc)
     return out, code, text
 
@@ -59,24 +58,24 @@ def paper_run(tmp_path_factory):
 def test_paper_scenario_converges_as_distributed_nodes(paper_run):
     out, code, text = paper_run
     assert code == 0, text
-    summary = json.loads((out / "summary.json").read_text())
-    assert summary["converged"] and summary["collisions"] == 0, summary
-    assert summary["min_separation"] >= 0.1 and summary["lost_robots"] == []
-    for fig in ("fig2_trajectories.png", "fig3_inter_robot_distances.png",
-                "fig4_goal_distances.png"):
+    summary = json.loads((out / 'summary.json').read_text())
+    assert summary['converged'] and summary['collisions'] == 0, summary
+    assert summary['min_separation'] >= 0.1 and summary['lost_robots'] == []
+    for fig in ('fig2_trajectories.png', 'fig3_inter_robot_distances.png',
+                'fig4_goal_distances.png'):
         assert (out / fig).stat().st_size > 10_000
-    assert "at goal 8/8" in text and "converged True" in text
-    header = (out / "distances.csv").read_text().splitlines()[0].split(",")
-    assert header[0] == "t" and len(header) == 1 + 28
-    assert (out / "goal_errors.csv").read_text().count("\n") > 40 * 15
+    assert 'at goal 8/8' in text and 'converged True' in text
+    header = (out / 'distances.csv').read_text().splitlines()[0].split(',')
+    assert header[0] == 't' and len(header) == 1 + 28
+    assert (out / 'goal_errors.csv').read_text().count('\n') > 40 * 15
 
 
 def test_bag_is_readable_and_matches_the_simulator(paper_run):
     out, _, _ = paper_run
-    final, counts = last_poses(out / "bag", 8)
-    assert all(counts[f"/robot_{i}/pose"] > 40 * 40 for i in range(8))     # ~50 Hz for 40 s
-    assert all(counts[f"/robot_{i}/goal"] >= 1 for i in range(8))
-    cfg = params.validate({"seed": 0, "duration": 40})
+    final, counts = last_poses(out / 'bag', 8)
+    assert all(counts[f'/robot_{i}/pose'] > 40 * 40 for i in range(8))     # ~50 Hz for 40 s
+    assert all(counts[f'/robot_{i}/goal'] >= 1 for i in range(8))
+    cfg = params.validate({'seed': 0, 'duration': 40})
     sim = simulator.Simulation(cfg)
     for k in range(sim.steps + 1):
         sim.step(k)
@@ -86,29 +85,29 @@ def test_bag_is_readable_and_matches_the_simulator(paper_run):
 
 
 def write_config(path, values):
-    path.write_text(yaml.safe_dump({"/**": {"ros__parameters": values}}))
+    path.write_text(yaml.safe_dump({'/**': {'ros__parameters': values}}))
     return path
 
 
 def test_two_agents_head_on_pass_each_other(tmp_path, ros_env):
     """Facing each other 0.6 m apart, each with its goal 10 m behind the other."""
-    cfg = write_config(tmp_path / "head_on.yaml", {
-        "num_robots": 2, "initial_poses": [-0.3, 0.0, 0.0, 0.3, 0.0, float(np.pi)],
-        "formation": "poses", "formation_poses": [10.0, 0.0, 0.0, -10.0, 0.0, float(np.pi)]})
-    code, text = finish(launch(ros_env, tmp_path / "run", "--config", str(cfg),
-                               "--duration", "75"))
-    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    cfg = write_config(tmp_path / 'head_on.yaml', {
+        'num_robots': 2, 'initial_poses': [-0.3, 0.0, 0.0, 0.3, 0.0, float(np.pi)],
+        'formation': 'poses', 'formation_poses': [10.0, 0.0, 0.0, -10.0, 0.0, float(np.pi)]})
+    code, text = finish(launch(ros_env, tmp_path / 'run', '--config', str(cfg),
+                               '--duration', '75'))
+    summary = json.loads((tmp_path / 'run' / 'summary.json').read_text())
     assert code == 0, text
-    assert summary["converged"] and summary["collisions"] == 0
-    assert summary["min_separation"] >= 0.5
+    assert summary['converged'] and summary['collisions'] == 0
+    assert summary['min_separation'] >= 0.5
 
 
 def set_formation(probe, **values):
     client = probe.node.create_client(SetParametersAtomically,
-                                      "/supervisor/set_parameters_atomically")
+                                      '/supervisor/set_parameters_atomically')
     assert client.wait_for_service(timeout_sec=20)
-    kinds = {str: (ParameterType.PARAMETER_STRING, "string_value"),
-             float: (ParameterType.PARAMETER_DOUBLE, "double_value")}
+    kinds = {str: (ParameterType.PARAMETER_STRING, 'string_value'),
+             float: (ParameterType.PARAMETER_DOUBLE, 'double_value')}
     req = SetParametersAtomically.Request(parameters=[
         Parameter(name=k, value=ParameterValue(type=kinds[type(v)][0], **{kinds[type(v)][1]: v}))
         for k, v in values.items()])
@@ -118,43 +117,43 @@ def set_formation(probe, **values):
 
 
 def test_a_formation_change_at_run_time_re_forms_the_team(tmp_path, ros_env):
-    cfg = write_config(tmp_path / "four.yaml", {"num_robots": 4, "formation_radius": 5.0})
-    proc = launch(ros_env, tmp_path / "run", "--config", str(cfg), "--duration", "60")
+    cfg = write_config(tmp_path / 'four.yaml', {'num_robots': 4, 'formation_radius': 5.0})
+    proc = launch(ros_env, tmp_path / 'run', '--config', str(cfg), '--duration', '60')
     probe = Probe(ros_env)
     try:
-        status = tmp_path / "run" / "status.json"
+        status = tmp_path / 'run' / 'status.json'
 
         def polygon_reached():
             try:
                 s = json.loads(status.read_text())
             except (OSError, ValueError):
                 return False
-            return s.get("converged_robots") == 4
-        assert probe.wait_for(polygon_reached, 50), "the polygon was not reached"
-        bad = set_formation(probe, formation="magic")
-        assert not bad.successful and "formation" in bad.reason
-        ok = set_formation(probe, formation="line", formation_spacing=3.0)
+            return s.get('converged_robots') == 4
+        assert probe.wait_for(polygon_reached, 50), 'the polygon was not reached'
+        bad = set_formation(probe, formation='magic')
+        assert not bad.successful and 'formation' in bad.reason
+        ok = set_formation(probe, formation='line', formation_spacing=3.0)
         assert ok.successful, ok.reason
         code, text = finish(proc)
     finally:
         probe.close()
         if proc.poll() is None:
             proc.kill()
-    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    summary = json.loads((tmp_path / 'run' / 'summary.json').read_text())
     assert code == 0, text
-    assert summary["formation"] == "line" and summary["converged"], summary
-    final, _ = last_poses(tmp_path / "run" / "bag", 4)
+    assert summary['formation'] == 'line' and summary['converged'], summary
+    final, _ = last_poses(tmp_path / 'run' / 'bag', 4)
     np.testing.assert_allclose(np.sort(final[:, 0]), [-4.5, -1.5, 1.5, 4.5], atol=0.02)
     np.testing.assert_allclose(final[:, 1], 0.0, atol=0.02)
 
 
 def test_several_agents_per_process_converge(tmp_path, ros_env):
     """--agents-per-process: two processes of two agent nodes each, one executor each."""
-    cfg = write_config(tmp_path / "four.yaml", {"num_robots": 4, "formation_radius": 5.0})
-    code, text = finish(launch(ros_env, tmp_path / "run", "--config", str(cfg),
-                               "--agents-per-process", "2", "--duration", "30"))
+    cfg = write_config(tmp_path / 'four.yaml', {'num_robots': 4, 'formation_radius': 5.0})
+    code, text = finish(launch(ros_env, tmp_path / 'run', '--config', str(cfg),
+                               '--agents-per-process', '2', '--duration', '30'))
     assert code == 0, text
-    assert "4 agents in 2 processes" in text
-    assert json.loads((tmp_path / "run" / "summary.json").read_text())["converged"]
-    logs = sorted(p.name for p in (tmp_path / "run" / "logs").iterdir())
-    assert logs == ["agents_0_1.log", "agents_2_3.log", "supervisor.log"]
+    assert '4 agents in 2 processes' in text
+    assert json.loads((tmp_path / 'run' / 'summary.json').read_text())['converged']
+    logs = sorted(p.name for p in (tmp_path / 'run' / 'logs').iterdir())
+    assert logs == ['agents_0_1.log', 'agents_2_3.log', 'supervisor.log']

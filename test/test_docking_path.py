@@ -1,11 +1,10 @@
 """The docking path of the `pose` law: coordinates, their derivative, and the choice of k."""
-import numpy as np
-import pytest
+from formation_control.controllers import docking_path as dp
+from formation_control.core import formations
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from formation_control.core import formations
-from formation_control.controllers import docking_path as dp
+import numpy as np
+import pytest
 
 GOAL = np.array([[1.0, -2.0, 0.7]])
 
@@ -30,7 +29,7 @@ def test_the_path_ends_at_the_goal_and_is_straight_with_k_0():
     assert np.allclose(p, [1.0 - 2.0 * np.cos(0.7), -2.0 - 2.0 * np.sin(0.7), 0.7])
 
 
-@pytest.mark.parametrize("k, sigma", [(0.3, 1.0), (-0.3, 1.0), (0.3, -1.0), (0.0, -1.0)])
+@pytest.mark.parametrize('k, sigma', [(0.3, 1.0), (-0.3, 1.0), (0.3, -1.0), (0.0, -1.0)])
 def test_arc_length_grows_at_cos_dth_over_1_minus_k_y(k, sigma):
     """The Frenet rate the DOCK speed function uses is the exact derivative of s, checked by
     central differences along the heading at poses off the path (arc and line parts)."""
@@ -56,7 +55,7 @@ def test_sparse_formations_dock_straight():
         assert np.all(dp.choose_curvature(goals, np.full(8, sigma)) == 0.0)
 
 
-@pytest.mark.parametrize("n, radius", [(16, 10.0), (32, 20.0)])
+@pytest.mark.parametrize('n, radius', [(16, 10.0), (32, 20.0)])
 def test_dense_formations_bend_only_blocked_paths_and_clear_the_other_goals(n, radius):
     """Near-tangent goals of a dense polygon have a heading line ~0.4-0.8 m from the next
     goal, inside the 1.5 m barrier; the chosen paths keep more than 1.5 m from every goal."""

@@ -1,12 +1,11 @@
 """Robot models, their flow under a held input (the bicycle's closed form + quadrature, RK4),
 and the chained-form transformation (SPEC S1, S4.2)."""
-import numpy as np
-import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
-
 from formation_control.core import dynamics
 from formation_control.core.chained_form import car_inputs, goal_frame, to_chained
+from hypothesis import given, settings
+from hypothesis import strategies as st
+import numpy as np
+import pytest
 
 D = 1.0
 

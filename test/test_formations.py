@@ -1,8 +1,7 @@
 """Formations and parameters."""
+from formation_control.core import formations, params
 import numpy as np
 import pytest
-
-from formation_control.core import formations, params
 
 
 def test_polygon_is_the_papers_octagon():
@@ -24,18 +23,18 @@ def test_line_and_grid_spacing():
 
 
 def test_pose_list_from_yaml_and_too_few_poses():
-    cfg = params.validate({"num_robots": 2, "formation": "poses",
-                           "formation_poses": [0, 0, 0, 1, 2, 7.0]})
+    cfg = params.validate({'num_robots': 2, 'formation': 'poses',
+                           'formation_poses': [0, 0, 0, 1, 2, 7.0]})
     g = formations.make(cfg)
     np.testing.assert_allclose(g[1], [1, 2, 7.0 - 2 * np.pi])
-    with pytest.raises(params.ConfigError, match="formation_poses"):
-        params.validate({"num_robots": 3, "formation": "poses", "formation_poses": [0, 0, 0]})
+    with pytest.raises(params.ConfigError, match='formation_poses'):
+        params.validate({'num_robots': 3, 'formation': 'poses', 'formation_poses': [0, 0, 0]})
 
 
-@pytest.mark.parametrize("name, value, needle", [
-    ("sensing_radius", 0.0, "> 0.0"), ("bump_p", 1, ">= 2"), ("rate_hz", -1.0, "> 0.0"),
-    ("controller", "magic", "one of paper, chained, pose"), ("num_robots", 2.5, "an integer"),
-    ("gain_c", float("nan"), "a number"), ("integration_step", 0.05, "<= 0.01"),
+@pytest.mark.parametrize('name, value, needle', [
+    ('sensing_radius', 0.0, '> 0.0'), ('bump_p', 1, '>= 2'), ('rate_hz', -1.0, '> 0.0'),
+    ('controller', 'magic', 'one of paper, chained, pose'), ('num_robots', 2.5, 'an integer'),
+    ('gain_c', float('nan'), 'a number'), ('integration_step', 0.05, '<= 0.01'),
 ])
 def test_bad_parameters_name_the_value_and_range(name, value, needle):
     with pytest.raises(params.ConfigError) as exc:
@@ -44,7 +43,7 @@ def test_bad_parameters_name_the_value_and_range(name, value, needle):
 
 
 def test_cross_rules_and_unknown_names():
-    with pytest.raises(params.ConfigError, match="bump_a"):
-        params.validate({"bump_a": 1.5, "bump_b": 1.5})
+    with pytest.raises(params.ConfigError, match='bump_a'):
+        params.validate({'bump_a': 1.5, 'bump_b': 1.5})
     with pytest.raises(params.ConfigError, match="unknown parameter 'gain'"):
-        params.validate({"gain": 1})
+        params.validate({'gain': 1})

@@ -2,40 +2,40 @@
 look for, and the installed executables run. The launch file builds N + 1 nodes."""
 import ast
 import os
+from pathlib import Path
 import shutil
 import subprocess
 import sys
 import types
 import xml.etree.ElementTree as ET
-from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGE_FILES = ("package.xml", "setup.py", "setup.cfg", "resource", "formation_control",
-                 "config", "launch", "README.md")
+PACKAGE_FILES = ('package.xml', 'setup.py', 'setup.cfg', 'resource', 'formation_control',
+                 'config', 'launch', 'README.md')
 
 
 def test_package_xml_is_format_3_ament_python():
-    root = ET.parse(ROOT / "package.xml").getroot()
-    assert root.get("format") == "3"
-    assert root.findtext("name") == "formation_control"
-    assert root.find("export/build_type").text == "ament_python"
-    deps = {e.text for e in root.findall("exec_depend")}
-    assert {"rclpy", "geometry_msgs", "std_msgs", "visualization_msgs"} <= deps
-    assert (ROOT / "resource" / "formation_control").exists()
-    cfg = (ROOT / "setup.cfg").read_text()
-    assert "script_dir=$base/lib/formation_control" in cfg
-    assert "install_scripts=$base/lib/formation_control" in cfg
+    root = ET.parse(ROOT / 'package.xml').getroot()
+    assert root.get('format') == '3'
+    assert root.findtext('name') == 'formation_control'
+    assert root.find('export/build_type').text == 'ament_python'
+    deps = {e.text for e in root.findall('exec_depend')}
+    assert {'rclpy', 'geometry_msgs', 'std_msgs', 'visualization_msgs'} <= deps
+    assert (ROOT / 'resource' / 'formation_control').exists()
+    cfg = (ROOT / 'setup.cfg').read_text()
+    assert 'script_dir=$base/lib/formation_control' in cfg
+    assert 'install_scripts=$base/lib/formation_control' in cfg
 
 
 # the rosdep key of each top-level module the code imports (the standard library has none)
-ROSDEP_KEY = {"numpy": "python3-numpy", "scipy": "python3-scipy",
-              "matplotlib": "python3-matplotlib", "yaml": "python3-yaml",
-              "rosbags": "python3-rosbags-pip", "hypothesis": "python3-hypothesis",
-              "pytest": "python3-pytest", "mcap": "python3-mcap-pip",
-              "mcap_ros2": "python3-mcap-ros2-support-pip"}
-OWN_MODULES = {"formation_control", "ros_harness", "run_folder"}
+ROSDEP_KEY = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy',
+              'matplotlib': 'python3-matplotlib', 'yaml': 'python3-yaml',
+              'rosbags': 'python3-rosbags-pip', 'hypothesis': 'python3-hypothesis',
+              'pytest': 'python3-pytest', 'mcap': 'python3-mcap-pip',
+              'mcap_ros2': 'python3-mcap-ros2-support-pip'}
+OWN_MODULES = {'formation_control', 'ros_harness', 'run_folder'}
 
 
 def imported_modules(folders):
@@ -43,83 +43,83 @@ def imported_modules(folders):
     library's and the project's own."""
     found = set()
     for folder in folders:
-        for path in (ROOT / folder).rglob("*.py"):
+        for path in (ROOT / folder).rglob('*.py'):
             for node in ast.walk(ast.parse(path.read_text(), str(path))):
                 if isinstance(node, ast.Import):
-                    found |= {a.name.split(".")[0] for a in node.names}
+                    found |= {a.name.split('.')[0] for a in node.names}
                 elif isinstance(node, ast.ImportFrom) and node.level == 0:
-                    found.add(node.module.split(".")[0])
+                    found.add(node.module.split('.')[0])
     return found - set(sys.stdlib_module_names) - OWN_MODULES
 
 
 def declared(tag):
-    return {e.text for e in ET.parse(ROOT / "package.xml").getroot().findall(tag)}
+    return {e.text for e in ET.parse(ROOT / 'package.xml').getroot().findall(tag)}
 
 
 def test_package_xml_declares_exactly_what_the_code_imports():
     """exec_depend: what formation_control/ and launch/ import; test_depend: what test/
     imports besides; no key that nothing imports."""
-    run = {ROSDEP_KEY.get(m, m) for m in imported_modules(["formation_control", "launch"])}
-    tests = {ROSDEP_KEY.get(m, m) for m in imported_modules(["test"])} - run
-    assert declared("exec_depend") == run
-    assert declared("test_depend") == tests
+    run = {ROSDEP_KEY.get(m, m) for m in imported_modules(['formation_control', 'launch'])}
+    tests = {ROSDEP_KEY.get(m, m) for m in imported_modules(['test'])} - run
+    assert declared('exec_depend') == run
+    assert declared('test_depend') == tests
 
 
-@pytest.mark.parametrize("command", ["formation-agent", "formation-agent-group",
-                                     "formation-supervisor", "formation-sim",
-                                     "formation-launch"])
+@pytest.mark.parametrize('command', ['formation-agent', 'formation-agent-group',
+                                     'formation-supervisor', 'formation-sim',
+                                     'formation-launch'])
 def test_every_executable_answers_help_without_starting_anything(tmp_path, ros_env, command):
     """--help prints the usage and exits 0; no node is started and no file is made."""
-    r = subprocess.run([shutil.which(command), "--help"], cwd=tmp_path, env=ros_env,
+    r = subprocess.run([shutil.which(command), '--help'], cwd=tmp_path, env=ros_env,
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stderr
-    assert r.stdout.startswith(f"usage: {command}")
-    assert command in ("formation-sim", "formation-launch") or "--ros-args" in r.stdout
-    assert r.stderr == ""
+    assert r.stdout.startswith(f'usage: {command}')
+    assert command in ('formation-sim', 'formation-launch') or '--ros-args' in r.stdout
+    assert r.stderr == ''
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope='module')
 def colcon_install(tmp_path_factory):
-    colcon = shutil.which("colcon")
-    assert colcon, "colcon is not installed (pip install colcon-common-extensions)"
-    ws = tmp_path_factory.mktemp("ws")
-    src = ws / "src" / "formation_control"
+    colcon = shutil.which('colcon')
+    assert colcon, 'colcon is not installed (pip install colcon-common-extensions)'
+    ws = tmp_path_factory.mktemp('ws')
+    src = ws / 'src' / 'formation_control'
     src.mkdir(parents=True)
     for name in PACKAGE_FILES:
         (shutil.copytree if (ROOT / name).is_dir() else shutil.copy2)(
-            ROOT / name, src / name, **({"ignore": shutil.ignore_patterns("__pycache__")}
+            ROOT / name, src / name, **({'ignore': shutil.ignore_patterns('__pycache__')}
                                         if (ROOT / name).is_dir() else {}))
-    r = subprocess.run([colcon, "build", "--base-paths", "src"], cwd=ws, capture_output=True,
+    r = subprocess.run([colcon, 'build', '--base-paths', 'src'], cwd=ws, capture_output=True,
                        text=True, timeout=300)
     assert r.returncode == 0, r.stdout + r.stderr
-    return ws / "install" / "formation_control"
+    return ws / 'install' / 'formation_control'
 
 
 @pytest.mark.ros
 def test_colcon_installs_executables_launch_config_and_marker(colcon_install):
-    lib = colcon_install / "lib" / "formation_control"
-    for exe in ("agent", "agent_group", "supervisor", "formation-sim", "formation-launch"):
+    lib = colcon_install / 'lib' / 'formation_control'
+    for exe in ('agent', 'agent_group', 'supervisor', 'formation-sim', 'formation-launch'):
         assert os.access(lib / exe, os.X_OK), exe
-    share = colcon_install / "share"
-    assert (share / "ament_index" / "resource_index" / "packages" / "formation_control").exists()
-    assert (share / "formation_control" / "package.xml").exists()
-    assert (share / "formation_control" / "launch" / "formation.launch.py").exists()
-    assert (share / "formation_control" / "config" / "formation.yaml").exists()
+    share = colcon_install / 'share'
+    assert (share / 'ament_index' / 'resource_index' / 'packages' / 'formation_control').exists()
+    assert (share / 'formation_control' / 'package.xml').exists()
+    assert (share / 'formation_control' / 'launch' / 'formation.launch.py').exists()
+    assert (share / 'formation_control' / 'config' / 'formation.yaml').exists()
 
 
 @pytest.mark.ros
-@pytest.mark.parametrize("exe, args, needle", [
-    ("agent", ["--ros-args", "-p", "robot_id:=8"], "robot_id"),
-    ("agent_group", ["--robots", "0:9", "--ros-args", "-p", "num_robots:=8"], "robot_id"),
-    ("supervisor", ["--ros-args", "-p", "num_robots:=1"], "num_robots"),
+@pytest.mark.parametrize('exe, args, needle', [
+    ('agent', ['--ros-args', '-p', 'robot_id:=8'], 'robot_id'),
+    ('agent_group', ['--robots', '0:9', '--ros-args', '-p', 'num_robots:=8'], 'robot_id'),
+    ('supervisor', ['--ros-args', '-p', 'num_robots:=1'], 'num_robots'),
 ])
 def test_installed_executables_run_as_ros2_run_would(colcon_install, ros_env, exe, args, needle):
     """`ros2 run formation_control <exe>` executes lib/formation_control/<exe>."""
-    site = next((colcon_install / "lib").glob("python3*/site-packages"))
-    env = {**ros_env, "PYTHONPATH": f"{site}{os.pathsep}{ros_env.get('PYTHONPATH', '')}",
-           "AMENT_PREFIX_PATH": str(colcon_install)}
-    r = subprocess.run([str(colcon_install / "lib" / "formation_control" / exe), *args],
+    site = next((colcon_install / 'lib').glob('python3*/site-packages'))
+    env = {**ros_env, 'PYTHONPATH': f"{site}{os.pathsep}{ros_env.get('PYTHONPATH', '')}",
+           'AMENT_PREFIX_PATH': str(colcon_install)}
+    r = subprocess.run([str(colcon_install / 'lib' / 'formation_control' / exe), *args],
                        env=env, capture_output=True, text=True, timeout=60)
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
@@ -139,16 +139,16 @@ def _stand_in_launch_modules():
         def perform(self, context):
             return context[self.name]
     mods = {
-        "launch": types.SimpleNamespace(LaunchDescription=lambda actions: actions),
-        "launch.actions": types.SimpleNamespace(
+        'launch': types.SimpleNamespace(LaunchDescription=lambda actions: actions),
+        'launch.actions': types.SimpleNamespace(
             DeclareLaunchArgument=Action, OpaqueFunction=Action, SetEnvironmentVariable=Action,
             EmitEvent=Action, RegisterEventHandler=Action),
-        "launch.event_handlers": types.SimpleNamespace(OnProcessExit=Action),
-        "launch.events": types.SimpleNamespace(Shutdown=Action),
-        "launch.substitutions": types.SimpleNamespace(LaunchConfiguration=LaunchConfiguration),
-        "launch_ros": types.SimpleNamespace(),
-        "launch_ros.actions": types.SimpleNamespace(Node=Action),
-        "ament_index_python.packages": types.SimpleNamespace(
+        'launch.event_handlers': types.SimpleNamespace(OnProcessExit=Action),
+        'launch.events': types.SimpleNamespace(Shutdown=Action),
+        'launch.substitutions': types.SimpleNamespace(LaunchConfiguration=LaunchConfiguration),
+        'launch_ros': types.SimpleNamespace(),
+        'launch_ros.actions': types.SimpleNamespace(Node=Action),
+        'ament_index_python.packages': types.SimpleNamespace(
             get_package_share_directory=lambda pkg: str(ROOT)),
     }
     return mods
@@ -160,49 +160,49 @@ def launch_nodes(monkeypatch, **args):
     for name, mod in _stand_in_launch_modules().items():
         monkeypatch.setitem(sys.modules, name, mod)
     namespace = {}
-    exec(compile((ROOT / "launch" / "formation.launch.py").read_text(), "formation.launch.py",
-                 "exec"), namespace)
-    actions = namespace["generate_launch_description"]()
-    defaults = {a.args[0]: a.kwargs["default_value"] for a in actions
-                if "default_value" in a.kwargs}
-    opaque = [a for a in actions if "function" in a.kwargs][0]
-    built = opaque.kwargs["function"]({**defaults, **args})
-    return [a for a in built if "package" in a.kwargs], actions + built
+    exec(compile((ROOT / 'launch' / 'formation.launch.py').read_text(), 'formation.launch.py',
+                 'exec'), namespace)
+    actions = namespace['generate_launch_description']()
+    defaults = {a.args[0]: a.kwargs['default_value'] for a in actions
+                if 'default_value' in a.kwargs}
+    opaque = [a for a in actions if 'function' in a.kwargs][0]
+    built = opaque.kwargs['function']({**defaults, **args})
+    return [a for a in built if 'package' in a.kwargs], actions + built
 
 
 def test_launch_file_spawns_n_agents_and_the_supervisor(monkeypatch):
-    nodes, actions = launch_nodes(monkeypatch, num_robots="5")
+    nodes, actions = launch_nodes(monkeypatch, num_robots='5')
     assert len(nodes) == 6
-    assert nodes[0].kwargs["executable"] == "supervisor"
+    assert nodes[0].kwargs['executable'] == 'supervisor'
     agents = nodes[1:]
-    assert [n.kwargs["namespace"] for n in agents] == [f"robot_{i}" for i in range(5)]
-    assert all(n.kwargs["executable"] == "agent" for n in agents)
-    assert [n.kwargs["parameters"][2]["robot_id"] for n in agents] == list(range(5))
-    assert all(n.kwargs["parameters"][1]["num_robots"] == 5 for n in nodes)
-    assert any(a.args == ("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST") for a in actions)
+    assert [n.kwargs['namespace'] for n in agents] == [f'robot_{i}' for i in range(5)]
+    assert all(n.kwargs['executable'] == 'agent' for n in agents)
+    assert [n.kwargs['parameters'][2]['robot_id'] for n in agents] == list(range(5))
+    assert all(n.kwargs['parameters'][1]['num_robots'] == 5 for n in nodes)
+    assert any(a.args == ('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST') for a in actions)
 
 
 def test_launch_file_describes_every_argument_and_ends_with_the_supervisor(monkeypatch):
-    nodes, actions = launch_nodes(monkeypatch, num_robots="3")
-    declared = [a for a in actions if "default_value" in a.kwargs]
-    assert len(declared) >= 8 and all(a.kwargs.get("description") for a in declared)
-    handlers = [a.args[0] for a in actions if a.args and hasattr(a.args[0], "kwargs")
-                and "target_action" in a.args[0].kwargs]
-    assert len(handlers) == 1 and handlers[0].kwargs["target_action"] is nodes[0]
-    (emit,) = handlers[0].kwargs["on_exit"]
-    assert "reason" in emit.kwargs["event"].kwargs            # a Shutdown of the whole launch
-    assert nodes[0].kwargs["parameters"][2] == {"out_dir": ""}    # the supervisor's default
+    nodes, actions = launch_nodes(monkeypatch, num_robots='3')
+    declared = [a for a in actions if 'default_value' in a.kwargs]
+    assert len(declared) >= 8 and all(a.kwargs.get('description') for a in declared)
+    handlers = [a.args[0] for a in actions if a.args and hasattr(a.args[0], 'kwargs')
+                and 'target_action' in a.args[0].kwargs]
+    assert len(handlers) == 1 and handlers[0].kwargs['target_action'] is nodes[0]
+    (emit,) = handlers[0].kwargs['on_exit']
+    assert 'reason' in emit.kwargs['event'].kwargs            # a Shutdown of the whole launch
+    assert nodes[0].kwargs['parameters'][2] == {'out_dir': ''}    # the supervisor's default
 
 
 def test_launch_file_groups_agents_per_process_as_the_launcher_does(monkeypatch):
     """The same processes as formation-launch --agents-per-process 2 (team_layout): a
     robot left alone is an agent process."""
     from formation_control.ros.team_layout import agent_units
-    nodes, _ = launch_nodes(monkeypatch, num_robots="5", agents_per_process="2")
+    nodes, _ = launch_nodes(monkeypatch, num_robots='5', agents_per_process='2')
     groups = nodes[1:]
-    assert [n.kwargs["executable"] for n in groups] == ["agent_group", "agent_group", "agent"]
-    assert [n.kwargs["arguments"] for n in groups[:2]] == [["--robots", "0:2"],
-                                                           ["--robots", "2:4"]]
-    assert groups[2].kwargs["parameters"][2]["robot_id"] == 4
+    assert [n.kwargs['executable'] for n in groups] == ['agent_group', 'agent_group', 'agent']
+    assert [n.kwargs['arguments'] for n in groups[:2]] == [['--robots', '0:2'],
+                                                           ['--robots', '2:4']]
+    assert groups[2].kwargs['parameters'][2]['robot_id'] == 4
     assert [len(ids) for ids in agent_units(5, 2).values()] == [2, 2, 1]
-    assert all(n.kwargs["parameters"][1]["num_robots"] == 5 for n in groups)
+    assert all(n.kwargs['parameters'][1]['num_robots'] == 5 for n in groups)

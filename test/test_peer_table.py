@@ -1,10 +1,9 @@
 """The peer table an agent process senses from (pure: no ROS)."""
-import numpy as np
-import pytest
-from hypothesis import given, settings, strategies as st
-
 from formation_control.core.neighbours import sense
 from formation_control.core.peer_table import PeerTable
+from hypothesis import given, settings, strategies as st
+import numpy as np
+import pytest
 
 S = 1_000_000_000       # one second in ns
 
@@ -89,7 +88,7 @@ def test_a_delayed_pose_counts_as_heard_only_after_the_delay():
     assert table.poses[1, 0] == 1.0
 
 
-@pytest.mark.parametrize("fraction", [0.0, 0.2, 1.0])
+@pytest.mark.parametrize('fraction', [0.0, 0.2, 1.0])
 def test_the_drop_fraction_of_pose_messages_is_lost(fraction):
     table = PeerTable(2, timeout=1e-9, drop_fraction=fraction, seed=3)
     kept = 0

@@ -1,12 +1,11 @@
 """Potentials (SPEC S2) against closed forms, quadrature and finite differences."""
-import numpy as np
-import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
-from scipy.integrate import quad
-
 from formation_control.core import potentials as pot
 from formation_control.core.neighbours import sense
+from hypothesis import given, settings
+from hypothesis import strategies as st
+import numpy as np
+import pytest
+from scipy.integrate import quad
 
 A, B = 1.0, 1.5
 SA, SB = A * A / 2, B * B / 2
@@ -27,8 +26,8 @@ def test_bump_p2_matches_closed_form(s):
     assert pot.bump(s, A, B, 2) == pytest.approx(h_closed_p2(s), abs=1e-12)
 
 
-@pytest.mark.parametrize("p", [2, 3, 5])
-@pytest.mark.parametrize("s", [0.6, 0.8, 1.0])
+@pytest.mark.parametrize('p', [2, 3, 5])
+@pytest.mark.parametrize('s', [0.6, 0.8, 1.0])
 def test_bump_matches_quadrature_of_eq6(p, s):
     f = lambda v: max(v - SA, 0) ** p * max(SB - v, 0) ** p  # noqa: E731
     expected = 1 - quad(f, SA, s)[0] / quad(f, SA, SB)[0]
@@ -45,8 +44,8 @@ def test_bump_derivative_is_finite_difference(s, p):
 def test_bump_derivative_p2_closed_form():
     s = np.linspace(SA, SB, 50)
     t = (s - SA) / (SB - SA)
-    np.testing.assert_allclose(pot.bump_derivative(s, A, B, 2), -30 * t ** 2 * (1 - t) ** 2 / (SB - SA),
-                               atol=1e-12)
+    np.testing.assert_allclose(pot.bump_derivative(s, A, B, 2),
+                               -30 * t ** 2 * (1 - t) ** 2 / (SB - SA), atol=1e-12)
 
 
 @given(st.floats(0.0, SA), st.floats(SB, 100.0), st.integers(2, 8))
@@ -66,7 +65,8 @@ def test_collision_derivative_is_finite_difference(s, s_f, p):
 def test_collision_closed_form_and_limits():
     s_f = 50.0
     s = np.array([0.3, 0.7, 1.0])
-    np.testing.assert_allclose(pot.collision(s, s_f, A, B), (1 / s - 1 / s_f) ** 2 * h_closed_p2(s))
+    np.testing.assert_allclose(pot.collision(s, s_f, A, B),
+                               (1 / s - 1 / s_f) ** 2 * h_closed_p2(s))
     assert pot.collision(1e-8, s_f, A, B) > 1e14            # -> infinity as distance -> 0
     assert pot.collision(s_f, s_f, A, B) == 0.0              # zero at the desired distance
     assert pot.collision(SB + 0.1, np.inf, A, B) == 0.0      # and beyond b

@@ -7,16 +7,15 @@ import subprocess
 import sys
 import time
 
+from geometry_msgs.msg import Pose2D
 import numpy as np
 import pytest
+from ros_harness import agent, Probe, processes_in_domain, stop
 import yaml
-from geometry_msgs.msg import Pose2D
-
-from ros_harness import Probe, agent, processes_in_domain, stop
 
 pytestmark = pytest.mark.ros     # real ROS 2 processes
 
-LAUNCH = shutil.which("formation-launch")
+LAUNCH = shutil.which('formation-launch')
 
 
 @pytest.fixture
@@ -32,104 +31,104 @@ def agent_output(proc):
 
 
 # -- bad input --------------------------------------------------------------------------
-@pytest.mark.parametrize("args, needle", [
-    (["-p", "sensing_radius:=0.0"], "'sensing_radius'"),
-    (["-p", "bump_a:=1.5", "-p", "bump_b:=1.5"], "'bump_a'"),
-    (["-p", "bump_p:=1"], "'bump_p'"),
-    (["-p", "rate_hz:=0.0"], "'rate_hz'"),
-    (["-p", "robot_id:=8"], "'robot_id'"),
-    (["-p", "controller:=magic"], "'controller'"),
-    (["-p", "initial_pose:=[1.0,2.0]"], "'initial_pose'"),
-    (["-p", "bump_p:=2.5"], "'bump_p'"),
+@pytest.mark.parametrize('args, needle', [
+    (['-p', 'sensing_radius:=0.0'], "'sensing_radius'"),
+    (['-p', 'bump_a:=1.5', '-p', 'bump_b:=1.5'], "'bump_a'"),
+    (['-p', 'bump_p:=1'], "'bump_p'"),
+    (['-p', 'rate_hz:=0.0'], "'rate_hz'"),
+    (['-p', 'robot_id:=8'], "'robot_id'"),
+    (['-p', 'controller:=magic'], "'controller'"),
+    (['-p', 'initial_pose:=[1.0,2.0]'], "'initial_pose'"),
+    (['-p', 'bump_p:=2.5'], "'bump_p'"),
 ])
 def test_a_bad_parameter_stops_the_node_with_one_line(ros_env, args, needle):
-    r = subprocess.run([sys.executable, "-m", "formation_control.ros.agent_node", "--ros-args", *args],
-                       env=ros_env, capture_output=True, text=True, timeout=60)
+    r = subprocess.run([sys.executable, '-m', 'formation_control.ros.agent_node', '--ros-args',
+                        *args], env=ros_env, capture_output=True, text=True, timeout=60)
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and needle in lines[0] and "allowed" in lines[0], r.stderr
+    assert len(lines) == 1 and needle in lines[0] and 'allowed' in lines[0], r.stderr
 
 
-@pytest.mark.parametrize("config, needle", [
-    ("/**:\n  ros__parameters:\n    gain_c: [1, 2\n", "malformed YAML"),
-    ("/**:\n  ros__parameters:\n    formation: poses\n    formation_poses: [0.0, 0.0, 0.0]\n",
-     "formation_poses"),
-    ("/**:\n  ros__parameters:\n    sensing_radius: -1.0\n", "sensing_radius"),
+@pytest.mark.parametrize('config, needle', [
+    ('/**:\n  ros__parameters:\n    gain_c: [1, 2\n', 'malformed YAML'),
+    ('/**:\n  ros__parameters:\n    formation: poses\n    formation_poses: [0.0, 0.0, 0.0]\n',
+     'formation_poses'),
+    ('/**:\n  ros__parameters:\n    sensing_radius: -1.0\n', 'sensing_radius'),
     # 40 agent processes and the supervisor: more than LOCALHOST discovery finds (SPEC S7)
-    ("/**:\n  ros__parameters:\n    num_robots: 40\n", "allowed --agents-per-process >= 2"),
+    ('/**:\n  ros__parameters:\n    num_robots: 40\n', 'allowed --agents-per-process >= 2'),
 ])
 def test_the_launcher_checks_the_configuration_before_starting_anything(tmp_path, ros_env,
                                                                         config, needle):
-    path = tmp_path / "bad.yaml"
+    path = tmp_path / 'bad.yaml'
     path.write_text(config)
-    r = subprocess.run([LAUNCH, "--config", str(path), "--out", str(tmp_path / "run")],
+    r = subprocess.run([LAUNCH, '--config', str(path), '--out', str(tmp_path / 'run')],
                        env=ros_env, capture_output=True, text=True, timeout=60)
     assert r.returncode == 2
     assert needle in r.stderr and len(r.stderr.strip().splitlines()) == 1
-    assert not (tmp_path / "run").exists()
-    assert processes_in_domain(ros_env["ROS_DOMAIN_ID"]) == {}
+    assert not (tmp_path / 'run').exists()
+    assert processes_in_domain(ros_env['ROS_DOMAIN_ID']) == {}
 
 
 def test_bad_neighbour_poses_are_ignored_counted_and_the_last_good_one_kept(ros_env, probe):
-    probe.record("/robot_0/pose")
-    goal = probe.publisher("/robot_0/goal", latched=True)
-    fake = probe.publisher("/robot_1/pose")
+    probe.record('/robot_0/pose')
+    goal = probe.publisher('/robot_0/goal', latched=True)
+    fake = probe.publisher('/robot_1/pose')
     proc = agent(ros_env, 0, 2, [0.0, 0.0, 0.0])
     try:
-        assert probe.wait_for(lambda: probe.messages("/robot_0/pose"), 20)
+        assert probe.wait_for(lambda: probe.messages('/robot_0/pose'), 20)
         for _ in range(10):
             fake.publish(Pose2D(x=2.5, y=0.4, theta=0.0))
             time.sleep(0.05)
         goal.publish(Pose2D(x=8.0, y=0.0, theta=0.0))
-        garbage = [Pose2D(x=float("nan"), y=0.0, theta=0.0), Pose2D(x=0.0, y=float("inf")),
+        garbage = [Pose2D(x=float('nan'), y=0.0, theta=0.0), Pose2D(x=0.0, y=float('inf')),
                    Pose2D(x=2e6, y=0.0, theta=0.0)]
         start = time.monotonic()
         while time.monotonic() - start < 6.0:
             fake.publish(garbage[int((time.monotonic() - start) * 10) % 3])
             time.sleep(0.02)
-        assert proc.poll() is None, "the agent died on a bad message"
-        path = np.array([[m.x, m.y] for _, m in probe.messages("/robot_0/pose")])
+        assert proc.poll() is None, 'the agent died on a bad message'
+        path = np.array([[m.x, m.y] for _, m in probe.messages('/robot_0/pose')])
     finally:
         out = agent_output(proc)
-    warnings = [line for line in out.splitlines() if "ignored" in line]
+    warnings = [line for line in out.splitlines() if 'ignored' in line]
     assert 1 <= len(warnings) <= 8, warnings          # at most about once a second for 6 s
-    assert "ignored so far" in warnings[-1]
+    assert 'ignored so far' in warnings[-1]
     # the last good view, (2.5, 0.4), is still an obstacle: the agent went round it
     assert np.hypot(path[:, 0] - 2.5, path[:, 1] - 0.4).min() >= 0.1
     assert np.abs(path[:, 1]).max() > 0.1
 
 
 def test_a_non_finite_goal_is_rejected_and_the_previous_goal_stays(ros_env, probe):
-    probe.record("/robot_0/pose")
-    goal = probe.publisher("/robot_0/goal", latched=True)
+    probe.record('/robot_0/pose')
+    goal = probe.publisher('/robot_0/goal', latched=True)
     proc = agent(ros_env, 0, 2, [0.0, 0.0, 0.0])
     try:
-        assert probe.wait_for(lambda: probe.messages("/robot_0/pose"), 20)
+        assert probe.wait_for(lambda: probe.messages('/robot_0/pose'), 20)
         goal.publish(Pose2D(x=8.0, y=0.0, theta=0.0))
         time.sleep(1.0)
-        goal.publish(Pose2D(x=float("nan"), y=1.0, theta=0.0))
+        goal.publish(Pose2D(x=float('nan'), y=1.0, theta=0.0))
 
         def arrived():
-            m = probe.messages("/robot_0/pose")[-1][1]
+            m = probe.messages('/robot_0/pose')[-1][1]
             return np.hypot(m.x - 8.0, m.y) < 0.01
-        assert probe.wait_for(arrived, 25), probe.messages("/robot_0/pose")[-1]
+        assert probe.wait_for(arrived, 25), probe.messages('/robot_0/pose')[-1]
     finally:
         out = agent_output(proc)
-    assert "rejected" in out and "keeping the previous goal" in out
+    assert 'rejected' in out and 'keeping the previous goal' in out
 
 
 def test_two_agents_with_one_robot_id_are_reported(tmp_path, ros_env):
-    params = ["-p", "num_robots:=2", "-p", f"out_dir:={tmp_path / 'run'}", "-p", "duration:=60.0"]
-    sup = subprocess.Popen([sys.executable, "-m", "formation_control.ros.supervisor_node",
-                            "--ros-args", *params], env=ros_env, stdout=subprocess.PIPE,
+    params = ['-p', 'num_robots:=2', '-p', f"out_dir:={tmp_path / 'run'}", '-p', 'duration:=60.0']
+    sup = subprocess.Popen([sys.executable, '-m', 'formation_control.ros.supervisor_node',
+                            '--ros-args', *params], env=ros_env, stdout=subprocess.PIPE,
                            stderr=subprocess.STDOUT, text=True)
     twins = [agent(ros_env, 0, 2, [x, 0.0, 0.0]) for x in (-3.0, 3.0)]
     try:
-        status = tmp_path / "run" / "status.json"
+        status = tmp_path / 'run' / 'status.json'
 
         def reported():
             try:
-                return json.loads(status.read_text())["duplicate_ids"] == [0]
+                return json.loads(status.read_text())['duplicate_ids'] == [0]
             except (OSError, ValueError, KeyError):
                 return False
         deadline = time.monotonic() + 30
@@ -138,12 +137,12 @@ def test_two_agents_with_one_robot_id_are_reported(tmp_path, ros_env):
         assert reported()
     finally:
         stop(sup, *twins)
-    assert "duplicate robot_id 0" in sup.stdout.read()
+    assert 'duplicate robot_id 0' in sup.stdout.read()
 
 
 # -- faults -----------------------------------------------------------------------------
 def launch(env, out, *args):
-    return subprocess.Popen([LAUNCH, "--out", str(out), *args], env=env, stdout=subprocess.PIPE,
+    return subprocess.Popen([LAUNCH, '--out', str(out), *args], env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
 
 
@@ -151,7 +150,7 @@ def wait_status(folder, predicate, timeout):
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         try:
-            s = json.loads((folder / "status.json").read_text())
+            s = json.loads((folder / 'status.json').read_text())
             if predicate(s):
                 return s
         except (OSError, ValueError):
@@ -162,103 +161,103 @@ def wait_status(folder, predicate, timeout):
 
 def agent_pid(domain, robot_id):
     for pid, (argv, _) in processes_in_domain(domain).items():
-        if f"robot_id:={robot_id}" in argv:
+        if f'robot_id:={robot_id}' in argv:
             return pid
     return None
 
 
 def test_a_killed_agent_is_reported_lost_and_the_launcher_fails(tmp_path, ros_env):
-    out = tmp_path / "run"
-    proc = launch(ros_env, out, "--num-robots", "3", "--duration", "12")
+    out = tmp_path / 'run'
+    proc = launch(ros_env, out, '--num-robots', '3', '--duration', '12')
     try:
-        assert wait_status(out, lambda s: s["started"] and s["t"] > 2.0, 60)
-        victim = agent_pid(ros_env["ROS_DOMAIN_ID"], 1)
+        assert wait_status(out, lambda s: s['started'] and s['t'] > 2.0, 60)
+        victim = agent_pid(ros_env['ROS_DOMAIN_ID'], 1)
         os.kill(victim, signal.SIGKILL)
         killed = time.monotonic()
-        lost = wait_status(out, lambda s: s["lost"] == [1], 10)
+        lost = wait_status(out, lambda s: s['lost'] == [1], 10)
         assert lost is not None and time.monotonic() - killed < 1.6
         text, _ = proc.communicate(timeout=90)
     finally:
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 1
-    assert "robot 1 lost" in text and "agent_1 was lost" in text
-    summary = json.loads((out / "summary.json").read_text())
-    assert summary["lost_robots"] == [1] and summary["collisions"] == 0
+    assert 'robot 1 lost' in text and 'agent_1 was lost' in text
+    summary = json.loads((out / 'summary.json').read_text())
+    assert summary['lost_robots'] == [1] and summary['collisions'] == 0
 
 
 def test_with_restart_a_killed_agent_rejoins_and_the_team_converges(tmp_path, ros_env):
-    out = tmp_path / "run"
-    proc = launch(ros_env, out, "--num-robots", "3", "--duration", "40", "--restart")
+    out = tmp_path / 'run'
+    proc = launch(ros_env, out, '--num-robots', '3', '--duration', '40', '--restart')
     try:
-        assert wait_status(out, lambda s: s["started"] and s["t"] > 4.0, 60)
-        os.kill(agent_pid(ros_env["ROS_DOMAIN_ID"], 2), signal.SIGKILL)
+        assert wait_status(out, lambda s: s['started'] and s['t'] > 4.0, 60)
+        os.kill(agent_pid(ros_env['ROS_DOMAIN_ID'], 2), signal.SIGKILL)
         text, _ = proc.communicate(timeout=120)
     finally:
         if proc.poll() is None:
             proc.kill()
-    assert "restarting agent_2" in text
+    assert 'restarting agent_2' in text
     assert proc.returncode == 0, text
-    summary = json.loads((out / "summary.json").read_text())
-    assert summary["converged"] and summary["collisions"] == 0
+    summary = json.loads((out / 'summary.json').read_text())
+    assert summary['converged'] and summary['collisions'] == 0
 
 
 def test_sigterm_to_the_launcher_stops_cleanly_and_leaves_no_process(tmp_path, ros_env):
-    out = tmp_path / "run"
-    proc = launch(ros_env, out, "--num-robots", "3", "--duration", "60")
+    out = tmp_path / 'run'
+    proc = launch(ros_env, out, '--num-robots', '3', '--duration', '60')
     try:
-        assert wait_status(out, lambda s: s["started"] and s["t"] > 2.0, 60)
-        children = processes_in_domain(ros_env["ROS_DOMAIN_ID"])
+        assert wait_status(out, lambda s: s['started'] and s['t'] > 2.0, 60)
+        children = processes_in_domain(ros_env['ROS_DOMAIN_ID'])
         assert len(children) >= 4                       # the launcher, supervisor, 3 agents
         for argv, env in children.values():            # network confinement of every child
-            assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
-            assert env["ROS_DOMAIN_ID"] == ros_env["ROS_DOMAIN_ID"]
+            assert env['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST'
+            assert env['ROS_DOMAIN_ID'] == ros_env['ROS_DOMAIN_ID']
         proc.send_signal(signal.SIGTERM)
         text, _ = proc.communicate(timeout=30)
     finally:
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 0, text
-    assert "stop requested" in text
-    assert (out / "summary.json").exists()
-    assert processes_in_domain(ros_env["ROS_DOMAIN_ID"]) == {}
-    rows = (out / "goal_errors.csv").read_text().splitlines()
-    assert len(rows) > 5 and all(len(r.split(",")) == len(rows[0].split(",")) for r in rows)
+    assert 'stop requested' in text
+    assert (out / 'summary.json').exists()
+    assert processes_in_domain(ros_env['ROS_DOMAIN_ID']) == {}
+    rows = (out / 'goal_errors.csv').read_text().splitlines()
+    assert len(rows) > 5 and all(len(r.split(',')) == len(rows[0].split(',')) for r in rows)
 
 
 def test_a_killed_supervisor_loses_no_record_and_a_new_one_records_anew(tmp_path, ros_env, probe):
-    folder = tmp_path / "run"
-    sup_args = [sys.executable, "-m", "formation_control.ros.supervisor_node", "--ros-args",
-                "-p", "num_robots:=2", "-p", f"out_dir:={folder}", "-p", "duration:=60.0",
-                "-p", "formation:=poses", "-p", "formation_poses:=[4.0,0.0,0.0,-4.0,0.0,3.14159]"]
-    probe.record("/robot_0/pose")
+    folder = tmp_path / 'run'
+    sup_args = [sys.executable, '-m', 'formation_control.ros.supervisor_node', '--ros-args',
+                '-p', 'num_robots:=2', '-p', f'out_dir:={folder}', '-p', 'duration:=60.0',
+                '-p', 'formation:=poses', '-p', 'formation_poses:=[4.0,0.0,0.0,-4.0,0.0,3.14159]']
+    probe.record('/robot_0/pose')
     agents = [agent(ros_env, 0, 2, [0.0, 1.0, 0.0]), agent(ros_env, 1, 2, [0.0, -1.0, 3.14159])]
     sup = subprocess.Popen(sup_args, env=ros_env, stdout=subprocess.DEVNULL,
                            stderr=subprocess.DEVNULL)
     try:
-        assert wait_status(folder, lambda s: s["started"] and s["t"] > 2.0, 60)
+        assert wait_status(folder, lambda s: s['started'] and s['t'] > 2.0, 60)
         sup.kill()
         sup.wait()
-        rows = (folder / "goal_errors.csv").read_text().splitlines()
-        assert len(rows) > 20 and all(len(r.split(",")) == 5 for r in rows)
+        rows = (folder / 'goal_errors.csv').read_text().splitlines()
+        assert len(rows) > 20 and all(len(r.split(',')) == 5 for r in rows)
 
         def arrived():
-            m = probe.messages("/robot_0/pose")[-1][1]
+            m = probe.messages('/robot_0/pose')[-1][1]
             return np.hypot(m.x - 4.0, m.y) < 0.05
-        assert probe.wait_for(arrived, 40), "robot 0 stopped when the supervisor died"
+        assert probe.wait_for(arrived, 40), 'robot 0 stopped when the supervisor died'
         again = subprocess.Popen(sup_args, env=ros_env, stdout=subprocess.DEVNULL,
                                  stderr=subprocess.DEVNULL)
         try:
-            second = tmp_path / "run.2"
-            assert wait_status(second, lambda s: s["started"], 60)
+            second = tmp_path / 'run.2'
+            assert wait_status(second, lambda s: s['started'], 60)
         finally:
             stop(again)
-        assert (folder / "goal_errors.csv").read_text().splitlines()[:len(rows)] == rows
+        assert (folder / 'goal_errors.csv').read_text().splitlines()[:len(rows)] == rows
         # the old run's bag was rebuilt from its complete parts: at most the last 2 s lost
         from rosbags.highlevel import AnyReader
-        with AnyReader([folder / "bag"]) as reader:
-            stamps = [t for c, t, _ in reader.messages() if c.topic == "/robot_0/pose"]
-        recorded_s = float(rows[-1].split(",")[0])
+        with AnyReader([folder / 'bag']) as reader:
+            stamps = [t for c, t, _ in reader.messages() if c.topic == '/robot_0/pose']
+        recorded_s = float(rows[-1].split(',')[0])
         assert (stamps[-1] - stamps[0]) * 1e-9 > recorded_s - 2.5
     finally:
         stop(*agents)
@@ -268,29 +267,29 @@ def test_a_killed_supervisor_loses_no_record_and_a_new_one_records_anew(tmp_path
 
 def test_with_message_loss_and_delay_the_paper_scenario_still_converges(tmp_path, ros_env):
     """20 % of the neighbour poses dropped and the rest 50 ms late, in every agent."""
-    cfg = tmp_path / "lossy.yaml"
-    cfg.write_text(yaml.safe_dump({"/**": {"ros__parameters": {
-        "debug_drop_fraction": 0.2, "debug_delay": 0.05}}}))
-    out = tmp_path / "run"
-    proc = launch(ros_env, out, "--config", str(cfg), "--num-robots", "8", "--seed", "0",
-                  "--duration", "45")
+    cfg = tmp_path / 'lossy.yaml'
+    cfg.write_text(yaml.safe_dump({'/**': {'ros__parameters': {
+        'debug_drop_fraction': 0.2, 'debug_delay': 0.05}}}))
+    out = tmp_path / 'run'
+    proc = launch(ros_env, out, '--config', str(cfg), '--num-robots', '8', '--seed', '0',
+                  '--duration', '45')
     text, _ = proc.communicate(timeout=200)
-    summary = json.loads((out / "summary.json").read_text())
+    summary = json.loads((out / 'summary.json').read_text())
     assert proc.returncode == 0, text
-    assert summary["converged"] and summary["collisions"] == 0
-    assert "debug_drop_fraction: 0.2" in (out / "params.yaml").read_text()
+    assert summary['converged'] and summary['collisions'] == 0
+    assert 'debug_drop_fraction: 0.2' in (out / 'params.yaml').read_text()
 
 
 def test_a_killed_launcher_takes_its_children_with_it(tmp_path, ros_env):
     """Even SIGKILL, which the launcher cannot catch, leaves no orphan: each child asked the
     kernel for SIGTERM when its parent dies."""
-    out = tmp_path / "run"
-    proc = launch(ros_env, out, "--num-robots", "2", "--duration", "60")
-    assert wait_status(out, lambda s: s["started"], 60)
-    assert len(processes_in_domain(ros_env["ROS_DOMAIN_ID"])) >= 3
+    out = tmp_path / 'run'
+    proc = launch(ros_env, out, '--num-robots', '2', '--duration', '60')
+    assert wait_status(out, lambda s: s['started'], 60)
+    assert len(processes_in_domain(ros_env['ROS_DOMAIN_ID'])) >= 3
     proc.kill()
     proc.wait()
     deadline = time.monotonic() + 10
-    while processes_in_domain(ros_env["ROS_DOMAIN_ID"]) and time.monotonic() < deadline:
+    while processes_in_domain(ros_env['ROS_DOMAIN_ID']) and time.monotonic() < deadline:
         time.sleep(0.2)
-    assert processes_in_domain(ros_env["ROS_DOMAIN_ID"]) == {}
+    assert processes_in_domain(ros_env['ROS_DOMAIN_ID']) == {}

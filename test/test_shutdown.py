@@ -11,29 +11,28 @@ import subprocess
 import time
 
 import pytest
-
-import run_folder
 from ros_harness import processes_in_domain
+import run_folder
 
 pytestmark = pytest.mark.ros     # real ROS 2 processes
 
-LAUNCH = shutil.which("formation-launch")
+LAUNCH = shutil.which('formation-launch')
 
 
 def started(proc, timeout=60):
     """Wait for the launcher's first line (the run folder exists from then on)."""
     line = proc.stdout.readline()
-    assert line.startswith("formation-launch:"), line
+    assert line.startswith('formation-launch:'), line
     return line
 
 
-@pytest.mark.parametrize("sig, seed", [(signal.SIGINT, 1), (signal.SIGTERM, 2)])
+@pytest.mark.parametrize('sig, seed', [(signal.SIGINT, 1), (signal.SIGTERM, 2)])
 def test_a_signal_to_the_launchers_process_group_loses_no_record(tmp_path, ros_env, sig, seed):
     """The signal reaches the launcher and every child at once, at a random moment from the
     start to mid-run; every run folder is complete and clean."""
     delay = random.Random(seed).uniform(0.5, 12.0)
-    out = tmp_path / "run"
-    proc = subprocess.Popen([LAUNCH, "--num-robots", "3", "--duration", "40", "--out", str(out)],
+    out = tmp_path / 'run'
+    proc = subprocess.Popen([LAUNCH, '--num-robots', '3', '--duration', '40', '--out', str(out)],
                             env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, start_new_session=True)
     try:
@@ -46,20 +45,20 @@ def test_a_signal_to_the_launchers_process_group_loses_no_record(tmp_path, ros_e
             os.killpg(proc.pid, signal.SIGKILL)
     assert proc.returncode == 0, text
     assert run_folder.check(out, [text]) == [], (delay, text)
-    assert json.loads((out / "summary.json").read_text())["end"] == f"stopped by {sig.name}"
-    assert processes_in_domain(ros_env["ROS_DOMAIN_ID"]) == {}
+    assert json.loads((out / 'summary.json').read_text())['end'] == f'stopped by {sig.name}'
+    assert processes_in_domain(ros_env['ROS_DOMAIN_ID']) == {}
 
 
-def test_a_signal_to_the_process_group_of_a_launch_files_nodes_loses_no_record(tmp_path,
-                                                                                  ros_env):
+def test_a_signal_to_the_process_group_of_a_launch_files_nodes_loses_no_record(
+        tmp_path, ros_env):
     """The supervisor and two agents as `ros2 launch` starts them (the installed node
     executables, one process group): SIGINT to the group mid-run."""
-    out = tmp_path / "run"
-    common = ["-p", "num_robots:=2", "-p", "duration:=60.0"]
-    commands = [["formation-supervisor", "--ros-args", "-r", "__node:=supervisor", *common,
-                 "-p", f"out_dir:={out}"]]
-    commands += [["formation-agent", "--ros-args", "-r", f"__ns:=/robot_{i}", *common,
-                  "-p", f"robot_id:={i}"] for i in range(2)]
+    out = tmp_path / 'run'
+    common = ['-p', 'num_robots:=2', '-p', 'duration:=60.0']
+    commands = [['formation-supervisor', '--ros-args', '-r', '__node:=supervisor', *common,
+                 '-p', f'out_dir:={out}']]
+    commands += [['formation-agent', '--ros-args', '-r', f'__ns:=/robot_{i}', *common,
+                  '-p', f'robot_id:={i}'] for i in range(2)]
     procs = []
     try:
         for argv in commands:
@@ -68,7 +67,7 @@ def test_a_signal_to_the_process_group_of_a_launch_files_nodes_loses_no_record(t
                 stderr=subprocess.STDOUT, text=True,
                 process_group=procs[0].pid if procs else 0))
         deadline = time.monotonic() + 60
-        while time.monotonic() < deadline and not (out / "status.json").exists():
+        while time.monotonic() < deadline and not (out / 'status.json').exists():
             time.sleep(0.1)
         time.sleep(random.Random(3).uniform(2.0, 8.0))
         os.killpg(procs[0].pid, signal.SIGINT)
@@ -79,24 +78,24 @@ def test_a_signal_to_the_process_group_of_a_launch_files_nodes_loses_no_record(t
                 p.kill()
     assert [p.returncode for p in procs] == [0, 0, 0], outputs
     assert run_folder.check(out, outputs) == [], outputs
-    assert "stopped by SIGINT" in outputs[0].strip().splitlines()[-1]    # the verdict last
+    assert 'stopped by SIGINT' in outputs[0].strip().splitlines()[-1]    # the verdict last
 
 
 def test_a_killed_supervisor_leaves_the_launcher_to_complete_its_records(tmp_path, ros_env):
     """SIGKILL of the supervisor alone: the launcher merges the bag's complete parts (it ends
     at most one 2 s part before the kill), writes summary.json from the CSVs, marked as
     such, says so, and exits 1."""
-    out = tmp_path / "run"
-    proc = subprocess.Popen([LAUNCH, "--num-robots", "3", "--duration", "40", "--out", str(out)],
+    out = tmp_path / 'run'
+    proc = subprocess.Popen([LAUNCH, '--num-robots', '3', '--duration', '40', '--out', str(out)],
                             env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, start_new_session=True)
     try:
         started(proc)
         deadline = time.monotonic() + 60
-        while time.monotonic() < deadline and not (out / "bag.parts" / "part_00002").exists():
+        while time.monotonic() < deadline and not (out / 'bag.parts' / 'part_00002').exists():
             time.sleep(0.1)
-        sup = [pid for pid, (argv, _) in processes_in_domain(ros_env["ROS_DOMAIN_ID"]).items()
-               if "formation_control.ros.supervisor_node" in argv]
+        sup = [pid for pid, (argv, _) in processes_in_domain(ros_env['ROS_DOMAIN_ID']).items()
+               if 'formation_control.ros.supervisor_node' in argv]
         assert len(sup) == 1
         os.kill(sup[0], signal.SIGKILL)
         killed_ns = time.time_ns()
@@ -105,13 +104,13 @@ def test_a_killed_supervisor_leaves_the_launcher_to_complete_its_records(tmp_pat
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
     assert proc.returncode == 1, text
-    assert "bag rebuilt from its complete parts" in text and "written from the CSVs" in text
-    assert "the supervisor exited with status -9" in text
-    summary = json.loads((out / "summary.json").read_text())
-    assert summary["written_by"].startswith("formation-launch") and summary["started"]
-    problems = [p for p in run_folder.check(out, [text]) if not p.startswith("supervisor.log")]
+    assert 'bag rebuilt from its complete parts' in text and 'written from the CSVs' in text
+    assert 'the supervisor exited with status -9' in text
+    summary = json.loads((out / 'summary.json').read_text())
+    assert summary['written_by'].startswith('formation-launch') and summary['started']
+    problems = [p for p in run_folder.check(out, [text]) if not p.startswith('supervisor.log')]
     assert problems == [], text
-    messages, _ = run_folder.bag_messages(out / "bag")
+    messages, _ = run_folder.bag_messages(out / 'bag')
     last = max(t for topic in messages.values() for t, _ in topic)
     assert killed_ns - last < 2.5e9
-    assert processes_in_domain(ros_env["ROS_DOMAIN_ID"]) == {}
+    assert processes_in_domain(ros_env['ROS_DOMAIN_ID']) == {}

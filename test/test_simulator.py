@@ -4,128 +4,127 @@ import json
 import shutil
 import subprocess
 
+from formation_control.core import params
+from formation_control.core.metrics import Metrics
+from formation_control.sim import simulator
+from formation_control.sim.recording import read_trajectory
 import numpy as np
 import pytest
 
-from formation_control.core import params
-from formation_control.sim import simulator
-from formation_control.core.metrics import Metrics
-from formation_control.sim.recording import read_trajectory
-
-EXE = shutil.which("formation-sim")
+EXE = shutil.which('formation-sim')
 
 
 def sim(*args, cwd=None):
-    assert EXE, "formation-sim is not on PATH: install the package (pip install .)"
+    assert EXE, 'formation-sim is not on PATH: install the package (pip install .)'
     return subprocess.run([EXE, *args], capture_output=True, text=True, timeout=300, cwd=cwd)
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope='module')
 def pose_run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("pose")
-    r = sim("--controller", "pose", "--seed", "2", "--duration", "40", "--out", str(out))
+    out = tmp_path_factory.mktemp('pose')
+    r = sim('--controller', 'pose', '--seed', '2', '--duration', '40', '--out', str(out))
     assert r.returncode == 0, r.stderr
     return out, r
 
 
 def test_run_writes_trajectory_summary_and_figures(pose_run):
     out, r = pose_run
-    summary = json.loads((out / "summary.json").read_text())
-    for key in ("converged", "t_conv", "min_separation", "max_position_error",
-                "max_heading_error_deg", "max_abs_v", "max_abs_omega", "max_abs_phi",
-                "controller", "seed", "num_robots"):
+    summary = json.loads((out / 'summary.json').read_text())
+    for key in ('converged', 't_conv', 'min_separation', 'max_position_error',
+                'max_heading_error_deg', 'max_abs_v', 'max_abs_omega', 'max_abs_phi',
+                'controller', 'seed', 'num_robots'):
         assert key in summary
-    assert summary["controller"] == "pose" and summary["seed"] == 2 and summary["num_robots"] == 8
-    for fig in ("fig2_trajectories.png", "fig3_inter_robot_distances.png",
-                "fig4_goal_distances.png"):
-        assert (out / fig).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert "pose: 1/1 converged" in r.stdout or "pose: 0/1 converged" in r.stdout
-    assert "t =" in r.stderr                                   # progress lines
+    assert summary['controller'] == 'pose' and summary['seed'] == 2 and summary['num_robots'] == 8
+    for fig in ('fig2_trajectories.png', 'fig3_inter_robot_distances.png',
+                'fig4_goal_distances.png'):
+        assert (out / fig).read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+    assert 'pose: 1/1 converged' in r.stdout or 'pose: 0/1 converged' in r.stdout
+    assert 't =' in r.stderr                                   # progress lines
 
 
 def test_summary_is_recomputed_from_the_trajectory(pose_run):
     out, _ = pose_run
-    with open(out / "trajectory.csv") as fh:
-        assert next(csv.reader(fh)) == ["t", "robot", "x", "y", "theta", "phi", "v", "omega"]
-    t, poses, phi, u = read_trajectory(out / "trajectory.csv")
+    with open(out / 'trajectory.csv') as fh:
+        assert next(csv.reader(fh)) == ['t', 'robot', 'x', 'y', 'theta', 'phi', 'v', 'omega']
+    t, poses, phi, u = read_trajectory(out / 'trajectory.csv')
     assert len(t) == 40 * 50 + 1 and poses.shape == (len(t), 8, 3)
-    summary = json.loads((out / "summary.json").read_text())
-    cfg = params.validate({"seed": 2})
+    summary = json.loads((out / 'summary.json').read_text())
+    cfg = params.validate({'seed': 2})
     from formation_control.core import formations
     m = Metrics(formations.make(cfg))
     for k in range(len(t)):
         m.update(t[k], poses[k], phi[k], u[k])
     again = m.summary()
-    assert again["converged"] == summary["converged"]
-    assert again["t_conv"] == pytest.approx(summary["t_conv"], abs=1e-6)
-    for key in ("min_separation", "max_position_error", "max_abs_v", "max_abs_omega",
-                "max_abs_phi"):
+    assert again['converged'] == summary['converged']
+    assert again['t_conv'] == pytest.approx(summary['t_conv'], abs=1e-6)
+    for key in ('min_separation', 'max_position_error', 'max_abs_v', 'max_abs_omega',
+                'max_abs_phi'):
         assert again[key] == pytest.approx(summary[key], abs=1e-7)
-    assert again["max_heading_error_deg"] == pytest.approx(summary["max_heading_error_deg"],
+    assert again['max_heading_error_deg'] == pytest.approx(summary['max_heading_error_deg'],
                                                            abs=1e-5)
 
 
 def test_simulator_is_deterministic_for_a_seed(tmp_path):
-    cfg = params.validate({"seed": 5, "duration": 10})
-    a = simulator.run(cfg, tmp_path / "a" if (tmp_path / "a").mkdir() is None else None,
+    cfg = params.validate({'seed': 5, 'duration': 10})
+    a = simulator.run(cfg, tmp_path / 'a' if (tmp_path / 'a').mkdir() is None else None,
                       plots=False)
-    b = simulator.run(cfg, tmp_path / "b" if (tmp_path / "b").mkdir() is None else None,
+    b = simulator.run(cfg, tmp_path / 'b' if (tmp_path / 'b').mkdir() is None else None,
                       plots=False)
-    assert (tmp_path / "a" / "trajectory.csv").read_bytes() == \
-        (tmp_path / "b" / "trajectory.csv").read_bytes()
-    for key in ("min_separation", "max_position_error", "converged", "t_conv"):
+    assert (tmp_path / 'a' / 'trajectory.csv').read_bytes() == \
+        (tmp_path / 'b' / 'trajectory.csv').read_bytes()
+    for key in ('min_separation', 'max_position_error', 'converged', 't_conv'):
         assert a[key] == b[key]
-    c = simulator.run(params.validate({"seed": 6, "duration": 10}))
-    assert c["min_separation"] != a["min_separation"]
+    c = simulator.run(params.validate({'seed': 6, 'duration': 10}))
+    assert c['min_separation'] != a['min_separation']
 
 
 def test_batch_writes_seeds_csv_and_tally(tmp_path):
-    r = sim("--controller", "paper", "--seeds", "0:3", "--duration", "5", "--no-figures",
-            "--out", str(tmp_path))
+    r = sim('--controller', 'paper', '--seeds', '0:3', '--duration', '5', '--no-figures',
+            '--out', str(tmp_path))
     assert r.returncode == 0, r.stderr
-    rows = list(csv.DictReader(open(tmp_path / "seeds.csv")))
-    assert [int(row["seed"]) for row in rows] == [0, 1, 2]
-    assert r.stdout.strip().startswith("seed: 0/3 converged")
+    rows = list(csv.DictReader(open(tmp_path / 'seeds.csv')))
+    assert [int(row['seed']) for row in rows] == [0, 1, 2]
+    assert r.stdout.strip().startswith('paper: 0/3 converged')
     for s in range(3):
-        assert json.loads((tmp_path / f"seed_{s}" / "summary.json").read_text())["seed"] == s
+        assert json.loads((tmp_path / f'seed_{s}' / 'summary.json').read_text())['seed'] == s
 
 
 def test_chained_model_from_the_command_line(tmp_path):
-    r = sim("--model", "chained", "--controller", "chained", "--chain-states", "5",
-            "--duration", "5", "--no-figures", "--out", str(tmp_path))
+    r = sim('--model', 'chained', '--controller', 'chained', '--chain-states', '5',
+            '--duration', '5', '--no-figures', '--out', str(tmp_path))
     assert r.returncode == 0, r.stderr
-    assert json.loads((tmp_path / "summary.json").read_text())["model"] == "chained"
+    assert json.loads((tmp_path / 'summary.json').read_text())['model'] == 'chained'
 
 
-@pytest.mark.parametrize("args, needle", [
-    (["--controller", "magic"], "--controller"),
-    (["--num-robots", "1"], "num_robots"),
-    (["--duration", "-5"], "duration"),
-    (["--seeds", "5:2"], "--seeds"),
-    (["--model", "chained", "--controller", "pose"], "controller"),
+@pytest.mark.parametrize('args, needle', [
+    (['--controller', 'magic'], '--controller'),
+    (['--num-robots', '1'], 'num_robots'),
+    (['--duration', '-5'], 'duration'),
+    (['--seeds', '5:2'], '--seeds'),
+    (['--model', 'chained', '--controller', 'pose'], 'controller'),
 ])
 def test_bad_input_is_one_clear_line(tmp_path, args, needle):
-    r = sim(*args, "--out", str(tmp_path))
+    r = sim(*args, '--out', str(tmp_path))
     assert r.returncode != 0
     lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and needle in lines[0] and "error" in lines[0], r.stderr
+    assert len(lines) == 1 and needle in lines[0] and 'error' in lines[0], r.stderr
 
 
 def test_malformed_yaml_is_one_clear_line(tmp_path):
-    bad = tmp_path / "bad.yaml"
-    bad.write_text("/**:\n  ros__parameters:\n    gain_c: [1, 2\n")
-    r = sim("--config", str(bad), "--out", str(tmp_path))
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('/**:\n  ros__parameters:\n    gain_c: [1, 2\n')
+    r = sim('--config', str(bad), '--out', str(tmp_path))
     assert r.returncode != 0
     lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and "malformed YAML" in lines[0] and str(bad) in lines[0]
-    wrong = tmp_path / "wrong.yaml"
-    wrong.write_text("/**:\n  ros__parameters:\n    bump_a: 2.0\n")
-    r = sim("--config", str(wrong), "--out", str(tmp_path))
-    assert r.returncode != 0 and "bump_a" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert len(lines) == 1 and 'malformed YAML' in lines[0] and str(bad) in lines[0]
+    wrong = tmp_path / 'wrong.yaml'
+    wrong.write_text('/**:\n  ros__parameters:\n    bump_a: 2.0\n')
+    r = sim('--config', str(wrong), '--out', str(tmp_path))
+    assert r.returncode != 0 and 'bump_a' in r.stderr and len(r.stderr.strip().splitlines()) == 1
 
 
 def test_shipped_config_is_the_default_scenario():
-    cfg = params.load("config/formation.yaml")
+    cfg = params.load('config/formation.yaml')
     assert cfg.values == params.Config().values
 
 
@@ -136,5 +135,5 @@ def test_initial_poses_respect_disc_and_separation():
     d = np.linalg.norm(p[:, None, :2] - p[None, :, :2], axis=-1) + np.eye(32) * 9
     assert d.min() >= 0.2
     assert np.all((p[:, 2] > -np.pi) & (p[:, 2] <= np.pi))
-    with pytest.raises(params.ConfigError, match="init_radius"):
+    with pytest.raises(params.ConfigError, match='init_radius'):
         initial_poses(100, 0.1, 0.2, 0)

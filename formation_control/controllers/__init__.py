@@ -1,8 +1,11 @@
-"""Control laws, selectable by name (SPEC S4). Each is vectorised over robots and
-called as ``u = law(t, states, goals, neighbours)``, with ``reset`` on new goals."""
+"""Control laws, selectable by name (SPEC S4).
+
+Each is vectorised over robots and called as ``u = law(t, states, goals, neighbours)``, with
+``reset`` on new goals.
+"""
 from .chained import ChainedController
-from .pose import PoseController
 from .paper import PaperController
+from .pose import PoseController
 
 LAWS = {c.name: c for c in (PaperController, ChainedController, PoseController)}
 

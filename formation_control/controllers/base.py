@@ -8,7 +8,7 @@ class Law:
     ``mode`` is each robot's mode index, or None for a law without modes.
     """
 
-    name = ""
+    name = ''
     mode = None
 
     def __init__(self, cfg, n, ids=None):
@@ -25,7 +25,7 @@ class Law:
 
     def plan(self, i=0):
         """A line on robot i's current plan, for a log; empty for a law without one."""
-        return ""
+        return ''
 
     def stats(self):
         return {}

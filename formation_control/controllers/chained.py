@@ -1,9 +1,9 @@
 """The chained-form law, eq. (20), for chained agents and for the car via eq. (25) (SPEC S4.2)."""
 import numpy as np
 
+from .base import Law
 from ..core.chained_form import car_inputs, rotate_to_goal_frame, to_chained
 from ..core.potentials import collision_force
-from .base import Law
 
 
 def chained_law(om, z, c):
@@ -15,7 +15,7 @@ def chained_law(om, z, c):
 class ChainedController(Law):
     """Eq. (20) on the car in its goal frame, or on an n-state chained agent."""
 
-    name = "chained"
+    name = 'chained'
 
     def __init__(self, cfg, n, ids=None):
         super().__init__(cfg, n, ids)
@@ -27,7 +27,7 @@ class ChainedController(Law):
 
     def __call__(self, t, x, goals, nbrs):
         cfg = self.cfg
-        if cfg.model == "car":
+        if cfg.model == 'car':
             return self._car(x, goals, nbrs)
         z_goal = np.zeros_like(x)
         z_goal[:, 0], z_goal[:, -1] = goals[:, 0], goals[:, 1]
@@ -50,4 +50,4 @@ class ChainedController(Law):
         return bounded
 
     def stats(self):
-        return {"clamped_inputs": self.clamped}
+        return {'clamped_inputs': self.clamped}

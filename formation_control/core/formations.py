@@ -33,7 +33,7 @@ def from_list(n, flat):
     """The first n poses of a flattened [x0, y0, th0, x1, ...] list."""
     poses = np.asarray(flat, dtype=float).reshape(-1, 3)
     if len(poses) < n:
-        raise ConfigError(f"formation_poses has {len(poses)} poses: allowed at least {n}")
+        raise ConfigError(f'formation_poses has {len(poses)} poses: allowed at least {n}')
     poses = poses[:n].copy()
     poses[:, 2] = wrap_angle(poses[:, 2])
     return poses
@@ -43,10 +43,10 @@ def make(cfg, n=None):
     """The configured formation for n robots (default cfg.num_robots)."""
     n = cfg.num_robots if n is None else n
     kind = cfg.formation
-    if kind == "polygon":
+    if kind == 'polygon':
         return polygon(n, cfg.formation_radius)
-    if kind == "line":
+    if kind == 'line':
         return line(n, cfg.formation_spacing)
-    if kind == "grid":
+    if kind == 'grid':
         return grid(n, cfg.formation_spacing)
     return from_list(n, cfg.formation_poses)

@@ -37,7 +37,7 @@ class Metrics:
         self.since = None           # first sample of the current all-converged stretch
         self.min_separation = math.inf
         self.collision_pairs = set()
-        self.max_abs = {"v": 0.0, "omega": 0.0, "phi": 0.0}
+        self.max_abs = {'v': 0.0, 'omega': 0.0, 'phi': 0.0}
         self.final = None
 
     def update(self, t, poses, phi, u):
@@ -50,12 +50,13 @@ class Metrics:
         self.final = (pos, head)
         inside = np.all(within_tolerance(pos, head))
         self.since = (self.since if self.since is not None else t) if inside else None
-        self.min_separation = min(self.min_separation, float(nearest_distances(poses[:, :2]).min()))
+        nearest = float(nearest_distances(poses[:, :2]).min())
+        self.min_separation = min(self.min_separation, nearest)
         if self.min_separation < COLLISION_DISTANCE:
             self.collision_pairs.update(cKDTree(poses[:, :2]).query_pairs(COLLISION_DISTANCE))
 
     def bound(self, phi, u):
-        for key, arr in (("v", u[..., 0]), ("omega", u[..., 1]), ("phi", phi)):
+        for key, arr in (('v', u[..., 0]), ('omega', u[..., 1]), ('phi', phi)):
             self.max_abs[key] = max(self.max_abs[key], float(np.max(np.abs(arr))))
 
     def set_goals(self, goals):
@@ -65,16 +66,18 @@ class Metrics:
 
     def summary(self):
         """converged: every robot within tolerance at the last sample and since t_conv.
-        Before the first sample the measures are None."""
+
+        Before the first sample the measures are None.
+        """
         seen = self.final is not None
         return {
-            "converged": self.since is not None,
-            "t_conv": self.since,
-            "min_separation": self.min_separation if seen else None,
-            "collisions": len(self.collision_pairs),
-            "max_position_error": float(self.final[0].max()) if seen else None,
-            "max_heading_error_deg": float(self.final[1].max()) if seen else None,
-            "max_abs_v": self.max_abs["v"],
-            "max_abs_omega": self.max_abs["omega"],
-            "max_abs_phi": self.max_abs["phi"],
+            'converged': self.since is not None,
+            't_conv': self.since,
+            'min_separation': self.min_separation if seen else None,
+            'collisions': len(self.collision_pairs),
+            'max_position_error': float(self.final[0].max()) if seen else None,
+            'max_heading_error_deg': float(self.final[1].max()) if seen else None,
+            'max_abs_v': self.max_abs['v'],
+            'max_abs_omega': self.max_abs['omega'],
+            'max_abs_phi': self.max_abs['phi'],
         }

@@ -13,7 +13,7 @@ class Car:
     """Bicycle model q = (x, y, theta, phi), inputs (V, omega) (eq. 23), the steering
     against a mechanical stop at +-phi_max."""
 
-    name = "car"
+    name = 'car'
     dim = 4
 
     def __init__(self, wheelbase, max_steering):
@@ -40,7 +40,7 @@ class Car:
 class Chained:
     """n-state, 2-input chained system (eq. 9); position (z1, zn), slope z_{n-1} = tan(theta)."""
 
-    name = "chained"
+    name = 'chained'
 
     def __init__(self, n):
         self.dim = n
@@ -67,5 +67,5 @@ class Chained:
 
 
 def make(cfg):
-    return (Car(cfg.wheelbase, cfg.max_steering) if cfg.model == "car"
+    return (Car(cfg.wheelbase, cfg.max_steering) if cfg.model == 'car'
             else Chained(cfg.chain_states))

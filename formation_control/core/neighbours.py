@@ -33,7 +33,7 @@ def sense(poses, radius, goals=None):
     """
     poses = np.asarray(poses, dtype=float)
     n = len(poses)
-    pairs = cKDTree(poses[:, :2]).query_pairs(radius, output_type="ndarray")
+    pairs = cKDTree(poses[:, :2]).query_pairs(radius, output_type='ndarray')
     if len(pairs) == 0:
         return Neighbours.empty(n)
     i = np.concatenate([pairs[:, 0], pairs[:, 1]])

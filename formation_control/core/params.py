@@ -4,9 +4,9 @@ The simulator, the launcher and the ROS nodes all read this table, so a value
 is checked by the same rule wherever it enters. YAML files may be flat or
 ROS-style (``/**: ros__parameters: {...}``).
 """
+from dataclasses import dataclass, field
 import math
 import warnings
-from dataclasses import dataclass, field
 
 import yaml
 
@@ -28,13 +28,13 @@ class Param:
 
     def allowed(self):
         if self.choices:
-            return "one of " + ", ".join(self.choices)
+            return 'one of ' + ', '.join(self.choices)
         if self.kind is list:
-            return "a list of finite numbers"
-        lo = "" if self.low is None else f"{'>' if self.low_open else '>='} {self.low}"
-        hi = "" if self.high is None else f"<= {self.high}"
-        kind = {int: "an integer", float: "a number", str: "a string"}[self.kind]
-        return " ".join(x for x in (kind, lo, "and" if lo and hi else "", hi) if x)
+            return 'a list of finite numbers'
+        lo = '' if self.low is None else f"{'>' if self.low_open else '>='} {self.low}"
+        hi = '' if self.high is None else f'<= {self.high}'
+        kind = {int: 'an integer', float: 'a number', str: 'a string'}[self.kind]
+        return ' '.join(x for x in (kind, lo, 'and' if lo and hi else '', hi) if x)
 
     def check(self, value):
         """Return ``value`` coerced to this parameter's type, or raise ConfigError."""
@@ -56,7 +56,8 @@ class Param:
         return v
 
     def error(self, value):
-        return ConfigError(f"parameter '{self.name}' = {value!r} is invalid: allowed {self.allowed()}")
+        return ConfigError(f"parameter '{self.name}' = {value!r} is invalid: allowed "
+                           f'{self.allowed()}')
 
     def _coerce(self, value):
         if self.kind is int:
@@ -76,50 +77,54 @@ class Param:
         return value
 
 
-CONTROLLERS = ("paper", "chained", "pose")
+CONTROLLERS = ('paper', 'chained', 'pose')
 # old names still accepted for one release, with a warning
-RENAMED = {("controller", "seed"): "paper"}
+RENAMED = {('controller', 'seed'): 'paper'}
 
 
-CONTROLLER_CHOICES = CONTROLLERS + tuple(old for (name, old) in RENAMED if name == "controller")
+CONTROLLER_CHOICES = CONTROLLERS + tuple(old for (name, old) in RENAMED if name == 'controller')
 
 
 class RenamedValue(FutureWarning):
     """A parameter value given by its old name (shown to users by default)."""
-FORMATIONS = ("polygon", "line", "grid", "poses")
+
+
+FORMATIONS = ('polygon', 'line', 'grid', 'poses')
 
 TABLE = (
-    Param("num_robots", 8, int, "number of robots in the team", 2, 4096),
-    Param("controller", "pose", str, "control law (SPEC S4)", choices=CONTROLLERS),
-    Param("model", "car", str, "robot model: car (eq. 23) or n-state chained system (eq. 9)",
-          choices=("car", "chained")),
-    Param("chain_states", 4, int, "states n of a chained-system agent (eq. 9)", 3, 32),
-    Param("gain_c", 2.0, float, "input bound c: |V|, |omega| <= c (SPEC S3)", 0.0, 100.0, True),
-    Param("bump_p", 2, int, "smoothness p of the bump function h (eq. 6-7)", 2, 20),
-    Param("bump_a", 1.0, float, "bump inner radius a [m]: h = 1 below", 0.0, 100.0, True),
-    Param("bump_b", 1.5, float, "bump outer radius b [m]: h = 0 above", 0.0, 100.0, True),
-    Param("sensing_radius", 2.0, float, "sensing radius R [m]", 0.0, 1e4, True),
-    Param("wheelbase", 1.0, float, "wheelbase d [m]", 0.0, 100.0, True),
-    Param("max_steering", 0.55, float, "steering limit phi_max [rad] (pose law)", 0.0, 1.5, True),
-    Param("rate_hz", 50.0, float, "control rate [Hz]: input held between samples", 0.0, 1000.0, True),
-    Param("integration_step", 0.005, float, "largest integration sub-interval [s]", 0.0, 0.01, True),
-    Param("formation", "polygon", str, "goal formation", choices=FORMATIONS),
-    Param("formation_radius", 10.0, float, "polygon radius R_f [m]", 0.0, 1e5, True),
-    Param("formation_spacing", 3.0, float, "line and grid spacing [m]", 0.0, 1e4, True),
-    Param("formation_poses", [], list, "goal poses, flattened [x0, y0, th0, x1, ...]"),
-    Param("initial_poses", [], list,
-          "start poses, flattened [x0, y0, th0, ...]; empty: the seeded scenario (S5)"),
-    Param("init_radius", 1.0, float, "initial positions uniform in a disc of this radius [m]",
+    Param('num_robots', 8, int, 'number of robots in the team', 2, 4096),
+    Param('controller', 'pose', str, 'control law (SPEC S4)', choices=CONTROLLERS),
+    Param('model', 'car', str, 'robot model: car (eq. 23) or n-state chained system (eq. 9)',
+          choices=('car', 'chained')),
+    Param('chain_states', 4, int, 'states n of a chained-system agent (eq. 9)', 3, 32),
+    Param('gain_c', 2.0, float, 'input bound c: |V|, |omega| <= c (SPEC S3)', 0.0, 100.0, True),
+    Param('bump_p', 2, int, 'smoothness p of the bump function h (eq. 6-7)', 2, 20),
+    Param('bump_a', 1.0, float, 'bump inner radius a [m]: h = 1 below', 0.0, 100.0, True),
+    Param('bump_b', 1.5, float, 'bump outer radius b [m]: h = 0 above', 0.0, 100.0, True),
+    Param('sensing_radius', 2.0, float, 'sensing radius R [m]', 0.0, 1e4, True),
+    Param('wheelbase', 1.0, float, 'wheelbase d [m]', 0.0, 100.0, True),
+    Param('max_steering', 0.55, float, 'steering limit phi_max [rad] (pose law)', 0.0, 1.5, True),
+    Param('rate_hz', 50.0, float, 'control rate [Hz]: input held between samples', 0.0, 1000.0,
+          True),
+    Param('integration_step', 0.005, float, 'largest integration sub-interval [s]', 0.0, 0.01,
+          True),
+    Param('formation', 'polygon', str, 'goal formation', choices=FORMATIONS),
+    Param('formation_radius', 10.0, float, 'polygon radius R_f [m]', 0.0, 1e5, True),
+    Param('formation_spacing', 3.0, float, 'line and grid spacing [m]', 0.0, 1e4, True),
+    Param('formation_poses', [], list, 'goal poses, flattened [x0, y0, th0, x1, ...]'),
+    Param('initial_poses', [], list,
+          'start poses, flattened [x0, y0, th0, ...]; empty: the seeded scenario (S5)'),
+    Param('init_radius', 1.0, float, 'initial positions uniform in a disc of this radius [m]',
           0.0, 1e5, True),
-    Param("init_min_separation", 0.2, float, "initial pairwise separation [m]", 0.0, 100.0),
-    Param("seed", 0, int, "random seed of the initial poses", 0, 2 ** 32 - 1),
-    Param("duration", 60.0, float, "run length [s]", 0.0, 1e6, True),
-    Param("peer_timeout", 10.0, float, "agent: a neighbour silent this long [s] is forgotten; "
-          "until then its last pose is kept as an obstacle", 0.0, 3600.0, True),
-    Param("debug_drop_fraction", 0.0, float,
-          "agent, test harness: fraction of neighbour pose messages dropped", 0.0, 1.0),
-    Param("debug_delay", 0.0, float,
-          "agent, test harness: delay [s] added to every neighbour pose message", 0.0, 10.0),
+    Param('init_min_separation', 0.2, float, 'initial pairwise separation [m]', 0.0, 100.0),
+    Param('seed', 0, int, 'random seed of the initial poses', 0, 2 ** 32 - 1),
+    Param('duration', 60.0, float, 'run length [s]', 0.0, 1e6, True),
+    Param('peer_timeout', 10.0, float, 'agent: a neighbour silent this long [s] is forgotten; '
+          'until then its last pose is kept as an obstacle', 0.0, 3600.0, True),
+    Param('debug_drop_fraction', 0.0, float,
+          'agent, test harness: fraction of neighbour pose messages dropped', 0.0, 1.0),
+    Param('debug_delay', 0.0, float,
+          'agent, test harness: delay [s] added to every neighbour pose message', 0.0, 10.0),
 )
 BY_NAME = {p.name: p for p in TABLE}
 
@@ -132,7 +137,7 @@ class Config:
 
     def __getattr__(self, name):
         try:
-            return self.__dict__["values"][name]
+            return self.__dict__['values'][name]
         except KeyError:
             raise AttributeError(name) from None
 
@@ -152,21 +157,21 @@ def validate(overrides=None, base=None):
         if name not in BY_NAME:
             raise ConfigError(f"unknown parameter '{name}' (known: {', '.join(BY_NAME)})")
         values[name] = BY_NAME[name].check(_new_name(name, value))
-    if values["bump_a"] >= values["bump_b"]:
+    if values['bump_a'] >= values['bump_b']:
         raise ConfigError(f"parameter 'bump_a' = {values['bump_a']} is invalid: allowed "
                           f"< bump_b = {values['bump_b']}")
-    if values["model"] == "chained" and values["controller"] != "chained":
+    if values['model'] == 'chained' and values['controller'] != 'chained':
         raise ConfigError(f"parameter 'controller' = {values['controller']!r} is invalid for "
                           "model 'chained': allowed chained")
-    poses = values["formation_poses"]
+    poses = values['formation_poses']
     if len(poses) % 3:
         raise ConfigError(f"parameter 'formation_poses' has {len(poses)} numbers: allowed a "
-                          "multiple of 3 (x, y, theta per robot)")
-    if values["formation"] == "poses" and len(poses) // 3 < values["num_robots"]:
+                          'multiple of 3 (x, y, theta per robot)')
+    if values['formation'] == 'poses' and len(poses) // 3 < values['num_robots']:
         raise ConfigError(f"parameter 'formation_poses' has {len(poses) // 3} poses: allowed at "
                           f"least num_robots = {values['num_robots']}")
-    starts = values["initial_poses"]
-    if starts and len(starts) != 3 * values["num_robots"]:
+    starts = values['initial_poses']
+    if starts and len(starts) != 3 * values['num_robots']:
         raise ConfigError(f"parameter 'initial_poses' has {len(starts)} numbers: allowed "
                           f"3 * num_robots = {3 * values['num_robots']} (or none)")
     return Config(values)
@@ -178,19 +183,19 @@ def _new_name(name, value):
     if new is None:
         return value
     warnings.warn(f"{name} '{value}' is now called '{new}'; the old name will be removed in "
-                  "the next release", RenamedValue, stacklevel=3)
+                  'the next release', RenamedValue, stacklevel=3)
     return new
 
 
 def parse_range(option, text):
     """A command-line range 'A:B' (A included, B excluded, 0 <= A < B) -> range(A, B)."""
     try:
-        a, b = (int(x) for x in text.split(":"))
+        a, b = (int(x) for x in text.split(':'))
     except ValueError:
         a = b = -1
     if not 0 <= a < b:
-        raise ConfigError(f"{option} {text!r} is invalid: allowed A:B, integers with "
-                          "0 <= A < B")
+        raise ConfigError(f'{option} {text!r} is invalid: allowed A:B, integers with '
+                          '0 <= A < B')
     return range(a, b)
 
 
@@ -198,19 +203,19 @@ def read_pose_file(path):
     """{robot id: [x, y, theta]} from a JSON file {"<id>": [x, y, theta], ...}."""
     import json
     try:
-        with open(path, encoding="utf-8") as fh:
+        with open(path, encoding='utf-8') as fh:
             data = json.load(fh)
     except OSError as exc:
-        raise ConfigError(f"pose file {path}: {exc.strerror}") from None
+        raise ConfigError(f'pose file {path}: {exc.strerror}') from None
     except ValueError as exc:
-        raise ConfigError(f"pose file {path}: malformed JSON ({exc})") from None
+        raise ConfigError(f'pose file {path}: malformed JSON ({exc})') from None
     try:
         poses = {int(k): [float(v) for v in p] for k, p in data.items()}
     except (AttributeError, TypeError, ValueError):
         poses = None
     if poses is None or any(len(p) != 3 or not all(map(math.isfinite, p))
                             for p in poses.values()):
-        raise ConfigError(f"pose file {path}: allowed a JSON object "
+        raise ConfigError(f'pose file {path}: allowed a JSON object '
                           '{"<robot id>": [x, y, theta], ...} of finite numbers')
     return poses
 
@@ -218,23 +223,23 @@ def read_pose_file(path):
 def read_yaml(path):
     """Parameter overrides from a YAML file (flat or ``/**: ros__parameters:``)."""
     try:
-        with open(path, encoding="utf-8") as fh:
+        with open(path, encoding='utf-8') as fh:
             data = yaml.safe_load(fh)
     except OSError as exc:
-        raise ConfigError(f"config file {path}: {exc.strerror}") from None
+        raise ConfigError(f'config file {path}: {exc.strerror}') from None
     except yaml.YAMLError as exc:
-        raise ConfigError(f"config file {path}: malformed YAML ({_first_line(exc)})") from None
+        raise ConfigError(f'config file {path}: malformed YAML ({_first_line(exc)})') from None
     if data is None:
         return {}
     if not isinstance(data, dict):
-        raise ConfigError(f"config file {path}: expected a mapping of parameters")
-    for scope in ("/**", "**"):
+        raise ConfigError(f'config file {path}: expected a mapping of parameters')
+    for scope in ('/**', '**'):
         if isinstance(data.get(scope), dict):
-            data = data[scope].get("ros__parameters", {})
+            data = data[scope].get('ros__parameters', {})
             break
     if not isinstance(data, dict):
         raise ConfigError(f"config file {path}: 'ros__parameters' must be a mapping")
-    return {k: v for k, v in data.items() if k != "use_sim_time"}
+    return {k: v for k, v in data.items() if k != 'use_sim_time'}
 
 
 def _first_line(exc):

@@ -21,8 +21,8 @@ def initial_poses(n, radius, min_separation, seed):
         if len(pts) == n:
             heading = np.pi - rng.uniform(0.0, 2.0 * np.pi, n)
             return np.column_stack([pts, heading])
-    raise ConfigError(f"cannot place {n} robots {min_separation} m apart in a disc of radius "
-                      f"{radius} m: increase init_radius or lower init_min_separation")
+    raise ConfigError(f'cannot place {n} robots {min_separation} m apart in a disc of radius '
+                      f'{radius} m: increase init_radius or lower init_min_separation')
 
 
 def from_config(cfg):

@@ -19,7 +19,7 @@ from .agent_node import AgentNode
 from .spinning import run
 from .wire import robot_namespace
 
-PROGRAM = "formation-agent-group"
+PROGRAM = 'formation-agent-group'
 
 
 def main(robots, poses, args):
@@ -27,10 +27,10 @@ def main(robots, poses, args):
     a robot not in it starts at its seeded pose), with the ROS arguments ``args``."""
     def make():
         agents = [AgentNode(namespace=robot_namespace(i), parameter_overrides=[
-            Parameter("robot_id", value=i),
-            *([Parameter("initial_pose", value=poses[i])] if i in poses else [])])
+            Parameter('robot_id', value=i),
+            *([Parameter('initial_pose', value=poses[i])] if i in poses else [])])
             for i in robots]
-        feed = Node("peers", namespace=f"/agent_group_{robots[0]}")
+        feed = Node('peers', namespace=f'/agent_group_{robots[0]}')
         feed.team = local_team.start(feed, agents)
         nodes.extend([feed] + agents)
         return nodes
@@ -39,6 +39,6 @@ def main(robots, poses, args):
     run(PROGRAM, make, args, at_exit=lambda reason: nodes[0].team.close())
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     from .cli import agent_group
     agent_group()

@@ -1,5 +1,7 @@
-"""The agent node: one robot. It integrates its own bicycle dynamics, runs its local law on
-the neighbours it senses within R, and publishes its pose on /robot_<i>/pose.
+"""The agent node: one robot.
+
+It integrates its own bicycle dynamics, runs its local law on the neighbours it senses within R,
+and publishes its pose on /robot_<i>/pose.
 
     ros2 run formation_control agent --ros-args -r __ns:=/robot_3 -p robot_id:=3 \
         --params-file config/formation.yaml          # or: formation-agent --ros-args ...
@@ -13,14 +15,14 @@ from geometry_msgs.msg import Pose2D
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 
-from ..core import params, scenario
 from . import local_team, ros_params
 from .spinning import run
-from .wire import POSE, POSE_QOS, TELEMETRY_TOPIC, robot_namespace
+from .wire import POSE, POSE_QOS, robot_namespace, TELEMETRY_TOPIC
+from ..core import params, scenario
 
 AGENT_TABLE = (
-    params.Param("robot_id", 0, int, "this robot's id i (topics /robot_<i>/...)", 0, 4095),
-    params.Param("initial_pose", [], list,
+    params.Param('robot_id', 0, int, "this robot's id i (topics /robot_<i>/...)", 0, 4095),
+    params.Param('initial_pose', [], list,
                  "[x, y, theta] at start; empty: robot_id's pose in the seeded scenario (S5)"),
 )
 
@@ -29,20 +31,20 @@ class AgentNode(Node):
     def __init__(self, **node_options):
         """``node_options`` go to rclpy's Node (namespace, parameter_overrides, cli_args):
         an agent group runs several agents in one process this way."""
-        super().__init__("agent", **node_options)
+        super().__init__('agent', **node_options)
         values = ros_params.declare(self, params.TABLE)
         own = ros_params.declare(self, AGENT_TABLE)
         self.cfg = params.validate(values)
-        self.robot_id = own["robot_id"]
+        self.robot_id = own['robot_id']
         if self.robot_id >= self.cfg.num_robots:
             raise params.ConfigError(f"parameter 'robot_id' = {self.robot_id} is invalid: allowed "
-                                     f"0 .. num_robots - 1 = {self.cfg.num_robots - 1}")
-        if self.cfg.model != "car":
+                                     f'0 .. num_robots - 1 = {self.cfg.num_robots - 1}')
+        if self.cfg.model != 'car':
             raise params.ConfigError(f"parameter 'model' = {self.cfg.model!r} is invalid for an "
-                                     "agent node: allowed car")
-        self.initial_pose = self._initial_pose(own.get("initial_pose", []))
-        self.prefix = ("" if self.get_namespace() != "/"
-                       else robot_namespace(self.robot_id).lstrip("/") + "/")
+                                     'agent node: allowed car')
+        self.initial_pose = self._initial_pose(own.get('initial_pose', []))
+        self.prefix = ('' if self.get_namespace() != '/'
+                       else robot_namespace(self.robot_id).lstrip('/') + '/')
         self.pose_pub = self.create_publisher(Pose2D, self.topic(POSE), POSE_QOS)
         self.telemetry_pub = self.create_publisher(Float64MultiArray, self.topic(TELEMETRY_TOPIC),
                                                    POSE_QOS)
@@ -56,7 +58,7 @@ class AgentNode(Node):
             return [float(v) for v in scenario.from_config(self.cfg)[self.robot_id]]
         if len(given) != 3 or not all(math.isfinite(v) for v in given):
             raise params.ConfigError(f"parameter 'initial_pose' = {given} is invalid: allowed "
-                                     "[x, y, theta], three finite numbers")
+                                     '[x, y, theta], three finite numbers')
         return given
 
     def publish_pose(self, pose):
@@ -75,9 +77,9 @@ def main(args=None):
         agent.team = local_team.start(agent, [agent])
         agents.append(agent)
         return agents
-    run("formation-agent", make, args, at_exit=lambda reason: agents[0].team.close())
+    run('formation-agent', make, args, at_exit=lambda reason: agents[0].team.close())
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     from .cli import agent
     agent()

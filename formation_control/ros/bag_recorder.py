@@ -7,17 +7,17 @@ After a crash, :func:`merge` joins whatever parts are complete. Each topic keeps
 its publisher offered, so that `ros2 bag play` republishes latched topics as latched.
 """
 import os
+from pathlib import Path
 import shutil
 import time
-from pathlib import Path
 
-import yaml
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
-from rosbags.typesys import Stores, get_typestore
+from rosbags.typesys import get_typestore, Stores
+import yaml
 
 STORE = get_typestore(Stores.ROS2_JAZZY)
-ROS_DISTRO = "jazzy"
+ROS_DISTRO = 'jazzy'
 
 
 def _writer(path, topics):
@@ -33,16 +33,17 @@ class BagRecorder:
     def __init__(self, path, topics, part_seconds=2.0):
         """``topics``: {topic: (message type name, e.g. geometry_msgs/msg/Pose2D, [Qos])}."""
         self.path, self.topics, self.part_seconds = path, topics, part_seconds
-        self.parts_dir = path + ".parts"
+        self.parts_dir = path + '.parts'
         os.makedirs(self.parts_dir, exist_ok=True)
         self.count = 0
         self.writer = None
         self._rotate()
+        self._rotate()      # part 0 stays empty but complete: a bag even after an early kill
 
     def _rotate(self):
         if self.writer is not None:
             self.writer.close()
-        part = os.path.join(self.parts_dir, f"part_{self.count:05d}")
+        part = os.path.join(self.parts_dir, f'part_{self.count:05d}')
         self.count += 1
         self.writer, self.connections = _writer(part, self.topics)
         self.opened = time.monotonic()
@@ -64,7 +65,7 @@ class BagRecorder:
 def merge(parts_dir, path):
     """One bag at ``path`` from the complete parts in ``parts_dir``, which is then removed."""
     parts = [Path(parts_dir, p) for p in sorted(os.listdir(parts_dir))
-             if Path(parts_dir, p, "metadata.yaml").exists()]
+             if Path(parts_dir, p, 'metadata.yaml').exists()]
     with AnyReader(parts) as reader:
         topics = {c.topic: (c.msgtype, c.ext.offered_qos_profiles) for c in reader.connections}
         writer, connections = _writer(path, topics)
@@ -79,20 +80,22 @@ def merge(parts_dir, path):
 
 def _set_distro(path):
     """rosbags writes ``ros_distro: rosbags``; the bag is Jazzy's."""
-    meta = os.path.join(path, "metadata.yaml")
-    with open(meta, encoding="utf-8") as fh:
+    meta = os.path.join(path, 'metadata.yaml')
+    with open(meta, encoding='utf-8') as fh:
         data = yaml.safe_load(fh)
-    data["rosbag2_bagfile_information"]["ros_distro"] = ROS_DISTRO
-    tmp = meta + ".tmp"
-    with open(tmp, "w", encoding="utf-8") as fh:
+    data['rosbag2_bagfile_information']['ros_distro'] = ROS_DISTRO
+    tmp = meta + '.tmp'
+    with open(tmp, 'w', encoding='utf-8') as fh:
         yaml.safe_dump(data, fh, sort_keys=False)
     os.replace(tmp, meta)
 
 
 def recover_bag(path):
     """After a crash: the bag at ``path`` from its complete parts, if it was never closed.
-    Returns True if it rebuilt one."""
-    parts_dir = path + ".parts"
+
+    Returns True if it rebuilt one.
+    """
+    parts_dir = path + '.parts'
     if os.path.isdir(parts_dir) and not os.path.exists(path):
         merge(parts_dir, path)
         return True

@@ -10,7 +10,7 @@ import sys
 
 from .stop_request import STOP
 
-ROS_ARGS = "--ros-args"
+ROS_ARGS = '--ros-args'
 ROS_EPILOG = """ROS arguments (after --ros-args), as for any ROS 2 node:
   -p NAME:=VALUE          set a parameter (every parameter, its default and its range:
                           config/formation.yaml, or `ros2 param describe` on a running node)
@@ -48,7 +48,7 @@ class OneLineParser(argparse.ArgumentParser):
     """Argument errors as one line naming the problem (exit status 2)."""
 
     def error(self, message):
-        self.exit(2, f"{self.prog}: error: {message}\n")
+        self.exit(2, f'{self.prog}: error: {message}\n')
 
 
 def split_ros_args(argv):
@@ -69,7 +69,7 @@ def _node_main(program, usage, module, argv):
     own, ros = split_ros_args(argv)
     node_parser(program, usage).parse_args(own)        # --help exits here
     STOP.install()
-    importlib.import_module(f"formation_control.ros.{module}").main([program, *ros])
+    importlib.import_module(f'formation_control.ros.{module}').main([program, *ros])
 
 
 def agent_group(argv=None):
@@ -77,24 +77,24 @@ def agent_group(argv=None):
     from ..core.params import ConfigError, parse_range, read_pose_file
     argv = sys.argv[1:] if argv is None else argv
     own, ros = split_ros_args(argv)
-    p = node_parser("formation-agent-group", AGENT_GROUP_USAGE)
-    p.add_argument("--robots", required=True, help="ids A:B (A included, B excluded)")
-    p.add_argument("--poses", help="JSON file {id: [x, y, theta]} of initial poses "
+    p = node_parser('formation-agent-group', AGENT_GROUP_USAGE)
+    p.add_argument('--robots', required=True, help='ids A:B (A included, B excluded)')
+    p.add_argument('--poses', help='JSON file {id: [x, y, theta]} of initial poses '
                                    "(default: the seeded scenario's)")
     args = p.parse_args(own)
     STOP.install()
     try:
-        robots = parse_range("--robots", args.robots)
+        robots = parse_range('--robots', args.robots)
         poses = read_pose_file(args.poses) if args.poses else {}
     except ConfigError as exc:
-        p.exit(2, f"{p.prog}: error: {exc}\n")
-    importlib.import_module("formation_control.ros.agent_group").main(robots, poses,
-                                                                  [p.prog, *ros])
+        p.exit(2, f'{p.prog}: error: {exc}\n')
+    group = importlib.import_module('formation_control.ros.agent_group')
+    group.main(robots, poses, [p.prog, *ros])
 
 
 def agent(argv=None):
-    _node_main("formation-agent", AGENT_USAGE, "agent_node", argv)
+    _node_main('formation-agent', AGENT_USAGE, 'agent_node', argv)
 
 
 def supervisor(argv=None):
-    _node_main("formation-supervisor", SUPERVISOR_USAGE, "supervisor_node", argv)
+    _node_main('formation-supervisor', SUPERVISOR_USAGE, 'supervisor_node', argv)

@@ -22,14 +22,14 @@ import time
 
 import yaml
 
-from ..core import params, scenario
-from .ros_env import private_domain_env, shipped_config
 from .bag_recorder import recover_bag
+from .cli import OneLineParser
+from .ros_env import private_domain_env, shipped_config
 from .run_records import fresh_folder, write_json
 from .run_summary import from_csvs, verdict
 from .stop_request import STOP_SIGNALS
 from .team_layout import agent_units, scenario_overrides
-from .cli import OneLineParser
+from ..core import params, scenario
 
 PR_SET_PDEATHSIG = 1
 STOP_GRACE = 5.0      # seconds an agent process gets between SIGINT and SIGKILL
@@ -39,51 +39,51 @@ LOCALHOST_PROCESSES = 30  # with a test's or a benchmark's probe, under the ~32 
 
 
 def parser():
-    p = OneLineParser(prog="formation-launch", description=__doc__,
+    p = OneLineParser(prog='formation-launch', description=__doc__,
                       formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--num-robots", type=int, help="number of robots N (default 8)")
-    p.add_argument("--seed", type=int, help="seed of the initial poses (default 0)")
-    p.add_argument("--duration", type=float, help="run length [s] after the goals go out")
-    p.add_argument("--out", default="run_out", help="run folder (default run_out)")
-    p.add_argument("--config", help="YAML parameter file (config/formation.yaml format)")
-    p.add_argument("--controller", choices=params.CONTROLLER_CHOICES,
-                   help="control law (default pose; seed: the old name of paper)")
-    p.add_argument("--rate-hz", type=float, help="control rate [Hz] (default 50)")
-    p.add_argument("--agents-per-process", type=int, default=1, metavar="K",
-                   help="K agent nodes per process on one executor (default 1)")
-    p.add_argument("--shm", action="store_true",
-                   help="shared-memory-only Fast DDS (config/fastdds_shm.xml) instead of "
-                        "LOCALHOST discovery: for more than ~30 processes")
-    p.add_argument("--restart", action="store_true",
-                   help="restart an agent that dies, from its last recorded pose")
+    p.add_argument('--num-robots', type=int, help='number of robots N (default 8)')
+    p.add_argument('--seed', type=int, help='seed of the initial poses (default 0)')
+    p.add_argument('--duration', type=float, help='run length [s] after the goals go out')
+    p.add_argument('--out', default='run_out', help='run folder (default run_out)')
+    p.add_argument('--config', help='YAML parameter file (config/formation.yaml format)')
+    p.add_argument('--controller', choices=params.CONTROLLER_CHOICES,
+                   help='control law (default pose; seed: the old name of paper)')
+    p.add_argument('--rate-hz', type=float, help='control rate [Hz] (default 50)')
+    p.add_argument('--agents-per-process', type=int, default=1, metavar='K',
+                   help='K agent nodes per process on one executor (default 1)')
+    p.add_argument('--shm', action='store_true',
+                   help='shared-memory-only Fast DDS (config/fastdds_shm.xml) instead of '
+                        'LOCALHOST discovery: for more than ~30 processes')
+    p.add_argument('--restart', action='store_true',
+                   help='restart an agent that dies, from its last recorded pose')
     return p
 
 
 def ros_params_file(path, values):
     """Write ``values`` as a ROS 2 parameter file for every node (/**)."""
     clean = {k: v for k, v in values.items() if not (isinstance(v, list) and not v)}
-    with open(path, "w", encoding="utf-8") as fh:
-        yaml.safe_dump({"/**": {"ros__parameters": clean}}, fh, sort_keys=False)
+    with open(path, 'w', encoding='utf-8') as fh:
+        yaml.safe_dump({'/**': {'ros__parameters': clean}}, fh, sort_keys=False)
 
 
 def supervisor_command(params_file, folder):
-    return [sys.executable, "-m", "formation_control.ros.supervisor_node", "--ros-args",
-            "-r", "__node:=supervisor", "--params-file", params_file, "-p", f"out_dir:={folder}"]
+    return [sys.executable, '-m', 'formation_control.ros.supervisor_node', '--ros-args',
+            '-r', '__node:=supervisor', '--params-file', params_file, '-p', f'out_dir:={folder}']
 
 
 def agent_command(params_file, folder, ids, poses):
     """One agent process for one robot, or an agent group (one executor) for several."""
     if len(ids) == 1:
-        return [sys.executable, "-m", "formation_control.ros.agent_node", "--ros-args",
-                "-r", f"__ns:=/robot_{ids[0]}", "--params-file", params_file,
-                "-p", f"robot_id:={ids[0]}",
-                "-p", "initial_pose:=[" + ",".join(repr(float(v)) for v in poses[0]) + "]"]
-    pose_file = os.path.join(folder, f"poses_{ids[0]}_{ids[-1]}.json")
-    with open(pose_file, "w", encoding="utf-8") as fh:
+        return [sys.executable, '-m', 'formation_control.ros.agent_node', '--ros-args',
+                '-r', f'__ns:=/robot_{ids[0]}', '--params-file', params_file,
+                '-p', f'robot_id:={ids[0]}',
+                '-p', 'initial_pose:=[' + ','.join(repr(float(v)) for v in poses[0]) + ']']
+    pose_file = os.path.join(folder, f'poses_{ids[0]}_{ids[-1]}.json')
+    with open(pose_file, 'w', encoding='utf-8') as fh:
         json.dump({str(i): [float(v) for v in p] for i, p in zip(ids, poses)}, fh)
-    return [sys.executable, "-m", "formation_control.ros.agent_group", "--robots",
-            f"{ids[0]}:{ids[-1] + 1}", "--poses", pose_file, "--ros-args",
-            "--params-file", params_file]
+    return [sys.executable, '-m', 'formation_control.ros.agent_group', '--robots',
+            f'{ids[0]}:{ids[-1] + 1}', '--poses', pose_file, '--ros-args',
+            '--params-file', params_file]
 
 
 def check_discovery(n, per_process, shm):
@@ -93,9 +93,9 @@ def check_discovery(n, per_process, shm):
     if shm or processes <= LOCALHOST_PROCESSES:
         return
     raise params.ConfigError(
-        f"--agents-per-process {per_process} is invalid for {n} robots: {processes} processes, "
-        f"LOCALHOST discovery finds about {LOCALHOST_PROCESSES}; allowed --agents-per-process "
-        f">= {math.ceil(n / (LOCALHOST_PROCESSES - 1))}, or --shm")
+        f'--agents-per-process {per_process} is invalid for {n} robots: {processes} processes, '
+        f'LOCALHOST discovery finds about {LOCALHOST_PROCESSES}; allowed --agents-per-process '
+        f'>= {math.ceil(n / (LOCALHOST_PROCESSES - 1))}, or --shm')
 
 
 def _child_setup():
@@ -114,7 +114,7 @@ class Team:
         self.children = {}
 
     def start(self, name, argv):
-        log = open(os.path.join(self.log_dir, f"{name}.log"), "a", encoding="utf-8")
+        log = open(os.path.join(self.log_dir, f'{name}.log'), 'a', encoding='utf-8')
         self.children[name] = subprocess.Popen(argv, env=self.env, stdout=log,
                                                stderr=subprocess.STDOUT,
                                                stdin=subprocess.DEVNULL,
@@ -141,16 +141,16 @@ class Team:
 
 def read_json(path):
     try:
-        with open(path, encoding="utf-8") as fh:
+        with open(path, encoding='utf-8') as fh:
             return json.load(fh)
     except (OSError, ValueError):
         return None
 
 
 def progress_line(status):
-    if not status or not status.get("started"):
-        return "waiting for every agent to hear every other ..."
-    lost = f", LOST {status['lost']}" if status["lost"] else ""
+    if not status or not status.get('started'):
+        return 'waiting for every agent to hear every other ...'
+    lost = f", LOST {status['lost']}" if status['lost'] else ''
     return (f"t = {status['t']:6.1f} s  at goal {status['converged_robots']}/"
             f"{status['num_robots']}  min separation {status['min_separation']:.3f} m  "
             f"collisions {status['collisions']}{lost}")
@@ -169,43 +169,45 @@ def _raise_interrupted(signum, frame):
 
 
 def _already_stopping(signum, frame):
-    print(f"\nformation-launch: {signal.Signals(signum).name}: already stopping, finishing "
-          "the records", file=sys.stderr, flush=True)
+    print(f'\nformation-launch: {signal.Signals(signum).name}: already stopping, finishing '
+          'the records', file=sys.stderr, flush=True)
 
 
 def supervise(team, folder, cfg, params_file, units, restart):
-    """Wait for the supervisor to finish. An agent process that dies is reported at once
-    and, with ``restart``, started again from its robots' last recorded poses.
-    Returns (reason, lost agent processes)."""
+    """Wait for the supervisor to finish.
+
+    An agent process that dies is reported at once and, with ``restart``, started again from
+    its robots' last recorded poses. Returns (reason, lost agent processes).
+    """
     tty = sys.stdout.isatty()
     last_print = 0.0
     deadline = time.monotonic() + cfg.duration + SUPERVISOR_SLACK + 60.0
     lost, handled = [], set()
     while True:
         dead = team.dead()
-        if "supervisor" in dead:
-            return ("finished" if dead["supervisor"] == 0 else "supervisor failed"), lost
-        status = read_json(os.path.join(folder, "status.json"))
+        if 'supervisor' in dead:
+            return ('finished' if dead['supervisor'] == 0 else 'supervisor failed'), lost
+        status = read_json(os.path.join(folder, 'status.json'))
         for name in sorted(set(dead) - handled):
             handled.add(name)
             ids = units[name]
-            print(f"\nformation-launch: {name} exited with status {dead[name]}: "
+            print(f'\nformation-launch: {name} exited with status {dead[name]}: '
                   f"robot{'s' if len(ids) > 1 else ''} {', '.join(map(str, ids))} lost",
                   file=sys.stderr, flush=True)
-            poses = [(status or {}).get("poses", [None] * cfg.num_robots)[i] for i in ids]
+            poses = [(status or {}).get('poses', [None] * cfg.num_robots)[i] for i in ids]
             if restart and None not in poses:
-                print(f"formation-launch: restarting {name} from its last recorded poses",
+                print(f'formation-launch: restarting {name} from its last recorded poses',
                       file=sys.stderr, flush=True)
                 team.start(name, agent_command(params_file, folder, ids, poses))
                 handled.discard(name)
             else:
                 lost.append(name)
         if time.monotonic() > deadline:
-            return "timed out", lost
+            return 'timed out', lost
         now = time.monotonic()
         if tty or now - last_print >= 5.0:
             line = progress_line(status)
-            print(("\r" + line + "   ") if tty else line, end="" if tty else "\n", flush=True)
+            print(('\r' + line + '   ') if tty else line, end='' if tty else '\n', flush=True)
             last_print = now
         time.sleep(0.1)
 
@@ -217,38 +219,38 @@ def main(argv=None):
                                    rate_hz=args.rate_hz)
     try:
         cfg = params.load(args.config, overrides)
-        if cfg.model != "car":
+        if cfg.model != 'car':
             raise params.ConfigError(f"parameter 'model' = {cfg.model!r} is invalid for the "
-                                     "distributed system: allowed car")
+                                     'distributed system: allowed car')
         scenario.from_config(cfg)
         check_discovery(cfg.num_robots, args.agents_per_process, args.shm)
     except params.ConfigError as exc:
-        print(f"formation-launch: error: {exc}", file=sys.stderr)
+        print(f'formation-launch: error: {exc}', file=sys.stderr)
         return 2
     folder = fresh_folder(args.out)
-    log_dir = os.path.join(folder, "logs")
+    log_dir = os.path.join(folder, 'logs')
     os.makedirs(log_dir, exist_ok=True)
-    params_file = os.path.join(folder, "params.yaml")
+    params_file = os.path.join(folder, 'params.yaml')
     ros_params_file(params_file, cfg.values)
-    env = private_domain_env(domain=os.environ.get("ROS_DOMAIN_ID") or None,
-                             shm_profile=shipped_config("fastdds_shm.xml") if args.shm else None)
-    transport = "shared memory only" if args.shm else "LOCALHOST discovery"
+    env = private_domain_env(domain=os.environ.get('ROS_DOMAIN_ID') or None,
+                             shm_profile=shipped_config('fastdds_shm.xml') if args.shm else None)
+    transport = 'shared memory only' if args.shm else 'LOCALHOST discovery'
     team = Team(env, log_dir)
     units = agent_units(cfg.num_robots, args.agents_per_process)
     old = {s: signal.signal(s, _raise_interrupted) for s in STOP_SIGNALS}
     start = time.monotonic()
-    reason, lost, sig = "stop requested (before the start)", [], signal.SIGINT
+    reason, lost, sig = 'stop requested (before the start)', [], signal.SIGINT
     try:
-        print(f"formation-launch: {cfg.num_robots} agents in {len(units)} processes + "
+        print(f'formation-launch: {cfg.num_robots} agents in {len(units)} processes + '
               f"supervisor, ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}, {transport}, records in "
-              f"{folder}", flush=True)
-        team.start("supervisor", supervisor_command(params_file, folder))
+              f'{folder}', flush=True)
+        team.start('supervisor', supervisor_command(params_file, folder))
         poses = scenario.from_config(cfg)
         for name, ids in units.items():
             team.start(name, agent_command(params_file, folder, ids, poses[ids]))
         reason, lost = supervise(team, folder, cfg, params_file, units, args.restart)
     except Interrupted as exc:
-        reason, lost, sig = f"stop requested ({exc})", [], exc.signum
+        reason, lost, sig = f'stop requested ({exc})', [], exc.signum
     finally:
         for s in old:
             signal.signal(s, _already_stopping)
@@ -261,12 +263,12 @@ def main(argv=None):
 
 def finish(team, reason, lost, folder, cfg, log_dir, start, sig):
     """Stop the team with ``sig``, complete the records, report; returns the exit status."""
-    team.stop(["supervisor"], SUPERVISOR_GRACE, sig)   # first, so that it records the end
+    team.stop(['supervisor'], SUPERVISOR_GRACE, sig)   # first, so that it records the end
     team.stop(sig=sig)
     wall = time.monotonic() - start
     print()
-    if reason == "supervisor failed":
-        print(f"formation-launch: the supervisor exited with status "
+    if reason == 'supervisor failed':
+        print(f'formation-launch: the supervisor exited with status '
               f"{team.children['supervisor'].returncode}: {last_error(log_dir, 'supervisor')}",
               file=sys.stderr)
     complete_records(folder, cfg)
@@ -276,45 +278,45 @@ def finish(team, reason, lost, folder, cfg, log_dir, start, sig):
 def last_error(log_dir, name):
     """The last line of a child's log that says what went wrong (else its last line)."""
     try:
-        with open(os.path.join(log_dir, f"{name}.log"), encoding="utf-8",
-                  errors="replace") as fh:
+        with open(os.path.join(log_dir, f'{name}.log'), encoding='utf-8',
+                  errors='replace') as fh:
             lines = [line.strip() for line in fh if line.strip()]
     except OSError:
-        return "(no log)"
+        return '(no log)'
     marked = [line for line in lines
-              if any(k in line for k in ("Error", "error", "ERROR", "FATAL", "Exception"))]
-    return (marked or lines or ["(empty log)"])[-1]
+              if any(k in line for k in ('Error', 'error', 'ERROR', 'FATAL', 'Exception'))]
+    return (marked or lines or ['(empty log)'])[-1]
 
 
 def complete_records(folder, cfg):
     """Finish what a supervisor that died left undone: the bag from its complete 2 s parts,
     summary.json from the CSVs (marked as such). Says what it did."""
-    if recover_bag(os.path.join(folder, "bag")):
-        print(f"formation-launch: {folder}/bag rebuilt from its complete parts",
+    if recover_bag(os.path.join(folder, 'bag')):
+        print(f'formation-launch: {folder}/bag rebuilt from its complete parts',
               file=sys.stderr)
-    path = os.path.join(folder, "summary.json")
-    if os.path.exists(path) or not os.path.exists(os.path.join(folder, "distances.csv")):
+    path = os.path.join(folder, 'summary.json')
+    if os.path.exists(path) or not os.path.exists(os.path.join(folder, 'distances.csv')):
         return
-    summary = from_csvs(folder, cfg, read_json(os.path.join(folder, "status.json")))
+    summary = from_csvs(folder, cfg, read_json(os.path.join(folder, 'status.json')))
     write_json(path, summary)
-    print(f"formation-launch: the supervisor left no summary: {path} written from the CSVs",
+    print(f'formation-launch: the supervisor left no summary: {path} written from the CSVs',
           file=sys.stderr)
 
 
 def report(reason, lost, folder, wall):
-    summary = read_json(os.path.join(folder, "summary.json"))
+    summary = read_json(os.path.join(folder, 'summary.json'))
     for name in lost:
-        print(f"formation-launch: {name} was lost; see {folder}/logs/{name}.log", file=sys.stderr)
+        print(f'formation-launch: {name} was lost; see {folder}/logs/{name}.log', file=sys.stderr)
     if summary is None:
-        print(f"formation-launch: {reason}, no summary written ({folder})", file=sys.stderr)
-        return 0 if reason.startswith("stop requested") else 1
-    print(f"formation-launch: {reason} after {wall:.1f} s wall: {verdict(summary)}; {folder}")
-    if reason.startswith("stop requested"):
+        print(f'formation-launch: {reason}, no summary written ({folder})', file=sys.stderr)
+        return 0 if reason.startswith('stop requested') else 1
+    print(f'formation-launch: {reason} after {wall:.1f} s wall: {verdict(summary)}; {folder}')
+    if reason.startswith('stop requested'):
         return 0
-    ok = not lost and reason == "finished" and summary["converged"] and \
-        summary["collisions"] == 0
+    ok = not lost and reason == 'finished' and summary['converged'] and \
+        summary['collisions'] == 0
     return 0 if ok else 1
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     sys.exit(main())

@@ -7,20 +7,23 @@ and telemetry through that robot's node and logs through its logger.
 """
 import time
 
-import numpy as np
 from geometry_msgs.msg import Pose2D
+import numpy as np
 
+from .wire import BAD_POSE, GOAL, GOAL_QOS, POSE, pose_is_finite, POSE_QOS, robot_topic
 from ..core import params
-from ..sim.control_loop import ControlLoop
 from ..core.peer_table import PeerTable
-from .wire import BAD_POSE, GOAL, GOAL_QOS, POSE, POSE_QOS, pose_is_finite, robot_topic
+from ..sim.control_loop import ControlLoop
 
 MAX_HOLD = 10        # control periods: the longest interval one held input is integrated over
 
 
 class TableFeed:
-    """Subscriptions of ``node`` that feed ``table``. A bad message is counted and logged
-    (a bad pose at most once a second) and leaves the last good view in place."""
+    """Subscriptions of ``node`` that feed ``table``.
+
+    A bad message is counted and logged (a bad pose at most once a second) and leaves the last
+    good view in place.
+    """
 
     def __init__(self, node, table):
         self.node, self.table = node, table
@@ -34,8 +37,8 @@ class TableFeed:
                 return
             self.ignored += 1
             self.node.get_logger().warn(
-                f"pose of robot {j} {_values(msg)} ignored: {BAD_POSE}; the last good one is kept "
-                f"({self.ignored} ignored so far)", throttle_duration_sec=1.0)
+                f'pose of robot {j} {_values(msg)} ignored: {BAD_POSE}; the last good one is kept '
+                f'({self.ignored} ignored so far)', throttle_duration_sec=1.0)
         self.node.create_subscription(Pose2D, topic, heard, POSE_QOS)
 
     def goal(self, j, topic):
@@ -44,12 +47,13 @@ class TableFeed:
                 self.table.hear_goal(j, (msg.x, msg.y, msg.theta))
                 return
             self.node.get_logger().error(
-                f"goal of robot {j} {_values(msg)} rejected: {BAD_POSE}; keeping the previous goal")
+                f'goal of robot {j} {_values(msg)} rejected: {BAD_POSE}; keeping the previous '
+                'goal')
         self.node.create_subscription(Pose2D, topic, heard, GOAL_QOS)
 
 
 def _values(msg):
-    return f"({msg.x}, {msg.y}, {msg.theta})"
+    return f'({msg.x}, {msg.y}, {msg.theta})'
 
 
 def start(clock_node, agents):
@@ -87,16 +91,16 @@ class LocalTeam:
         self.t0 = None
         self.last_tick = None
         self.last_u = np.zeros((len(agents), 2))
-        self.plans = [""] * len(agents)
+        self.plans = [''] * len(agents)
         self.yields = np.zeros(len(agents))
         self.late_ticks, self.longest_late = 0, 0.0
         clock_node.create_timer(self.cfg.period, self.tick)
         for agent in agents:
             x, y, th = agent.initial_pose
             agent.get_logger().info(
-                f"robot {agent.robot_id} at ({x:.3f}, {y:.3f}, {th:.3f}), controller "
-                f"{self.cfg.controller}, {self.cfg.rate_hz:g} Hz, R = "
-                f"{self.cfg.sensing_radius:g} m; waiting for a goal")
+                f'robot {agent.robot_id} at ({x:.3f}, {y:.3f}, {th:.3f}), controller '
+                f'{self.cfg.controller}, {self.cfg.rate_hz:g} Hz, R = '
+                f'{self.cfg.sensing_radius:g} m; waiting for a goal')
 
     # -- goals ---------------------------------------------------------------------------
     def on_goal_change(self, j):
@@ -111,12 +115,12 @@ class LocalTeam:
         if self.t0 is None:
             self.t0 = self.node.get_clock().now()
         goal = self.table.goals[j]
-        self.agents[k].get_logger().info(f"goal ({goal[0]:.3f}, {goal[1]:.3f}, {goal[2]:.3f})")
+        self.agents[k].get_logger().info(f'goal ({goal[0]:.3f}, {goal[1]:.3f}, {goal[2]:.3f})')
         self._log_plans()
 
     def _log_plans(self):
         for k, agent in enumerate(self.agents):
-            plan = self.loop.law.plan(k) if self.loop.has_goal[k] else ""
+            plan = self.loop.law.plan(k) if self.loop.has_goal[k] else ''
             if plan and plan != self.plans[k]:
                 agent.get_logger().info(plan)
             self.plans[k] = plan
@@ -158,14 +162,16 @@ class LocalTeam:
         for when, rid, old, new in law.events:
             k = self.row[rid]
             if self.loop.has_goal[k]:
-                self.agents[k].get_logger().info(f"t = {when:.2f} s: mode {old} -> {new}")
-                self.yields[k] += new == "YIELD"
+                self.agents[k].get_logger().info(f't = {when:.2f} s: mode {old} -> {new}')
+                self.yields[k] += new == 'YIELD'
         law.events.clear()
 
     def held_interval(self, now):
         """Seconds since the last tick; a stall longer than MAX_HOLD periods is cut short.
+
         The first such stall is logged; later ones are counted, and the count is logged
-        by close()."""
+        by close().
+        """
         last, self.last_tick = self.last_tick, now
         if last is None:
             return 0.0
@@ -176,14 +182,14 @@ class LocalTeam:
             self.longest_late = max(self.longest_late, dt)
             if self.late_ticks == 1:
                 self.node.get_logger().warn(
-                    f"control tick {dt * 1e3:.0f} ms late: holding the input for "
-                    f"{limit * 1e3:.0f} ms only (later late ticks are counted, the count "
-                    "is logged at the end)")
+                    f'control tick {dt * 1e3:.0f} ms late: holding the input for '
+                    f'{limit * 1e3:.0f} ms only (later late ticks are counted, the count '
+                    'is logged at the end)')
         return min(max(dt, 0.0), limit)
 
     def close(self):
         """The process stops: say how many ticks came late, if any did."""
         if self.late_ticks:
             self.node.get_logger().warn(
-                f"{self.late_ticks} control tick(s) came more than {MAX_HOLD} periods late "
-                f"(longest {self.longest_late * 1e3:.0f} ms)")
+                f'{self.late_ticks} control tick(s) came more than {MAX_HOLD} periods late '
+                f'(longest {self.longest_late * 1e3:.0f} ms)')

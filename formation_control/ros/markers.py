@@ -5,7 +5,7 @@ from geometry_msgs.msg import Point, Pose, Quaternion, Vector3
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
-FRAME = "map"
+FRAME = 'map'
 ROBOT = ColorRGBA(r=0.1, g=0.4, b=0.9, a=1.0)
 GOAL = ColorRGBA(r=0.1, g=0.7, b=0.2, a=0.6)
 EDGE = ColorRGBA(r=0.9, g=0.5, b=0.1, a=0.8)
@@ -26,9 +26,9 @@ def team_markers(poses, goals, sensing_radius, stamp):
     header = Header(frame_id=FRAME, stamp=stamp)
     out = MarkerArray()
     known = [(i, p) for i, p in enumerate(poses) if p is not None]
-    out.markers += [_arrow(header, "robots", i, p, ROBOT) for i, p in known]
-    out.markers += [_arrow(header, "goals", i, g, GOAL) for i, g in enumerate(goals)]
-    edges = Marker(header=header, ns="sensing", id=0, type=Marker.LINE_LIST, action=Marker.ADD,
+    out.markers += [_arrow(header, 'robots', i, p, ROBOT) for i, p in known]
+    out.markers += [_arrow(header, 'goals', i, g, GOAL) for i, g in enumerate(goals)]
+    edges = Marker(header=header, ns='sensing', id=0, type=Marker.LINE_LIST, action=Marker.ADD,
                    pose=_pose(0, 0, 0), scale=Vector3(x=0.03), color=EDGE)
     for a, (i, p) in enumerate(known):
         for j, q in known[a + 1:]:

@@ -4,7 +4,7 @@ import random
 import socket
 import sys
 
-DISCOVERY = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+DISCOVERY = {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
 DOMAIN_RANGE = (1, 101)     # ROS_DOMAIN_ID values Fast DDS maps to distinct ports
 
 
@@ -13,7 +13,7 @@ def _domain_is_free(domain):
     port = 7400 + 250 * domain + 10
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
         try:
-            sock.bind(("127.0.0.1", port))
+            sock.bind(('127.0.0.1', port))
         except OSError:
             return False
     return True
@@ -26,7 +26,7 @@ def free_domain(rng=random):
     for domain in candidates:
         if _domain_is_free(domain):
             return domain
-    raise RuntimeError("no free ROS_DOMAIN_ID in 1..100")
+    raise RuntimeError('no free ROS_DOMAIN_ID in 1..100')
 
 
 def private_domain_env(base=None, domain=None, shm_profile=None):
@@ -34,24 +34,24 @@ def private_domain_env(base=None, domain=None, shm_profile=None):
     with ``shm_profile`` (a Fast DDS XML file), shared memory only instead (SPEC S7)."""
     env = dict(os.environ if base is None else base)
     env.update(DISCOVERY)
-    env["ROS_DOMAIN_ID"] = str(free_domain() if domain is None else domain)
+    env['ROS_DOMAIN_ID'] = str(free_domain() if domain is None else domain)
     if shm_profile:
-        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "SYSTEM_DEFAULT"
-        env["FASTRTPS_DEFAULT_PROFILES_FILE"] = shm_profile
+        env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'SYSTEM_DEFAULT'
+        env['FASTRTPS_DEFAULT_PROFILES_FILE'] = shm_profile
     return env
 
 
 def shipped_config(name):
     """Path of config/<name>: in a colcon install, a pip install, or the source tree."""
-    candidates = [os.path.join(sys.prefix, "share", "formation_control", "config", name),
-                  os.path.join(os.path.dirname(__file__), "..", "config", name)]
+    candidates = [os.path.join(sys.prefix, 'share', 'formation_control', 'config', name),
+                  os.path.join(os.path.dirname(__file__), '..', 'config', name)]
     try:
         from ament_index_python.packages import get_package_share_directory
-        candidates.insert(0, os.path.join(get_package_share_directory("formation_control"),
-                                          "config", name))
+        candidates.insert(0, os.path.join(get_package_share_directory('formation_control'),
+                                          'config', name))
     except (ImportError, LookupError, ValueError, OSError):
         pass
     for path in candidates:
         if os.path.exists(path):
             return os.path.abspath(path)
-    raise FileNotFoundError(f"config/{name} is not installed")
+    raise FileNotFoundError(f'config/{name} is not installed')

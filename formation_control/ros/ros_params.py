@@ -13,7 +13,7 @@ ROS_TYPE = {int: Parameter.Type.INTEGER, float: Parameter.Type.DOUBLE,
 
 def descriptor(p, read_only=True):
     d = ParameterDescriptor(description=p.description, type=ROS_TYPE[p.kind].value,
-                            additional_constraints=f"allowed {p.allowed()}", read_only=read_only)
+                            additional_constraints=f'allowed {p.allowed()}', read_only=read_only)
     if p.kind is int and p.low is not None:
         d.integer_range = [IntegerRange(from_value=int(p.low), to_value=int(p.high), step=1)]
     elif p.kind is float and p.low is not None:
@@ -36,7 +36,7 @@ def declare(node, table, dynamic=()):
         except ParameterException as exc:
             given = _override(node, p.name)
             raise params.ConfigError(f"parameter '{p.name}' = {given!r} is invalid: allowed "
-                                     f"{p.allowed()} ({type(exc).__name__})") from None
+                                     f'{p.allowed()} ({type(exc).__name__})') from None
         if value is None:
             value = _empty_double_array(node, p.name, desc)
         values[p.name] = list(value) if p.kind is list else value
@@ -44,11 +44,13 @@ def declare(node, table, dynamic=()):
 
 
 def _empty_double_array(node, name, desc):
-    """Give a list parameter declared without a value its empty default. rclpy reads an
-    empty list as a byte array and cannot declare an empty double array; and one parameter
-    left unset empties rclpy's whole get_parameters answer (``ros2 param dump`` prints
-    ``{}``). rclpy's declare step, with the descriptor, sets it read-only or not as
-    declared."""
+    """Give a list parameter declared without a value its empty default.
+
+    rclpy reads an empty list as a byte array and cannot declare an empty double array; and one
+    parameter left unset empties rclpy's whole get_parameters answer (``ros2 param dump``
+    prints ``{}``). rclpy's declare step, with the descriptor, sets it read-only or not as
+    declared.
+    """
     node._declare_parameter_common([Parameter(name, Parameter.Type.DOUBLE_ARRAY, [])],
                                    {name: desc})
     return []
@@ -61,5 +63,5 @@ def _override(node, name):
 
 def exit_on_config_error(node_name, exc):
     """One line on stderr naming the problem, exit status 2."""
-    print(f"{node_name}: error: {exc}", file=sys.stderr, flush=True)
+    print(f'{node_name}: error: {exc}', file=sys.stderr, flush=True)
     raise SystemExit(2)

@@ -14,20 +14,22 @@ from .bag_recorder import BagRecorder, recover_bag
 
 def fresh_folder(path):
     """``path`` itself if it holds no run yet, else the first free ``path.K`` (K = 2, 3, ...).
-    A run found cut short by a crash gets its bag rebuilt from the complete parts."""
+
+    A run found cut short by a crash gets its bag rebuilt from the complete parts.
+    """
     candidate, k = path, 1
-    while os.path.exists(os.path.join(candidate, "distances.csv")):
-        recover_bag(os.path.join(candidate, "bag"))
+    while os.path.exists(os.path.join(candidate, 'distances.csv')):
+        recover_bag(os.path.join(candidate, 'bag'))
         k += 1
-        candidate = f"{path}.{k}"
+        candidate = f'{path}.{k}'
     os.makedirs(candidate, exist_ok=True)
     return candidate
 
 
 def write_json(path, data):
     """``data`` as JSON at ``path``, replaced at once (a reader never sees half a file)."""
-    tmp = path + ".tmp"
-    with open(tmp, "w", encoding="utf-8") as fh:
+    tmp = path + '.tmp'
+    with open(tmp, 'w', encoding='utf-8') as fh:
         json.dump(data, fh, indent=2)
     os.replace(tmp, path)
 
@@ -52,15 +54,15 @@ class RunRecords:
         """``topics``: [(topic, message type, rclpy QoSProfile)] to record in the bag."""
         self.folder = fresh_folder(out_dir)
         self.pairs = np.triu_indices(n, 1)
-        self._distances = self._csv("distances.csv",
-                                    ["t"] + [f"d_{i}_{j}" for i, j in zip(*self.pairs)])
-        self._errors = self._csv("goal_errors.csv", ["t"] + [f"e_{i}" for i in range(n)]
-                                 + [f"heading_deg_{i}" for i in range(n)])
-        self.bag = BagRecorder(os.path.join(self.folder, "bag"),
+        self._distances = self._csv('distances.csv',
+                                    ['t'] + [f'd_{i}_{j}' for i, j in zip(*self.pairs)])
+        self._errors = self._csv('goal_errors.csv', ['t'] + [f'e_{i}' for i in range(n)]
+                                 + [f'heading_deg_{i}' for i in range(n)])
+        self.bag = BagRecorder(os.path.join(self.folder, 'bag'),
                                {topic: (kind, [bag_qos(qos)]) for topic, kind, qos in topics})
 
     def _csv(self, name, header):
-        fh = open(os.path.join(self.folder, name), "w", newline="", encoding="utf-8")
+        fh = open(os.path.join(self.folder, name), 'w', newline='', encoding='utf-8')
         writer = csv.writer(fh)
         writer.writerow(header)
         fh.flush()
@@ -70,7 +72,7 @@ class RunRecords:
         xy = poses[:, :2]
         d = np.linalg.norm(xy[self.pairs[0]] - xy[self.pairs[1]], axis=1)
         for (fh, writer), row in ((self._distances, d), (self._errors, np.r_[pos_err, head_err])):
-            writer.writerow([f"{t:.4f}", *(f"{v:.6f}" for v in row)])
+            writer.writerow([f'{t:.4f}', *(f'{v:.6f}' for v in row)])
             fh.flush()
 
     def bag_write(self, topic, data, t_ns):
@@ -78,10 +80,10 @@ class RunRecords:
             self.bag.write(topic, data, t_ns)
 
     def write_status(self, status):
-        write_json(os.path.join(self.folder, "status.json"), status)
+        write_json(os.path.join(self.folder, 'status.json'), status)
 
     def write_summary(self, summary):
-        write_json(os.path.join(self.folder, "summary.json"), summary)
+        write_json(os.path.join(self.folder, 'summary.json'), summary)
 
     def close(self):
         for fh, _ in (self._distances, self._errors):

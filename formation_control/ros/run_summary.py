@@ -7,21 +7,21 @@ import numpy as np
 
 from ..core.metrics import COLLISION_DISTANCE, within_tolerance
 
-REBUILT = "formation-launch, from the CSVs, after the supervisor ended without a summary"
+REBUILT = 'formation-launch, from the CSVs, after the supervisor ended without a summary'
 
 
 def verdict(summary):
     """One line of a run's summary."""
-    t_conv = "none" if summary["t_conv"] is None else f"{summary['t_conv']:.2f} s"
-    sep = summary["min_separation"]
-    sep = "none" if sep is None else f"{sep:.3f} m"
+    t_conv = 'none' if summary['t_conv'] is None else f"{summary['t_conv']:.2f} s"
+    sep = summary['min_separation']
+    sep = 'none' if sep is None else f'{sep:.3f} m'
     return (f"converged {summary['converged']}, t_conv {t_conv}, min separation {sep}, "
             f"collisions {summary['collisions']}, lost {summary['lost_robots']}")
 
 
 def _table(path):
     """(header, rows (T, C)) of a CSV the supervisor wrote; a torn last line is dropped."""
-    with open(path, newline="", encoding="utf-8") as fh:
+    with open(path, newline='', encoding='utf-8') as fh:
         lines = list(csv.reader(fh))
     header, rows = lines[0], [r for r in lines[1:] if len(r) == len(lines[0])]
     try:
@@ -33,8 +33,8 @@ def _table(path):
 def from_csvs(folder, cfg, status):
     """The summary of the run in ``folder`` from distances.csv and goal_errors.csv (the input
     bounds, known only from telemetry, are None); ``status``: the last status.json or None."""
-    _, dist = _table(os.path.join(folder, "distances.csv"))
-    _, err = _table(os.path.join(folder, "goal_errors.csv"))
+    _, dist = _table(os.path.join(folder, 'distances.csv'))
+    _, err = _table(os.path.join(folder, 'goal_errors.csv'))
     n = cfg.num_robots
     t = err[:, 0]
     inside = within_tolerance(err[:, 1:1 + n], err[:, 1 + n:])
@@ -44,16 +44,16 @@ def from_csvs(folder, cfg, status):
     converged = seen and first_in < len(t)
     status = status or {}
     return {
-        "converged": bool(converged),
-        "t_conv": float(t[first_in]) if converged else None,
-        "min_separation": float(dist[:, 1:].min()) if seen else None,
-        "collisions": int((dist[:, 1:] < COLLISION_DISTANCE).any(axis=0).sum()),
-        "max_position_error": float(err[-1, 1:1 + n].max()) if seen else None,
-        "max_heading_error_deg": float(err[-1, 1 + n:].max()) if seen else None,
-        "max_abs_v": None, "max_abs_omega": None, "max_abs_phi": None,
-        "controller": cfg.controller, "seed": cfg.seed, "num_robots": n,
-        "duration": cfg.duration, "lost_robots": status.get("lost", []),
-        "duplicate_ids": status.get("duplicate_ids", []), "formation": cfg.formation,
-        "started": bool(status.get("started", seen)), "t_end": float(t[-1]) if seen else 0.0,
-        "end": "the supervisor ended before the run did", "written_by": REBUILT,
+        'converged': bool(converged),
+        't_conv': float(t[first_in]) if converged else None,
+        'min_separation': float(dist[:, 1:].min()) if seen else None,
+        'collisions': int((dist[:, 1:] < COLLISION_DISTANCE).any(axis=0).sum()),
+        'max_position_error': float(err[-1, 1:1 + n].max()) if seen else None,
+        'max_heading_error_deg': float(err[-1, 1 + n:].max()) if seen else None,
+        'max_abs_v': None, 'max_abs_omega': None, 'max_abs_phi': None,
+        'controller': cfg.controller, 'seed': cfg.seed, 'num_robots': n,
+        'duration': cfg.duration, 'lost_robots': status.get('lost', []),
+        'duplicate_ids': status.get('duplicate_ids', []), 'formation': cfg.formation,
+        'started': bool(status.get('started', seen)), 't_end': float(t[-1]) if seen else 0.0,
+        'end': 'the supervisor ended before the run did', 'written_by': REBUILT,
     }

@@ -12,9 +12,9 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
-from ..core.params import ConfigError
 from .ros_params import exit_on_config_error
 from .stop_request import STOP
+from ..core.params import ConfigError
 
 
 def make_executor():
@@ -29,7 +29,9 @@ def make_executor():
 
 def spin(executor, stop, done):
     """Run ``executor`` until a stop signal, ``done()``, or an external rclpy shutdown.
-    spin_once in a loop: EventsExecutor.spin() of rclpy 7.1 runs no callback."""
+
+    spin_once in a loop: EventsExecutor.spin() of rclpy 7.1 runs no callback.
+    """
     try:
         while stop.signal is None and not done() and rclpy.ok():
             executor.spin_once(timeout_sec=0.1)

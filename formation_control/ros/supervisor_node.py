@@ -12,36 +12,36 @@ import json
 import os
 import time
 
-import numpy as np
 from geometry_msgs.msg import Pose2D
+import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.serialization import serialize_message
 from std_msgs.msg import Float64MultiArray, String
 from visualization_msgs.msg import MarkerArray
 
-from ..core import formations, params
 from . import ros_params
 from .markers import team_markers
-from ..core.metrics import Metrics, goal_errors, within_tolerance
-from ..sim.recording import History
 from .run_records import RunRecords
 from .run_summary import verdict
 from .spinning import run
-from .wire import (GOAL, GOAL_QOS, MARKERS, POSE, POSE_QOS, STATUS, TELEMETRY, TELEMETRY_TOPIC,
-                   VIEW_QOS, pose_is_finite, recorded_topics, robot_topic, telemetry_is_valid)
+from .wire import (GOAL, GOAL_QOS, MARKERS, POSE, pose_is_finite, POSE_QOS, recorded_topics,
+                   robot_topic, STATUS, TELEMETRY, telemetry_is_valid, TELEMETRY_TOPIC, VIEW_QOS)
+from ..core import formations, params
+from ..core.metrics import goal_errors, Metrics, within_tolerance
+from ..sim.recording import History
 
-FORMATION_PARAMS = ("formation", "formation_radius", "formation_spacing", "formation_poses")
+FORMATION_PARAMS = ('formation', 'formation_radius', 'formation_spacing', 'formation_poses')
 SUPERVISOR_TABLE = (
-    params.Param("out_dir", "", str, "folder for the run's records (an existing run is never "
-                 "overwritten: DIR.2, ...); empty: $ROS_HOME/formation_control/"
-                 "run_<date>_<time>, ROS_HOME ~/.ros"),
-    params.Param("record_rate_hz", 20.0, float, "sampling rate of distances.csv, goal_errors.csv",
+    params.Param('out_dir', '', str, "folder for the run's records (an existing run is never "
+                 'overwritten: DIR.2, ...); empty: $ROS_HOME/formation_control/'
+                 'run_<date>_<time>, ROS_HOME ~/.ros'),
+    params.Param('record_rate_hz', 20.0, float, 'sampling rate of distances.csv, goal_errors.csv',
                  0.0, 1000.0, True),
-    params.Param("start_timeout", 30.0, float,
-                 "seconds to wait for every agent to hear every other before the goals go out",
+    params.Param('start_timeout', 30.0, float,
+                 'seconds to wait for every agent to hear every other before the goals go out',
                  0.0, 3600.0),
-    params.Param("lost_after", 1.0, float, "a robot not heard from this long [s] is lost",
+    params.Param('lost_after', 1.0, float, 'a robot not heard from this long [s] is lost',
                  0.0, 3600.0, True),
 )
 
@@ -49,20 +49,20 @@ SUPERVISOR_TABLE = (
 def default_run_folder():
     """$ROS_HOME/formation_control/run_<date>_<time> (ROS_HOME defaults to ~/.ros, as for
     ROS 2's own logs)."""
-    home = os.environ.get("ROS_HOME") or os.path.join(os.path.expanduser("~"), ".ros")
-    return os.path.join(home, "formation_control", time.strftime("run_%Y%m%d_%H%M%S"))
+    home = os.environ.get('ROS_HOME') or os.path.join(os.path.expanduser('~'), '.ros')
+    return os.path.join(home, 'formation_control', time.strftime('run_%Y%m%d_%H%M%S'))
 
 
 def formation_overrides(changed):
     """{name: value} of the formation parameters among ``changed`` ROS parameters."""
-    return {p.name: (list(p.value) if p.name == "formation_poses" else p.value)
+    return {p.name: (list(p.value) if p.name == 'formation_poses' else p.value)
             for p in changed if p.name in FORMATION_PARAMS}
 
 
 class Robot:
     """The supervisor's view of one robot."""
 
-    __slots__ = ("pose", "telemetry", "heard_at")
+    __slots__ = ('pose', 'telemetry', 'heard_at')
 
     def __init__(self):
         self.pose = None
@@ -72,7 +72,7 @@ class Robot:
 
 class SupervisorNode(Node):
     def __init__(self):
-        super().__init__("supervisor")
+        super().__init__('supervisor')
         values = ros_params.declare(self, params.TABLE, dynamic=FORMATION_PARAMS)
         own = ros_params.declare(self, SUPERVISOR_TABLE)
         self.cfg = params.validate(values)
@@ -80,10 +80,10 @@ class SupervisorNode(Node):
         n = self.cfg.num_robots
         self.goals = formations.make(self.cfg)
         self.robots = [Robot() for _ in range(n)]
-        self.records = RunRecords(own["out_dir"] or default_run_folder(), n,
+        self.records = RunRecords(own['out_dir'] or default_run_folder(), n,
                                   recorded_topics(n))
         self.metrics = Metrics(self.goals)
-        self.history = History(round(self.cfg.duration * own["record_rate_hz"]) + 1)
+        self.history = History(round(self.cfg.duration * own['record_rate_hz']) + 1)
         self.goal_pubs = [self.create_publisher(Pose2D, robot_topic(i, GOAL), GOAL_QOS)
                           for i in range(n)]
         for i in range(n):
@@ -100,12 +100,12 @@ class SupervisorNode(Node):
         self.lost = set()
         self.duplicates = set()
         self.finished = False
-        self.create_timer(1.0 / own["record_rate_hz"], self.sample)
+        self.create_timer(1.0 / own['record_rate_hz'], self.sample)
         self.create_timer(1.0, self.report)
         self.create_timer(0.2, self.watch)
         self.create_timer(0.2, self.publish_markers)
-        self.get_logger().info(f"{n} robots, formation {self.cfg.formation}, recording to "
-                               f"{self.records.folder}")
+        self.get_logger().info(f'{n} robots, formation {self.cfg.formation}, recording to '
+                               f'{self.records.folder}')
 
     # -- time ----------------------------------------------------------------------------
     def elapsed(self, since):
@@ -141,7 +141,7 @@ class SupervisorNode(Node):
         self.cfg = params.validate(overrides, self.cfg)
         self.goals = formations.make(self.cfg)
         self.metrics.set_goals(self.goals)
-        self.get_logger().info(f"new formation {self.cfg.formation}: goals re-published")
+        self.get_logger().info(f'new formation {self.cfg.formation}: goals re-published')
         if self.t0 is not None:
             self.publish_goals()
 
@@ -160,7 +160,7 @@ class SupervisorNode(Node):
             return
         self.robots[i].telemetry = msg.data
         data = dict(zip(TELEMETRY, msg.data))
-        self.metrics.bound(np.array(data["phi"]), np.array([data["v"], data["omega"]]))
+        self.metrics.bound(np.array(data['phi']), np.array([data['v'], data['omega']]))
 
     # -- periodic work -------------------------------------------------------------------
     def ready(self):
@@ -172,15 +172,15 @@ class SupervisorNode(Node):
         if self.finished:
             return
         if self.t0 is None:
-            if self.ready() or self.elapsed(self.created) > self.own["start_timeout"]:
+            if self.ready() or self.elapsed(self.created) > self.own['start_timeout']:
                 if not self.ready():
-                    self.get_logger().warn("not every agent hears every other; starting anyway")
+                    self.get_logger().warn('not every agent hears every other; starting anyway')
                 self.t0 = self.get_clock().now()
                 self.publish_goals()
             return
         t = self.elapsed(self.t0)
         if t >= self.cfg.duration:
-            self.finish("completed")
+            self.finish('completed')
             return
         if any(r.pose is None for r in self.robots):
             return
@@ -192,12 +192,12 @@ class SupervisorNode(Node):
 
     def status(self):
         pos, head = self.metrics.final if self.metrics.final else (np.array([]), np.array([]))
-        return {"t": self.elapsed(self.t0) if self.t0 else 0.0, "started": self.t0 is not None,
-                "converged_robots": int(within_tolerance(pos, head).sum()),
-                "num_robots": len(self.robots), "min_separation": self.metrics.min_separation,
-                "collisions": len(self.metrics.collision_pairs), "lost": sorted(self.lost),
-                "duplicate_ids": sorted(self.duplicates), "finished": self.finished,
-                "poses": [r.pose for r in self.robots]}
+        return {'t': self.elapsed(self.t0) if self.t0 else 0.0, 'started': self.t0 is not None,
+                'converged_robots': int(within_tolerance(pos, head).sum()),
+                'num_robots': len(self.robots), 'min_separation': self.metrics.min_separation,
+                'collisions': len(self.metrics.collision_pairs), 'lost': sorted(self.lost),
+                'duplicate_ids': sorted(self.duplicates), 'finished': self.finished,
+                'poses': [r.pose for r in self.robots]}
 
     def watch(self):
         """A robot not heard from for lost_after seconds is lost; heard again, it is back."""
@@ -206,13 +206,13 @@ class SupervisorNode(Node):
         for i, r in enumerate(self.robots):
             if r.heard_at is None:
                 continue
-            silent = (now - r.heard_at).nanoseconds * 1e-9 > self.own["lost_after"]
+            silent = (now - r.heard_at).nanoseconds * 1e-9 > self.own['lost_after']
             if silent and i not in self.lost:
-                self.get_logger().error(f"robot {i} lost: not heard from for "
+                self.get_logger().error(f'robot {i} lost: not heard from for '
                                         f"{self.own['lost_after']:g} s")
                 self.lost.add(i)
             elif not silent and i in self.lost:
-                self.get_logger().info(f"robot {i} heard again")
+                self.get_logger().info(f'robot {i} heard again')
                 self.lost.discard(i)
         if self.lost != before:
             self.records.write_status(self.status())
@@ -221,7 +221,7 @@ class SupervisorNode(Node):
         for i in range(len(self.robots)):
             topic = robot_topic(i, POSE)
             if self.count_publishers(topic) > 1 and i not in self.duplicates:
-                self.get_logger().error(f"two publishers on {topic}: duplicate robot_id {i}")
+                self.get_logger().error(f'two publishers on {topic}: duplicate robot_id {i}')
                 self.duplicates.add(i)
         status = self.status()
         self.records.write_status(status)
@@ -244,12 +244,12 @@ class SupervisorNode(Node):
     # -- the end -------------------------------------------------------------------------
     def summary(self, end):
         cfg = self.cfg
-        return {**self.metrics.summary(), "controller": cfg.controller, "seed": cfg.seed,
-                "num_robots": cfg.num_robots, "duration": cfg.duration,
-                "lost_robots": sorted(self.lost), "duplicate_ids": sorted(self.duplicates),
-                "formation": cfg.formation, "started": self.t0 is not None,
-                "t_end": self.elapsed(self.t0) if self.t0 else 0.0, "end": end,
-                "written_by": "supervisor"}
+        return {**self.metrics.summary(), 'controller': cfg.controller, 'seed': cfg.seed,
+                'num_robots': cfg.num_robots, 'duration': cfg.duration,
+                'lost_robots': sorted(self.lost), 'duplicate_ids': sorted(self.duplicates),
+                'formation': cfg.formation, 'started': self.t0 is not None,
+                't_end': self.elapsed(self.t0) if self.t0 else 0.0, 'end': end,
+                'written_by': 'supervisor'}
 
     def finish(self, end):
         """The verdict in summary.json, the bag closed, the figures from the recorded
@@ -266,7 +266,7 @@ class SupervisorNode(Node):
             from ..sim import figures  # matplotlib: imported only where figures are drawn
             figures.write_all(self.records.folder, t, poses, self.goals,
                               f"distributed, {summary['controller']}, N = {summary['num_robots']}")
-        self.get_logger().info(f"{end}: {verdict(summary)}; {self.records.folder}")
+        self.get_logger().info(f'{end}: {verdict(summary)}; {self.records.folder}')
 
 
 def main(args=None):
@@ -276,10 +276,10 @@ def main(args=None):
         nodes.append(SupervisorNode())
         return nodes
 
-    run("formation-supervisor", make, args, done=lambda: nodes[0].finished,
-        at_exit=lambda reason: nodes[0].finish(f"stopped by {reason}"))
+    run('formation-supervisor', make, args, done=lambda: nodes[0].finished,
+        at_exit=lambda reason: nodes[0].finish(f'stopped by {reason}'))
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     from .cli import supervisor
     supervisor()

@@ -9,9 +9,9 @@ import math
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-POSE, GOAL, TELEMETRY_TOPIC = "pose", "goal", "telemetry"
-MARKERS = "/formation/markers"
-STATUS = "/formation/status"
+POSE, GOAL, TELEMETRY_TOPIC = 'pose', 'goal', 'telemetry'
+MARKERS = '/formation/markers'
+STATUS = '/formation/status'
 
 # Poses, telemetry: a stream where only the newest sample matters (like sensor data):
 # best effort, keep the last 5, volatile. Every pose publisher and subscriber uses it.
@@ -30,20 +30,20 @@ VIEW_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                       durability=DurabilityPolicy.VOLATILE)
 
 # std_msgs/Float64MultiArray on /robot_<i>/telemetry, in this order
-TELEMETRY = ("t", "x", "y", "theta", "phi", "v", "omega", "peers_heard", "send_time", "mode",
-             "yields")
+TELEMETRY = ('t', 'x', 'y', 'theta', 'phi', 'v', 'omega', 'peers_heard', 'send_time', 'mode',
+             'yields')
 
 POSE_LIMIT = 1e6   # m, rad: a pose or goal with a larger |value| is rejected
-BAD_POSE = f"not finite or |value| > {POSE_LIMIT:g}"
+BAD_POSE = f'not finite or |value| > {POSE_LIMIT:g}'
 
 
 def robot_namespace(i):
-    return f"/robot_{i}"
+    return f'/robot_{i}'
 
 
 def robot_topic(i, name):
     """The absolute name of robot ``i``'s topic ``name`` (POSE, GOAL, TELEMETRY_TOPIC)."""
-    return f"{robot_namespace(i)}/{name}"
+    return f'{robot_namespace(i)}/{name}'
 
 
 def pose_is_finite(msg):
@@ -58,9 +58,9 @@ def telemetry_is_valid(msg):
 
 def recorded_topics(n):
     """[(topic, message type, QoS)] of what the supervisor records in the bag."""
-    pose, telemetry = "geometry_msgs/msg/Pose2D", "std_msgs/msg/Float64MultiArray"
+    pose, telemetry = 'geometry_msgs/msg/Pose2D', 'std_msgs/msg/Float64MultiArray'
     robots = [(robot_topic(i, name), kind, qos) for i in range(n)
               for name, kind, qos in ((POSE, pose, POSE_QOS), (GOAL, pose, GOAL_QOS),
                                       (TELEMETRY_TOPIC, telemetry, POSE_QOS))]
-    return robots + [(MARKERS, "visualization_msgs/msg/MarkerArray", VIEW_QOS),
-                     (STATUS, "std_msgs/msg/String", VIEW_QOS)]
+    return robots + [(MARKERS, 'visualization_msgs/msg/MarkerArray', VIEW_QOS),
+                     (STATUS, 'std_msgs/msg/String', VIEW_QOS)]

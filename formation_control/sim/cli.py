@@ -1,44 +1,44 @@
 """`formation-sim`: the in-process simulator from the command line, one run or a seed batch."""
+from concurrent.futures import ProcessPoolExecutor
 import csv
 import os
 import sys
-from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from ..core import params
 from . import simulator
+from ..core import params
 from ..ros.cli import OneLineParser
 
-SUMMARY_COLUMNS = ("seed", "converged", "t_conv", "min_separation", "collisions",
-                   "max_position_error", "max_heading_error_deg", "max_abs_v", "max_abs_omega",
-                   "max_abs_phi")
+SUMMARY_COLUMNS = ('seed', 'converged', 't_conv', 'min_separation', 'collisions',
+                   'max_position_error', 'max_heading_error_deg', 'max_abs_v', 'max_abs_omega',
+                   'max_abs_phi')
 
 
 def parser():
-    p = OneLineParser(prog="formation-sim", description=__doc__)
-    p.add_argument("--controller", choices=params.CONTROLLER_CHOICES,
-                   help="control law (default: pose; seed: the old name of paper)")
-    p.add_argument("--model", choices=("car", "chained"), help="robot model (default: car)")
-    p.add_argument("--chain-states", type=int, help="states n of a chained agent (eq. 9)")
-    p.add_argument("--num-robots", type=int, help="number of robots N (default 8)")
-    p.add_argument("--seed", type=int, help="random seed of the initial poses (default 0)")
-    p.add_argument("--seeds", help="a batch of seeds A:B (A included, B excluded)")
-    p.add_argument("--duration", type=float, help="simulated time [s] (default 60)")
-    p.add_argument("--rate-hz", type=float, help="control rate [Hz] (default 50)")
-    p.add_argument("--formation", choices=params.FORMATIONS, help="goal formation")
-    p.add_argument("--formation-radius", type=float, help="polygon radius R_f [m]")
-    p.add_argument("--init-radius", type=float, help="initial disc radius [m]")
-    p.add_argument("--config", help="YAML parameter file (flat or /**: ros__parameters:)")
-    p.add_argument("--out", default="sim_out", help="output folder (default sim_out)")
-    p.add_argument("--jobs", type=int, default=1, help="parallel processes for a batch")
-    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p = OneLineParser(prog='formation-sim', description=__doc__)
+    p.add_argument('--controller', choices=params.CONTROLLER_CHOICES,
+                   help='control law (default: pose; seed: the old name of paper)')
+    p.add_argument('--model', choices=('car', 'chained'), help='robot model (default: car)')
+    p.add_argument('--chain-states', type=int, help='states n of a chained agent (eq. 9)')
+    p.add_argument('--num-robots', type=int, help='number of robots N (default 8)')
+    p.add_argument('--seed', type=int, help='random seed of the initial poses (default 0)')
+    p.add_argument('--seeds', help='a batch of seeds A:B (A included, B excluded)')
+    p.add_argument('--duration', type=float, help='simulated time [s] (default 60)')
+    p.add_argument('--rate-hz', type=float, help='control rate [Hz] (default 50)')
+    p.add_argument('--formation', choices=params.FORMATIONS, help='goal formation')
+    p.add_argument('--formation-radius', type=float, help='polygon radius R_f [m]')
+    p.add_argument('--init-radius', type=float, help='initial disc radius [m]')
+    p.add_argument('--config', help='YAML parameter file (flat or /**: ros__parameters:)')
+    p.add_argument('--out', default='sim_out', help='output folder (default sim_out)')
+    p.add_argument('--jobs', type=int, default=1, help='parallel processes for a batch')
+    p.add_argument('--no-figures', action='store_true', help='skip the PNG figures')
     return p
 
 
 def overrides(args):
-    names = ("controller", "model", "chain_states", "num_robots", "seed", "duration", "rate_hz",
-             "formation", "formation_radius", "init_radius")
+    names = ('controller', 'model', 'chain_states', 'num_robots', 'seed', 'duration', 'rate_hz',
+             'formation', 'formation_radius', 'init_radius')
     return {n: getattr(args, n) for n in names if getattr(args, n) is not None}
 
 
@@ -50,11 +50,11 @@ def _one(job):
 
 def batch(cfg, seeds, out, jobs, plots):
     """Every seed into out/seed_K, a row each in out/seeds.csv; returns the summaries."""
-    work = [(params.validate({"seed": s}, cfg), os.path.join(out, f"seed_{s}"), plots)
+    work = [(params.validate({'seed': s}, cfg), os.path.join(out, f'seed_{s}'), plots)
             for s in seeds]
     rows = []
-    with open(os.path.join(out, "seeds.csv"), "w", newline="", encoding="utf-8") as fh:
-        w = csv.DictWriter(fh, SUMMARY_COLUMNS, extrasaction="ignore")
+    with open(os.path.join(out, 'seeds.csv'), 'w', newline='', encoding='utf-8') as fh:
+        w = csv.DictWriter(fh, SUMMARY_COLUMNS, extrasaction='ignore')
         w.writeheader()
         with ProcessPoolExecutor(max(1, jobs)) as pool:
             for s in pool.map(_one, work):
@@ -67,14 +67,14 @@ def batch(cfg, seeds, out, jobs, plots):
 
 
 def tally(rows, cfg):
-    conv = [r for r in rows if r["converged"]]
-    t = sorted(r["t_conv"] for r in conv)
-    median = f"{np.median(t):.1f}" if t else "-"
-    longest = f"{t[-1]:.1f}" if t else "-"
-    return (f"{cfg.controller}: {len(conv)}/{len(rows)} converged, "
+    conv = [r for r in rows if r['converged']]
+    t = sorted(r['t_conv'] for r in conv)
+    median = f'{np.median(t):.1f}' if t else '-'
+    longest = f'{t[-1]:.1f}' if t else '-'
+    return (f'{cfg.controller}: {len(conv)}/{len(rows)} converged, '
             f"{sum(r['collisions'] > 0 for r in rows)} with collision, "
             f"min separation {min(r['min_separation'] for r in rows):.3f} m, "
-            f"t_conv median {median} s max {longest} s, "
+            f't_conv median {median} s max {longest} s, '
             f"max |V| {max(r['max_abs_v'] for r in rows):.3f}, "
             f"max |omega| {max(r['max_abs_omega'] for r in rows):.3f}, "
             f"max |phi| {max(r['max_abs_phi'] for r in rows):.3f}")
@@ -84,18 +84,18 @@ def main(argv=None):
     args = parser().parse_args(argv)
     try:
         cfg = params.load(args.config, overrides(args))
-        seeds = params.parse_range("--seeds", args.seeds) if args.seeds else None
+        seeds = params.parse_range('--seeds', args.seeds) if args.seeds else None
         os.makedirs(args.out, exist_ok=True)
         if seeds is None:
             rows = [simulator.run(cfg, args.out, progress=True, plots=not args.no_figures)]
         else:
             rows = batch(cfg, seeds, args.out, args.jobs, not args.no_figures)
     except params.ConfigError as exc:
-        print(f"formation-sim: error: {exc}", file=sys.stderr)
+        print(f'formation-sim: error: {exc}', file=sys.stderr)
         return 2
     print(tally(rows, cfg))
     return 0
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     sys.exit(main())

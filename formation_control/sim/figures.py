@@ -1,7 +1,7 @@
 """The paper's three figures (section 5) from a run's pose history."""
 import matplotlib
 
-matplotlib.use("Agg")
+matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -16,16 +16,16 @@ def trajectories(ax, poses, goals):
     colours = plt.cm.viridis(np.linspace(0, 1, n))
     for i in range(n):
         ax.plot(poses[:, i, 0], poses[:, i, 1], color=colours[i], lw=1)
-        ax.plot(*poses[0, i, :2], "o", color=colours[i], ms=3)
+        ax.plot(*poses[0, i, :2], 'o', color=colours[i], ms=3)
     ax.quiver(goals[:, 0], goals[:, 1], np.cos(goals[:, 2]), np.sin(goals[:, 2]),
-              color="k", scale=25, width=0.004, label="goal pose")
+              color='k', scale=25, width=0.004, label='goal pose')
     ax.quiver(poses[-1, :, 0], poses[-1, :, 1], np.cos(poses[-1, :, 2]), np.sin(poses[-1, :, 2]),
-              color="r", scale=35, width=0.003, label="final pose")
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_title("Trajectories (Fig. 2)")
-    ax.legend(loc="upper right", fontsize=7)
+              color='r', scale=35, width=0.003, label='final pose')
+    ax.set_aspect('equal')
+    ax.set_xlabel('x [m]')
+    ax.set_ylabel('y [m]')
+    ax.set_title('Trajectories (Fig. 2)')
+    ax.legend(loc='upper right', fontsize=7)
 
 
 def inter_robot(ax, t, poses):
@@ -35,36 +35,36 @@ def inter_robot(ax, t, poses):
     if n <= PAIRWISE_LIMIT:
         i, j = np.triu_indices(n, 1)
         ax.plot(t, np.linalg.norm(xy[:, i] - xy[:, j], axis=-1), lw=0.7)
-        ax.set_title("Inter-robot distances (Fig. 3)")
+        ax.set_title('Inter-robot distances (Fig. 3)')
     else:
         ax.plot(t, np.array([nearest_distances(p) for p in xy]), lw=0.5)
-        ax.set_title("Nearest-neighbour distance of each robot (Fig. 3)")
-    ax.axhline(COLLISION_DISTANCE, color="r", ls="--", lw=1, label="collision (0.1 m)")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("distance [m]")
+        ax.set_title('Nearest-neighbour distance of each robot (Fig. 3)')
+    ax.axhline(COLLISION_DISTANCE, color='r', ls='--', lw=1, label='collision (0.1 m)')
+    ax.set_xlabel('t [s]')
+    ax.set_ylabel('distance [m]')
     ax.legend(fontsize=7)
 
 
 def goal_distance(ax, t, poses, goals):
     """Fig. 4: each robot's distance to its goal over time."""
     ax.plot(t, np.linalg.norm(poses[:, :, :2] - goals[None, :, :2], axis=-1), lw=0.8)
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("distance to goal [m]")
-    ax.set_title("Distances to the goals (Fig. 4)")
+    ax.set_xlabel('t [s]')
+    ax.set_ylabel('distance to goal [m]')
+    ax.set_title('Distances to the goals (Fig. 4)')
 
 
-def write_all(out_dir, t, poses, goals, title=""):
+def write_all(out_dir, t, poses, goals, title=''):
     """fig2_trajectories.png, fig3_inter_robot_distances.png, fig4_goal_distances.png."""
     paths = []
-    for name, draw in (("fig2_trajectories.png", lambda ax: trajectories(ax, poses, goals)),
-                       ("fig3_inter_robot_distances.png", lambda ax: inter_robot(ax, t, poses)),
-                       ("fig4_goal_distances.png", lambda ax: goal_distance(ax, t, poses, goals))):
+    for name, draw in (('fig2_trajectories.png', lambda ax: trajectories(ax, poses, goals)),
+                       ('fig3_inter_robot_distances.png', lambda ax: inter_robot(ax, t, poses)),
+                       ('fig4_goal_distances.png', lambda ax: goal_distance(ax, t, poses, goals))):
         fig, ax = plt.subplots(figsize=(6.4, 5.2), dpi=110)
         draw(ax)
         if title:
             fig.suptitle(title, fontsize=9)
         fig.tight_layout()
-        path = f"{out_dir}/{name}"
+        path = f'{out_dir}/{name}'
         fig.savefig(path)
         plt.close(fig)
         paths.append(path)

@@ -3,20 +3,20 @@ import csv
 
 import numpy as np
 
-TRAJECTORY_COLUMNS = ("t", "robot", "x", "y", "theta", "phi", "v", "omega")
+TRAJECTORY_COLUMNS = ('t', 'robot', 'x', 'y', 'theta', 'phi', 'v', 'omega')
 
 
 class TrajectoryWriter:
     """Writes one row per robot per control step, flushed per step."""
 
     def __init__(self, path):
-        self.fh = open(path, "w", newline="", encoding="utf-8")
-        self.fh.write(",".join(TRAJECTORY_COLUMNS) + "\n")
+        self.fh = open(path, 'w', newline='', encoding='utf-8')
+        self.fh.write(','.join(TRAJECTORY_COLUMNS) + '\n')
 
     def write(self, t, poses, phi, u):
         n = len(poses)
         block = np.column_stack([np.full(n, t), np.arange(n), poses, phi, u])
-        np.savetxt(self.fh, block, fmt=["%.4f", "%d"] + ["%.9f"] * 6, delimiter=",")
+        np.savetxt(self.fh, block, fmt=['%.4f', '%d'] + ['%.9f'] * 6, delimiter=',')
         self.fh.flush()
 
     def close(self):
@@ -31,11 +31,11 @@ class TrajectoryWriter:
 
 def read_trajectory(path):
     """(t (T,), poses (T, N, 3), phi (T, N), u (T, N, 2)) from a trajectory CSV."""
-    with open(path, encoding="utf-8") as fh:
+    with open(path, encoding='utf-8') as fh:
         header = next(csv.reader(fh))
     if tuple(header) != TRAJECTORY_COLUMNS:
-        raise ValueError(f"{path}: columns {header}, expected {TRAJECTORY_COLUMNS}")
-    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        raise ValueError(f'{path}: columns {header}, expected {TRAJECTORY_COLUMNS}')
+    data = np.loadtxt(path, delimiter=',', skiprows=1, ndmin=2)
     n = int(data[:, 1].max()) + 1
     data = data.reshape(-1, n, len(TRAJECTORY_COLUMNS))
     return data[:, 0, 0], data[:, :, 2:5], data[:, :, 5], data[:, :, 6:8]

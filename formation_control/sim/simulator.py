@@ -4,11 +4,11 @@ import os
 import sys
 import time
 
+from .recording import History, TrajectoryWriter
 from ..core import formations, scenario
-from ..sim.control_loop import ControlLoop
 from ..core.metrics import Metrics, within_tolerance
 from ..core.neighbours import sense
-from .recording import History, TrajectoryWriter
+from ..sim.control_loop import ControlLoop
 
 
 class Simulation:
@@ -33,15 +33,15 @@ class Simulation:
 
     def summary(self):
         cfg = self.cfg
-        return {**self.metrics.summary(), "controller": cfg.controller, "model": cfg.model,
-                "seed": cfg.seed, "num_robots": cfg.num_robots, "duration": cfg.duration,
-                "rate_hz": cfg.rate_hz, **self.loop.law.stats()}
+        return {**self.metrics.summary(), 'controller': cfg.controller, 'model': cfg.model,
+                'seed': cfg.seed, 'num_robots': cfg.num_robots, 'duration': cfg.duration,
+                'rate_hz': cfg.rate_hz, **self.loop.law.stats()}
 
 
 def run(cfg, out_dir=None, progress=False, plots=True):
     """Run to ``cfg.duration``; with ``out_dir`` write trajectory.csv, summary.json, figures."""
     sim = Simulation(cfg)
-    writer = TrajectoryWriter(os.path.join(out_dir, "trajectory.csv")) if out_dir else None
+    writer = TrajectoryWriter(os.path.join(out_dir, 'trajectory.csv')) if out_dir else None
     history = History(sim.steps + 1)
     start = time.perf_counter()
     try:
@@ -56,21 +56,21 @@ def run(cfg, out_dir=None, progress=False, plots=True):
         if writer:
             writer.close()
     summary = sim.summary()
-    summary["wall_time_s"] = time.perf_counter() - start
-    summary["real_time_factor"] = cfg.duration / max(summary["wall_time_s"], 1e-9)
+    summary['wall_time_s'] = time.perf_counter() - start
+    summary['real_time_factor'] = cfg.duration / max(summary['wall_time_s'], 1e-9)
     if out_dir:
-        with open(os.path.join(out_dir, "summary.json"), "w", encoding="utf-8") as fh:
+        with open(os.path.join(out_dir, 'summary.json'), 'w', encoding='utf-8') as fh:
             json.dump(summary, fh, indent=2)
         if plots:
             from . import figures  # matplotlib: imported only where figures are drawn
             t, poses = history.arrays()
             figures.write_all(out_dir, t, poses, sim.goals,
-                              f"{cfg.controller}, N = {cfg.num_robots}, seed {cfg.seed}")
+                              f'{cfg.controller}, N = {cfg.num_robots}, seed {cfg.seed}')
     return summary
 
 
 def _progress(t, duration, metrics):
     pos, head = metrics.final
     done = int(within_tolerance(pos, head).sum())
-    print(f"  t = {t:6.1f} / {duration:g} s   at goal {done}/{len(pos)}   "
-          f"min separation {metrics.min_separation:.3f} m", file=sys.stderr, flush=True)
+    print(f'  t = {t:6.1f} / {duration:g} s   at goal {done}/{len(pos)}   '
+          f'min separation {metrics.min_separation:.3f} m', file=sys.stderr, flush=True)

@@ -2,10 +2,10 @@
 mode targets, the speed function S of the mode potential (M9) and the steering."""
 import numpy as np
 
-from ...core.potentials import collision_force, wrap_angle
-from .. import docking_path, polar
 from .gains import GAINS as G
 from .modes import BACKUP, DOCK, STAGE, YIELD
+from .. import docking_path, polar
+from ...core.potentials import collision_force, wrap_angle
 
 
 class SampleGeometry:

@@ -10,19 +10,19 @@ gains.py's.
 """
 import numpy as np
 
-from ...core.chained_form import goal_frame
-from ...core.dynamics import bicycle_flow
-from .. import docking_path
-from ..base import Law
 from .gains import GAINS as G
 from .geometry import SampleGeometry
 from .modes import ModeMachine, STAGE
+from .. import docking_path
+from ..base import Law
+from ...core.chained_form import goal_frame
+from ...core.dynamics import bicycle_flow
 
 
 class PoseController(ModeMachine, Law):
     """Design B of SPEC S4.3, vectorised over robots; ``ids`` are the robots' ids."""
 
-    name = "pose"
+    name = 'pose'
 
     def __init__(self, cfg, n, ids=None):
         super().__init__(cfg, n, ids)
@@ -31,8 +31,8 @@ class PoseController(ModeMachine, Law):
         self.k_phi = min(G.k_phi, 0.8 / (cfg.period * cfg.gain_c))
         # rho recovers by G.rho_growth per G.rho_sample of time, whatever the rate
         self.rho_growth = G.rho_growth ** (cfg.period / G.rho_sample)
-        self.totals = {"mode_switches": 0, "yields": 0, "backups": 0, "push_backs": 0,
-                       "limited_steps": 0}
+        self.totals = {'mode_switches': 0, 'yields': 0, 'backups': 0, 'push_backs': 0,
+                       'limited_steps': 0}
         # per-robot state (N,): the mode machine's, and the timers of modes.ModeMachine
         self.mode, self.switches = np.full(n, STAGE), np.zeros(n, dtype=int)
         self.staging_extra, self.push_backs = np.zeros(n), np.zeros(n, dtype=int)
@@ -72,11 +72,11 @@ class PoseController(ModeMachine, Law):
 
     def plan(self, i=0):
         k = self.k_dock[i]
-        drive = "forwards" if self.sigma[i] > 0 else "in reverse"
+        drive = 'forwards' if self.sigma[i] > 0 else 'in reverse'
         if k == 0.0:
             return f"docking {drive} along the goal's heading line"
-        return (f"docking {drive} along an arc, k = {k:+.2f} 1/m: another goal lies within "
-                f"{docking_path.CLEARANCE:g} m of the heading line")
+        return (f'docking {drive} along an arc, k = {k:+.2f} 1/m: another goal lies within '
+                f'{docking_path.CLEARANCE:g} m of the heading line')
 
     def _start_clocks(self, t):
         """The timers of the robots reset since the last sample start now: the time in the
@@ -121,7 +121,7 @@ class PoseController(ModeMachine, Law):
         cross = s0 * s1 < 0.0
         if not np.any(cross):
             return np.ones(len(q))
-        self.totals["limited_steps"] += int(cross.sum())
+        self.totals['limited_steps'] += int(cross.sum())
         lo, hi, s_lo, s_hi = np.zeros(len(q)), np.ones(len(q)), s0, s1
         m = hi
         for _ in range(2):

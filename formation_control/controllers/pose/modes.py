@@ -5,11 +5,11 @@ The state it switches lives on the law (law.PoseController), arrays (N,) over ro
 """
 import numpy as np
 
-from ...core.potentials import wrap_angle
 from .gains import GAINS as G
+from ...core.potentials import wrap_angle
 
 STAGE, DOCK, BACKUP, YIELD = 0, 1, 2, 3
-MODES = ("STAGE", "DOCK", "BACKUP", "YIELD")
+MODES = ('STAGE', 'DOCK', 'BACKUP', 'YIELD')
 PROGRESS = 0.05     # m: a staging distance this much shorter counts as progress
 
 
@@ -24,16 +24,18 @@ class ModeMachine:
         # STAGE -> DOCK inside the funnel behind the goal
         funnel = ((-(G.funnel_far + 2.0 * self.staging_extra) < xi) & (xi < -G.funnel_near)
                   & (np.abs(ctx.y) < G.funnel_slope * np.abs(xi))
-                  & (np.abs(ctx.dth_path) < np.minimum(G.funnel_turn, G.funnel_turn_per_m * np.abs(xi))))
+                  & (np.abs(ctx.dth_path)
+                     < np.minimum(G.funnel_turn, G.funnel_turn_per_m * np.abs(xi))))
         self._enter((mode == STAGE) & funnel & free, DOCK, t)
         self._push_back(t, ctx)
         # DOCK: a cusp when at rest on the goal but not yet within tolerance; off the line
         on_goal = (ctx.e_goal < G.position_tol) & (np.abs(ctx.dth) < G.heading_tol)
         cusp = (self.mode == DOCK) & at_rest & (np.abs(ctx.s) < G.along_tol) & ~on_goal & free
         self.backups += cusp
-        self.totals["backups"] += int(cusp.sum())
+        self.totals['backups'] += int(cusp.sum())
         # a 1.5 m backup corrects only a small offset: a larger one is staged again
-        small = (np.abs(ctx.y) <= G.backup_max_offset) & (np.abs(ctx.dth_path) <= G.backup_max_turn)
+        small = ((np.abs(ctx.y) <= G.backup_max_offset)
+                 & (np.abs(ctx.dth_path) <= G.backup_max_turn))
         again = cusp & small & (self.backups <= G.max_backups)
         self._enter(again, BACKUP, t)
         self._enter(cusp & ~again, STAGE, t)
@@ -66,7 +68,7 @@ class ModeMachine:
         self.mode = np.where(mask, mode, self.mode)
         self.t_mode = np.where(mask, t, self.t_mode)
         self.switches += mask
-        self.totals["mode_switches"] += int(mask.sum())
+        self.totals['mode_switches'] += int(mask.sum())
         if mode == STAGE:
             self.backups = np.where(mask, 0, self.backups)
             self.best_stage = np.where(mask, np.inf, self.best_stage)
@@ -85,7 +87,7 @@ class ModeMachine:
             self.push_backs += push
             self.best_stage = np.where(push, np.inf, self.best_stage)
             self.best_at = np.where(push, t, self.best_at)
-            self.totals["push_backs"] += int(push.sum())
+            self.totals['push_backs'] += int(push.sum())
 
     def _yield(self, mask, q, nbrs, t):
         """Target: the end of a circular arc to the right of the free direction (away from the
@@ -105,5 +107,5 @@ class ModeMachine:
                                   wrap_angle(free_dir + G.yield_turn - flip)])
         self.yield_target = np.where(mask[:, None], target, self.yield_target)
         self.yield_sigma = np.where(mask, sig, self.yield_sigma)
-        self.totals["yields"] += int(mask.sum())
+        self.totals['yields'] += int(mask.sum())
         self._enter(mask, YIELD, t)

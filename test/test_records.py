@@ -1,0 +1,64 @@
+"""The run folder's records without ROS: the crash-safe bag and the summary rebuilt from
+the CSVs (what formation-launch writes when the supervisor dies)."""
+import json
+
+import numpy as np
+from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability
+from rosbags.interfaces import QosTime
+
+import run_folder
+from formation_control.core import params
+from formation_control.core.metrics import goal_errors, Metrics
+from formation_control.ros.bag_recorder import BagRecorder, recover_bag
+from formation_control.ros.run_summary import from_csvs
+
+LATCHED = Qos(QosHistory.KEEP_LAST, 1, QosReliability.RELIABLE, QosDurability.TRANSIENT_LOCAL,
+              QosTime(0, 0), QosTime(0, 0), QosLiveliness.AUTOMATIC, QosTime(0, 0), False)
+TOPICS = {'/robot_0/goal': ('geometry_msgs/msg/Pose2D', [LATCHED]),
+          '/formation/status': ('std_msgs/msg/String', [LATCHED])}
+
+
+def test_a_bag_killed_before_its_first_part_closed_is_still_a_bag(tmp_path):
+    """The recorder's part 0 is complete from the start: recovering a recorder that was
+    never closed gives a bag with every topic and its QoS, and no message."""
+    BagRecorder(str(tmp_path / 'bag'), TOPICS)           # killed: never closed
+    assert recover_bag(str(tmp_path / 'bag'))
+    messages, meta = run_folder.bag_messages(tmp_path / 'bag')
+    assert messages == {} and meta['message_count'] == 0
+    assert meta['ros_distro'] == 'jazzy'
+    topics = {t['topic_metadata']['name']: t['topic_metadata']
+              for t in meta['topics_with_message_count']}
+    assert set(topics) == set(TOPICS)
+    assert topics['/robot_0/goal']['offered_qos_profiles'][0]['durability'] == 'transient_local'
+    assert not (tmp_path / 'bag.parts').exists()
+
+
+def test_the_summary_rebuilt_from_the_csvs_agrees_with_the_supervisors_metrics(tmp_path):
+    """Two robots converge at t = 1.5 s: the CSVs the supervisor writes, read back, give
+    the verdict its Metrics gave (a torn last row is dropped, as a kill leaves it)."""
+    from formation_control.ros.run_records import RunRecords
+    cfg = params.validate({'num_robots': 2, 'formation': 'poses',
+                           'formation_poses': [3.0, 0.0, 0.0, -3.0, 0.0, 0.0]})
+    goals = np.array([[3.0, 0.0, 0.0], [-3.0, 0.0, 0.0]])
+    records = RunRecords(str(tmp_path / 'run'), 2, [])
+    metrics = Metrics(goals)
+    for k in range(40):
+        t = 0.1 * k
+        approach = max(0.0, 1.5 - t)          # at the goals from t = 1.5 s on
+        poses = goals + np.array([[-approach, 0.05, 0.0], [approach, -0.05, 0.0]])
+        poses[:, 1] *= approach > 0
+        metrics.observe(t, poses)
+        records.sample(t, poses, *goal_errors(poses, goals))
+    records.close()
+    folder = tmp_path / 'run'
+    with open(folder / 'goal_errors.csv', 'a', encoding='utf-8') as fh:
+        fh.write('4.0000,0.1')                 # a row cut by the kill
+    rebuilt = from_csvs(str(folder), cfg, {'lost': [1], 'started': True})
+    expected = metrics.summary()
+    for key in ('converged', 'collisions'):
+        assert rebuilt[key] == expected[key]
+    for key in ('t_conv', 'min_separation', 'max_position_error', 'max_heading_error_deg'):
+        assert abs(rebuilt[key] - expected[key]) < 1e-5, key
+    assert rebuilt['t_conv'] == 1.5 and rebuilt['lost_robots'] == [1]
+    assert rebuilt['written_by'].startswith('formation-launch')
+    json.dumps(rebuilt, allow_nan=False)        # valid JSON
