@@ -1,5 +1,23 @@
-"""ament_python package: `colcon build` installs the ROS executables in lib/formation_control;
-`pip install .` puts the formation-* commands on PATH (see README, "Two ways to install")."""
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The ament_python package.
+
+`colcon build` installs the ROS executables in lib/formation_control; `pip install .` puts
+the formation-* commands on PATH (see README, "Two ways to install").
+"""
 from glob import glob
 import sys
 
@@ -36,7 +54,9 @@ setup(
         'ros': ['ros-jazzy-rclpy[fastrtps]', 'ros-jazzy-geometry-msgs', 'ros-jazzy-std-msgs',
                 'ros-jazzy-rosgraph-msgs', 'ros-jazzy-visualization-msgs'],
         'test': ['pytest', 'hypothesis', 'colcon-common-extensions', 'ros-jazzy-ament-package',
-                 'mcap', 'mcap-ros2-support'],
+                 'mcap', 'mcap-ros2-support', 'flake8', 'flake8-builtins',
+                 'flake8-comprehensions', 'flake8-docstrings', 'flake8-import-order',
+                 'flake8-quotes', 'pydocstyle'],
     },
     zip_safe=True,
     maintainer='formation_control developers',

@@ -1,5 +1,21 @@
-"""The distributed system under load: `formation-launch` for N = 8, 16, 32 at the default
-rate, measured from outside by a probe node and /proc.
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The distributed system under load, measured from outside by a probe node and /proc.
+
+`formation-launch` for N = 8, 16, 32 at the default rate:
 
     python benchmarks/launch_bench.py                     # N = 8 16 32, 30 s each
     python benchmarks/launch_bench.py --agents-per-process 1 8     # both layouts, side by side
@@ -75,7 +91,7 @@ def peak_rss_mb(pid):
 
 
 def scaled_config(folder, n):
-    """The issue's scaled team: goals on radius max(10, 0.625 N), starts in radius sqrt(N/8)."""
+    """Return the scaled team: goals on radius max(10, 0.625 N), starts in radius sqrt(N/8)."""
     path = os.path.join(folder, 'team.yaml')
     with open(path, 'w', encoding='utf-8') as fh:
         yaml.safe_dump({'/**': {'ros__parameters': {
@@ -172,8 +188,11 @@ def describe(r):
 
 
 def largest(args, k, measure):
-    """The largest N whose every agent holds >= 95 % of the rate: doubling from the first
-    size, then bisection to within an eighth."""
+    """
+    Search the largest N whose every agent holds >= 95 % of the rate.
+
+    Doubling from the first size, then bisection to within an eighth.
+    """
     good, bad, n = None, None, args.sizes[0]
     while bad is None:
         if measure(n, k)['holds']:

@@ -1,5 +1,22 @@
-"""Simulator speed: agent-steps per second, vectorised vs a per-robot Python loop of the same
-law, side by side in one run; the paper scenario's real-time factor; peak memory at N = 1000.
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Simulator speed: agent-steps per second, vectorised vs a per-robot loop.
+
+The per-robot Python loop runs the same law, side by side in one run; also the paper
+scenario's real-time factor and the peak memory at N = 1000.
 
     python benchmarks/sim_speed.py                 # N = 8, 64, 512, 1000; ~3 min on 2 cores
     python benchmarks/sim_speed.py --sizes 8 64 --seconds 5
@@ -20,15 +37,18 @@ import numpy as np
 
 
 def team(n, seed=0):
-    """Initial poses and goals scaled like issue 3's larger teams: disc sqrt(N/8),
-    polygon radius growing with N so that neighbouring goals stay ~7.7 m apart."""
+    """
+    Return initial poses and goals scaled like the larger teams of docs/controller.md.
+
+    Disc sqrt(N/8), polygon radius growing with N so that neighbouring goals stay ~7.7 m apart.
+    """
     cfg = params.validate({'num_robots': n, 'seed': seed, 'init_radius': math.sqrt(n / 8),
                            'formation_radius': max(10.0, 10.0 * n / 8)})
     return cfg, scenario.from_config(cfg), formations.make(cfg)
 
 
 def vectorised(n, seconds):
-    """The simulator's loop: one vectorised law call and one cKDTree query per step."""
+    """Run the simulator's loop: one vectorised law call and one cKDTree query per step."""
     cfg, start, goals = team(n)
     loop = ControlLoop(cfg, start, goals)
     steps, t0 = 0, time.perf_counter()
@@ -40,8 +60,11 @@ def vectorised(n, seconds):
 
 
 def per_robot(n, seconds):
-    """Baseline: each robot its own law instance (as in an agent node), its neighbours found
-    by a Python loop over all robots, its dynamics integrated alone."""
+    """
+    Run the baseline: each robot its own law instance, as in an agent node.
+
+    Its neighbours are found by a Python loop over all robots, its dynamics integrated alone.
+    """
     cfg, start, goals = team(n)
     robots = [ControlLoop(cfg, start[i:i + 1], ids=[i]) for i in range(n)]
     for i, robot in enumerate(robots):

@@ -1,8 +1,25 @@
-"""Stops at random moments: SIGINT and SIGTERM to the whole process group of a run (what a
-terminal's Ctrl-C does), through formation-launch and through the processes a launch file
-starts, and SIGKILL of the supervisor alone; each run folder checked as test_shutdown.py
-checks it (test/run_folder.py: clean logs, a complete bag read by the mcap reader,
-summary.json, whole CSV rows).
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Stops at random moments, each run folder checked for lost records.
+
+SIGINT and SIGTERM to the whole process group of a run (what a terminal's Ctrl-C does),
+through formation-launch and through the processes a launch file starts, and SIGKILL of
+the supervisor alone; each run folder checked as test_shutdown.py checks it
+(test/run_folder.py: clean logs, a complete bag read by the mcap reader, summary.json,
+whole CSV rows).
 
     python benchmarks/stop_signals.py --runs 20 --seed 0        # 20 SIGINT + 20 SIGTERM + ...
 
@@ -30,8 +47,12 @@ LAUNCH = shutil.which('formation-launch')
 
 
 def launcher_run(out, env, sig, delay, robots, duration):
-    """formation-launch in its own process group; ``sig`` to the group ``delay`` s after its
-    first line, or SIGKILL to the supervisor alone. Returns (exit status, output, problems)."""
+    """
+    Run formation-launch in its own process group and stop it.
+
+    ``sig`` goes to the group ``delay`` s after its first line, or SIGKILL to the supervisor
+    alone. Returns (exit status, output, problems).
+    """
     proc = subprocess.Popen([LAUNCH, '--num-robots', str(robots), '--duration', str(duration),
                              '--out', str(out)], env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True, start_new_session=True)
@@ -52,8 +73,12 @@ def launcher_run(out, env, sig, delay, robots, duration):
 
 
 def nodes_run(out, env, sig, delay, robots, duration):
-    """The supervisor and ``robots`` agents as the launch file starts them (the installed
-    node executables), in one process group; ``sig`` to the group after ``delay`` s."""
+    """
+    Run the supervisor and ``robots`` agents as the launch file starts them, and stop them.
+
+    The installed node executables, in one process group; ``sig`` to the group after
+    ``delay`` s.
+    """
     common = ['-p', f'num_robots:={robots}', '-p', f'duration:={float(duration)}']
     commands = [['formation-supervisor', '--ros-args', *common, '-p', f'out_dir:={out}']]
     commands += [['formation-agent', '--ros-args', '-r', f'__ns:=/robot_{i}', *common,

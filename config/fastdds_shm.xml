@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<!-- Fast DDS profile for many processes on one machine (SPEC S7): shared memory only, no UDP
+<!-- Fast DDS profile for many processes on one machine (math S7): shared memory only, no UDP
      socket at all. Use with ROS_AUTOMATIC_DISCOVERY_RANGE=SYSTEM_DEFAULT and
      FASTRTPS_DEFAULT_PROFILES_FILE pointing here (formation-launch --shm does both). -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">

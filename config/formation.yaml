@@ -1,4 +1,4 @@
-# formation_control parameters: the paper's 8-robot scenario (SPEC S5).
+# formation_control parameters: the paper's 8-robot scenario (math S5).
 # Read by every node (ros2 run ... --ros-args --params-file), the launcher and formation-sim.
 /**:
   ros__parameters:

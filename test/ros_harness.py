@@ -1,3 +1,17 @@
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Test-side ROS: a probe node in a test's own domain, and agent processes to talk to."""
 import subprocess
 import sys
@@ -72,7 +86,7 @@ class Probe:
 
 
 def agent(env, robot_id, num_robots, initial_pose, **extra):
-    """An agent process, /robot_<id>, with parameters as -p overrides."""
+    """Start an agent process, /robot_<id>, with parameters as -p overrides."""
     args = [sys.executable, '-m', 'formation_control.ros.agent_node', '--ros-args',
             '-r', f'__ns:=/robot_{robot_id}', '-p', f'robot_id:={robot_id}',
             '-p', f'num_robots:={num_robots}',

@@ -1,6 +1,23 @@
-"""What a finished run folder must hold, checked with tools independent of the recorder:
-clean logs, a complete bag read message by message with the mcap reader, summary.json and
-whole CSV rows. Shared by test_shutdown.py and benchmarks/stop_signals.py."""
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+What a finished run folder must hold, checked independently of the recorder.
+
+Clean logs, a complete bag read message by message with the mcap reader, summary.json and
+whole CSV rows. Shared by test_shutdown.py and benchmarks/stop_signals.py.
+"""
 import csv
 import json
 from pathlib import Path
@@ -16,7 +33,7 @@ LOG_ERRORS = ('Traceback', 'FATAL', 'Fatal Python error', 'Failed to publish log
 
 
 def log_problems(text):
-    """The lines of a log that show an unclean stop."""
+    """Return the lines of a log that show an unclean stop."""
     return [line for line in text.splitlines() if any(e in line for e in LOG_ERRORS)]
 
 
@@ -34,8 +51,11 @@ def bag_messages(bag):
 
 
 def check(folder, logs=()):
-    """Problems of the run ``folder`` (an empty list if none); ``logs``: texts of process
-    outputs not in folder/logs."""
+    """
+    Return the problems of the run ``folder`` (an empty list if none).
+
+    ``logs``: texts of process outputs not in folder/logs.
+    """
     folder = Path(folder)
     problems = []
     texts = [(p.name, p.read_text(errors='replace')) for p in (folder / 'logs').glob('*.log')]

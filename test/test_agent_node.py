@@ -1,3 +1,17 @@
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """One agent process against test-side publishers and subscribers (topic level)."""
 from geometry_msgs.msg import Pose2D
 import numpy as np
@@ -17,8 +31,11 @@ def probe(ros_env):
 
 
 def drive(ros_env, probe, neighbour=None, seconds=9.0):
-    """Start robot 0 of 2 at the origin, send it GOAL, optionally hold a fake robot 1 still at
-    ``neighbour``; return the poses robot 0 published after it started moving."""
+    """
+    Drive robot 0 of 2 from the origin to GOAL; return the poses it published moving.
+
+    Optionally a fake robot 1 is held still at ``neighbour``.
+    """
     probe.record('/robot_0/pose')
     goal_pub = probe.publisher('/robot_0/goal', latched=True)
     fake_pub = probe.publisher('/robot_1/pose')
@@ -66,7 +83,7 @@ def test_agent_drives_to_a_goal_sent_on_its_goal_topic(ros_env, probe):
 
 
 def path_gap(a, b):
-    """The largest distance from a point of path ``a`` to the polyline ``b``."""
+    """Return the largest distance from a point of path ``a`` to the polyline ``b``."""
     p, q = b[:-1, None, :2], b[1:, None, :2]
     seg = q - p
     t = np.clip(np.sum((a[None, :, :2] - p) * seg, -1) / np.maximum(np.sum(seg * seg, -1), 1e-12),
@@ -89,8 +106,12 @@ def test_a_neighbour_inside_the_radius_deflects_outside_changes_nothing(ros_env,
 
 
 def test_a_peer_goal_beside_the_heading_line_bends_the_docking_path(ros_env, probe):
-    """Robot 1's goal (published like the supervisor's, latched) lies 0.4 m beside robot 0's
-    heading line, 2 m behind its goal: robot 0 plans an arc, says so, and drives it."""
+    """
+    A peer's goal beside the heading line bends the docking path.
+
+    Robot 1's goal (published like the supervisor's, latched) lies 0.4 m beside robot 0's
+    heading line, 2 m behind its goal: robot 0 plans an arc, says so, and drives it.
+    """
     probe.record('/robot_0/pose')
     probe.publisher('/robot_1/goal', latched=True).publish(Pose2D(x=6.0, y=0.4, theta=0.0))
     goal_pub = probe.publisher('/robot_0/goal', latched=True)
@@ -109,9 +130,13 @@ def test_a_peer_goal_beside_the_heading_line_bends_the_docking_path(ros_env, pro
 
 
 def test_an_agent_group_shares_one_subscription_per_peer_topic(ros_env, probe, tmp_path):
-    """Three agents of a team of four in one process: one subscription per topic of the
-    robot outside it (robot 3, faked by the probe), none to the group's own poses, and every
-    agent hears all three others."""
+    """
+    An agent group subscribes once per topic of the robots outside it.
+
+    Three agents of a team of four in one process: one subscription per topic of the robot
+    outside it (robot 3, faked by the probe), none to the group's own poses, and every agent
+    hears all three others.
+    """
     from std_msgs.msg import Float64MultiArray
     import json
     import subprocess
@@ -149,8 +174,11 @@ def test_an_agent_group_shares_one_subscription_per_peer_topic(ros_env, probe, t
 
 
 def test_a_group_on_simulated_time_ticks_with_the_clock_topic(ros_env, probe, tmp_path):
-    """use_sim_time:=true: the group's timer and dynamics follow /clock, not the wall: no
-    tick while /clock is silent, 50 ticks per simulated second while it runs at 2x."""
+    """
+    With use_sim_time:=true the group's timer and dynamics follow /clock, not the wall.
+
+    No tick while /clock is silent, 50 ticks per simulated second while it runs at 2x.
+    """
     import json
     import subprocess
     import sys
@@ -200,8 +228,11 @@ def test_a_group_on_simulated_time_ticks_with_the_clock_topic(ros_env, probe, tm
 
 
 def parameter_dump(probe, node_name, timeout=30.0):
-    """What `ros2 param dump` gets from ``node_name``: list_parameters, then get_parameters
-    of every listed name, through the node's services. {name: ParameterValue}."""
+    """
+    Return what `ros2 param dump` gets from ``node_name``: {name: ParameterValue}.
+
+    list_parameters, then get_parameters of every listed name, through the node's services.
+    """
     from rcl_interfaces.srv import GetParameters, ListParameters
 
     def call(srv, suffix, request):

@@ -1,3 +1,17 @@
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The control laws: the paper's measured failure, Phi decreasing, bounds, chained agents."""
 from formation_control.core import dynamics, params, potentials
 from formation_control.sim.simulator import Simulation
@@ -24,7 +38,8 @@ def potential_along(sim):
 
 @pytest.mark.parametrize('seed', [0, 3])
 def test_seed_law_never_increases_phi(seed):
-    """dPhi/dt <= 0 (SPEC S4.1).
+    """
+    dPhi/dt <= 0 (math S4.1).
 
     Sampled at 200 Hz; at 50 Hz the hold makes V chatter where a robot stops and Phi rises by
     ~1e-6 relative, which is the sampled-data error, not the law.
@@ -37,7 +52,7 @@ def test_seed_law_never_increases_phi(seed):
 
 
 def test_seed_law_drives_straight_lines_and_misses_the_goals():
-    """With phi0 = 0, omega = -c tanh(phi) keeps phi = 0: headings never change (SPEC S4.1)."""
+    """With phi0 = 0, omega = -c tanh(phi) keeps phi = 0: headings never change (math S4.1)."""
     sim = Simulation(params.validate({'controller': 'paper', 'duration': 30}))
     start = sim.loop.poses.copy()
     for k in range(sim.steps + 1):
@@ -77,7 +92,8 @@ def test_chained_law_on_the_car_clamps_and_counts():
 
 @pytest.mark.parametrize('n', [3, 4, 6])
 def test_chained_agents_decrease_phi_and_stay_apart(n):
-    """Section 3: n-state chained agents (eq. 9) under eq. (20).
+    """
+    Section 3: n-state chained agents (eq. 9) under eq. (20).
 
     At every sample the instantaneous dPhi/dt = Omega . z' (Omega the
     gradient in z, eq. 21) is <= 0, and Phi falls.

@@ -1,3 +1,17 @@
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The docking path of the `pose` law: coordinates, their derivative, and the choice of k."""
 from formation_control.controllers import docking_path as dp
 from formation_control.core import formations
@@ -31,8 +45,12 @@ def test_the_path_ends_at_the_goal_and_is_straight_with_k_0():
 
 @pytest.mark.parametrize('k, sigma', [(0.3, 1.0), (-0.3, 1.0), (0.3, -1.0), (0.0, -1.0)])
 def test_arc_length_grows_at_cos_dth_over_1_minus_k_y(k, sigma):
-    """The Frenet rate the DOCK speed function uses is the exact derivative of s, checked by
-    central differences along the heading at poses off the path (arc and line parts)."""
+    """
+    The Frenet rate the DOCK speed function uses is the exact derivative of s.
+
+    Checked by central differences along the heading at poses off the path (arc and line
+    parts).
+    """
     rng = np.random.default_rng(3)
     for xi in (-0.5, -1.5, -2.9, -4.0, -6.0, 0.4):
         base = at(k, sigma, sigma * xi)[0]
@@ -57,8 +75,12 @@ def test_sparse_formations_dock_straight():
 
 @pytest.mark.parametrize('n, radius', [(16, 10.0), (32, 20.0)])
 def test_dense_formations_bend_only_blocked_paths_and_clear_the_other_goals(n, radius):
-    """Near-tangent goals of a dense polygon have a heading line ~0.4-0.8 m from the next
-    goal, inside the 1.5 m barrier; the chosen paths keep more than 1.5 m from every goal."""
+    """
+    Dense formations bend only blocked paths, and the paths clear the other goals.
+
+    Near-tangent goals of a dense polygon have a heading line ~0.4-0.8 m from the next goal,
+    inside the 1.5 m barrier; the chosen paths keep more than 1.5 m from every goal.
+    """
     goals = formations.polygon(n, radius)
     rng = np.random.default_rng(0)
     sigma = rng.choice([1.0, -1.0], n)

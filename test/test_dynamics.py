@@ -1,5 +1,22 @@
-"""Robot models, their flow under a held input (the bicycle's closed form + quadrature, RK4),
-and the chained-form transformation (SPEC S1, S4.2)."""
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Robot models and their flow under a held input, and the chained-form transformation.
+
+The bicycle's closed form + quadrature, RK4 (math S1, S4.2).
+"""
 from formation_control.core import dynamics
 from formation_control.core.chained_form import car_inputs, goal_frame, to_chained
 from hypothesis import given, settings
@@ -36,8 +53,12 @@ def test_the_bicycle_flow_matches_fine_rk4():
 
 
 def test_the_steering_stops_at_its_limit_and_the_car_then_circles():
-    """phi0 = 0.5, omega = 1 against a stop at 0.55: phi reaches it after 0.05 s, then the car
-    drives the circle of radius d / tan(0.55)."""
+    """
+    The steering stops at its limit, and the car then drives a circle.
+
+    phi0 = 0.5, omega = 1 against a stop at 0.55: phi reaches it after 0.05 s, then the car
+    drives the circle of radius d / tan(0.55).
+    """
     q0, u = np.array([[0.0, 0.0, 0.0, 0.5]]), np.array([[1.0, 1.0]])
     at_stop = dynamics.bicycle_flow(q0, u, 0.05, 0.005, D, 0.55)
     assert at_stop[0, 3] == pytest.approx(0.55)
@@ -77,7 +98,7 @@ def test_chained_dynamics_eq9():
 @settings(max_examples=100)
 @given(st.integers(0, 100_000))
 def test_chained_transform_derivatives(seed):
-    """z' computed from the car's dynamics under the input map is (u1, u2, z2 u1, z3 u1)."""
+    """The car's z' under the input map is (u1, u2, z2 u1, z3 u1)."""
     rng = np.random.default_rng(seed)
     goal = np.array([[*rng.uniform(-10, 10, 2), rng.uniform(-np.pi, np.pi)]])
     q = np.array([[*rng.uniform(-10, 10, 2), goal[0, 2] + rng.uniform(-1.2, 1.2),

@@ -1,5 +1,23 @@
-"""The ament_python layout: a real `colcon build` installs what `ros2 run` and `ros2 launch`
-look for, and the installed executables run. The launch file builds N + 1 nodes."""
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The ament_python layout, and what a ROS user runs.
+
+A real `colcon build` installs what `ros2 run` and `ros2 launch` look for, and the
+installed executables run. The launch file builds N + 1 nodes.
+"""
 import ast
 import os
 from pathlib import Path
@@ -35,12 +53,11 @@ ROSDEP_KEY = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy',
               'rosbags': 'python3-rosbags-pip', 'hypothesis': 'python3-hypothesis',
               'pytest': 'python3-pytest', 'mcap': 'python3-mcap-pip',
               'mcap_ros2': 'python3-mcap-ros2-support-pip'}
-OWN_MODULES = {'formation_control', 'ros_harness', 'run_folder'}
+OWN_MODULES = {'formation_control', 'ros_harness', 'run_folder', 'lint_settings'}
 
 
 def imported_modules(folders):
-    """The top-level modules imported by the .py files in ``folders``, minus the standard
-    library's and the project's own."""
+    """Return the top-level modules ``folders`` import, minus the standard library and ours."""
     found = set()
     for folder in folders:
         for path in (ROOT / folder).rglob('*.py'):
@@ -57,8 +74,12 @@ def declared(tag):
 
 
 def test_package_xml_declares_exactly_what_the_code_imports():
-    """exec_depend: what formation_control/ and launch/ import; test_depend: what test/
-    imports besides; no key that nothing imports."""
+    """
+    package.xml declares exactly what the code imports.
+
+    exec_depend: what formation_control/ and launch/ import; test_depend: what test/ imports
+    besides; no key that nothing imports.
+    """
     run = {ROSDEP_KEY.get(m, m) for m in imported_modules(['formation_control', 'launch'])}
     tests = {ROSDEP_KEY.get(m, m) for m in imported_modules(['test'])} - run
     assert declared('exec_depend') == run
@@ -155,8 +176,12 @@ def _stand_in_launch_modules():
 
 
 def launch_nodes(monkeypatch, **args):
-    """The nodes formation.launch.py builds for launch arguments ``args``; and its actions
-    (the launch arguments, the environment, the team and the event handlers it returns)."""
+    """
+    Return the nodes formation.launch.py builds for launch arguments ``args``.
+
+    And its actions: the launch arguments, the environment, the team and the event handlers
+    it returns.
+    """
     for name, mod in _stand_in_launch_modules().items():
         monkeypatch.setitem(sys.modules, name, mod)
     namespace = {}
@@ -195,8 +220,11 @@ def test_launch_file_describes_every_argument_and_ends_with_the_supervisor(monke
 
 
 def test_launch_file_groups_agents_per_process_as_the_launcher_does(monkeypatch):
-    """The same processes as formation-launch --agents-per-process 2 (team_layout): a
-    robot left alone is an agent process."""
+    """
+    The launch file starts the processes formation-launch --agents-per-process 2 does.
+
+    Both use team_layout: a robot left alone is an agent process.
+    """
     from formation_control.ros.team_layout import agent_units
     nodes, _ = launch_nodes(monkeypatch, num_robots='5', agents_per_process='2')
     groups = nodes[1:]

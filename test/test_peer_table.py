@@ -1,3 +1,17 @@
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The peer table an agent process senses from (pure: no ROS)."""
 from formation_control.core.neighbours import sense
 from formation_control.core.peer_table import PeerTable
@@ -19,8 +33,12 @@ def full_table(poses, goals, now=0):
 @settings(max_examples=60, deadline=None)
 @given(st.integers(2, 12), st.floats(0.5, 4.0), st.integers(0, 2 ** 31), st.data())
 def test_a_team_senses_what_the_simulators_neighbour_search_gives(n, radius, seed, data):
-    """Any subset of robots, stepped together, senses exactly what neighbours.sense gives
-    those rows of the whole team."""
+    """
+    A team senses what the simulator's neighbour search gives.
+
+    Any subset of robots, stepped together, senses exactly what neighbours.sense gives those
+    rows of the whole team.
+    """
     rng = np.random.default_rng(seed)
     poses = np.column_stack([rng.uniform(-3, 3, (n, 2)), rng.uniform(-np.pi, np.pi, n)])
     goals = np.column_stack([rng.uniform(-5, 5, (n, 2)), np.zeros(n)])

@@ -1,5 +1,22 @@
-"""The `pose` law (SPEC S4.3, design B): docking, head-on and antipodal pairs, the deadlock
-breaker, the paper's scenario, and the bounds that hold by construction."""
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The `pose` law (math S4.3): docking, pairs, the deadlock breaker, the paper's scenario.
+
+Head-on and antipodal pairs, and the bounds that hold by construction.
+"""
 from formation_control.controllers.pose import PoseController
 from formation_control.controllers.pose.modes import MODES, YIELD
 from formation_control.core import formations, params
@@ -26,8 +43,12 @@ BLOCKING_GOALS = np.array([[0.0, 0.0], [-2.5, 0.4], [2.5, 0.4]])
 
 @pytest.mark.parametrize('known', [None, BLOCKING_GOALS], ids=['straight', 'arc'])
 def test_a_single_robot_docks_from_every_start_of_a_grid(known):
-    """No neighbours: 128 independent robots, vectorised; each reaches 1 cm / 1 deg and stays
-    (docking along the goal's heading line, or along an arc when other goals block it)."""
+    """
+    A single robot docks from every start of a grid.
+
+    No neighbours: 128 independent robots, vectorised; each reaches 1 cm / 1 deg and stays
+    (docking along the goal's heading line, or along an arc when other goals block it).
+    """
     cfg = params.validate({})
     starts = docking_grid()
     goals = np.zeros((len(starts), 3))
@@ -66,9 +87,13 @@ def test_two_robots_both_reach_their_goals_without_collision(initial, goals):
 
 
 def test_two_neighbours_of_a_dense_polygon_dock_along_arcs():
-    """Goals 8 and 9 of the N = 32, R_f = 20 polygon: each heading line passes 0.38 m from
-    the other goal, inside the 1.5 m barrier (SPEC S4.3's N = 32 failure, reduced to two
-    robots; robot 1 starts on its goal). Both dock along arcs round each other."""
+    """
+    Two neighbours of a dense polygon dock along arcs round each other.
+
+    Goals 8 and 9 of the N = 32, R_f = 20 polygon: each heading line passes 0.38 m from the
+    other goal, inside the 1.5 m barrier (the N = 32 failure of straight docking lines,
+    reduced to two robots; robot 1 starts on its goal).
+    """
     goals = formations.polygon(32, 20.0)[[8, 9]]
     sim = pair([15.0, -1.0, 0.5, *goals[1]], [*goals[0], *goals[1]], 60)
     assert np.all(sim.loop.law.k_dock != 0.0)
@@ -77,9 +102,13 @@ def test_two_neighbours_of_a_dense_polygon_dock_along_arcs():
 
 
 def test_the_deadlock_breaker_fires_and_is_recorded():
-    """Antipodal goals, tail to tail: both stop at the barrier; robot 1 (the higher id)
-    yields first. (Head-on robots no longer meet: each one's goal lies on the other's
-    heading line, so both dock along arcs.)"""
+    """
+    The deadlock breaker fires and is recorded.
+
+    Antipodal goals, tail to tail: both stop at the barrier; robot 1 (the higher id) yields
+    first. (Head-on robots no longer meet: each one's goal lies on the other's heading line,
+    so both dock along arcs.)
+    """
     sim = pair(*ANTIPODAL, 12)
     law = sim.loop.law
     yields = [e for e in law.events if e[3] == MODES[YIELD]]
@@ -99,8 +128,12 @@ def test_the_paper_scenario_converges_within_bounds():
 
 @pytest.mark.parametrize('seed', [7, 8])
 def test_the_paper_scenario_converges_at_10_hz(seed):
-    """Seeds that failed at 10 Hz while the chatter damper recovered per sample (x1.05 per
-    0.1 s instead of per 20 ms): a robot alone in STAGE crept with rho ~0.03 for 20 s."""
+    """
+    The paper scenario converges at 10 Hz.
+
+    Seeds that failed at 10 Hz while the chatter damper recovered per sample (x1.05 per 0.1 s
+    instead of per 20 ms): a robot alone in STAGE crept with rho ~0.03 for 20 s.
+    """
     sim = Simulation(params.validate({'seed': seed, 'rate_hz': 10.0}))
     for k in range(sim.steps + 1):
         sim.step(k)
@@ -116,8 +149,12 @@ def test_the_chatter_damper_recovers_at_one_rate_per_second():
 
 
 def test_speed_lemma_every_sample_every_mode(monkeypatch):
-    """V S <= 0 (S4.3 lemma) in the driving frame: the speed never climbs the mode's potential
-    plus barrier, whatever the steering and whatever rho and mu do."""
+    """
+    V S <= 0 (the speed lemma, M9) in the driving frame, at every sample, in every mode.
+
+    The speed never climbs the mode's potential plus barrier, whatever the steering and
+    whatever rho and mu do.
+    """
     sim = Simulation(params.validate({'seed': 3, 'duration': 30}))
     law = sim.loop.law
     original = law._step_limit

@@ -1,4 +1,18 @@
-"""Potentials (SPEC S2) against closed forms, quadrature and finite differences."""
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Potentials (math S2) against closed forms, quadrature and finite differences."""
 from formation_control.core import potentials as pot
 from formation_control.core.neighbours import sense
 from hypothesis import given, settings
@@ -74,8 +88,11 @@ def test_collision_closed_form_and_limits():
 
 
 def test_collision_force_figures_of_spec():
-    """|beta'| ||q|| is 15.7 at 1 m, 8.7 at 1.25 m, 0 from 1.5 m (SPEC S2), for two
-    neighbouring goals of the paper's octagon (R_f = 10)."""
+    """
+    The collision force of two neighbouring goals of the paper's octagon (R_f = 10).
+
+    |beta'| ||q|| is 15.7 at 1 m, 8.7 at 1.25 m, 0 from 1.5 m.
+    """
     s_f = (2 * 10 * np.sin(np.pi / 8)) ** 2 / 2
     for dist, expected in ((1.0, 15.7), (1.25, 8.7), (1.5, 0.0), (1.8, 0.0)):
         bp = pot.collision_derivative(dist ** 2 / 2, s_f, A, B)

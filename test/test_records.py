@@ -1,16 +1,33 @@
-"""The run folder's records without ROS: the crash-safe bag and the summary rebuilt from
-the CSVs (what formation-launch writes when the supervisor dies)."""
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The run folder's records without ROS.
+
+The crash-safe bag and the summary rebuilt from the CSVs (what formation-launch writes
+when the supervisor dies).
+"""
 import json
 
-import numpy as np
-from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability
-from rosbags.interfaces import QosTime
-
-import run_folder
 from formation_control.core import params
 from formation_control.core.metrics import goal_errors, Metrics
 from formation_control.ros.bag_recorder import BagRecorder, recover_bag
 from formation_control.ros.run_summary import from_csvs
+import numpy as np
+from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability
+from rosbags.interfaces import QosTime
+import run_folder
 
 LATCHED = Qos(QosHistory.KEEP_LAST, 1, QosReliability.RELIABLE, QosDurability.TRANSIENT_LOCAL,
               QosTime(0, 0), QosTime(0, 0), QosLiveliness.AUTOMATIC, QosTime(0, 0), False)
@@ -19,8 +36,12 @@ TOPICS = {'/robot_0/goal': ('geometry_msgs/msg/Pose2D', [LATCHED]),
 
 
 def test_a_bag_killed_before_its_first_part_closed_is_still_a_bag(tmp_path):
-    """The recorder's part 0 is complete from the start: recovering a recorder that was
-    never closed gives a bag with every topic and its QoS, and no message."""
+    """
+    A bag killed before its first part closed is still a bag.
+
+    The recorder's part 0 is complete from the start: recovering a recorder that was never
+    closed gives a bag with every topic and its QoS, and no message.
+    """
     BagRecorder(str(tmp_path / 'bag'), TOPICS)           # killed: never closed
     assert recover_bag(str(tmp_path / 'bag'))
     messages, meta = run_folder.bag_messages(tmp_path / 'bag')
@@ -34,8 +55,12 @@ def test_a_bag_killed_before_its_first_part_closed_is_still_a_bag(tmp_path):
 
 
 def test_the_summary_rebuilt_from_the_csvs_agrees_with_the_supervisors_metrics(tmp_path):
-    """Two robots converge at t = 1.5 s: the CSVs the supervisor writes, read back, give
-    the verdict its Metrics gave (a torn last row is dropped, as a kill leaves it)."""
+    """
+    The summary rebuilt from the CSVs agrees with the supervisor's Metrics.
+
+    Two robots converge at t = 1.5 s: the CSVs the supervisor writes, read back, give the
+    verdict its Metrics gave (a torn last row is dropped, as a kill leaves it).
+    """
     from formation_control.ros.run_records import RunRecords
     cfg = params.validate({'num_robots': 2, 'formation': 'poses',
                            'formation_poses': [3.0, 0.0, 0.0, -3.0, 0.0, 0.0]})

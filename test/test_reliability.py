@@ -1,3 +1,17 @@
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Bad input, faults and shutdown, with real processes (each test in its own ROS domain)."""
 import json
 import os
@@ -54,7 +68,7 @@ def test_a_bad_parameter_stops_the_node_with_one_line(ros_env, args, needle):
     ('/**:\n  ros__parameters:\n    formation: poses\n    formation_poses: [0.0, 0.0, 0.0]\n',
      'formation_poses'),
     ('/**:\n  ros__parameters:\n    sensing_radius: -1.0\n', 'sensing_radius'),
-    # 40 agent processes and the supervisor: more than LOCALHOST discovery finds (SPEC S7)
+    # 40 agent processes and the supervisor: more than LOCALHOST discovery finds (math S7)
     ('/**:\n  ros__parameters:\n    num_robots: 40\n', 'allowed --agents-per-process >= 2'),
 ])
 def test_the_launcher_checks_the_configuration_before_starting_anything(tmp_path, ros_env,
@@ -281,8 +295,12 @@ def test_with_message_loss_and_delay_the_paper_scenario_still_converges(tmp_path
 
 
 def test_a_killed_launcher_takes_its_children_with_it(tmp_path, ros_env):
-    """Even SIGKILL, which the launcher cannot catch, leaves no orphan: each child asked the
-    kernel for SIGTERM when its parent dies."""
+    """
+    A killed launcher takes its children with it.
+
+    Even SIGKILL, which the launcher cannot catch, leaves no orphan: each child asked the
+    kernel for SIGTERM when its parent dies.
+    """
     out = tmp_path / 'run'
     proc = launch(ros_env, out, '--num-robots', '2', '--duration', '60')
     assert wait_status(out, lambda s: s['started'], 60)

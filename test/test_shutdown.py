@@ -1,7 +1,24 @@
-"""A stop loses no record: signals to a whole process group (what a terminal's Ctrl-C does)
-at seeded random moments of a run, through formation-launch and through the processes a
-launch file starts, and a supervisor killed outright. benchmarks/stop_signals.py runs the
-same with 20 + 20 signals."""
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+A stop loses no record.
+
+Signals to a whole process group (what a terminal's Ctrl-C does) at seeded random moments
+of a run, through formation-launch and through the processes a launch file starts, and a
+supervisor killed outright. benchmarks/stop_signals.py runs the same with 20 + 20 signals.
+"""
 import json
 import os
 import random
@@ -28,8 +45,12 @@ def started(proc, timeout=60):
 
 @pytest.mark.parametrize('sig, seed', [(signal.SIGINT, 1), (signal.SIGTERM, 2)])
 def test_a_signal_to_the_launchers_process_group_loses_no_record(tmp_path, ros_env, sig, seed):
-    """The signal reaches the launcher and every child at once, at a random moment from the
-    start to mid-run; every run folder is complete and clean."""
+    """
+    A signal to the launcher's process group loses no record.
+
+    The signal reaches the launcher and every child at once, at a random moment from the
+    start to mid-run; every run folder is complete and clean.
+    """
     delay = random.Random(seed).uniform(0.5, 12.0)
     out = tmp_path / 'run'
     proc = subprocess.Popen([LAUNCH, '--num-robots', '3', '--duration', '40', '--out', str(out)],
@@ -51,8 +72,12 @@ def test_a_signal_to_the_launchers_process_group_loses_no_record(tmp_path, ros_e
 
 def test_a_signal_to_the_process_group_of_a_launch_files_nodes_loses_no_record(
         tmp_path, ros_env):
-    """The supervisor and two agents as `ros2 launch` starts them (the installed node
-    executables, one process group): SIGINT to the group mid-run."""
+    """
+    SIGINT to the process group of a launch file's nodes loses no record.
+
+    The supervisor and two agents as `ros2 launch` starts them (the installed node
+    executables, one process group): SIGINT to the group mid-run.
+    """
     out = tmp_path / 'run'
     common = ['-p', 'num_robots:=2', '-p', 'duration:=60.0']
     commands = [['formation-supervisor', '--ros-args', '-r', '__node:=supervisor', *common,
@@ -82,9 +107,13 @@ def test_a_signal_to_the_process_group_of_a_launch_files_nodes_loses_no_record(
 
 
 def test_a_killed_supervisor_leaves_the_launcher_to_complete_its_records(tmp_path, ros_env):
-    """SIGKILL of the supervisor alone: the launcher merges the bag's complete parts (it ends
-    at most one 2 s part before the kill), writes summary.json from the CSVs, marked as
-    such, says so, and exits 1."""
+    """
+    A killed supervisor leaves the launcher to complete its records.
+
+    SIGKILL of the supervisor alone: the launcher merges the bag's complete parts (it ends at
+    most one 2 s part before the kill), writes summary.json from the CSVs, marked as such,
+    says so, and exits 1.
+    """
     out = tmp_path / 'run'
     proc = subprocess.Popen([LAUNCH, '--num-robots', '3', '--duration', '40', '--out', str(out)],
                             env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,

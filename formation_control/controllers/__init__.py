@@ -1,4 +1,19 @@
-"""Control laws, selectable by name (SPEC S4).
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Control laws, selectable by name (math S4).
 
 Each is vectorised over robots and called as ``u = law(t, states, goals, neighbours)``, with
 ``reset`` on new goals.
@@ -11,5 +26,5 @@ LAWS = {c.name: c for c in (PaperController, ChainedController, PoseController)}
 
 
 def make(cfg, n, ids=None):
-    """The configured law for n robots; ``ids`` (default 0..n-1) name them to the law."""
+    """Return the configured law for n robots; ``ids`` (default 0..n-1) name them."""
     return LAWS[cfg.controller](cfg, n, ids)

@@ -1,8 +1,23 @@
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """What every control law offers the simulator and the agent node."""
 
 
 class Law:
-    """A law for n robots: ``u = law(t, states, goals, neighbours)``, (N, 2) inputs.
+    """
+    A law for n robots: ``u = law(t, states, goals, neighbours)``, (N, 2) inputs.
 
     ``events`` lists mode switches (t, robot id, old, new) for the caller to log and clear;
     ``mode`` is each robot's mode index, or None for a law without modes.
@@ -16,15 +31,18 @@ class Law:
         self.events = []
 
     def reset(self, states, goals, known_goals=None, rows=None):
-        """New goals for ``rows`` (bool (N,), default all; the others keep their state);
-        ``known_goals`` (M, 2): every goal position the law may know, its robots' own
-        included (default: the rows of ``goals``)."""
+        """
+        Take new goals for ``rows`` (bool (N,), default all).
+
+        The other rows keep their state. ``known_goals`` (M, 2): every goal position the law may
+        know, its robots' own included (default: the rows of ``goals``).
+        """
 
     def replan(self, goals, known_goals=None):
         """Other robots' goals changed (``known_goals`` as in reset); the robots' own did not."""
 
     def plan(self, i=0):
-        """A line on robot i's current plan, for a log; empty for a law without one."""
+        """Return a line on robot i's current plan, for a log; empty for a law without one."""
         return ''
 
     def stats(self):

@@ -1,4 +1,19 @@
-"""The docking path of the `pose` law: the curve a robot follows onto its goal pose.
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The docking path of the `pose` law: the curve a robot follows onto its goal pose.
 
 In the goal frame (x~ along the goal heading u_f, y~ to its left) the path ends at the
 goal with the goal's heading. On the approach side (xi = sigma x~ < 0) it is an arc of
@@ -21,9 +36,12 @@ CHECKED_LENGTH = 5.0             # m of path, from the goal back, checked for cl
 
 
 def frame(q, goals, k, sigma):
-    """Path coordinates of poses ``q`` (N, >=3): arc length s (signed like x~, 0 at the
-    goal), lateral offset y (left of the path tangent), heading error dth, and the path
-    curvature at the projection."""
+    """
+    Return the path coordinates of poses ``q`` (N, >=3).
+
+    They are the arc length s (signed like x~, 0 at the goal), the lateral offset y (left of
+    the path tangent), the heading error dth, and the path curvature at the projection.
+    """
     xt, yt, dth_goal = goal_frame(q, goals)
     if not np.any(k):
         return xt, yt, dth_goal, np.zeros(len(q))
@@ -48,7 +66,7 @@ def frame(q, goals, k, sigma):
 
 
 def point(goals, k, sigma, s):
-    """The path pose (x, y, theta) at arc length ``s`` (signed like x~, sigma s <= 0)."""
+    """Return the path pose (x, y, theta) at arc length ``s`` (signed like x~, sigma s <= 0)."""
     kk = np.where(k != 0.0, k, 1.0)
     s_arc = np.clip(sigma * s, -ARC_LENGTH, 0.0) * sigma
     arc_x = np.where(k != 0.0, np.sin(kk * s_arc) / kk, s_arc)
@@ -62,10 +80,13 @@ def point(goals, k, sigma, s):
 
 
 def choose_curvature(goals, sigma, known=None, max_curvature=CURVATURE):
-    """Each robot's k: 0 if its path keeps CLEARANCE from every other known goal, else
-    whichever of 0, +k_b, -k_b keeps the most, k_b = min(CURVATURE, max_curvature).
-    ``known`` (M, 2) goal positions (default: the rows of ``goals``); a robot's own goal is
-    not an obstacle."""
+    """
+    Choose each robot's path curvature k.
+
+    k is 0 if its path keeps CLEARANCE from every other known goal, else whichever of 0,
+    +k_b, -k_b keeps the most, k_b = min(CURVATURE, max_curvature). ``known`` (M, 2) are the
+    goal positions (default: the rows of ``goals``); a robot's own goal is not an obstacle.
+    """
     known = goals[:, :2] if known is None else np.asarray(known, dtype=float).reshape(-1, 2)
     n = len(goals)
     if len(known) == 0:

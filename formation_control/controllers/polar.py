@@ -1,4 +1,19 @@
-"""The polar pose law of SPEC S4.3 (design A), as pieces the hybrid `pose` law drives with.
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The polar pose law of math S4.3 (design A), as pieces the hybrid `pose` law drives with.
 
 Goal potential in polar form (Aicardi et al. 1995) toward a target pose:
 gamma = lam e^2/2 + (alpha^2 + hh vth^2)/2, e the distance to the target, vth the
@@ -45,8 +60,12 @@ def speed_function(g, force, wheelbase):
 
 
 def curvature(g, v, xy, nbrs):
-    """kappa* = w* V / (V^2 + eps^2), w* = k alpha + (V sin(alpha)/(e alpha)) (alpha + hh vth)
-    - k_r sum_j w_j (sin b_j + delta), in the driving frame (S4.3)."""
+    """
+    Return the curvature kappa* = w* V / (V^2 + eps^2) of (M10).
+
+    w* = k alpha + (V sin(alpha)/(e alpha)) (alpha + hh vth) - k_r sum_j w_j (sin b_j + delta),
+    in the driving frame (math S4.3).
+    """
     ee = np.maximum(g.e, 1e-9)
     turn = (K * g.alpha + v * np.sinc(g.alpha / np.pi) / ee * (g.alpha + HH * g.vth)
             - K_R * right_hand(xy, g.th, nbrs))
@@ -54,8 +73,12 @@ def curvature(g, v, xy, nbrs):
 
 
 def right_hand(xy, th, nbrs):
-    """sum_j w_j (sin b_j + delta), b_j the bearing of neighbour j from the driving direction,
-    w_j = h(||p_ij||^2/2; 1.5, 2) max(cos b_j, 0)^2: keep neighbours on the left."""
+    """
+    Return the right-hand rule's sum_j w_j (sin b_j + delta).
+
+    b_j is the bearing of neighbour j from the driving direction and
+    w_j = h(||p_ij||^2/2; 1.5, 2) max(cos b_j, 0)^2: neighbours are kept on the left.
+    """
     d = nbrs.pos - xy[:, None, :]
     b = wrap_angle(np.arctan2(d[..., 1], d[..., 0]) - th[:, None])
     w = bump(0.5 * np.sum(d * d, axis=-1), *RIGHT_HAND_RADII) * np.maximum(np.cos(b), 0.0) ** 2

@@ -1,4 +1,19 @@
-"""The car in chained form, in its goal's frame (SPEC S4.2, eq. 25).
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The car in chained form, in its goal's frame (math S4.2, eq. 25).
 
 (x~, y~) = R(-th_f) (p - p_f), th~ = wrap(th - th_f);
 z = (x~, tan(phi) / (d cos^3 th~), tan th~, y~).
@@ -29,7 +44,8 @@ def to_chained(q, goal, wheelbase):
 
 
 def car_inputs(q, goal, u, wheelbase):
-    """(V, omega) that realise chained inputs u = (u1, u2) on the car (SPEC S4.2).
+    """
+    (V, omega) that realise chained inputs u = (u1, u2) on the car (math S4.2).
 
     V = u1 / cos th~,
     omega = d cos^3(th~) cos^2(phi) u2 - 3 u1 sin(th~) sin^2(phi) / (d cos^2 th~).

@@ -1,4 +1,19 @@
-"""Robot models and their fixed-step RK4 integration under held inputs (SPEC S1).
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Robot models and their fixed-step RK4 integration under held inputs (math S1).
 
 A model is a function ``f(x, u, params) -> x'`` on (N, n) states and (N, 2)
 inputs. ``hold`` integrates one sampled-data interval with the input held
@@ -12,7 +27,7 @@ import numpy as np
 
 
 def bicycle(q, u, wheelbase):
-    """x' = V cos th, y' = V sin th, th' = V tan(phi) / d, phi' = omega (eq. 23)."""
+    """Return (x', y', th', phi') = (V cos th, V sin th, V tan(phi) / d, omega) (eq. 23)."""
     v = u[:, 0]
     dq = np.empty_like(q)
     np.multiply(v, np.cos(q[:, 2]), out=dq[:, 0])
@@ -27,10 +42,13 @@ GAUSS_NODES, GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(3)
 
 
 def bicycle_flow(q, u, period, max_step, wheelbase, phi_stop):
-    """The bicycle (eq. 23) with (V, omega) held for ``period`` and the steering against a
-    stop at +-``phi_stop``: phi = clip(phi0 + omega t) and th = th0 + (V/d) int_0^t tan(phi)
-    in closed form, x and y by 3-node Gauss-Legendre on sub-intervals <= ``max_step``, all
-    sub-intervals in one vectorised pass."""
+    """
+    Integrate the bicycle (eq. 23) with (V, omega) held for ``period``.
+
+    The steering runs against a stop at +-``phi_stop``: phi = clip(phi0 + omega t) and
+    th = th0 + (V/d) int_0^t tan(phi) in closed form, x and y by 3-node Gauss-Legendre on
+    sub-intervals <= ``max_step``, all sub-intervals in one vectorised pass.
+    """
     t, weights = _quadrature(period, max_step)
     th = _heading(q, u, t, wheelbase, phi_stop)
     v = u[:, 0]
@@ -43,8 +61,12 @@ def bicycle_flow(q, u, period, max_step, wheelbase, phi_stop):
 
 
 def _quadrature(period, max_step):
-    """Gauss-Legendre nodes on equal sub-intervals <= max_step, then ``period`` itself (1, M+1);
-    the weights of the nodes (M,)."""
+    """
+    Return Gauss-Legendre nodes and weights for ``period``.
+
+    The nodes lie on equal sub-intervals <= max_step, then ``period`` itself (1, M+1); the
+    weights of the nodes (M,).
+    """
     steps = max(1, math.ceil(period / max_step - 1e-9))
     h = period / steps
     nodes, weights = _unit_quadrature(steps)
@@ -53,16 +75,23 @@ def _quadrature(period, max_step):
 
 @functools.lru_cache(maxsize=None)
 def _unit_quadrature(steps):
-    """The nodes in units of one sub-interval, and the tiled weights, for ``steps``
-    sub-intervals: cached by count, since an agent's held interval differs at every tick."""
+    """
+    Return the nodes in units of one sub-interval and the tiled weights.
+
+    For ``steps`` sub-intervals; cached by count, since an agent's held interval differs at
+    every tick.
+    """
     return (np.arange(steps)[:, None] + 0.5 * (GAUSS_NODES + 1.0)).ravel(), \
         np.tile(GAUSS_WEIGHTS, steps)
 
 
 def _heading(q, u, t, wheelbase, phi_stop):
-    """th at times t (1, M), (N, M): int_0^t tan(phi0 + w s) ds = -log1p(cos(w t) - 1 -
-    tan(phi0) sin(w t)) / w up to the stop (t tan(phi0) for w = 0), then tan(+-phi_stop)
-    per second."""
+    """
+    Return th at times t (1, M), as (N, M).
+
+    int_0^t tan(phi0 + w s) ds = -log1p(cos(w t) - 1 - tan(phi0) sin(w t)) / w up to the stop
+    (t tan(phi0) for w = 0), then tan(+-phi_stop) per second.
+    """
     phi0, w = q[:, 3:4], u[:, 1:2]
     tan0 = np.tan(phi0)
     straight = w == 0.0

@@ -1,3 +1,17 @@
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Goal formations: rows (x, y, theta) of goal poses, one per robot."""
 import math
 
@@ -8,19 +22,19 @@ from .potentials import wrap_angle
 
 
 def polygon(n, radius):
-    """x_f = R_f sin(2 pi i/N), y_f = R_f cos(2 pi i/N), th_f = 2 pi i/N (SPEC S5)."""
+    """x_f = R_f sin(2 pi i/N), y_f = R_f cos(2 pi i/N), th_f = 2 pi i/N (math S5)."""
     a = 2.0 * np.pi * np.arange(n) / n
     return np.column_stack([radius * np.sin(a), radius * np.cos(a), wrap_angle(a)])
 
 
 def line(n, spacing):
-    """A row along x, centred on the origin, every robot facing +y."""
+    """Place a row along x, centred on the origin, every robot facing +y."""
     x = (np.arange(n) - (n - 1) / 2.0) * spacing
     return np.column_stack([x, np.zeros(n), np.full(n, np.pi / 2)])
 
 
 def grid(n, spacing):
-    """A near-square grid, row by row, centred on the origin, facing +y."""
+    """Place a near-square grid, row by row, centred on the origin, facing +y."""
     cols = math.ceil(math.sqrt(n))
     rows = math.ceil(n / cols)
     i = np.arange(n)
@@ -30,7 +44,7 @@ def grid(n, spacing):
 
 
 def from_list(n, flat):
-    """The first n poses of a flattened [x0, y0, th0, x1, ...] list."""
+    """Return the first n poses of a flattened [x0, y0, th0, x1, ...] list."""
     poses = np.asarray(flat, dtype=float).reshape(-1, 3)
     if len(poses) < n:
         raise ConfigError(f'formation_poses has {len(poses)} poses: allowed at least {n}')
@@ -40,7 +54,7 @@ def from_list(n, flat):
 
 
 def make(cfg, n=None):
-    """The configured formation for n robots (default cfg.num_robots)."""
+    """Return the configured formation for n robots (default cfg.num_robots)."""
     n = cfg.num_robots if n is None else n
     kind = cfg.formation
     if kind == 'polygon':

@@ -1,4 +1,18 @@
-"""The run's measures (SPEC S6), accumulated sample by sample in bounded memory."""
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The run's measures (math S6), accumulated sample by sample in bounded memory."""
 import math
 
 import numpy as np
@@ -60,12 +74,13 @@ class Metrics:
             self.max_abs[key] = max(self.max_abs[key], float(np.max(np.abs(arr))))
 
     def set_goals(self, goals):
-        """A new formation: convergence is measured afresh against it."""
+        """Measure convergence afresh against a new formation."""
         self.goals = np.asarray(goals, dtype=float)
         self.since = None
 
     def summary(self):
-        """converged: every robot within tolerance at the last sample and since t_conv.
+        """
+        converged: every robot within tolerance at the last sample and since t_conv.
 
         Before the first sample the measures are None.
         """

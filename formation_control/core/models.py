@@ -1,4 +1,19 @@
-"""Robot models the simulator and the agent node can integrate.
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Robot models the simulator and the agent node can integrate.
 
 A model maps between its state vector and the planar pose (x, y, theta) that
 robots publish and sense, and integrates itself over a sampled-data interval.
@@ -10,8 +25,11 @@ from .potentials import wrap_angle
 
 
 class Car:
-    """Bicycle model q = (x, y, theta, phi), inputs (V, omega) (eq. 23), the steering
-    against a mechanical stop at +-phi_max."""
+    """
+    Bicycle model q = (x, y, theta, phi), inputs (V, omega) (eq. 23).
+
+    The steering runs against a mechanical stop at +-phi_max.
+    """
 
     name = 'car'
     dim = 4

@@ -1,4 +1,19 @@
-"""The sensing model: each robot sees only the robots within its sensing radius R.
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The sensing model: each robot sees only the robots within its sensing radius R.
 
 Neighbour sets are padded to a common width K so that the controllers stay
 vectorised over robots; ``mask`` marks the real entries.
@@ -26,7 +41,8 @@ class Neighbours:
 
 
 def sense(poses, radius, goals=None):
-    """Neighbours of every robot within ``radius`` (spatial index, not all pairs).
+    """
+    Neighbours of every robot within ``radius`` (spatial index, not all pairs).
 
     ``poses`` (N, >=3) rows (x, y, theta, ...); ``goals`` (N, >=2) or None, used
     for each pair's s_f.
@@ -48,8 +64,12 @@ def sense(poses, radius, goals=None):
 
 
 def from_pairs(n, i, ids, poses, s_goal=None):
-    """Padded neighbours of n robots from pairs sorted by ``i``: robot i[p] senses robot
-    ids[p] at poses[p] (x, y, theta), with s_f s_goal[p] (default unknown: inf)."""
+    """
+    Build padded neighbours of n robots from pairs sorted by ``i``.
+
+    Robot i[p] senses robot ids[p] at poses[p] (x, y, theta), with s_f s_goal[p] (default
+    unknown: inf).
+    """
     counts = np.bincount(i, minlength=n)
     slot = np.arange(len(i)) - np.repeat(np.cumsum(counts) - counts, counts)
     nb = Neighbours.empty(n, int(counts.max()) if len(i) else 0)

@@ -1,4 +1,19 @@
-"""The project's parameters: one table, defaults from SPEC S5, ranges, validation.
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The project's parameters: one table, defaults from math S5, ranges, validation.
 
 The simulator, the launcher and the ROS nodes all read this table, so a value
 is checked by the same rule wherever it enters. YAML files may be flat or
@@ -93,11 +108,11 @@ FORMATIONS = ('polygon', 'line', 'grid', 'poses')
 
 TABLE = (
     Param('num_robots', 8, int, 'number of robots in the team', 2, 4096),
-    Param('controller', 'pose', str, 'control law (SPEC S4)', choices=CONTROLLERS),
+    Param('controller', 'pose', str, 'control law (math S4)', choices=CONTROLLERS),
     Param('model', 'car', str, 'robot model: car (eq. 23) or n-state chained system (eq. 9)',
           choices=('car', 'chained')),
     Param('chain_states', 4, int, 'states n of a chained-system agent (eq. 9)', 3, 32),
-    Param('gain_c', 2.0, float, 'input bound c: |V|, |omega| <= c (SPEC S3)', 0.0, 100.0, True),
+    Param('gain_c', 2.0, float, 'input bound c: |V|, |omega| <= c (math S3)', 0.0, 100.0, True),
     Param('bump_p', 2, int, 'smoothness p of the bump function h (eq. 6-7)', 2, 20),
     Param('bump_a', 1.0, float, 'bump inner radius a [m]: h = 1 below', 0.0, 100.0, True),
     Param('bump_b', 1.5, float, 'bump outer radius b [m]: h = 0 above', 0.0, 100.0, True),
@@ -188,7 +203,7 @@ def _new_name(name, value):
 
 
 def parse_range(option, text):
-    """A command-line range 'A:B' (A included, B excluded, 0 <= A < B) -> range(A, B)."""
+    """Parse a command-line range 'A:B' (A included, B excluded, 0 <= A < B) into range(A, B)."""
     try:
         a, b = (int(x) for x in text.split(':'))
     except ValueError:

@@ -1,6 +1,23 @@
-"""What one process's agents have heard of the team: each robot's newest good pose, when it
-was heard, and its goal. One table per process, fed once per message and read by every agent
-of the process, so K agents in one process cost N subscriptions, not K (N - 1) (SPEC S7).
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+What one process's agents have heard of the team.
+
+Each robot's newest good pose, when it was heard, and its goal. One table per process, fed
+once per message and read by every agent of the process, so K agents in one process cost
+N subscriptions, not K (N - 1) (math S7).
 
 Pure numpy: the ROS side (subscriptions, checks, logging) is local_team.TableFeed.
 """
@@ -15,9 +32,13 @@ NEVER = np.iinfo(np.int64).min
 
 
 class PeerTable:
-    """Poses (N, 3) with the time each was heard [ns of the reading node's clock], and goals
-    (N, 3), NaN until heard. ``drop_fraction`` and ``delay`` are fault injection: the share of
-    pose messages lost and the time each is held back before it counts as heard."""
+    """
+    Poses (N, 3) with the time each was heard, and goals (N, 3), NaN until heard.
+
+    Times are ns of the reading node's clock. ``drop_fraction`` and ``delay`` are fault
+    injection: the share of pose messages lost and the time each is held back before it counts
+    as heard.
+    """
 
     def __init__(self, num_robots, timeout, drop_fraction=0.0, delay=0.0, seed=0):
         self.poses = np.zeros((num_robots, 3))
@@ -31,7 +52,7 @@ class PeerTable:
         self.goal_listeners = []             # f(j), called when robot j's goal changes
 
     def hear_pose(self, j, pose, now_ns):
-        """A pose message of robot j arrived at ``now_ns``."""
+        """Take a pose message of robot j that arrived at ``now_ns``."""
         if self.drop_fraction and self.rng.random() < self.drop_fraction:
             return
         if self.delay_ns:
@@ -61,8 +82,12 @@ class PeerTable:
         return self.heard_at >= now_ns - self.timeout_ns
 
     def neighbours(self, ids, own_xy, now_ns, radius):
-        """What robots ``ids`` (K,) at ``own_xy`` (K, 2) sense: Neighbours (K robots) of the
-        others heard within ``radius``, and (K,) how many others each has heard at all."""
+        """
+        Return what robots ``ids`` (K,) at ``own_xy`` (K, 2) sense.
+
+        Neighbours (K robots) of the others heard within ``radius``, and (K,) how many others
+        each has heard at all.
+        """
         ids = np.asarray(ids)
         heard = self.heard(now_ns)
         cand = np.flatnonzero(heard)
@@ -70,7 +95,7 @@ class PeerTable:
         near = (np.hypot(gap[..., 0], gap[..., 1]) <= radius) & (cand != ids[:, None])
         i, c = np.nonzero(near)
         j = cand[c]
-        d = self.goals[ids[i], :2] - self.goals[j, :2]       # s_f (SPEC S2), inf if unknown
+        d = self.goals[ids[i], :2] - self.goals[j, :2]       # s_f (math S2), inf if unknown
         s_goal = np.nan_to_num(0.5 * np.sum(d * d, axis=1), nan=np.inf)
         return from_pairs(len(ids), i, j, self.poses[j], s_goal), len(cand) - heard[ids]
 

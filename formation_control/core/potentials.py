@@ -1,4 +1,19 @@
-"""Goal and collision-avoidance potentials (SPEC S2).
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Goal and collision-avoidance potentials (math S2).
 
 All functions are vectorised over numpy arrays and take the half squared
 distance ``s = ||p_i - p_j||^2 / 2`` as their argument, as the paper does.
@@ -9,7 +24,7 @@ from scipy.special import betainc
 
 
 def wrap_angle(a):
-    """Wrap angles to (-pi, pi] (SPEC S1)."""
+    """Wrap angles to (-pi, pi] (math S1)."""
     a = np.asarray(a, dtype=float)
     return np.pi - np.mod(np.pi - a, 2.0 * np.pi)
 
@@ -32,19 +47,19 @@ def bump_derivative(s, a, b, p=2):
 
 
 def collision(s, s_f, a, b, p=2):
-    """beta(s) = (1/s - 1/s_f)^2 h(s) (SPEC S2.1, replaces eq. 5)."""
+    """beta(s) = (1/s - 1/s_f)^2 h(s) (math S2.1, replaces eq. 5)."""
     g = 1.0 / s - 1.0 / s_f
     return g * g * bump(s, a, b, p)
 
 
 def collision_derivative(s, s_f, a, b, p=2):
-    """beta'(s) = h' (1/s - 1/s_f)^2 - 2 h (1/s - 1/s_f) / s^2 (SPEC S2.1)."""
+    """beta'(s) = h' (1/s - 1/s_f)^2 - 2 h (1/s - 1/s_f) / s^2 (math S2.1)."""
     g = 1.0 / s - 1.0 / s_f
     return bump_derivative(s, a, b, p) * g * g - 2.0 * bump(s, a, b, p) * g / (s * s)
 
 
 def goal_potential(q, q_f):
-    """gamma = 0.5 ||q - q_f||^2 with the heading difference wrapped (eq. 2)."""
+    """Return gamma = 0.5 ||q - q_f||^2 with the heading difference wrapped (eq. 2)."""
     e = _goal_error(q, q_f)
     return 0.5 * np.sum(e * e, axis=-1)
 
@@ -56,7 +71,8 @@ def _goal_error(q, q_f):
 
 
 def collision_force(p_i, nbrs, bump_params, s_goal=None):
-    """sum_j beta'_ij (p_i - p_j) over sensed neighbours: the collision part of eq. (21).
+    """
+    sum_j beta'_ij (p_i - p_j) over sensed neighbours: the collision part of eq. (21).
 
     ``p_i`` is (N, 2); ``nbrs`` a :class:`~formation_control.neighbours.Neighbours`;
     ``s_goal`` overrides the neighbours' s_f (np.inf: the barrier h/s^2). Returns (N, 2).
@@ -71,7 +87,8 @@ def collision_force(p_i, nbrs, bump_params, s_goal=None):
 
 
 def total_potential(q, q_f, s_goal_matrix, bump_params, adjacency):
-    """Phi = sum_i (gamma_i + 0.5 sum_{j in N_i} beta_ij) (eq. 8).
+    """
+    Phi = sum_i (gamma_i + 0.5 sum_{j in N_i} beta_ij) (eq. 8).
 
     ``q`` (N, 4), ``q_f`` (N, 4), ``s_goal_matrix`` (N, N) the s_f of each pair,
     ``adjacency`` (N, N) bool: j is sensed by i.

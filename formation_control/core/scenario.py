@@ -1,4 +1,18 @@
-"""Seeded initial poses of the paper's scenario (SPEC S5)."""
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Seeded initial poses of the paper's scenario (math S5)."""
 import numpy as np
 
 from .params import ConfigError
@@ -7,8 +21,12 @@ MAX_TRIES = 100_000
 
 
 def initial_poses(n, radius, min_separation, seed):
-    """n poses: positions uniform in a disc (rejection sampling with pairwise separation
-    >= min_separation), headings uniform in (-pi, pi]."""
+    """
+    Draw n start poses.
+
+    Positions uniform in a disc (rejection sampling with pairwise separation
+    >= min_separation), headings uniform in (-pi, pi].
+    """
     rng = np.random.default_rng(seed)
     pts = np.empty((0, 2))
     for _ in range(MAX_TRIES):
@@ -26,7 +44,7 @@ def initial_poses(n, radius, min_separation, seed):
 
 
 def from_config(cfg):
-    """The configured start poses (N, 3): the given list, else the seeded scenario."""
+    """Return the configured start poses (N, 3): the given list, else the seeded scenario."""
     if cfg.initial_poses:
         return np.asarray(cfg.initial_poses, dtype=float).reshape(-1, 3)
     return initial_poses(cfg.num_robots, cfg.init_radius, cfg.init_min_separation, cfg.seed)

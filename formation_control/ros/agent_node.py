@@ -1,4 +1,19 @@
-"""The agent node: one robot.
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The agent node: one robot.
 
 It integrates its own bicycle dynamics, runs its local law on the neighbours it senses within R,
 and publishes its pose on /robot_<i>/pose.
@@ -29,8 +44,12 @@ AGENT_TABLE = (
 
 class AgentNode(Node):
     def __init__(self, **node_options):
-        """``node_options`` go to rclpy's Node (namespace, parameter_overrides, cli_args):
-        an agent group runs several agents in one process this way."""
+        """
+        Build the agent; ``node_options`` go to rclpy's Node.
+
+        (namespace, parameter_overrides, cli_args): an agent group runs several agents in one
+        process this way.
+        """
         super().__init__('agent', **node_options)
         values = ros_params.declare(self, params.TABLE)
         own = ros_params.declare(self, AGENT_TABLE)
@@ -50,7 +69,7 @@ class AgentNode(Node):
                                                    POSE_QOS)
 
     def topic(self, name):
-        """The robot's own topic ``name``: relative to its namespace (/robot_<i>/ if none)."""
+        """Return the robot's own topic ``name``, under its namespace (/robot_<i>/ if none)."""
         return self.prefix + name
 
     def _initial_pose(self, given):

@@ -1,4 +1,19 @@
-"""A rosbag2 (MCAP) recording that survives a crash.
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+A rosbag2 (MCAP) recording that survives a crash.
 
 Messages go to short complete bags, `parts/part_NNNN/`, closed every ``part_seconds``; a
 kill loses at most the open part. ``close`` merges the parts, in order, into one bag
@@ -21,7 +36,7 @@ ROS_DISTRO = 'jazzy'
 
 
 def _writer(path, topics):
-    """An open writer and its connections; ``topics``: {topic: (message type, [Qos])}."""
+    """Open a writer; return it and its connections (``topics``: {topic: (type, [Qos])})."""
     writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
     writer.open()
     return writer, {topic: writer.add_connection(topic, msgtype, typestore=STORE,
@@ -79,7 +94,7 @@ def merge(parts_dir, path):
 
 
 def _set_distro(path):
-    """rosbags writes ``ros_distro: rosbags``; the bag is Jazzy's."""
+    """Set ``ros_distro: jazzy`` (rosbags writes ``ros_distro: rosbags``)."""
     meta = os.path.join(path, 'metadata.yaml')
     with open(meta, encoding='utf-8') as fh:
         data = yaml.safe_load(fh)
@@ -91,7 +106,8 @@ def _set_distro(path):
 
 
 def recover_bag(path):
-    """After a crash: the bag at ``path`` from its complete parts, if it was never closed.
+    """
+    After a crash: the bag at ``path`` from its complete parts, if it was never closed.
 
     Returns True if it rebuilt one.
     """

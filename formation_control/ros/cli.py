@@ -1,8 +1,24 @@
-"""What every executable shares on the command line: argument errors as one line, and the
-ROS nodes' ``--help``, answered before any ROS work (no node, no file, no rclpy import).
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
 
-The console scripts ``formation-agent`` / ``agent`` and ``formation-supervisor`` /
-``supervisor`` enter here; the node itself is imported only to run it.
+"""
+What every executable shares on the command line.
+
+Argument errors as one line, and the ROS nodes' ``--help``, answered before any ROS work
+(no node, no file, no rclpy import). The console scripts ``formation-agent`` / ``agent``
+and ``formation-supervisor`` / ``supervisor`` enter here; the node itself is imported only
+to run it.
 """
 import argparse
 import importlib
@@ -52,7 +68,7 @@ class OneLineParser(argparse.ArgumentParser):
 
 
 def split_ros_args(argv):
-    """(the program's own arguments, the ROS arguments from the first --ros-args on)."""
+    """Split ``argv`` into the program's own arguments and the ROS ones (from --ros-args on)."""
     if ROS_ARGS in argv:
         k = argv.index(ROS_ARGS)
         return argv[:k], argv[k:]

@@ -1,5 +1,22 @@
-"""`formation-launch`: the team as separate OS processes, one agent per robot plus the
-supervisor, on loopback-only discovery in a private ROS domain.
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+`formation-launch`: the team as separate OS processes.
+
+One agent per robot (or agent groups) plus the supervisor, on loopback-only discovery in a
+private ROS domain.
 
     formation-launch --num-robots 8 --seed 0 --duration 60 --out run_out
 
@@ -35,7 +52,7 @@ PR_SET_PDEATHSIG = 1
 STOP_GRACE = 5.0      # seconds an agent process gets between SIGINT and SIGKILL
 SUPERVISOR_GRACE = 60.0   # the supervisor's: it closes the bag and draws the figures
 SUPERVISOR_SLACK = 60.0
-LOCALHOST_PROCESSES = 30  # with a test's or a benchmark's probe, under the ~32 of SPEC S7
+LOCALHOST_PROCESSES = 30  # with a test's or a benchmark's probe, under the ~32 of math S7
 
 
 def parser():
@@ -87,8 +104,12 @@ def agent_command(params_file, folder, ids, poses):
 
 
 def check_discovery(n, per_process, shm):
-    """LOCALHOST discovery finds only ~32 participants (SPEC S7): refuse a layout that
-    needs more than LOCALHOST_PROCESSES processes (the supervisor and a probe included)."""
+    """
+    Refuse a layout that LOCALHOST discovery cannot serve.
+
+    LOCALHOST discovery finds only ~32 participants (math S7): a layout of more than
+    LOCALHOST_PROCESSES processes (the supervisor and a probe included) is refused.
+    """
     processes = len(agent_units(n, per_process)) + 1
     if shm or processes <= LOCALHOST_PROCESSES:
         return
@@ -99,9 +120,13 @@ def check_discovery(n, per_process, shm):
 
 
 def _child_setup():
-    """In the child, before exec: SIGTERM when the launcher dies, even by SIGKILL (Linux
-    prctl); the stop signals blocked until the child installs its handler (stop_request),
-    so that a Ctrl-C during its start-up waits for it instead of a traceback."""
+    """
+    Prepare the child, before exec.
+
+    SIGTERM when the launcher dies, even by SIGKILL (Linux prctl); the stop signals blocked
+    until the child installs its handler (stop_request), so that a Ctrl-C during its start-up
+    waits for it instead of a traceback.
+    """
     ctypes.CDLL(None).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
     signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
 
@@ -174,7 +199,8 @@ def _already_stopping(signum, frame):
 
 
 def supervise(team, folder, cfg, params_file, units, restart):
-    """Wait for the supervisor to finish.
+    """
+    Wait for the supervisor to finish.
 
     An agent process that dies is reported at once and, with ``restart``, started again from
     its robots' last recorded poses. Returns (reason, lost agent processes).
@@ -276,7 +302,7 @@ def finish(team, reason, lost, folder, cfg, log_dir, start, sig):
 
 
 def last_error(log_dir, name):
-    """The last line of a child's log that says what went wrong (else its last line)."""
+    """Return the last line of a child's log that says what went wrong (else its last line)."""
     try:
         with open(os.path.join(log_dir, f'{name}.log'), encoding='utf-8',
                   errors='replace') as fh:
@@ -289,8 +315,11 @@ def last_error(log_dir, name):
 
 
 def complete_records(folder, cfg):
-    """Finish what a supervisor that died left undone: the bag from its complete 2 s parts,
-    summary.json from the CSVs (marked as such). Says what it did."""
+    """
+    Finish what a supervisor that died left undone, and say so.
+
+    The bag from its complete 2 s parts, summary.json from the CSVs (marked as such).
+    """
     if recover_bag(os.path.join(folder, 'bag')):
         print(f'formation-launch: {folder}/bag rebuilt from its complete parts',
               file=sys.stderr)

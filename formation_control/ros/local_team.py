@@ -1,6 +1,23 @@
-"""The agents of one process, stepped together: one ControlLoop over their robots (one
-vectorised law call per tick, not one per agent), sensing from the process's PeerTable, on
-one timer. An agent process is a team of one; an agent group a team of K (SPEC S7).
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The agents of one process, stepped together.
+
+One ControlLoop over their robots (one vectorised law call per tick, not one per agent),
+sensing from the process's PeerTable, on one timer. An agent process is a team of one; an
+agent group a team of K (math S7).
 
 Each agent stays its own node, namespace and topics: the team publishes every robot's pose
 and telemetry through that robot's node and logs through its logger.
@@ -19,7 +36,8 @@ MAX_HOLD = 10        # control periods: the longest interval one held input is i
 
 
 class TableFeed:
-    """Subscriptions of ``node`` that feed ``table``.
+    """
+    Subscriptions of ``node`` that feed ``table``.
 
     A bad message is counted and logged (a bad pose at most once a second) and leaves the last
     good view in place.
@@ -57,8 +75,12 @@ def _values(msg):
 
 
 def start(clock_node, agents):
-    """The team of ``agents`` (AgentNode), its peer table fed by subscriptions of
-    ``clock_node`` to the robots outside the team and of each agent to its own goal."""
+    """
+    Start the team of ``agents`` (AgentNode).
+
+    Its peer table is fed by subscriptions of ``clock_node`` to the robots outside the team
+    and of each agent to its own goal.
+    """
     cfg = agents[0].cfg
     local = [a.robot_id for a in agents]
     table = PeerTable(cfg.num_robots, cfg.peer_timeout, cfg.debug_drop_fraction,
@@ -104,8 +126,12 @@ class LocalTeam:
 
     # -- goals ---------------------------------------------------------------------------
     def on_goal_change(self, j):
-        """A new goal of one of the team's robots applies at once; any goal change changes
-        the docking paths (S4.3): the others are replanned at the next tick."""
+        """
+        Apply a new goal of robot ``j``.
+
+        A goal of one of the team's robots applies at once; any goal change changes the docking
+        paths (math S4.3): the others are replanned at the next tick.
+        """
         k = self.row.get(j)
         if k is None:
             self.replan_due = self.replan_due or bool(self.loop.has_goal.any())
@@ -127,8 +153,11 @@ class LocalTeam:
 
     # -- the control step ----------------------------------------------------------------
     def tick(self):
-        """Publish each pose at this sample, compute the inputs from what is sensed, and hold
-        them until the next tick: the dynamics follow the node clock (use_sim_time)."""
+        """
+        Publish each pose at this sample, compute the inputs, hold them to the next tick.
+
+        The inputs come from what is sensed; the dynamics follow the node clock (use_sim_time).
+        """
         now = self.node.get_clock().now()
         now_ns = now.nanoseconds
         held = self.held_interval(now)
@@ -167,7 +196,8 @@ class LocalTeam:
         law.events.clear()
 
     def held_interval(self, now):
-        """Seconds since the last tick; a stall longer than MAX_HOLD periods is cut short.
+        """
+        Seconds since the last tick; a stall longer than MAX_HOLD periods is cut short.
 
         The first such stall is logged; later ones are counted, and the count is logged
         by close().
@@ -188,7 +218,7 @@ class LocalTeam:
         return min(max(dt, 0.0), limit)
 
     def close(self):
-        """The process stops: say how many ticks came late, if any did."""
+        """Say how many ticks came late, if any did: the process stops."""
         if self.late_ticks:
             self.node.get_logger().warn(
                 f'{self.late_ticks} control tick(s) came more than {MAX_HOLD} periods late '

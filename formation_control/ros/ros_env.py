@@ -1,3 +1,17 @@
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Environment for every process the project starts: loopback-only discovery, private domain."""
 import os
 import random
@@ -9,7 +23,7 @@ DOMAIN_RANGE = (1, 101)     # ROS_DOMAIN_ID values Fast DDS maps to distinct por
 
 
 def _domain_is_free(domain):
-    """A domain's participant-0 unicast discovery port (7400 + 250 d + 10) is not bound here."""
+    """Tell whether a domain's participant-0 discovery port (7400 + 250 d + 10) is free here."""
     port = 7400 + 250 * domain + 10
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
         try:
@@ -20,7 +34,7 @@ def _domain_is_free(domain):
 
 
 def free_domain(rng=random):
-    """A ROS_DOMAIN_ID that no participant on this machine is using now."""
+    """Return a ROS_DOMAIN_ID that no participant on this machine is using now."""
     candidates = list(range(*DOMAIN_RANGE))
     rng.shuffle(candidates)
     for domain in candidates:
@@ -30,8 +44,11 @@ def free_domain(rng=random):
 
 
 def private_domain_env(base=None, domain=None, shm_profile=None):
-    """A copy of ``base`` (os.environ) with LOCALHOST discovery and a free private domain;
-    with ``shm_profile`` (a Fast DDS XML file), shared memory only instead (SPEC S7)."""
+    """
+    Return a copy of ``base`` (os.environ) with LOCALHOST discovery and a free domain.
+
+    With ``shm_profile`` (a Fast DDS XML file), shared memory only instead (math S7).
+    """
     env = dict(os.environ if base is None else base)
     env.update(DISCOVERY)
     env['ROS_DOMAIN_ID'] = str(free_domain() if domain is None else domain)

@@ -1,3 +1,17 @@
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Declaring the parameter table (params.TABLE) on a node, with descriptors and ranges."""
 import sys
 
@@ -23,7 +37,8 @@ def descriptor(p, read_only=True):
 
 
 def declare(node, table, dynamic=()):
-    """Declare each Param of ``table``; return {name: value} of those that have a value.
+    """
+    Declare each Param of ``table``; return {name: value} of those that have a value.
 
     Raises ConfigError (naming the parameter and its range) for a rejected override.
     """
@@ -44,7 +59,8 @@ def declare(node, table, dynamic=()):
 
 
 def _empty_double_array(node, name, desc):
-    """Give a list parameter declared without a value its empty default.
+    """
+    Give a list parameter declared without a value its empty default.
 
     rclpy reads an empty list as a byte array and cannot declare an empty double array; and one
     parameter left unset empties rclpy's whole get_parameters answer (``ros2 param dump``

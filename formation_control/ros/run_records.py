@@ -1,6 +1,24 @@
-"""The supervisor's run folder: distances.csv, goal_errors.csv, bag/ (rosbag2, MCAP),
-status.json and summary.json. CSV rows are flushed as they are written; the bag is kept
-in short complete parts until it is closed (bag_recorder)."""
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The supervisor's run folder.
+
+distances.csv, goal_errors.csv, bag/ (rosbag2, MCAP), status.json and summary.json. CSV
+rows are flushed as they are written; the bag is kept in short complete parts until it is
+closed (bag_recorder).
+"""
 import csv
 import json
 import os
@@ -13,7 +31,8 @@ from .bag_recorder import BagRecorder, recover_bag
 
 
 def fresh_folder(path):
-    """``path`` itself if it holds no run yet, else the first free ``path.K`` (K = 2, 3, ...).
+    """
+    ``path`` itself if it holds no run yet, else the first free ``path.K`` (K = 2, 3, ...).
 
     A run found cut short by a crash gets its bag rebuilt from the complete parts.
     """
@@ -27,7 +46,7 @@ def fresh_folder(path):
 
 
 def write_json(path, data):
-    """``data`` as JSON at ``path``, replaced at once (a reader never sees half a file)."""
+    """Write ``data`` as JSON at ``path``, replaced at once (a reader never sees half a file)."""
     tmp = path + '.tmp'
     with open(tmp, 'w', encoding='utf-8') as fh:
         json.dump(data, fh, indent=2)
@@ -40,7 +59,7 @@ def _qos_time(duration):
 
 
 def bag_qos(profile):
-    """rclpy's QoSProfile as rosbag2 metadata's offered QoS (the enums share rmw's values)."""
+    """Convert rclpy's QoSProfile to rosbag2 metadata's offered QoS (rmw's enum values)."""
     return Qos(QosHistory(profile.history.value), profile.depth,
                QosReliability(profile.reliability.value),
                QosDurability(profile.durability.value), _qos_time(profile.deadline),

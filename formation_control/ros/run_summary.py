@@ -1,5 +1,23 @@
-"""A distributed run's summary.json: its one-line verdict, and the summary rebuilt from the
-run's CSVs when the supervisor ended without writing one (killed, or crashed)."""
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+A distributed run's summary.json.
+
+Its one-line verdict, and the summary rebuilt from the run's CSVs when the supervisor ended
+without writing one (killed, or crashed).
+"""
 import csv
 import os
 
@@ -31,8 +49,12 @@ def _table(path):
 
 
 def from_csvs(folder, cfg, status):
-    """The summary of the run in ``folder`` from distances.csv and goal_errors.csv (the input
-    bounds, known only from telemetry, are None); ``status``: the last status.json or None."""
+    """
+    Rebuild the summary of the run in ``folder`` from its CSVs.
+
+    From distances.csv and goal_errors.csv; the input bounds, known only from telemetry, are
+    None. ``status``: the last status.json, or None.
+    """
     _, dist = _table(os.path.join(folder, 'distances.csv'))
     _, err = _table(os.path.join(folder, 'goal_errors.csv'))
     n = cfg.num_robots

@@ -1,4 +1,19 @@
-"""How the project's processes run their nodes: one executor per process, and a clean stop.
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+How the project's processes run their nodes: one executor per process, and a clean stop.
 
 A stop (SIGINT, as a terminal's Ctrl-C sends to the whole process group, or SIGTERM) only
 sets a flag: the spin loop ends between two callbacks, never inside one, and the process
@@ -18,8 +33,11 @@ from ..core.params import ConfigError
 
 
 def make_executor():
-    """rclpy's EventsExecutor where this rclpy has it (several times the callback rate of
-    the SingleThreadedExecutor, SPEC S7), else the latter."""
+    """
+    Return rclpy's EventsExecutor where this rclpy has it, else the single-threaded one.
+
+    The EventsExecutor handles several times the callback rate (math S7).
+    """
     try:
         from rclpy.experimental import EventsExecutor
     except ImportError:
@@ -28,7 +46,8 @@ def make_executor():
 
 
 def spin(executor, stop, done):
-    """Run ``executor`` until a stop signal, ``done()``, or an external rclpy shutdown.
+    """
+    Run ``executor`` until a stop signal, ``done()``, or an external rclpy shutdown.
 
     spin_once in a loop: EventsExecutor.spin() of rclpy 7.1 runs no callback.
     """
@@ -40,9 +59,13 @@ def spin(executor, stop, done):
 
 
 def run(program, make_nodes, args=None, done=lambda: False, at_exit=lambda reason: None):
-    """A process's main: init, build the nodes (a ConfigError ends it with one line and exit
-    status 2), spin until a stop signal or ``done()``, then ``at_exit(reason)`` (reason:
-    None when ``done()`` ended the run, else the signal's name) and clean up."""
+    """
+    Run a process's nodes: its main.
+
+    Init, build the nodes (a ConfigError ends it with one line and exit status 2), spin until
+    a stop signal or ``done()``, then ``at_exit(reason)`` (reason: None when ``done()`` ended
+    the run, else the signal's name), and clean up.
+    """
     stop = STOP
     stop.install()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)

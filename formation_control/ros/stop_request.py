@@ -1,5 +1,22 @@
-"""A stop requested by a signal (SIGINT, as a terminal's Ctrl-C sends to the whole process
-group, or SIGTERM), remembered as a flag that the process's loop reads between callbacks.
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+A stop requested by a signal, remembered as a flag.
+
+SIGINT (as a terminal's Ctrl-C sends to the whole process group) or SIGTERM; the process's
+loop reads the flag between callbacks.
 
 A process installs it first thing, before its heavy imports, so that no stop signal finds
 Python's default handler (a KeyboardInterrupt traceback from wherever the import was).

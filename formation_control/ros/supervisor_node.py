@@ -1,5 +1,22 @@
-"""The supervisor node: publishes each robot's goal (the formation), records what the team
-does, and reports convergence, minimum separation, collisions and robots gone silent.
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The supervisor node: the formation's goals, the run's records, the verdict.
+
+It publishes each robot's goal (the formation), records what the team does, and reports
+convergence, minimum separation, collisions and robots gone silent.
 
     ros2 run formation_control supervisor --ros-args -p out_dir:=run_out \
         --params-file config/formation.yaml            # or: formation-supervisor --ros-args ...
@@ -47,8 +64,11 @@ SUPERVISOR_TABLE = (
 
 
 def default_run_folder():
-    """$ROS_HOME/formation_control/run_<date>_<time> (ROS_HOME defaults to ~/.ros, as for
-    ROS 2's own logs)."""
+    """
+    Return $ROS_HOME/formation_control/run_<date>_<time>.
+
+    ROS_HOME defaults to ~/.ros, as for ROS 2's own logs.
+    """
     home = os.environ.get('ROS_HOME') or os.path.join(os.path.expanduser('~'), '.ros')
     return os.path.join(home, 'formation_control', time.strftime('run_%Y%m%d_%H%M%S'))
 
@@ -200,7 +220,7 @@ class SupervisorNode(Node):
                 'poses': [r.pose for r in self.robots]}
 
     def watch(self):
-        """A robot not heard from for lost_after seconds is lost; heard again, it is back."""
+        """Report a robot not heard from for lost_after seconds as lost, and again as back."""
         now = self.get_clock().now()
         before = set(self.lost)
         for i, r in enumerate(self.robots):
@@ -252,8 +272,11 @@ class SupervisorNode(Node):
                 'written_by': 'supervisor'}
 
     def finish(self, end):
-        """The verdict in summary.json, the bag closed, the figures from the recorded
-        history, and the verdict as the log's last line. ``end``: why the run ended."""
+        """
+        Write the verdict, close the bag, draw the figures; ``end``: why the run ended.
+
+        The verdict goes to summary.json first, and last to the log.
+        """
         if self.finished:
             return
         self.finished = True

@@ -1,6 +1,23 @@
-"""How a team is laid out in processes, and how the scenario options of the command line
-and of the launch file become node parameters: one pure module, shared by formation-launch
-and launch/formation.launch.py so that both start the same processes."""
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+How a team is laid out in processes, and the scenario options as node parameters.
+
+One pure module, shared by formation-launch and launch/formation.launch.py so that both
+start the same processes.
+"""
 from ..core import params
 
 # the scenario options both take, as (option / launch argument name, parameter name)
@@ -13,8 +30,12 @@ def scenario_overrides(**given):
 
 
 def agent_units(n, per_process):
-    """{process name: robot ids}: one robot per process (agent_<i>), or agent groups of
-    ``per_process`` consecutive robots (agents_<first>_<last>)."""
+    """
+    Return {process name: robot ids}.
+
+    One robot per process (agent_<i>), or agent groups of ``per_process`` consecutive robots
+    (agents_<first>_<last>).
+    """
     if per_process < 1:
         raise params.ConfigError(f'agents_per_process {per_process} is invalid: allowed an '
                                  'integer >= 1')

@@ -1,9 +1,24 @@
-"""The wire contract of the distributed system, in one place: topic names, QoS profiles,
-the telemetry layout and the checks every received message passes.
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
 
-Every robot's topics live under its namespace /robot_<i>: ``pose`` and ``telemetry``
-(published by its agent), ``goal`` (published by the supervisor, latched). The supervisor
-also publishes ``/formation/markers`` and ``/formation/status``.
+"""
+The wire contract of the distributed system, in one place.
+
+Topic names, QoS profiles, the telemetry layout and the checks every received message
+passes. Every robot's topics live under its namespace /robot_<i>: ``pose`` and
+``telemetry`` (published by its agent), ``goal`` (published by the supervisor, latched).
+The supervisor also publishes ``/formation/markers`` and ``/formation/status``.
 """
 import math
 
@@ -42,17 +57,17 @@ def robot_namespace(i):
 
 
 def robot_topic(i, name):
-    """The absolute name of robot ``i``'s topic ``name`` (POSE, GOAL, TELEMETRY_TOPIC)."""
+    """Return the absolute name of robot ``i``'s topic ``name`` (POSE, GOAL, TELEMETRY_TOPIC)."""
     return f'{robot_namespace(i)}/{name}'
 
 
 def pose_is_finite(msg):
-    """A Pose2D whose x, y and theta are finite and within POSE_LIMIT."""
+    """Tell whether a Pose2D's x, y and theta are finite and within POSE_LIMIT."""
     return all(math.isfinite(v) and abs(v) <= POSE_LIMIT for v in (msg.x, msg.y, msg.theta))
 
 
 def telemetry_is_valid(msg):
-    """A Float64MultiArray of TELEMETRY's length with finite values only."""
+    """Tell whether a Float64MultiArray has TELEMETRY's length and finite values only."""
     return len(msg.data) == len(TELEMETRY) and all(math.isfinite(v) for v in msg.data)
 
 

@@ -1,4 +1,19 @@
-"""Sampled-data control, shared by the simulator and the agent node.
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Sampled-data control, shared by the simulator and the agent node.
 
 At each sample the law computes the input from the state at that instant; the
 input is then held (zero-order hold) while the model integrates one period.
@@ -24,7 +39,7 @@ class ControlLoop:
 
     @property
     def poses(self):
-        """(N, 3) planar poses (x, y, theta)."""
+        """Return each robot's planar pose, (N, 3): x, y, theta."""
         return self.model.pose(self.state)
 
     @property
@@ -32,9 +47,12 @@ class ControlLoop:
         return self.model.steering(self.state)
 
     def set_goals(self, goals, known_goals=None, rows=None):
-        """New goals for ``rows`` (bool (N,), default all); ``goals`` (N, 3), the other rows
-        ignored; ``known_goals`` (M, 2) the goal positions known besides (see Law.reset).
-        A robot that never had a goal holds still."""
+        """
+        Take new goals for ``rows`` (bool (N,), default all).
+
+        ``goals`` (N, 3), the other rows ignored; ``known_goals`` (M, 2) the goal positions known
+        besides (see Law.reset). A robot that never had a goal holds still.
+        """
         n = len(self.state)
         rows = np.ones(n, dtype=bool) if rows is None else np.asarray(rows, dtype=bool)
         goals = np.array(goals, dtype=float).reshape(n, 3)
@@ -51,7 +69,7 @@ class ControlLoop:
             self.law.replan(self.goals, known_goals)
 
     def control(self, t, nbrs):
-        """The input for the current sample; zero for a robot without a goal."""
+        """Return the input for the current sample; zero for a robot without a goal."""
         if self.goals is None:
             return np.zeros((len(self.state), 2))
         u = self.law(t, self.state, self.goals, nbrs)

@@ -1,4 +1,19 @@
-"""The `pose` law's gains and thresholds (math S4.3; controller.md), in one frozen record.
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The `pose` law's gains and thresholds (math S4.3; controller.md), in one frozen record.
 
 Symbols as in controller.md: lam_d the docking line potential's gain, kappa_max the docking
 curvature limit, g the speed function's gain per mode, k_phi the steering actuator's gain.

@@ -1,5 +1,23 @@
-"""One sample's geometry for the `pose` law: the docking path frame, the neighbours, the
-mode targets, the speed function S of the mode potential (M9) and the steering."""
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+One sample's geometry for the `pose` law.
+
+The docking path frame, the neighbours, the mode targets, the speed function S of the
+mode potential (M9) and the steering.
+"""
 import numpy as np
 
 from .gains import GAINS as G
@@ -37,8 +55,12 @@ class SampleGeometry:
                 mode == BACKUP, np.abs(self.s + law.sigma * G.backup_distance), np.inf)))
 
     def targets(self, law):
-        """The mode's target: a pose for the polar law (STAGE, YIELD), a line point for
-        DOCK (x* = 0) and BACKUP (x* = -sigma 1.5 m)."""
+        """
+        Set the mode's target.
+
+        A pose for the polar law (STAGE, YIELD), a line point for DOCK (x* = 0) and BACKUP
+        (x* = -sigma 1.5 m).
+        """
         mode = law.mode
         self.line = (mode == DOCK) | (mode == BACKUP)
         self.polar_target = np.where((mode == YIELD)[:, None], law.yield_target, self.staging)
@@ -50,8 +72,12 @@ class SampleGeometry:
                          else polar.polar(self._q, self.polar_target, self.polar_sigma))
 
     def speed_function(self, q, current=False):
-        """S of each robot's mode potential plus the common barrier, in its driving frame;
-        ``current``: ``q`` is this sample's state (its geometry is known)."""
+        """
+        Return S of each robot's mode potential plus the common barrier.
+
+        S is taken in the robot's driving frame; ``current``: ``q`` is this sample's state (its
+        geometry is known).
+        """
         force = collision_force(q[:, :2], self.nbrs, self.cfg.bump, s_goal=np.inf)
 
         def on_polar():

@@ -1,4 +1,19 @@
-"""The `pose` law: every car reaches its full goal pose, without collision (math S4.3).
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The `pose` law: every car reaches its full goal pose, without collision (math S4.3).
 
 A hybrid law: a per-robot mode machine (STAGE, DOCK, BACKUP, YIELD; modes.py) over one
 common barrier beta_ij = h(s)/s^2. In every mode the speed comes from the speed lemma
@@ -20,7 +35,7 @@ from ...core.dynamics import bicycle_flow
 
 
 class PoseController(ModeMachine, Law):
-    """Design B of SPEC S4.3, vectorised over robots; ``ids`` are the robots' ids."""
+    """Design B of math S4.3, vectorised over robots; ``ids`` are the robots' ids."""
 
     name = 'pose'
 
@@ -46,9 +61,13 @@ class PoseController(ModeMachine, Law):
         self.reset(np.zeros((n, 4)), np.zeros((n, 3)))
 
     def reset(self, q, goals, known_goals=None, rows=None):
-        """New goals for ``rows`` (default all): drive direction sigma (forwards if behind
-        the goal line), the docking paths (clear of the ``known_goals`` of others, default
-        the rows of ``goals``), STAGE; their timers start at the next sample."""
+        """
+        Take new goals for ``rows`` (default all).
+
+        Each gets its drive direction sigma (forwards if behind the goal line), its docking path
+        (clear of the ``known_goals`` of others, default the rows of ``goals``) and STAGE; their
+        timers start at the next sample.
+        """
         rows = np.ones(len(q), dtype=bool) if rows is None else np.asarray(rows, dtype=bool)
         along = goal_frame(q, goals)[0]
         self.sigma = np.where(rows, np.where(along < 0.0, 1.0, -1.0), self.sigma)
@@ -65,7 +84,7 @@ class PoseController(ModeMachine, Law):
         self.unclocked = self.unclocked | rows
 
     def replan(self, goals, known_goals=None):
-        """The docking paths, clear of the other known goals; modes are kept."""
+        """Plan the docking paths, clear of the other known goals; modes are kept."""
         # bent paths use at most half the steering limit: the rest is for tracking
         k_max = 0.5 * np.tan(self.cfg.max_steering) / self.cfg.wheelbase
         self.k_dock = docking_path.choose_curvature(goals, self.sigma, known_goals, k_max)
@@ -79,9 +98,12 @@ class PoseController(ModeMachine, Law):
                 f'{docking_path.CLEARANCE:g} m of the heading line')
 
     def _start_clocks(self, t):
-        """The timers of the robots reset since the last sample start now: the time in the
-        mode, the last time |V| >= stuck_speed (fast_at), the last time a lower-id robot was
-        within R (lower_at), and the staging progress (best_stage, best_at)."""
+        """
+        Start the timers of the robots reset since the last sample.
+
+        They are the time in the mode, the last time |V| >= stuck_speed (fast_at), the last time a
+        lower-id robot was within R (lower_at), and the staging progress (best_stage, best_at).
+        """
         rows = self.unclocked
         self.t_mode = np.where(rows, t, self.t_mode)
         self.fast_at = np.where(rows, t, self.fast_at)
@@ -110,8 +132,12 @@ class PoseController(ModeMachine, Law):
         return np.column_stack([v, omega])
 
     def _step_limit(self, q, v, omega, s0, ctx):
-        """mu: where S would change sign within one hold interval, cut |V| to the crossing
-        (two secant steps, neighbours frozen)."""
+        """
+        Return the step limiter mu.
+
+        Where S would change sign within one hold interval, |V| is cut to the crossing (two
+        secant steps, neighbours frozen).
+        """
         def s_at(m):
             u = np.column_stack([m * v, omega])
             cfg = self.cfg

@@ -1,7 +1,23 @@
-"""The `pose` law's mode machine (controller.md, "Switches"): per robot STAGE, DOCK,
-BACKUP or YIELD, switched by the sample's geometry; at most max_switches per robot.
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
 
-The state it switches lives on the law (law.PoseController), arrays (N,) over robots.
+"""
+The `pose` law's mode machine (controller.md, "Switches").
+
+Per robot STAGE, DOCK, BACKUP or YIELD, switched by the sample's geometry; at most
+max_switches per robot. The state it switches lives on the law (law.PoseController),
+arrays (N,) over robots.
 """
 import numpy as np
 
@@ -90,9 +106,13 @@ class ModeMachine:
             self.totals['push_backs'] += int(push.sum())
 
     def _yield(self, mask, q, nbrs, t):
-        """Target: the end of a circular arc to the right of the free direction (away from the
-        close neighbours): chord 3 m at -35 deg, heading change -70 deg, driven forwards or in
-        reverse, whichever starts closer to the free direction."""
+        """
+        Yield: target the end of a circular arc to the right of the free direction.
+
+        The free direction points away from the close neighbours; the arc has a chord of 3 m at
+        -35 deg and a heading change of -70 deg, driven forwards or in reverse, whichever starts
+        closer to the free direction.
+        """
         d = nbrs.pos - q[:, None, :2]
         dist = np.hypot(d[..., 0], d[..., 1])
         close = nbrs.mask & (dist < G.near)
