@@ -28,6 +28,7 @@ import os
 from ament_index_python.packages import get_package_share_directory
 from formation_control.core import params, scenario
 from formation_control.ros.team_layout import agent_units, scenario_overrides
+from formation_control.ros.wire import robot_namespace
 from launch import LaunchDescription
 from launch.actions import (DeclareLaunchArgument, EmitEvent, OpaqueFunction,
                             RegisterEventHandler, SetEnvironmentVariable)
@@ -72,7 +73,7 @@ def team(context):
             continue
         i = ids[0]
         nodes.append(Node(package='formation_control', executable='agent', name='agent',
-                          namespace=f'robot_{i}', output='screen',
+                          namespace=robot_namespace(i), output='screen',
                           parameters=[config, overrides,
                                       {'robot_id': i,
                                        'initial_pose': [float(v) for v in poses[i]]}]))

@@ -30,7 +30,7 @@ def probe(ros_env):
     p.close()
 
 
-def drive(ros_env, probe, neighbour=None, seconds=9.0):
+def drive(ros_env, probe, neighbour=None, seconds=9.0, **params):
     """
     Drive robot 0 of 2 from the origin to GOAL; return the poses it published moving.
 
@@ -39,7 +39,7 @@ def drive(ros_env, probe, neighbour=None, seconds=9.0):
     probe.record('/robot_0/pose')
     goal_pub = probe.publisher('/robot_0/goal', latched=True)
     fake_pub = probe.publisher('/robot_1/pose')
-    proc = agent(ros_env, 0, 2, [0.0, 0.0, 0.0])
+    proc = agent(ros_env, 0, 2, [0.0, 0.0, 0.0], **params)
     try:
         assert probe.wait_for(lambda: probe.messages('/robot_0/pose'), 20), 'no pose published'
         goal_pub.publish(GOAL)
@@ -93,15 +93,21 @@ def path_gap(a, b):
 
 
 def test_a_neighbour_inside_the_radius_deflects_outside_changes_nothing(ros_env, probe):
-    """The dynamics follow the clock, so two runs differ by timing jitter only (~mm)."""
-    alone = drive(ros_env, probe, seconds=5.0)
+    """
+    A neighbour within R deflects the robot; one outside R, though within the barrier, not.
+
+    With R = 1.2 m below the barrier's reach b = 1.5 m, a neighbour 1.3 m beside the path
+    would push the robot if it were sensed. The dynamics follow the clock, so two runs
+    differ by timing jitter only (~mm).
+    """
+    alone = drive(ros_env, probe, seconds=5.0, sensing_radius=1.2)
     assert np.abs(alone[:, 1]).max() < 1e-9          # alone: a straight run along y = 0
-    near = drive(ros_env, probe, neighbour=(2.5, 0.4), seconds=5.0)
+    near = drive(ros_env, probe, neighbour=(2.5, 0.4), seconds=5.0, sensing_radius=1.2)
     gap = np.hypot(near[:, 0] - 2.5, near[:, 1] - 0.4)
     assert gap.min() >= 0.1
-    assert path_gap(near, alone) > 0.1                 # the neighbour changed the path
-    far = drive(ros_env, probe, neighbour=(2.5, 3.0), seconds=5.0)
-    assert np.abs(far[:, 1]).max() < 1e-9              # 3 m away: never sensed, still straight
+    assert np.linalg.norm(near[-1, :2] - alone[-1, :2]) > 0.1   # the neighbour changed the run
+    far = drive(ros_env, probe, neighbour=(2.5, 1.3), seconds=5.0, sensing_radius=1.2)
+    assert np.abs(far[:, 1]).max() < 1e-9              # outside R: never sensed, still straight
     assert path_gap(far, alone) < 0.01
 
 

@@ -103,6 +103,10 @@ def test_chained_agents_decrease_phi_and_stay_apart(n):
     goals, bump = sim.goals, sim.cfg.bump
     z_goal = np.zeros((len(goals), n))
     z_goal[:, 0], z_goal[:, -1] = goals[:, 0], goals[:, 1]
+    # the law's potential: the collision term with s_f from the goals (S2.1), as it senses
+    g = goals[:, None, :2] - goals[None, :, :2]
+    s_f = 0.5 * np.sum(g * g, axis=-1)
+    np.fill_diagonal(s_f, np.inf)
     values, rates = [], []
     for k in range(sim.steps + 1):
         z = sim.loop.state.copy()
@@ -110,8 +114,8 @@ def test_chained_agents_decrease_phi_and_stay_apart(n):
         d = xy[:, None] - xy[None]
         s = 0.5 * np.sum(d * d, axis=-1)
         np.fill_diagonal(s, 1.0)
-        beta = potentials.collision(s, np.inf, *bump)
-        beta_prime = potentials.collision_derivative(s, np.inf, *bump)
+        beta = potentials.collision(s, s_f, *bump)
+        beta_prime = potentials.collision_derivative(s, s_f, *bump)
         np.fill_diagonal(beta, 0.0)
         np.fill_diagonal(beta_prime, 0.0)
         values.append(0.5 * np.sum((z - z_goal) ** 2) + 0.5 * np.sum(beta))
@@ -120,6 +124,11 @@ def test_chained_agents_decrease_phi_and_stay_apart(n):
         grad[:, 0] += force[:, 0]
         grad[:, -1] += force[:, 1]
         _, _, _, u = sim.step(k)
+        # the law is eq. (20) on the gradient of this potential, exactly
+        c = sim.cfg.gain_c
+        drive = grad[:, 0] + np.sum(grad[:, 2:] * z[:, 1:-1], axis=1)
+        np.testing.assert_allclose(u, np.column_stack([-c * np.tanh(drive),
+                                                       -c * np.tanh(grad[:, 1])]), atol=1e-9)
         rates.append(np.sum(grad * dynamics.chained(z, u)))
     assert values[-1] < 0.2 * values[0]
     assert max(rates) <= 1e-9

@@ -169,8 +169,6 @@ def _stand_in_launch_modules():
         'launch.substitutions': types.SimpleNamespace(LaunchConfiguration=LaunchConfiguration),
         'launch_ros': types.SimpleNamespace(),
         'launch_ros.actions': types.SimpleNamespace(Node=Action),
-        'ament_index_python.packages': types.SimpleNamespace(
-            get_package_share_directory=lambda pkg: str(ROOT)),
     }
     return mods
 
@@ -184,6 +182,9 @@ def launch_nodes(monkeypatch, **args):
     """
     for name, mod in _stand_in_launch_modules().items():
         monkeypatch.setitem(sys.modules, name, mod)
+    import ament_index_python.packages
+    monkeypatch.setattr(ament_index_python.packages, 'get_package_share_directory',
+                        lambda pkg: str(ROOT))
     namespace = {}
     exec(compile((ROOT / 'launch' / 'formation.launch.py').read_text(), 'formation.launch.py',
                  'exec'), namespace)
@@ -200,7 +201,7 @@ def test_launch_file_spawns_n_agents_and_the_supervisor(monkeypatch):
     assert len(nodes) == 6
     assert nodes[0].kwargs['executable'] == 'supervisor'
     agents = nodes[1:]
-    assert [n.kwargs['namespace'] for n in agents] == [f'robot_{i}' for i in range(5)]
+    assert [n.kwargs['namespace'] for n in agents] == [f'/robot_{i}' for i in range(5)]
     assert all(n.kwargs['executable'] == 'agent' for n in agents)
     assert [n.kwargs['parameters'][2]['robot_id'] for n in agents] == list(range(5))
     assert all(n.kwargs['parameters'][1]['num_robots'] == 5 for n in nodes)
@@ -234,3 +235,19 @@ def test_launch_file_groups_agents_per_process_as_the_launcher_does(monkeypatch)
     assert groups[2].kwargs['parameters'][2]['robot_id'] == 4
     assert [len(ids) for ids in agent_units(5, 2).values()] == [2, 2, 1]
     assert all(n.kwargs['parameters'][1]['num_robots'] == 5 for n in groups)
+
+
+@pytest.mark.parametrize('content, needle', [
+    (None, 'No such file'), ('{"0": [1.0, 2.0', 'malformed JSON'),
+    ('{"0": [1.0, NaN, 0.0]}', 'finite numbers'), ('[1, 2, 3]', 'JSON object'),
+])
+def test_a_bad_pose_file_for_an_agent_group_is_one_line(tmp_path, ros_env, content, needle):
+    """formation-agent-group --poses FILE: exit 2 and one line naming the file, no traceback."""
+    path = tmp_path / 'poses.json'
+    if content is not None:
+        path.write_text(content)
+    r = subprocess.run([shutil.which('formation-agent-group'), '--robots', '0:2', '--poses',
+                        str(path)], env=ros_env, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and str(path) in lines[0] and needle in lines[0], r.stderr

@@ -113,14 +113,13 @@ def test_gradient_is_numerical_gradient_of_total_potential(seed):
     """Omega_i = dPhi/dq_i (eq. 21 corrected) with every pair sensed."""
     rng = np.random.default_rng(seed)
     n = 4
-    q = np.column_stack([rng.uniform(-1, 1, (n, 2)), rng.uniform(-2.5, 2.5, n),
-                         rng.uniform(-0.5, 0.5, n)])
     q_f = np.column_stack([rng.uniform(-8, 8, (n, 2)), rng.uniform(-2.5, 2.5, n), np.zeros(n)])
+    # headings off the goal's by less than pi - 0.01: the wrapped error is smooth there
+    q = np.column_stack([rng.uniform(-1, 1, (n, 2)), q_f[:, 2] + rng.uniform(-3.13, 3.13, n),
+                         rng.uniform(-0.5, 0.5, n)])
     d = q_f[:, None, :2] - q_f[None, :, :2]
     s_goal = 0.5 * np.sum(d * d, axis=-1)
     np.fill_diagonal(s_goal, np.inf)
-    if np.any(np.abs(pot.wrap_angle(q[:, 2] - q_f[:, 2])) > np.pi - 0.01):
-        return  # the wrapped heading error is not differentiable at +-pi
     nbrs = sense(q[:, :3], 1e6, q_f)
     adjacency = np.ones((n, n), dtype=bool)
     omega = pot.gradient(q, q_f, nbrs, (A, B, 2))

@@ -52,7 +52,8 @@ def test_run_writes_trajectory_summary_and_figures(pose_run):
     for fig in ('fig2_trajectories.png', 'fig3_inter_robot_distances.png',
                 'fig4_goal_distances.png'):
         assert (out / fig).read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
-    assert 'pose: 1/1 converged' in r.stdout or 'pose: 0/1 converged' in r.stdout
+    assert summary['converged'] and summary['collisions'] == 0       # seed 2 docks in 40 s
+    assert r.stdout.startswith('pose: 1/1 converged')
     assert 't =' in r.stderr                                   # progress lines
 
 
@@ -99,15 +100,26 @@ def test_batch_writes_seeds_csv_and_tally(tmp_path):
     rows = list(csv.DictReader(open(tmp_path / 'seeds.csv')))
     assert [int(row['seed']) for row in rows] == [0, 1, 2]
     assert r.stdout.strip().startswith('paper: 0/3 converged')
-    for s in range(3):
-        assert json.loads((tmp_path / f'seed_{s}' / 'summary.json').read_text())['seed'] == s
+    for row in rows:                           # each row is that seed's own summary
+        summary = json.loads((tmp_path / f"seed_{row['seed']}" / 'summary.json').read_text())
+        assert summary['seed'] == int(row['seed']) and summary['controller'] == 'paper'
+        assert float(row['min_separation']) == pytest.approx(summary['min_separation'])
+        assert row['converged'] == str(summary['converged'])
+    assert len({row['min_separation'] for row in rows}) == 3   # three different scenarios
 
 
 def test_chained_model_from_the_command_line(tmp_path):
     r = sim('--model', 'chained', '--controller', 'chained', '--chain-states', '5',
             '--duration', '5', '--no-figures', '--out', str(tmp_path))
     assert r.returncode == 0, r.stderr
-    assert json.loads((tmp_path / 'summary.json').read_text())['model'] == 'chained'
+    summary = json.loads((tmp_path / 'summary.json').read_text())
+    assert summary['model'] == 'chained' and summary['max_abs_v'] <= 2.0
+    t, poses, phi, u = read_trajectory(tmp_path / 'trajectory.csv')
+    assert len(t) == 5 * 50 + 1 and poses.shape == (len(t), 8, 3)
+    from formation_control.core.scenario import from_config
+    start = from_config(params.validate({}))         # x = z1, y = zn start at the scenario's
+    np.testing.assert_allclose(poses[0, :, :2], start[:, :2], atol=1e-9)
+    assert np.abs(u).max() <= 2.0 + 1e-12
 
 
 @pytest.mark.parametrize('args, needle', [

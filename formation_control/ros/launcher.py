@@ -46,6 +46,7 @@ from .run_records import fresh_folder, write_json
 from .run_summary import from_csvs, verdict
 from .stop_request import STOP_SIGNALS
 from .team_layout import agent_units, scenario_overrides
+from .wire import robot_namespace
 from ..core import params, scenario
 
 PR_SET_PDEATHSIG = 1
@@ -92,7 +93,7 @@ def agent_command(params_file, folder, ids, poses):
     """One agent process for one robot, or an agent group (one executor) for several."""
     if len(ids) == 1:
         return [sys.executable, '-m', 'formation_control.ros.agent_node', '--ros-args',
-                '-r', f'__ns:=/robot_{ids[0]}', '--params-file', params_file,
+                '-r', f'__ns:={robot_namespace(ids[0])}', '--params-file', params_file,
                 '-p', f'robot_id:={ids[0]}',
                 '-p', 'initial_pose:=[' + ','.join(repr(float(v)) for v in poses[0]) + ']']
     pose_file = os.path.join(folder, f'poses_{ids[0]}_{ids[-1]}.json')

@@ -75,7 +75,8 @@ def batch(cfg, seeds, out, jobs, plots):
                 w.writerow(s)
                 fh.flush()
                 rows.append(s)
-                print(f"  seed {s['seed']}: converged={s['converged']} t_conv={s['t_conv']} "
+                t_conv = '-' if s['t_conv'] is None else f"{s['t_conv']:.2f} s"
+                print(f"  seed {s['seed']}: converged={s['converged']} t_conv={t_conv} "
                       f"min_sep={s['min_separation']:.3f}", file=sys.stderr, flush=True)
     return rows
 

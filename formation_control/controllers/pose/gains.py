@@ -47,8 +47,9 @@ class PoseGains:
     off_path_turn: float = np.radians(60.0)
     # the cusp: at rest on the goal but not within tolerance -> BACKUP
     along_tol: float = 0.02             # |s| below this: "on the goal" along the path
-    position_tol: float = 0.006         # within this and heading_tol: docked
-    heading_tol: float = np.radians(0.6)
+    # docked: within these (tighter than the 1 cm / 1 deg of metrics.within_tolerance)
+    dock_position_tol: float = 0.006
+    dock_heading_tol: float = np.radians(0.6)
     backup_distance: float = 1.5        # s* = -sigma backup_distance in BACKUP
     max_backups: int = 6
     backup_max_offset: float = 0.15     # a larger |y| (or turn) stages again instead

@@ -45,7 +45,7 @@ class ModeMachine:
         self._enter((mode == STAGE) & funnel & free, DOCK, t)
         self._push_back(t, ctx)
         # DOCK: a cusp when at rest on the goal but not yet within tolerance; off the line
-        on_goal = (ctx.e_goal < G.position_tol) & (np.abs(ctx.dth) < G.heading_tol)
+        on_goal = (ctx.e_goal < G.dock_position_tol) & (np.abs(ctx.dth) < G.dock_heading_tol)
         cusp = (self.mode == DOCK) & at_rest & (np.abs(ctx.s) < G.along_tol) & ~on_goal & free
         self.backups += cusp
         self.totals['backups'] += int(cusp.sum())
