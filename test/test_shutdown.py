@@ -43,6 +43,15 @@ def started(proc, timeout=60):
     return line
 
 
+def started_for(out, seconds):
+    """Whether the run in ``out`` sent its goals at least ``seconds`` ago (status.json)."""
+    try:
+        status = json.loads((out / 'status.json').read_text())
+    except (OSError, ValueError):
+        return False
+    return status['started'] and status['t'] >= seconds
+
+
 @pytest.mark.parametrize('sig, seed', [(signal.SIGINT, 1), (signal.SIGTERM, 2)])
 def test_a_signal_to_the_launchers_process_group_loses_no_record(tmp_path, ros_env, sig, seed):
     """
@@ -121,7 +130,7 @@ def test_a_killed_supervisor_leaves_the_launcher_to_complete_its_records(tmp_pat
     try:
         started(proc)
         deadline = time.monotonic() + 60
-        while time.monotonic() < deadline and not (out / 'bag.parts' / 'part_00002').exists():
+        while time.monotonic() < deadline and not started_for(out, 3.0):
             time.sleep(0.1)
         sup = [pid for pid, (argv, _) in processes_in_domain(ros_env['ROS_DOMAIN_ID']).items()
                if 'formation_control.ros.supervisor_node' in argv]
