@@ -149,6 +149,9 @@ def test_a_formation_change_at_run_time_re_forms_the_team(tmp_path, ros_env):
         assert probe.wait_for(polygon_reached, 50), 'the polygon was not reached'
         bad = set_formation(probe, formation='magic')
         assert not bad.successful and 'formation' in bad.reason
+        close = set_formation(probe, formation='line', formation_spacing=1.0)  # < bump_b
+        assert not close.successful and "'formation_spacing'" in close.reason
+        assert 'allowed >= 1.5' in close.reason
         ok = set_formation(probe, formation='line', formation_spacing=3.0)
         assert ok.successful, ok.reason
         code, text = finish(proc)

@@ -61,3 +61,42 @@ def test_cross_rules_and_unknown_names():
         params.validate({'bump_a': 1.5, 'bump_b': 1.5})
     with pytest.raises(params.ConfigError, match="unknown parameter 'gain'"):
         params.validate({'gain': 1})
+
+
+@pytest.mark.parametrize('over, name, smallest', [
+    ({'num_robots': 64}, 'formation_radius', 15.286),            # 0.981 m apart on 10 m
+    ({'num_robots': 8, 'formation_radius': 1.5}, 'formation_radius', 1.960),
+    ({'formation': 'line', 'formation_spacing': 1.2}, 'formation_spacing', 1.5),
+    ({'formation': 'grid', 'num_robots': 9, 'formation_spacing': 1.0}, 'formation_spacing', 1.5),
+])
+def test_a_formation_the_pose_law_cannot_rest_in_is_refused_with_the_smallest_value(
+        over, name, smallest):
+    """Goals closer than bump_b: one line naming the parameter and the value that works."""
+    cfg = params.validate(over)
+    with pytest.raises(params.ConfigError) as exc:
+        formations.make(cfg)
+    message = str(exc.value)
+    assert f"parameter '{name}'" in message and f'allowed >= {smallest:g}' in message
+    fixed = formations.make(params.validate({name: smallest}, cfg))   # the value works
+    d = np.linalg.norm(fixed[:, None, :2] - fixed[None, :, :2], axis=-1) + 9 * np.eye(len(fixed))
+    assert d.min() >= cfg.bump_b
+    with pytest.raises(params.ConfigError):
+        formations.make(params.validate({name: smallest - 0.002}, cfg))
+
+
+def test_goal_poses_too_close_are_refused_naming_the_pair():
+    flat = [0.0, 0.0, 0.0, 5.0, 0.0, 0.0, 5.0, 1.0, 0.0]
+    cfg = params.validate({'num_robots': 3, 'formation': 'poses', 'formation_poses': flat})
+    with pytest.raises(params.ConfigError, match=r"'formation_poses'.*goals 1 and 2 are 1.000"):
+        formations.make(cfg)
+    paper = params.validate({'controller': 'paper'}, cfg)      # s_f: zero potential at 1 m
+    assert formations.make(paper).shape == (3, 3)
+
+
+def test_starts_closer_than_the_collision_distance_are_refused():
+    from formation_control.core import scenario
+    cfg = params.validate({'num_robots': 2, 'initial_poses': [0.0, 0.0, 0.0, 0.0, 0.05, 1.0]})
+    with pytest.raises(params.ConfigError, match=r"'initial_poses'.*robots 0 and 1 start 0.050"):
+        scenario.from_config(cfg)
+    with pytest.raises(params.ConfigError, match="'init_min_separation' = 0.05"):
+        scenario.from_config(params.validate({'init_min_separation': 0.05}))

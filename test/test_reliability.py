@@ -70,6 +70,8 @@ def test_a_bad_parameter_stops_the_node_with_one_line(ros_env, args, needle):
     ('/**:\n  ros__parameters:\n    sensing_radius: -1.0\n', 'sensing_radius'),
     # 40 agent processes and the supervisor: more than LOCALHOST discovery finds (math S7)
     ('/**:\n  ros__parameters:\n    num_robots: 40\n', 'allowed --agents-per-process >= 2'),
+    # 64 goals on the default 10 m circle are 0.98 m apart, inside the barrier
+    ('/**:\n  ros__parameters:\n    num_robots: 64\n', "'formation_radius' = 10"),
 ])
 def test_the_launcher_checks_the_configuration_before_starting_anything(tmp_path, ros_env,
                                                                         config, needle):

@@ -128,6 +128,7 @@ def test_chained_model_from_the_command_line(tmp_path):
     (['--duration', '-5'], 'duration'),
     (['--seeds', '5:2'], '--seeds'),
     (['--model', 'chained', '--controller', 'pose'], 'controller'),
+    (['--num-robots', '64'], 'formation_radius'),     # goals 0.98 m apart: unreachable
 ])
 def test_bad_input_is_one_clear_line(tmp_path, args, needle):
     r = sim(*args, '--out', str(tmp_path))

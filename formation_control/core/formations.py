@@ -17,6 +17,7 @@ import math
 
 import numpy as np
 
+from .metrics import closest_pair, COLLISION_DISTANCE
 from .params import ConfigError
 from .potentials import wrap_angle
 
@@ -54,13 +55,51 @@ def from_list(n, flat):
 
 
 def make(cfg, n=None):
-    """Return the configured formation for n robots (default cfg.num_robots)."""
+    """
+    Return the configured formation for n robots (default cfg.num_robots).
+
+    Raises ConfigError for a formation that cannot be reached (``goal_spacing``).
+    """
     n = cfg.num_robots if n is None else n
     kind = cfg.formation
     if kind == 'polygon':
-        return polygon(n, cfg.formation_radius)
-    if kind == 'line':
-        return line(n, cfg.formation_spacing)
-    if kind == 'grid':
-        return grid(n, cfg.formation_spacing)
-    return from_list(n, cfg.formation_poses)
+        goals = polygon(n, cfg.formation_radius)
+    elif kind in ('line', 'grid'):
+        goals = (line if kind == 'line' else grid)(n, cfg.formation_spacing)
+    else:
+        goals = from_list(n, cfg.formation_poses)
+    _check_reachable(goals, cfg)
+    return goals
+
+
+def goal_spacing(cfg):
+    """
+    Return the smallest distance two goals may have for the configured law (math S6).
+
+    The `pose` law's barrier h(s)/s^2 (s_f = infinity) pushes two robots apart while they
+    are closer than bump_b: a robot with a goal that close to another cannot rest at it. The
+    paper's and the chained law use the goals' own distance s_f, where their collision
+    potential vanishes; for them only the collision distance bounds the spacing.
+    """
+    return cfg.bump_b if cfg.controller == 'pose' else COLLISION_DISTANCE
+
+
+def _check_reachable(goals, cfg):
+    if len(goals) < 2:
+        return
+    need = goal_spacing(cfg)
+    i, j, gap = closest_pair(goals[:, :2])
+    if gap >= need:
+        return
+    n, why = len(goals), ('the barrier reach bump_b of the pose law' if need == cfg.bump_b
+                          else 'the collision distance')
+    closer = f'goals {i} and {j} are {gap:.3f} m apart, closer than {need:g} m ({why})'
+    if cfg.formation == 'polygon':
+        smallest = math.ceil(1e3 * need / (2.0 * math.sin(math.pi / n))) / 1e3   # rounded up
+        raise ConfigError(f"parameter 'formation_radius' = {cfg.formation_radius:g} is invalid "
+                          f'for {n} robots: {closer}; allowed >= {smallest:.3f}')
+    if cfg.formation in ('line', 'grid'):
+        raise ConfigError(f"parameter 'formation_spacing' = {cfg.formation_spacing:g} is "
+                          f'invalid for a {cfg.formation}: {closer}; allowed >= {need:g}')
+    raise ConfigError(f"parameter 'formation_poses' is invalid: {closer}; allowed goals at "
+                      f'least {need:g} m apart')

@@ -37,6 +37,13 @@ def within_tolerance(pos_err, head_err_deg):
     return (pos_err <= POSITION_TOL) & (head_err_deg <= HEADING_TOL_DEG)
 
 
+def closest_pair(xy):
+    """Return (i, j, distance) of the two closest of the points ``xy`` (N >= 2, 2)."""
+    d, k = cKDTree(xy).query(xy, k=2)
+    i = int(np.argmin(d[:, 1]))
+    return min(i, int(k[i, 1])), max(i, int(k[i, 1])), float(d[i, 1])
+
+
 def nearest_distances(xy):
     """Each robot's distance to its nearest other robot."""
     d, _ = cKDTree(xy).query(xy, k=2)

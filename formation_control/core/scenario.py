@@ -15,6 +15,7 @@
 """Seeded initial poses of the paper's scenario (math S5)."""
 import numpy as np
 
+from .metrics import closest_pair, COLLISION_DISTANCE
 from .params import ConfigError
 
 MAX_TRIES = 100_000
@@ -44,7 +45,21 @@ def initial_poses(n, radius, min_separation, seed):
 
 
 def from_config(cfg):
-    """Return the configured start poses (N, 3): the given list, else the seeded scenario."""
-    if cfg.initial_poses:
-        return np.asarray(cfg.initial_poses, dtype=float).reshape(-1, 3)
-    return initial_poses(cfg.num_robots, cfg.init_radius, cfg.init_min_separation, cfg.seed)
+    """
+    Return the configured start poses (N, 3): the given list, else the seeded scenario.
+
+    Raises ConfigError for two starts closer than the collision distance.
+    """
+    if cfg.init_min_separation < COLLISION_DISTANCE:
+        raise ConfigError(f"parameter 'init_min_separation' = {cfg.init_min_separation:g} is "
+                          f'invalid: allowed >= {COLLISION_DISTANCE:g} (the collision distance)')
+    if not cfg.initial_poses:
+        return initial_poses(cfg.num_robots, cfg.init_radius, cfg.init_min_separation,
+                             cfg.seed)
+    poses = np.asarray(cfg.initial_poses, dtype=float).reshape(-1, 3)
+    i, j, gap = closest_pair(poses[:, :2])
+    if gap < COLLISION_DISTANCE:
+        raise ConfigError(f"parameter 'initial_poses' is invalid: robots {i} and {j} start "
+                          f'{gap:.3f} m apart; allowed starts at least {COLLISION_DISTANCE:g} m '
+                          'apart (the collision distance)')
+    return poses

@@ -25,6 +25,7 @@ import importlib
 import sys
 
 from .stop_request import STOP
+from ..command_line import OneLineParser
 
 ROS_ARGS = '--ros-args'
 ROS_EPILOG = """ROS arguments (after --ros-args), as for any ROS 2 node:
@@ -58,13 +59,6 @@ seeded scenario.
 
   ros2 run formation_control agent_group --robots 0:16 --ros-args \\
       --params-file config/formation.yaml     # or: formation-agent-group --robots 0:16 ..."""
-
-
-class OneLineParser(argparse.ArgumentParser):
-    """Argument errors as one line naming the problem (exit status 2)."""
-
-    def error(self, message):
-        self.exit(2, f'{self.prog}: error: {message}\n')
 
 
 def split_ros_args(argv):

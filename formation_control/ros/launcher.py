@@ -40,14 +40,14 @@ import time
 import yaml
 
 from .bag_recorder import recover_bag
-from .cli import OneLineParser
 from .ros_env import private_domain_env, shipped_config
 from .run_records import fresh_folder, write_json
 from .run_summary import from_csvs, verdict
 from .stop_request import STOP_SIGNALS
 from .team_layout import agent_units, scenario_overrides
 from .wire import robot_namespace
-from ..core import params, scenario
+from ..command_line import OneLineParser
+from ..core import formations, params, scenario
 
 PR_SET_PDEATHSIG = 1
 STOP_GRACE = 5.0      # seconds an agent process gets between SIGINT and SIGKILL
@@ -250,6 +250,7 @@ def main(argv=None):
             raise params.ConfigError(f"parameter 'model' = {cfg.model!r} is invalid for the "
                                      'distributed system: allowed car')
         scenario.from_config(cfg)
+        formations.make(cfg)
         check_discovery(cfg.num_robots, args.agents_per_process, args.shm)
     except params.ConfigError as exc:
         print(f'formation-launch: error: {exc}', file=sys.stderr)

@@ -21,8 +21,8 @@ import sys
 import numpy as np
 
 from . import simulator
-from ..core import params
-from ..ros.cli import OneLineParser
+from ..command_line import OneLineParser
+from ..core import formations, params, scenario
 
 SUMMARY_COLUMNS = ('seed', 'converged', 't_conv', 'min_separation', 'collisions',
                    'max_position_error', 'max_heading_error_deg', 'max_abs_v', 'max_abs_omega',
@@ -100,6 +100,8 @@ def main(argv=None):
     try:
         cfg = params.load(args.config, overrides(args))
         seeds = params.parse_range('--seeds', args.seeds) if args.seeds else None
+        formations.make(cfg)           # an unreachable formation or start: refused here
+        scenario.from_config(cfg)
         os.makedirs(args.out, exist_ok=True)
         if seeds is None:
             rows = [simulator.run(cfg, args.out, progress=True, plots=not args.no_figures)]
