@@ -36,11 +36,18 @@ pytestmark = pytest.mark.ros     # real ROS 2 processes
 LAUNCH = shutil.which('formation-launch')
 
 
-def started(proc, timeout=60):
-    """Wait for the launcher's first line (the run folder exists from then on)."""
+def launch_in_own_group(out, env):
+    """
+    Start formation-launch (3 robots, 40 s) in its own process group, as a terminal would.
+
+    Waits for its first line: the run folder exists from then on.
+    """
+    proc = subprocess.Popen([LAUNCH, '--num-robots', '3', '--duration', '40', '--out', str(out)],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True, start_new_session=True)
     line = proc.stdout.readline()
     assert line.startswith('formation-launch:'), line
-    return line
+    return proc
 
 
 def started_for(out, seconds):
@@ -62,11 +69,8 @@ def test_a_signal_to_the_launchers_process_group_loses_no_record(tmp_path, ros_e
     """
     delay = random.Random(seed).uniform(0.5, 12.0)
     out = tmp_path / 'run'
-    proc = subprocess.Popen([LAUNCH, '--num-robots', '3', '--duration', '40', '--out', str(out)],
-                            env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True, start_new_session=True)
+    proc = launch_in_own_group(out, ros_env)
     try:
-        started(proc)
         time.sleep(delay)
         os.killpg(proc.pid, sig)
         text, _ = proc.communicate(timeout=120)
@@ -124,11 +128,8 @@ def test_a_killed_supervisor_leaves_the_launcher_to_complete_its_records(tmp_pat
     says so, and exits 1.
     """
     out = tmp_path / 'run'
-    proc = subprocess.Popen([LAUNCH, '--num-robots', '3', '--duration', '40', '--out', str(out)],
-                            env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True, start_new_session=True)
+    proc = launch_in_own_group(out, ros_env)
     try:
-        started(proc)
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline and not started_for(out, 3.0):
             time.sleep(0.1)

@@ -214,16 +214,22 @@ def parse_range(option, text):
     return range(a, b)
 
 
+def _read(kind, path, parse, language, malformed):
+    """Return ``parse(file)`` of ``path``; a missing or malformed file is a ConfigError."""
+    try:
+        with open(path, encoding='utf-8') as fh:
+            return parse(fh)
+    except OSError as exc:
+        raise ConfigError(f'{kind} file {path}: {exc.strerror}') from None
+    except malformed as exc:
+        raise ConfigError(f'{kind} file {path}: malformed {language} ({_first_line(exc)})') \
+            from None
+
+
 def read_pose_file(path):
     """{robot id: [x, y, theta]} from a JSON file {"<id>": [x, y, theta], ...}."""
     import json
-    try:
-        with open(path, encoding='utf-8') as fh:
-            data = json.load(fh)
-    except OSError as exc:
-        raise ConfigError(f'pose file {path}: {exc.strerror}') from None
-    except ValueError as exc:
-        raise ConfigError(f'pose file {path}: malformed JSON ({exc})') from None
+    data = _read('pose', path, json.load, 'JSON', ValueError)
     try:
         poses = {int(k): [float(v) for v in p] for k, p in data.items()}
     except (AttributeError, TypeError, ValueError):
@@ -237,13 +243,7 @@ def read_pose_file(path):
 
 def read_yaml(path):
     """Parameter overrides from a YAML file (flat or ``/**: ros__parameters:``)."""
-    try:
-        with open(path, encoding='utf-8') as fh:
-            data = yaml.safe_load(fh)
-    except OSError as exc:
-        raise ConfigError(f'config file {path}: {exc.strerror}') from None
-    except yaml.YAMLError as exc:
-        raise ConfigError(f'config file {path}: malformed YAML ({_first_line(exc)})') from None
+    data = _read('config', path, yaml.safe_load, 'YAML', yaml.YAMLError)
     if data is None:
         return {}
     if not isinstance(data, dict):
