@@ -313,3 +313,20 @@ def test_a_killed_launcher_takes_its_children_with_it(tmp_path, ros_env):
     while processes_in_domain(ros_env['ROS_DOMAIN_ID']) and time.monotonic() < deadline:
         time.sleep(0.2)
     assert processes_in_domain(ros_env['ROS_DOMAIN_ID']) == {}
+
+
+def test_a_supervisor_that_dies_at_start_is_reported_with_its_last_error_line(
+        tmp_path, ros_env):
+    """A message package missing for the supervisor: the launcher prints the error."""
+    fake = tmp_path / 'shadow' / 'visualization_msgs'
+    fake.mkdir(parents=True)
+    (fake / '__init__.py').write_text(
+        "raise ImportError('visualization_msgs is missing (test)')\n")
+    env = {**ros_env, 'PYTHONPATH': f"{fake.parent}:{ros_env.get('PYTHONPATH', '')}"}
+    r = subprocess.run([LAUNCH, '--num-robots', '2', '--duration', '5', '--out',
+                        str(tmp_path / 'run')], env=env, capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 1
+    assert 'the supervisor exited with status 1: ImportError: visualization_msgs is missing' \
+        in r.stderr, r.stderr
+    assert processes_in_domain(ros_env['ROS_DOMAIN_ID']) == {}
