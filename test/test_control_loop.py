@@ -68,3 +68,19 @@ def test_a_robot_without_a_goal_holds_still_and_a_late_goal_resets_only_its_robo
     np.testing.assert_array_equal(law.t_mode[4:], 3.0)   # timers started at their first sample
     np.testing.assert_array_equal(loop.poses[3], starts[3])
     assert np.all(np.hypot(*(loop.poses[4:, :2] - starts[4:, :2]).T) > 0.1)
+
+
+@pytest.mark.parametrize('controller', ['pose', 'paper', 'chained'])
+def test_two_robots_at_one_position_hold_still_instead_of_a_non_finite_input(controller):
+    """Two robots at one position (s = 0, the gradient NaN) get a zero input, counted."""
+    cfg = params.validate({'controller': controller, 'num_robots': 3})
+    starts = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [3.0, 0.0, 0.0]])
+    goals = formations.make(cfg)
+    loop = ControlLoop(cfg, starts, goals)
+    u = loop.control(0.0, sense(loop.poses, cfg.sensing_radius, goals))
+    assert np.all(np.isfinite(u))
+    np.testing.assert_array_equal(loop.nonfinite, [True, True, False])
+    np.testing.assert_array_equal(u[:2], 0.0)
+    assert np.any(u[2] != 0.0) and loop.nonfinite_count == 2
+    loop.advance(u)
+    assert np.all(np.isfinite(loop.state))

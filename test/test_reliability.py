@@ -85,6 +85,44 @@ def test_the_launcher_checks_the_configuration_before_starting_anything(tmp_path
     assert processes_in_domain(ros_env['ROS_DOMAIN_ID']) == {}
 
 
+def test_a_neighbour_at_the_agents_own_position_never_makes_it_publish_non_finite(ros_env,
+                                                                                  probe):
+    """
+    A neighbour pose equal to the robot's own (s = 0: the gradient is NaN).
+
+    The agent holds still, says so once, keeps publishing finite poses and telemetry, and
+    drives on once the neighbour is elsewhere.
+    """
+    from std_msgs.msg import Float64MultiArray
+    probe.record('/robot_0/pose')
+    probe.record('/robot_0/telemetry', Float64MultiArray)
+    goal = probe.publisher('/robot_0/goal', latched=True)
+    fake = probe.publisher('/robot_1/pose')
+    proc = agent(ros_env, 0, 2, [0.0, 0.0, 0.0])
+    try:
+        assert probe.wait_for(lambda: probe.messages('/robot_0/pose'), 20)
+        goal.publish(Pose2D(x=8.0, y=0.0, theta=0.0))
+        start = time.monotonic()
+        while time.monotonic() - start < 2.0:          # exactly on top of robot 0
+            fake.publish(Pose2D(x=0.0, y=0.0, theta=0.0))
+            time.sleep(0.02)
+        held = probe.messages('/robot_0/pose')[-1][1]
+        start = time.monotonic()
+        while time.monotonic() - start < 3.0:          # then far away
+            fake.publish(Pose2D(x=-30.0, y=0.0, theta=0.0))
+            time.sleep(0.02)
+        assert proc.poll() is None
+        poses = [m for _, m in probe.messages('/robot_0/pose')]
+        telemetry = [m.data for _, m in probe.messages('/robot_0/telemetry')]
+    finally:
+        out = agent_output(proc)
+    assert all(np.isfinite([m.x, m.y, m.theta]).all() for m in poses)
+    assert all(np.isfinite(d).all() for d in telemetry)
+    assert (held.x, held.y) == (0.0, 0.0)              # it held still on the bad input
+    assert poses[-1].x > 0.5                           # and drove on afterwards
+    assert len([line for line in out.splitlines() if 'non-finite input' in line]) == 1, out
+
+
 def test_bad_neighbour_poses_are_ignored_counted_and_the_last_good_one_kept(ros_env, probe):
     probe.record('/robot_0/pose')
     goal = probe.publisher('/robot_0/goal', latched=True)

@@ -116,6 +116,7 @@ class LocalTeam:
         self.plans = [''] * len(agents)
         self.yields = np.zeros(len(agents))
         self.late_ticks, self.longest_late = 0, 0.0
+        self.was_nonfinite = np.zeros(len(agents), dtype=bool)
         clock_node.create_timer(self.cfg.period, self.tick)
         for agent in agents:
             x, y, th = agent.initial_pose
@@ -175,6 +176,7 @@ class LocalTeam:
             self._log_plans()
             self.replan_due = False
         u = self.loop.control(t, nbrs)
+        self._log_nonfinite()
         self._log_events()
         mode = self.loop.law.mode
         phi = self.loop.steering
@@ -185,6 +187,15 @@ class LocalTeam:
                 float(heard[k]), sent, float(-1 if mode is None else mode[k]),
                 float(self.yields[k])])
         self.last_u = u
+
+    def _log_nonfinite(self):
+        """Say when a robot's input turns non-finite (it then holds still), once a stretch."""
+        started = self.loop.nonfinite & ~self.was_nonfinite
+        for k in np.flatnonzero(started):
+            self.agents[k].get_logger().error(
+                f'robot {self.ids[k]}: the law gave a non-finite input (a neighbour at the same '
+                'position, or two equal goals?): holding still until it is finite again')
+        self.was_nonfinite = self.loop.nonfinite.copy()
 
     def _log_events(self):
         law = self.loop.law

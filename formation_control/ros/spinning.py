@@ -23,6 +23,8 @@ would shut the context down at once, under a running timer or publisher: traceba
 "[FATAL] Exception in 'timers' callback", "publisher's context is invalid" and, with the
 EventsExecutor, an abort of the whole process.
 """
+import faulthandler
+
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
@@ -30,6 +32,8 @@ from rclpy.signals import SignalHandlerOptions
 from .ros_params import exit_on_config_error
 from .stop_request import STOP
 from ..core.params import ConfigError
+
+CLEANUP_TIMEOUT = 10.0     # s from the end of the process's work to its exit, at most
 
 
 def make_executor():
@@ -81,7 +85,11 @@ def run(program, make_nodes, args=None, done=lambda: False, at_exit=lambda reaso
         spin(executor, stop, done)
         at_exit(stop.signal)
     finally:
+        # the records are complete: a cleanup that hangs (rarely, rclpy's destroy_node can
+        # busy-wait holding the GIL) ends the process with its stacks printed, exit status 1
+        faulthandler.dump_traceback_later(CLEANUP_TIMEOUT, exit=True)
         executor.shutdown()
         for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown()
+        faulthandler.cancel_dump_traceback_later()

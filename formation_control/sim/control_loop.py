@@ -34,6 +34,8 @@ class ControlLoop:
         self.law = controllers.make(cfg, len(self.state), ids)
         self.goals = None
         self.has_goal = np.zeros(len(self.state), dtype=bool)
+        self.nonfinite = np.zeros(len(self.state), dtype=bool)
+        self.nonfinite_count = 0
         if goals is not None:
             self.set_goals(goals)
 
@@ -69,11 +71,22 @@ class ControlLoop:
             self.law.replan(self.goals, known_goals)
 
     def control(self, t, nbrs):
-        """Return the input for the current sample; zero for a robot without a goal."""
+        """
+        Return the input for the current sample; zero for a robot without a goal.
+
+        A robot whose input is not finite (two robots at one position, s = 0, or two equal
+        goals, s_f = 0, make the potentials' gradient NaN) holds still instead: no
+        non-finite value leaves the loop. ``nonfinite`` marks those robots at this sample;
+        ``nonfinite_count`` counts them over the run.
+        """
         if self.goals is None:
             return np.zeros((len(self.state), 2))
-        u = self.law(t, self.state, self.goals, nbrs)
-        return np.where(self.has_goal[:, None], u, 0.0)
+        with np.errstate(divide='ignore', invalid='ignore', over='ignore'):
+            u = self.law(t, self.state, self.goals, nbrs)
+        u = np.where(self.has_goal[:, None], u, 0.0)
+        self.nonfinite = ~np.all(np.isfinite(u), axis=1)
+        self.nonfinite_count += int(self.nonfinite.sum())
+        return np.where(self.nonfinite[:, None], 0.0, u)
 
     def advance(self, u, period=None):
         """Hold ``u`` for ``period`` seconds (default one control period)."""

@@ -49,7 +49,8 @@ class Simulation:
         cfg = self.cfg
         return {**self.metrics.summary(), 'controller': cfg.controller, 'model': cfg.model,
                 'seed': cfg.seed, 'num_robots': cfg.num_robots, 'duration': cfg.duration,
-                'rate_hz': cfg.rate_hz, **self.loop.law.stats()}
+                'rate_hz': cfg.rate_hz, 'nonfinite_inputs': self.loop.nonfinite_count,
+                **self.loop.law.stats()}
 
 
 def run(cfg, out_dir=None, progress=False, plots=True):
