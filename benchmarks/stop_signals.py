@@ -44,6 +44,7 @@ from ros_harness import processes_in_domain  # noqa: E402, I100
 from formation_control.ros.ros_env import private_domain_env  # noqa: E402, I100
 
 LAUNCH = shutil.which('formation-launch')
+EXIT_TIMEOUT = 180.0     # s a run gets from the signal to its exit
 
 
 def launcher_run(out, env, sig, delay, robots, duration):
@@ -65,7 +66,11 @@ def launcher_run(out, env, sig, delay, robots, duration):
             os.kill(pid, signal.SIGKILL)
     else:
         os.killpg(proc.pid, sig)
-    text = first + proc.communicate(timeout=180)[0]
+    try:
+        text = first + proc.communicate(timeout=EXIT_TIMEOUT)[0]
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        return -1, first, [f'no exit within {EXIT_TIMEOUT:g} s of the signal']
     problems = run_folder.check(out, [text])
     if sig == signal.SIGKILL:     # the killed supervisor's own log ends where it was killed
         problems = [p for p in problems if not p.startswith('supervisor.log')]
@@ -90,7 +95,11 @@ def nodes_run(out, env, sig, delay, robots, duration):
                                       text=True, process_group=procs[0].pid if procs else 0))
     time.sleep(delay)
     os.killpg(procs[0].pid, sig)
-    texts = [p.communicate(timeout=180)[0] for p in procs]
+    try:
+        texts = [p.communicate(timeout=EXIT_TIMEOUT)[0] for p in procs]
+    except subprocess.TimeoutExpired:
+        os.killpg(procs[0].pid, signal.SIGKILL)
+        return -1, '', [f'no exit within {EXIT_TIMEOUT:g} s of the signal']
     status = max(abs(p.returncode) for p in procs)
     return status, texts[0], run_folder.check(out, texts)
 
