@@ -249,7 +249,7 @@ def main(argv=None):
         if cfg.model != 'car':
             raise params.ConfigError(f"parameter 'model' = {cfg.model!r} is invalid for the "
                                      'distributed system: allowed car')
-        scenario.from_config(cfg)
+        poses = scenario.from_config(cfg)
         formations.make(cfg)
         check_discovery(cfg.num_robots, args.agents_per_process, args.shm)
     except params.ConfigError as exc:
@@ -273,7 +273,6 @@ def main(argv=None):
               f"supervisor, ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}, {transport}, records in "
               f'{folder}', flush=True)
         team.start('supervisor', supervisor_command(params_file, folder))
-        poses = scenario.from_config(cfg)
         for name, ids in units.items():
             team.start(name, agent_command(params_file, folder, ids, poses[ids]))
         reason, lost = supervise(team, folder, cfg, params_file, units, args.restart)
