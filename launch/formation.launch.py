@@ -27,7 +27,7 @@ import os
 
 from ament_index_python.packages import get_package_share_directory
 from formation_control.core import params, scenario
-from formation_control.ros.team_layout import agent_units, scenario_overrides
+from formation_control.ros.team_layout import agent_units, robot_subset, scenario_overrides
 from formation_control.ros.wire import robot_namespace
 from launch import LaunchDescription
 from launch.actions import (DeclareLaunchArgument, EmitEvent, OpaqueFunction,
@@ -48,6 +48,10 @@ ARGUMENTS = {
                     '$ROS_HOME/formation_control/run_<date>_<time>, ROS_HOME ~/.ros)'),
     'config': ('', "YAML parameter file (default: the package's config/formation.yaml)"),
     'agents_per_process': ('1', 'agent nodes per process: 1, or K for agent groups'),
+    'robots': ('', 'start only the agents of robots A:B (A included, B excluded) here; '
+                   'default: all'),
+    'supervisor': ('true', 'true: start the supervisor here too; false: it runs elsewhere; '
+                           'only: start only the supervisor'),
 }
 
 
@@ -60,12 +64,18 @@ def team(context):
         controller=arg['controller'], duration=float(arg['duration']),
         rate_hz=float(arg['rate_hz']) if arg['rate_hz'] else None)
     cfg = params.load(config, overrides)
+    if arg['supervisor'] not in ('true', 'false', 'only'):
+        raise params.ConfigError(f"launch argument supervisor:={arg['supervisor']} is invalid: "
+                                 'allowed true, false, only')
     supervisor = Node(package='formation_control', executable='supervisor', name='supervisor',
                       output='screen',
                       parameters=[config, overrides, {'out_dir': arg['out_dir']}])
-    nodes = [supervisor]
+    nodes = [] if arg['supervisor'] == 'false' else [supervisor]
     poses = scenario.from_config(cfg)
-    for ids in agent_units(cfg.num_robots, int(arg['agents_per_process'])).values():
+    robots = robot_subset('robots', arg['robots'], cfg.num_robots)
+    units = {} if arg['supervisor'] == 'only' else agent_units(
+        cfg.num_robots, int(arg['agents_per_process']), robots)
+    for ids in units.values():
         if len(ids) > 1:      # robots A..B-1 in one process, each at its seeded start
             nodes.append(Node(package='formation_control', executable='agent_group',
                               output='screen', arguments=['--robots', f'{ids[0]}:{ids[-1] + 1}'],
@@ -77,6 +87,8 @@ def team(context):
                           parameters=[config, overrides,
                                       {'robot_id': i,
                                        'initial_pose': [float(v) for v in poses[i]]}]))
+    if arg['supervisor'] == 'false':
+        return nodes
     ended = RegisterEventHandler(OnProcessExit(
         target_action=supervisor,
         on_exit=[EmitEvent(event=Shutdown(reason='the supervisor ended the run'))]))

@@ -177,3 +177,36 @@ def test_several_agents_per_process_converge(tmp_path, ros_env):
     assert json.loads((tmp_path / 'run' / 'summary.json').read_text())['converged']
     logs = sorted(p.name for p in (tmp_path / 'run' / 'logs').iterdir())
     assert logs == ['agents_0_1.log', 'agents_2_3.log', 'supervisor.log']
+
+
+def test_a_team_started_in_parts_converges(tmp_path, ros_env):
+    """
+    The supervisor alone, and two launchers of half the agents each, in one domain.
+
+    As on three computers (README, "Running on several computers"), here on one loopback:
+    the supervisor waits for the whole team, the team converges, and the agent launchers,
+    which have no supervisor of their own, run until they are stopped.
+    """
+    import signal
+    cfg = write_config(tmp_path / 'four.yaml', {'num_robots': 4, 'formation_radius': 5.0})
+    halves = [launch(ros_env, tmp_path / f'agents_{a}', '--config', str(cfg), '--robots', r,
+                     '--no-supervisor') for a, r in ((0, '0:2'), (2, '2:4'))]
+    try:
+        sup = launch(ros_env, tmp_path / 'sup', '--config', str(cfg), '--duration', '40',
+                     '--supervisor-only')
+        code, text = finish(sup)
+        assert all(h.poll() is None for h in halves), 'an agent launcher ended on its own'
+        for h in halves:
+            h.send_signal(signal.SIGINT)
+        ends = [finish(h, timeout=60) for h in halves]
+    finally:
+        for h in halves:
+            if h.poll() is None:
+                h.kill()
+    assert code == 0, text
+    summary = json.loads((tmp_path / 'sup' / 'summary.json').read_text())
+    assert summary['converged'] and summary['collisions'] == 0 and summary['lost_robots'] == []
+    for (rc, out), first in zip(ends, (0, 2)):
+        assert rc == 0, out
+        assert '2 of 4 agents in 2 processes, ROS_DOMAIN_ID' in out
+        assert f'agents of robots {first}..{first + 1} running' in out

@@ -220,6 +220,18 @@ def test_launch_file_describes_every_argument_and_ends_with_the_supervisor(monke
     assert nodes[0].kwargs['parameters'][2] == {'out_dir': ''}    # the supervisor's default
 
 
+def test_launch_file_starts_part_of_a_team(monkeypatch):
+    """robots:=A:B and supervisor:=false / only, as formation-launch's subset options."""
+    nodes, actions = launch_nodes(monkeypatch, num_robots='8', robots='4:8', supervisor='false')
+    assert [n.kwargs['parameters'][2]['robot_id'] for n in nodes] == [4, 5, 6, 7]
+    assert not any(a.args and hasattr(a.args[0], 'kwargs') and 'target_action' in a.args[0].kwargs
+                   for a in actions)                  # no supervisor here: no end handler
+    nodes, _ = launch_nodes(monkeypatch, num_robots='8', supervisor='only')
+    assert [n.kwargs['executable'] for n in nodes] == ['supervisor']
+    with pytest.raises(Exception, match='robots'):
+        launch_nodes(monkeypatch, num_robots='8', robots='4:9')
+
+
 def test_launch_file_groups_agents_per_process_as_the_launcher_does(monkeypatch):
     """
     The launch file starts the processes formation-launch --agents-per-process 2 does.
@@ -251,3 +263,11 @@ def test_a_bad_pose_file_for_an_agent_group_is_one_line(tmp_path, ros_env, conte
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and str(path) in lines[0] and needle in lines[0], r.stderr
+
+
+def test_the_discovery_range_is_localhost_unless_the_environment_sets_one():
+    """A team on several computers sets SUBNET (or OFF with ROS_STATIC_PEERS) itself."""
+    from formation_control.ros.ros_env import private_domain_env
+    assert private_domain_env({}, domain=5)['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST'
+    subnet = private_domain_env({'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET'}, domain=5)
+    assert subnet['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'SUBNET' and subnet['ROS_DOMAIN_ID'] == '5'

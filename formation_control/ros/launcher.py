@@ -44,7 +44,7 @@ from .ros_env import private_domain_env, shipped_config
 from .run_records import fresh_folder, write_json
 from .run_summary import from_csvs, verdict
 from .stop_request import STOP_SIGNALS
-from .team_layout import agent_units, scenario_overrides
+from .team_layout import agent_units, robot_subset, scenario_overrides
 from .wire import robot_namespace
 from ..command_line import OneLineParser
 from ..core import formations, params, scenario
@@ -74,6 +74,15 @@ def parser():
                         'LOCALHOST discovery: for more than ~30 processes')
     p.add_argument('--restart', action='store_true',
                    help='restart an agent that dies, from its last recorded pose')
+    p.add_argument('--robots', metavar='A:B', default='',
+                   help='start only the agents of robots A..B-1 here (default: all); the '
+                        'others run elsewhere (README, "Running on several computers")')
+    host = p.add_mutually_exclusive_group()
+    host.add_argument('--no-supervisor', action='store_true',
+                      help='start no supervisor here (it runs elsewhere): the agents run '
+                           'until Ctrl-C / SIGTERM')
+    host.add_argument('--supervisor-only', action='store_true',
+                      help='start only the supervisor, which waits for the whole team')
     return p
 
 
@@ -173,6 +182,12 @@ def read_json(path):
         return None
 
 
+def agents_line(units, lost):
+    ids = [i for name, unit in units.items() if name not in lost for i in unit]
+    return (f'agents of robots {ids[0]}..{ids[-1]} running, the supervisor elsewhere '
+            '(Ctrl-C to stop)') if ids else 'no agent running'
+
+
 def progress_line(status):
     if not status or not status.get('started'):
         return 'waiting for every agent to hear every other ...'
@@ -201,19 +216,22 @@ def _already_stopping(signum, frame):
 
 def supervise(team, folder, cfg, params_file, units, restart):
     """
-    Wait for the supervisor to finish.
+    Wait for the supervisor to finish (without one here: for a stop, or every agent gone).
 
     An agent process that dies is reported at once and, with ``restart``, started again from
     its robots' last recorded poses. Returns (reason, lost agent processes).
     """
     tty = sys.stdout.isatty()
     last_print = 0.0
+    here = 'supervisor' in team.children
     deadline = time.monotonic() + cfg.duration + SUPERVISOR_SLACK + 60.0
     lost, handled = [], set()
     while True:
         dead = team.dead()
         if 'supervisor' in dead:
             return ('finished' if dead['supervisor'] == 0 else 'supervisor failed'), lost
+        if not here and len(lost) == len(units):
+            return 'every agent exited', lost
         status = read_json(os.path.join(folder, 'status.json'))
         for name in sorted(set(dead) - handled):
             handled.add(name)
@@ -229,11 +247,11 @@ def supervise(team, folder, cfg, params_file, units, restart):
                 handled.discard(name)
             else:
                 lost.append(name)
-        if time.monotonic() > deadline:
+        if here and time.monotonic() > deadline:
             return 'timed out', lost
         now = time.monotonic()
-        if tty or now - last_print >= 5.0:
-            line = progress_line(status)
+        if tty or now - last_print >= (5.0 if here else 60.0):
+            line = progress_line(status) if here else agents_line(units, lost)
             print(('\r' + line + '   ') if tty else line, end='' if tty else '\n', flush=True)
             last_print = now
         time.sleep(0.1)
@@ -251,6 +269,12 @@ def main(argv=None):
                                      'distributed system: allowed car')
         poses = scenario.from_config(cfg)
         formations.make(cfg)
+        robots = robot_subset('--robots', args.robots, cfg.num_robots)
+        if args.supervisor_only and args.robots:
+            raise params.ConfigError('--robots is invalid with --supervisor-only: allowed one '
+                                     'of them')
+        units = ({} if args.supervisor_only
+                 else agent_units(cfg.num_robots, args.agents_per_process, robots))
         check_discovery(cfg.num_robots, args.agents_per_process, args.shm)
     except params.ConfigError as exc:
         print(f'formation-launch: error: {exc}', file=sys.stderr)
@@ -264,15 +288,16 @@ def main(argv=None):
                              shm_profile=shipped_config('fastdds_shm.xml') if args.shm else None)
     transport = 'shared memory only' if args.shm else 'LOCALHOST discovery'
     team = Team(env, log_dir)
-    units = agent_units(cfg.num_robots, args.agents_per_process)
     old = {s: signal.signal(s, _raise_interrupted) for s in STOP_SIGNALS}
     start = time.monotonic()
     reason, lost, sig = 'stop requested (before the start)', [], signal.SIGINT
     try:
-        print(f'formation-launch: {cfg.num_robots} agents in {len(units)} processes + '
-              f"supervisor, ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}, {transport}, records in "
-              f'{folder}', flush=True)
-        team.start('supervisor', supervisor_command(params_file, folder))
+        agents = sum(map(len, units.values()))
+        print(f'formation-launch: {agents} of {cfg.num_robots} agents in {len(units)} '
+              f"processes{'' if args.no_supervisor else ' + supervisor'}, ROS_DOMAIN_ID="
+              f"{env['ROS_DOMAIN_ID']}, {transport}, records in {folder}", flush=True)
+        if not args.no_supervisor:
+            team.start('supervisor', supervisor_command(params_file, folder))
         for name, ids in units.items():
             team.start(name, agent_command(params_file, folder, ids, poses[ids]))
         reason, lost = supervise(team, folder, cfg, params_file, units, args.restart)

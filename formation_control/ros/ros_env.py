@@ -47,10 +47,13 @@ def private_domain_env(base=None, domain=None, shm_profile=None):
     """
     Return a copy of ``base`` (os.environ) with LOCALHOST discovery and a free domain.
 
-    With ``shm_profile`` (a Fast DDS XML file), shared memory only instead (math S7).
+    A discovery range ``base`` sets itself (SUBNET for a team on several computers, or OFF
+    with ROS_STATIC_PEERS) is kept; without one, LOCALHOST. With ``shm_profile`` (a Fast
+    DDS XML file), shared memory only instead (math S7).
     """
     env = dict(os.environ if base is None else base)
-    env.update(DISCOVERY)
+    for name, value in DISCOVERY.items():
+        env.setdefault(name, value)
     env['ROS_DOMAIN_ID'] = str(free_domain() if domain is None else domain)
     if shm_profile:
         env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'SYSTEM_DEFAULT'

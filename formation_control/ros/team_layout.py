@@ -29,9 +29,9 @@ def scenario_overrides(**given):
     return {name: given[name] for name in SCENARIO_OPTIONS if given.get(name) is not None}
 
 
-def agent_units(n, per_process):
+def agent_units(n, per_process, robots=None):
     """
-    Return {process name: robot ids}.
+    Return {process name: robot ids} for ``robots`` (a range of ids; default all n).
 
     One robot per process (agent_<i>), or agent groups of ``per_process`` consecutive robots
     (agents_<first>_<last>).
@@ -39,7 +39,17 @@ def agent_units(n, per_process):
     if per_process < 1:
         raise params.ConfigError(f'agents_per_process {per_process} is invalid: allowed an '
                                  'integer >= 1')
-    if per_process == 1:
-        return {f'agent_{i}': [i] for i in range(n)}
-    return {f'agents_{a}_{min(a + per_process, n) - 1}': list(range(a, min(a + per_process, n)))
-            for a in range(0, n, per_process)}
+    ids = list(range(n) if robots is None else robots)
+    return {(f'agent_{chunk[0]}' if len(chunk) == 1 else f'agents_{chunk[0]}_{chunk[-1]}'): chunk
+            for chunk in (ids[k:k + per_process] for k in range(0, len(ids), per_process))}
+
+
+def robot_subset(option, text, n):
+    """Parse ``text`` 'A:B' into the robots A..B-1 of a team of n; empty: all of them."""
+    if not text:
+        return range(n)
+    robots = params.parse_range(option, text)
+    if robots.stop > n:
+        raise params.ConfigError(f'{option} {text!r} is invalid for {n} robots: allowed A:B '
+                                 f'with B <= num_robots = {n}')
+    return robots
