@@ -238,6 +238,7 @@ def test_a_killed_agent_is_reported_lost_and_the_launcher_fails(tmp_path, ros_en
     assert 'robot 1 lost' in text and 'agent_1 was lost' in text
     summary = json.loads((out / 'summary.json').read_text())
     assert summary['lost_robots'] == [1] and summary['collisions'] == 0
+    assert [e[1:] for e in summary['lost_events']] == [[1, 'lost']]
 
 
 def test_with_restart_a_killed_agent_rejoins_and_the_team_converges(tmp_path, ros_env):
@@ -254,6 +255,11 @@ def test_with_restart_a_killed_agent_rejoins_and_the_team_converges(tmp_path, ro
     assert proc.returncode == 0, text
     summary = json.loads((out / 'summary.json').read_text())
     assert summary['converged'] and summary['collisions'] == 0
+    assert summary['lost_robots'] == []                      # back by the end
+    # on record if the restart took longer than lost_after (1 s), as it may or may not
+    events = summary['lost_events']
+    assert [e[1:] for e in events] in ([], [[2, 'lost'], [2, 'back']]), events
+    assert all(4.0 < e[0] for e in events)
 
 
 def test_sigterm_to_the_launcher_stops_cleanly_and_leaves_no_process(tmp_path, ros_env):

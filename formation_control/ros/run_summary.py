@@ -75,6 +75,7 @@ def from_csvs(folder, cfg, status):
         'max_abs_v': None, 'max_abs_omega': None, 'max_abs_phi': None,
         'controller': cfg.controller, 'seed': cfg.seed, 'num_robots': n,
         'duration': cfg.duration, 'lost_robots': status.get('lost', []),
+        'lost_events': status.get('lost_events', []),
         'duplicate_ids': status.get('duplicate_ids', []), 'formation': cfg.formation,
         'started': bool(status.get('started', seen)), 't_end': float(t[-1]) if seen else 0.0,
         'end': 'the supervisor ended before the run did', 'written_by': REBUILT,

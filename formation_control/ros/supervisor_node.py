@@ -118,6 +118,7 @@ class SupervisorNode(Node):
         self.t0 = None               # when the goals first went out
         self.created = self.get_clock().now()
         self.lost = set()
+        self.lost_events = []        # [t, robot, 'lost' | 'back'], t from the start [s]
         self.duplicates = set()
         self.finished = False
         self.create_timer(1.0 / own['record_rate_hz'], self.sample)
@@ -130,6 +131,10 @@ class SupervisorNode(Node):
     # -- time ----------------------------------------------------------------------------
     def elapsed(self, since):
         return (self.get_clock().now() - since).nanoseconds * 1e-9
+
+    def run_time(self):
+        """Seconds since the goals went out (0 before)."""
+        return self.elapsed(self.t0) if self.t0 else 0.0
 
     def now_ns(self):
         return self.get_clock().now().nanoseconds
@@ -216,6 +221,7 @@ class SupervisorNode(Node):
                 'converged_robots': int(within_tolerance(pos, head).sum()),
                 'num_robots': len(self.robots), 'min_separation': self.metrics.min_separation,
                 'collisions': len(self.metrics.collision_pairs), 'lost': sorted(self.lost),
+                'lost_events': self.lost_events,
                 'duplicate_ids': sorted(self.duplicates), 'finished': self.finished,
                 'poses': [r.pose for r in self.robots]}
 
@@ -231,9 +237,11 @@ class SupervisorNode(Node):
                 self.get_logger().error(f'robot {i} lost: not heard from for '
                                         f"{self.own['lost_after']:g} s")
                 self.lost.add(i)
+                self.lost_events.append([self.run_time(), i, 'lost'])
             elif not silent and i in self.lost:
                 self.get_logger().info(f'robot {i} heard again')
                 self.lost.discard(i)
+                self.lost_events.append([self.run_time(), i, 'back'])
         if self.lost != before:
             self.records.write_status(self.status())
 
@@ -266,9 +274,10 @@ class SupervisorNode(Node):
         cfg = self.cfg
         return {**self.metrics.summary(), 'controller': cfg.controller, 'seed': cfg.seed,
                 'num_robots': cfg.num_robots, 'duration': cfg.duration,
-                'lost_robots': sorted(self.lost), 'duplicate_ids': sorted(self.duplicates),
+                'lost_robots': sorted(self.lost), 'lost_events': self.lost_events,
+                'duplicate_ids': sorted(self.duplicates),
                 'formation': cfg.formation, 'started': self.t0 is not None,
-                't_end': self.elapsed(self.t0) if self.t0 else 0.0, 'end': end,
+                't_end': self.run_time(), 'end': end,
                 'written_by': 'supervisor'}
 
     def finish(self, end):
