@@ -74,25 +74,26 @@ def make(cfg, n=None):
 
 def goal_spacing(cfg):
     """
-    Return the smallest distance two goals may have for the configured law (math S6).
+    Return the smallest distance two goals may have for the configured law, and why (S6).
 
     The `pose` law's barrier h(s)/s^2 (s_f = infinity) pushes two robots apart while they
     are closer than bump_b: a robot with a goal that close to another cannot rest at it. The
     paper's and the chained law use the goals' own distance s_f, where their collision
     potential vanishes; for them only the collision distance bounds the spacing.
     """
-    return cfg.bump_b if cfg.controller == 'pose' else COLLISION_DISTANCE
+    if cfg.controller == 'pose':
+        return cfg.bump_b, 'the barrier reach bump_b of the pose law'
+    return COLLISION_DISTANCE, 'the collision distance'
 
 
 def _check_reachable(goals, cfg):
     if len(goals) < 2:
         return
-    need = goal_spacing(cfg)
+    need, why = goal_spacing(cfg)
     i, j, gap = closest_pair(goals[:, :2])
     if gap >= need:
         return
-    n, why = len(goals), ('the barrier reach bump_b of the pose law' if need == cfg.bump_b
-                          else 'the collision distance')
+    n = len(goals)
     closer = f'goals {i} and {j} are {gap:.3f} m apart, closer than {need:g} m ({why})'
     if cfg.formation == 'polygon':
         smallest = math.ceil(1e3 * need / (2.0 * math.sin(math.pi / n))) / 1e3   # rounded up

@@ -217,7 +217,7 @@ class SupervisorNode(Node):
 
     def status(self):
         pos, head = self.metrics.final if self.metrics.final else (np.array([]), np.array([]))
-        return {'t': self.elapsed(self.t0) if self.t0 else 0.0, 'started': self.t0 is not None,
+        return {'t': self.run_time(), 'started': self.t0 is not None,
                 'converged_robots': int(within_tolerance(pos, head).sum()),
                 'num_robots': len(self.robots), 'min_separation': self.metrics.min_separation,
                 'collisions': len(self.metrics.collision_pairs), 'lost': sorted(self.lost),
