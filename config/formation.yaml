@@ -3,7 +3,7 @@
 /**:
   ros__parameters:
     num_robots: 8
-    controller: pose          # seed | chained | pose
+    controller: pose          # paper | chained | pose
     model: car                # car | chained (chained agents: simulator only)
     chain_states: 4
     gain_c: 2.0               # |V|, |omega| <= c
@@ -13,6 +13,9 @@
     sensing_radius: 2.0       # m
     wheelbase: 1.0            # m
     max_steering: 0.55        # rad
+    safety_filter: auto       # auto | on | off (auto: on for the pose law)
+    safety_margin: 0.12       # m, the filter keeps every pair at least this far apart
+    hold_limit: 1.5           # control periods an input is held at most; then the car stops
     rate_hz: 50.0             # control rate, input held between samples
     integration_step: 0.005   # s, largest integration sub-interval
     formation: polygon        # polygon | line | grid | poses

@@ -41,6 +41,9 @@ class Law:
     def replan(self, goals, known_goals=None):
         """Other robots' goals changed (``known_goals`` as in reset); the robots' own did not."""
 
+    def applied(self, t, u):
+        """Hear the inputs (N, 2) applied at time t, after the safety filter."""
+
     def plan(self, i=0):
         """Return a line on robot i's current plan, for a log; empty for a law without one."""
         return ''

@@ -33,11 +33,13 @@ class Neighbours:
     s_goal: np.ndarray  # (N, K) s_f = ||p_if - p_jf||^2 / 2, inf where the goal is unknown
     ids: np.ndarray     # (N, K) neighbour robot ids, -1 for padding
     mask: np.ndarray    # (N, K) bool, True for a real neighbour
+    age: np.ndarray     # (N, K) seconds since the pose was taken: 0 if sampled at once
 
     @classmethod
     def empty(cls, n, k=0):
         return cls(np.zeros((n, k, 2)), np.zeros((n, k)), np.full((n, k), np.inf),
-                   np.full((n, k), -1, dtype=int), np.zeros((n, k), dtype=bool))
+                   np.full((n, k), -1, dtype=int), np.zeros((n, k), dtype=bool),
+                   np.zeros((n, k)))
 
 
 def sense(poses, radius, goals=None):
@@ -63,12 +65,12 @@ def sense(poses, radius, goals=None):
     return from_pairs(n, i, j, poses[j], s_goal)
 
 
-def from_pairs(n, i, ids, poses, s_goal=None):
+def from_pairs(n, i, ids, poses, s_goal=None, age=None):
     """
     Build padded neighbours of n robots from pairs sorted by ``i``.
 
     Robot i[p] senses robot ids[p] at poses[p] (x, y, theta), with s_f s_goal[p] (default
-    unknown: inf).
+    unknown: inf), a pose age[p] seconds old (default 0).
     """
     counts = np.bincount(i, minlength=n)
     slot = np.arange(len(i)) - np.repeat(np.cumsum(counts) - counts, counts)
@@ -79,4 +81,6 @@ def from_pairs(n, i, ids, poses, s_goal=None):
     nb.mask[i, slot] = True
     if s_goal is not None:
         nb.s_goal[i, slot] = s_goal
+    if age is not None:
+        nb.age[i, slot] = age
     return nb

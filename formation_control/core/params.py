@@ -105,6 +105,7 @@ class RenamedValue(FutureWarning):
 
 
 FORMATIONS = ('polygon', 'line', 'grid', 'poses')
+SAFETY_FILTER = ('auto', 'on', 'off')
 
 TABLE = (
     Param('num_robots', 8, int, 'number of robots in the team', 2, 4096),
@@ -119,6 +120,13 @@ TABLE = (
     Param('sensing_radius', 2.0, float, 'sensing radius R [m]', 0.0, 1e4, True),
     Param('wheelbase', 1.0, float, 'wheelbase d [m]', 0.0, 100.0, True),
     Param('max_steering', 0.55, float, 'steering limit phi_max [rad] (pose law)', 0.0, 1.5, True),
+    Param('safety_filter', 'auto', str, 'sample-time safety filter (math S4.4): auto = on for '
+          'the pose law, off for paper and chained (their equations kept exactly)',
+          choices=SAFETY_FILTER),
+    Param('safety_margin', 0.12, float, 'safety filter: no two robots come closer than this '
+          '[m]', 0.0, 100.0),
+    Param('hold_limit', 1.5, float, 'an input is held at most this many control periods, '
+          'then the car stops until the next one (math S4.4)', 1.0, 10.0),
     Param('rate_hz', 50.0, float, 'control rate [Hz]: input held between samples', 0.0, 1000.0,
           True),
     Param('integration_step', 0.005, float, 'largest integration sub-interval [s]', 0.0, 0.01,
@@ -164,6 +172,18 @@ class Config:
     def period(self):
         return 1.0 / self.rate_hz
 
+    @property
+    def hold_horizon(self):
+        """The longest time [s] one input is held: H = hold_limit T (math S4.4)."""
+        return self.hold_limit * self.period
+
+    @property
+    def safety_on(self):
+        """Whether the safety filter cuts the speeds (``safety_filter``, 'auto' resolved)."""
+        if self.safety_filter == 'auto':
+            return self.controller == 'pose'
+        return self.safety_filter == 'on'
+
 
 def validate(overrides=None, base=None):
     """Merge ``overrides`` into ``base`` (defaults), check each value and the cross rules."""
@@ -178,6 +198,7 @@ def validate(overrides=None, base=None):
     if values['model'] == 'chained' and values['controller'] != 'chained':
         raise ConfigError(f"parameter 'controller' = {values['controller']!r} is invalid for "
                           "model 'chained': allowed chained")
+    _check_safety_filter(values)
     poses = values['formation_poses']
     if len(poses) % 3:
         raise ConfigError(f"parameter 'formation_poses' has {len(poses)} numbers: allowed a "
@@ -190,6 +211,28 @@ def validate(overrides=None, base=None):
         raise ConfigError(f"parameter 'initial_poses' has {len(starts)} numbers: allowed "
                           f"3 * num_robots = {3 * values['num_robots']} (or none)")
     return Config(values)
+
+
+def _check_safety_filter(values):
+    """Refuse what the safety filter cannot keep: it needs the car and R >= m + 2 c H (S4.4)."""
+    cfg = Config(values)
+    if not cfg.safety_on:
+        return
+    if cfg.model != 'car':
+        raise ConfigError(f"parameter 'safety_filter' = {cfg.safety_filter!r} is invalid for "
+                          "model 'chained': allowed off (the filter bounds a car's motion)")
+    reach = cfg.sensing_radius - cfg.safety_margin
+    if reach <= 0.0:
+        raise ConfigError(f"parameter 'safety_margin' = {cfg.safety_margin:g} is invalid with "
+                          f'the safety filter: allowed < sensing_radius = '
+                          f'{cfg.sensing_radius:g}')
+    lowest = 2.0 * cfg.gain_c * cfg.hold_limit / reach
+    if cfg.rate_hz < lowest:
+        raise ConfigError(
+            f"parameter 'rate_hz' = {cfg.rate_hz:g} is invalid with the safety filter: allowed "
+            f'>= {lowest:.6g} (a robot out of sensing_radius = {cfg.sensing_radius:g} m must '
+            f'not reach safety_margin = {cfg.safety_margin:g} m within one hold: '
+            'R >= safety_margin + 2 gain_c hold_limit / rate_hz)')
 
 
 def _new_name(name, value):

@@ -85,8 +85,8 @@ class PeerTable:
         """
         Return what robots ``ids`` (K,) at ``own_xy`` (K, 2) sense.
 
-        Neighbours (K robots) of the others heard within ``radius``, and (K,) how many others
-        each has heard at all.
+        Neighbours (K robots) of the others heard within ``radius``, each pose's age the time
+        since it was heard, and (K,) how many others each has heard at all.
         """
         ids = np.asarray(ids)
         heard = self.heard(now_ns)
@@ -97,7 +97,8 @@ class PeerTable:
         j = cand[c]
         d = self.goals[ids[i], :2] - self.goals[j, :2]       # s_f (math S2), inf if unknown
         s_goal = np.nan_to_num(0.5 * np.sum(d * d, axis=1), nan=np.inf)
-        return from_pairs(len(ids), i, j, self.poses[j], s_goal), len(cand) - heard[ids]
+        age = np.maximum(0, now_ns - self.heard_at[j]) * 1e-9
+        return from_pairs(len(ids), i, j, self.poses[j], s_goal, age), len(cand) - heard[ids]
 
     def known_goals(self):
         """(M, 2): every goal position heard (the laws skip a robot's own)."""

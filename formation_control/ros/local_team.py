@@ -32,8 +32,6 @@ from ..core import params
 from ..core.peer_table import PeerTable
 from ..sim.control_loop import ControlLoop
 
-MAX_HOLD = 10        # control periods: the longest interval one held input is integrated over
-
 
 class TableFeed:
     """
@@ -208,29 +206,30 @@ class LocalTeam:
 
     def held_interval(self, now):
         """
-        Seconds since the last tick; a stall longer than MAX_HOLD periods is cut short.
+        Seconds since the last tick; the loop holds the input for H of them at most.
 
-        The first such stall is logged; later ones are counted, and the count is logged
-        by close().
+        A tick later than H (the input ran out, the cars stood still) is late: the first is
+        logged, later ones are counted, and close() logs the count.
         """
         last, self.last_tick = self.last_tick, now
         if last is None:
             return 0.0
         dt = (now - last).nanoseconds * 1e-9
-        limit = MAX_HOLD * self.cfg.period
+        limit = self.cfg.hold_horizon
         if dt > limit:
             self.late_ticks += 1
             self.longest_late = max(self.longest_late, dt)
             if self.late_ticks == 1:
                 self.node.get_logger().warn(
-                    f'control tick {dt * 1e3:.0f} ms late: holding the input for '
-                    f'{limit * 1e3:.0f} ms only (later late ticks are counted, the count '
-                    'is logged at the end)')
-        return min(max(dt, 0.0), limit)
+                    f'control tick {dt * 1e3:.0f} ms after the last: the input ran out after '
+                    f'{limit * 1e3:.0f} ms (hold_limit) and the car stood still for the rest '
+                    '(later late ticks are counted, the count is logged at the end)')
+        return max(dt, 0.0)
 
     def close(self):
         """Say how many ticks came late, if any did: the process stops."""
         if self.late_ticks:
             self.node.get_logger().warn(
-                f'{self.late_ticks} control tick(s) came more than {MAX_HOLD} periods late '
-                f'(longest {self.longest_late * 1e3:.0f} ms)')
+                f'{self.late_ticks} control tick(s) came more than hold_limit = '
+                f'{self.cfg.hold_limit:g} periods after the last (longest '
+                f'{self.longest_late * 1e3:.0f} ms)')

@@ -26,7 +26,7 @@ from ..core import formations, params, scenario
 
 SUMMARY_COLUMNS = ('seed', 'converged', 't_conv', 'min_separation', 'collisions',
                    'max_position_error', 'max_heading_error_deg', 'max_abs_v', 'max_abs_omega',
-                   'max_abs_phi')
+                   'max_abs_phi', 'safety_cuts')
 
 
 def parser():
@@ -43,6 +43,8 @@ def parser():
     p.add_argument('--formation', choices=params.FORMATIONS, help='goal formation')
     p.add_argument('--formation-radius', type=float, help='polygon radius R_f [m]')
     p.add_argument('--init-radius', type=float, help='initial disc radius [m]')
+    p.add_argument('--safety-filter', choices=params.SAFETY_FILTER,
+                   help='sample-time safety filter (default auto: on for the pose law)')
     p.add_argument('--config', help='YAML parameter file (flat or /**: ros__parameters:)')
     p.add_argument('--out', default='sim_out', help='output folder (default sim_out)')
     p.add_argument('--jobs', type=int, default=1, help='parallel processes for a batch')
@@ -52,7 +54,7 @@ def parser():
 
 def overrides(args):
     names = ('controller', 'model', 'chain_states', 'num_robots', 'seed', 'duration', 'rate_hz',
-             'formation', 'formation_radius', 'init_radius')
+             'formation', 'formation_radius', 'init_radius', 'safety_filter')
     return {n: getattr(args, n) for n in names if getattr(args, n) is not None}
 
 

@@ -15,12 +15,15 @@
 """
 Sampled-data control, shared by the simulator and the agent node.
 
-At each sample the law computes the input from the state at that instant; the
-input is then held (zero-order hold) while the model integrates one period.
+At each sample the law computes the input from the state at that instant and the safety
+filter cuts its speed (math S4.4); the input is then held (zero-order hold) while the model
+integrates to the next sample, for at most H = hold_limit periods: past H the car stands
+still until the next input.
 """
 import numpy as np
 
 from .. import controllers
+from ..controllers.safety_filter import SafetyFilter
 from ..core import models
 
 
@@ -32,6 +35,7 @@ class ControlLoop:
         self.model = models.make(cfg)
         self.state = self.model.initial(initial_poses)
         self.law = controllers.make(cfg, len(self.state), ids)
+        self.safety = SafetyFilter(cfg) if cfg.safety_on else None
         self.goals = None
         self.has_goal = np.zeros(len(self.state), dtype=bool)
         self.nonfinite = np.zeros(len(self.state), dtype=bool)
@@ -77,7 +81,8 @@ class ControlLoop:
         A robot whose input is not finite (two robots at one position, s = 0, or two equal
         goals, s_f = 0, make the potentials' gradient NaN) holds still instead: no
         non-finite value leaves the loop. ``nonfinite`` marks those robots at this sample;
-        ``nonfinite_count`` counts them over the run.
+        ``nonfinite_count`` counts them over the run. Then the safety filter, if on, cuts
+        the speeds (M13), and the law hears what is applied.
         """
         if self.goals is None:
             return np.zeros((len(self.state), 2))
@@ -86,11 +91,24 @@ class ControlLoop:
         u = np.where(self.has_goal[:, None], u, 0.0)
         self.nonfinite = ~np.all(np.isfinite(u), axis=1)
         self.nonfinite_count += int(self.nonfinite.sum())
-        return np.where(self.nonfinite[:, None], 0.0, u)
+        u = np.where(self.nonfinite[:, None], 0.0, u)
+        if self.safety is not None:
+            u = self.safety(self.state, u, nbrs)
+        self.law.applied(t, u)
+        return u
+
+    @property
+    def safety_cuts(self):
+        """How many robot-samples the safety filter cut, 0 without one."""
+        return 0 if self.safety is None else self.safety.cuts
 
     def advance(self, u, period=None):
-        """Hold ``u`` for ``period`` seconds (default one control period)."""
+        """
+        Hold ``u`` for ``period`` seconds (default one control period).
+
+        For at most the hold horizon H: past it the car stands still (V = omega = 0).
+        """
         cfg = self.cfg
-        self.state = self.model.advance(self.state, u,
-                                        cfg.period if period is None else period,
+        period = cfg.period if period is None else period
+        self.state = self.model.advance(self.state, u, min(period, cfg.hold_horizon),
                                         cfg.integration_step)

@@ -50,6 +50,7 @@ class Simulation:
         return {**self.metrics.summary(), 'controller': cfg.controller, 'model': cfg.model,
                 'seed': cfg.seed, 'num_robots': cfg.num_robots, 'duration': cfg.duration,
                 'rate_hz': cfg.rate_hz, 'nonfinite_inputs': self.loop.nonfinite_count,
+                'safety_filter': cfg.safety_on, 'safety_cuts': self.loop.safety_cuts,
                 **self.loop.law.stats()}
 
 

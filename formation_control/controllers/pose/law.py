@@ -42,8 +42,8 @@ class PoseController(ModeMachine, Law):
     def __init__(self, cfg, n, ids=None):
         super().__init__(cfg, n, ids)
         self.ids = np.arange(n) if ids is None else np.asarray(ids)
-        # T c k_phi < 1: the held steering update cannot overshoot phi_d (|phi| < phi_max)
-        self.k_phi = min(G.k_phi, 0.8 / (cfg.period * cfg.gain_c))
+        # H c k_phi < 1: no held steering update overshoots phi_d (|phi| < phi_max), late or not
+        self.k_phi = min(G.k_phi, 0.8 / (cfg.hold_horizon * cfg.gain_c))
         # rho recovers by G.rho_growth per G.rho_sample of time, whatever the rate
         self.rho_growth = G.rho_growth ** (cfg.period / G.rho_sample)
         self.totals = {'mode_switches': 0, 'yields': 0, 'backups': 0, 'push_backs': 0,
@@ -127,9 +127,13 @@ class PoseController(ModeMachine, Law):
         v = self.rho * base
         omega = self.cfg.gain_c * np.tanh(self.k_phi * (ctx.steering(v) - q[:, 3]))
         v = v * self._step_limit(q, v, omega, s0, ctx)
+        return np.column_stack([v, omega])
+
+    def applied(self, t, u):
+        """Feed the applied speeds (after the safety filter) to the damper and the stuck clock."""
+        v = u[:, 0]
         self.fast_at = np.where(np.abs(v) >= G.stuck_speed, t, self.fast_at)
         self.last_v = v
-        return np.column_stack([v, omega])
 
     def _step_limit(self, q, v, omega, s0, ctx):
         """

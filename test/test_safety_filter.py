@@ -1,0 +1,125 @@
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The safety filter (math S4.4): against brute force over the hold, at low rates, late ticks."""
+from formation_control.controllers.safety_filter import SafetyFilter, speed_bound
+from formation_control.core import params
+from formation_control.core.dynamics import bicycle_flow
+from formation_control.core.neighbours import Neighbours, sense
+from formation_control.sim.control_loop import ControlLoop
+from formation_control.sim.simulator import Simulation
+import numpy as np
+import pytest
+
+SLOW = params.validate({'rate_hz': 5.0})       # H = 0.3 s: a car covers 0.6 m in one hold
+
+
+def closest_over_hold(cfg, q, u, samples=120):
+    """Brute force: the smallest pairwise distance at ``samples`` instants of one hold H."""
+    closest = np.inf
+    for t in np.linspace(0.0, cfg.hold_horizon, samples + 1)[1:]:
+        p = bicycle_flow(q, u, t, cfg.integration_step, cfg.wheelbase, cfg.max_steering)[:, :2]
+        gap = np.hypot(*(p[:, None, :] - p[None, :, :]).transpose(2, 0, 1))
+        closest = min(closest, gap[np.triu_indices(len(q), 1)].min())
+    return closest
+
+
+def filtered(cfg, q, u):
+    return SafetyFilter(cfg)(q, u, sense(q, cfg.sensing_radius))
+
+
+def test_a_head_on_pair_at_5_hz_stops_short_of_the_margin():
+    q = np.array([[0.0, 0.0, 0.0, 0.0], [0.7, 0.0, np.pi, 0.0]])
+    full = np.array([[2.0, 0.0], [2.0, 0.0]])
+    assert closest_over_hold(SLOW, q, full) < 0.1                  # unfiltered: they meet
+    u = filtered(SLOW, q, full)
+    # (M13): each closes at most half of the gap beyond the margin in one hold
+    np.testing.assert_allclose(u[:, 0], (0.7 - SLOW.safety_margin) / (2 * SLOW.hold_horizon))
+    assert closest_over_hold(SLOW, q, u) >= SLOW.safety_margin - 1e-9
+
+
+def test_moving_away_or_steering_is_never_cut():
+    q = np.array([[0.0, 0.0, np.pi, 0.3], [0.2, 0.0, np.pi, 0.0]])
+    u = np.array([[2.0, 1.5], [-2.0, -1.0]])       # robot 0 drives away, robot 1 reverses away
+    np.testing.assert_array_equal(filtered(SLOW, q, u), u)
+
+
+@pytest.mark.parametrize('size', [2, 3, 6])
+def test_random_dense_groups_keep_the_margin_over_every_hold(size):
+    rng = np.random.default_rng(size)
+    met_unfiltered = 0
+    for _ in range(150):
+        q = np.column_stack([rng.uniform(-0.4, 0.4, (size, 2)), rng.uniform(-np.pi, np.pi, size),
+                             rng.uniform(-SLOW.max_steering, SLOW.max_steering, size)])
+        gap = np.hypot(*(q[:, None, :2] - q[None, :, :2]).transpose(2, 0, 1))
+        if gap[np.triu_indices(size, 1)].min() < SLOW.safety_margin:
+            continue
+        u = rng.uniform(-2.0, 2.0, (size, 2))
+        met_unfiltered += closest_over_hold(SLOW, q, u, 30) < SLOW.safety_margin
+        assert closest_over_hold(SLOW, q, filtered(SLOW, q, u), 30) >= SLOW.safety_margin - 1e-9
+    assert met_unfiltered >= 10                     # the cases are ones the filter must act in
+
+
+def test_a_stale_pose_widens_by_what_the_neighbour_can_have_driven():
+    q = np.array([[0.0, 0.0, 0.0, 0.0]])
+    nbrs = Neighbours.empty(1, 1)
+    nbrs.pos[0, 0], nbrs.mask[0, 0] = (1.0, 0.0), True
+    cfg = params.validate({'rate_hz': 10.0})
+    args = (q, np.array([2.0]), nbrs, cfg.safety_margin, cfg.hold_horizon, 0.0, cfg.gain_c)
+    fresh = speed_bound(*args)
+    nbrs.age[0, 0] = 0.2
+    np.testing.assert_allclose(speed_bound(*args), fresh - cfg.gain_c * 0.2 / (2 * 0.15))
+
+
+def test_a_late_tick_holds_the_input_for_h_then_stands_still():
+    cfg = params.validate({'num_robots': 2, 'rate_hz': 10.0})
+    loop = ControlLoop(cfg, [[0.0, 0.0, 0.0], [5.0, 5.0, 0.0]])
+    u = np.array([[2.0, 2.0], [-1.0, -2.0]])
+    late, on_time = ControlLoop(cfg, loop.poses), ControlLoop(cfg, loop.poses)
+    late.advance(u, 10 * cfg.period)
+    on_time.advance(u, cfg.hold_horizon)
+    np.testing.assert_array_equal(late.state, on_time.state)
+    assert np.all(np.abs(late.steering) <= cfg.max_steering)
+
+
+def test_the_pose_law_in_a_dense_crowd_at_5_hz_keeps_the_margin():
+    over = {'num_robots': 24, 'init_radius': 0.8, 'formation_radius': 20.0, 'rate_hz': 5.0,
+            'duration': 12.0, 'seed': 3}
+    guarded = Simulation(params.validate(over))
+    bare = Simulation(params.validate({**over, 'safety_filter': 'off'}))
+    for sim in (guarded, bare):
+        for k in range(sim.steps):
+            sim.step(k)
+    assert guarded.loop.safety_cuts > 0
+    assert guarded.metrics.min_separation >= guarded.cfg.safety_margin
+    assert bare.metrics.min_separation < 0.1        # the same crowd collides without it
+
+
+@pytest.mark.parametrize('over, needle', [
+    ({'rate_hz': 1.0}, "'rate_hz' = 1 is invalid with the safety filter: allowed >= 3.19149 "),
+    ({'safety_margin': 3.0}, "'safety_margin' = 3 is invalid with the safety filter"),
+    ({'model': 'chained', 'controller': 'chained', 'safety_filter': 'on'},
+     "'safety_filter' = 'on' is invalid for model 'chained'"),
+])
+def test_settings_the_filter_cannot_keep_are_refused(over, needle):
+    with pytest.raises(params.ConfigError, match=needle.replace('(', r'\(')):
+        params.validate(over)
+
+
+def test_auto_is_on_for_the_pose_law_only():
+    assert params.validate({}).safety_on
+    assert not params.validate({'controller': 'paper'}).safety_on
+    assert params.validate({'controller': 'paper', 'safety_filter': 'on'}).safety_on
+    assert params.validate({'rate_hz': 1.0, 'safety_filter': 'off'}).period == 1.0
+    assert params.validate({'rate_hz': 3.1915}).safety_on     # the smallest rate named above
