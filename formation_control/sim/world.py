@@ -1,0 +1,84 @@
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The world of `formation-world`: every car of a team, driven by velocity commands.
+
+Each car is the project's bicycle (eq. 23, ``models.Car``, the simulator's flow) behind the
+interface a real car-like robot offers: a twist command (v, w_z) in, odometry out. The
+steering is a servo that reaches the angle a twist asks for (M1a) at the rate bound c, within
+one period if it can; at standstill the twist cannot steer and the wheels stay. A command
+applies ``latency`` seconds after it arrives; a car whose newest command is older than
+``timeout`` stops; the odometry's pose carries seeded Gaussian noise.
+
+Shapes: N cars; states (N, 4) x, y, theta, phi; commands (N, 2) v, w_z.
+"""
+import collections
+
+import numpy as np
+
+from ..core import twist
+from ..core import models
+
+
+class World:
+    """N cars at ``poses`` (N, 3), stepped by ``period`` seconds."""
+
+    def __init__(self, cfg, poses, latency=0.0, timeout=0.5, noise=(0.0, 0.0), seed=0):
+        self.cfg, self.latency, self.timeout = cfg, latency, timeout
+        self.model = models.Car(cfg.wheelbase, cfg.max_steering)
+        self.state = self.model.initial(poses)
+        self.time = 0.0
+        self.noise = noise                             # (sigma position [m], sigma yaw [rad])
+        self.rng = np.random.default_rng(seed)
+        self.pending = [collections.deque() for _ in range(len(self.state))]
+        self.active = np.zeros((len(self.state), 2))   # the commands being applied
+        self.active_since = np.full(len(self.state), -np.inf)
+        self.speed = np.zeros((len(self.state), 2))    # v, w_z over the last step
+
+    def command(self, i, v, w_z, now=None):
+        """Take car i's twist (v, w_z), arrived at ``now`` (default the world's time)."""
+        self.pending[i].append((self.time if now is None else now, float(v), float(w_z)))
+
+    def _due(self):
+        """Move every command that has waited ``latency`` into ``active``."""
+        for i, queue in enumerate(self.pending):
+            while queue and queue[0][0] + self.latency <= self.time + 1e-12:
+                arrived, v, w_z = queue.popleft()
+                self.active[i] = v, w_z
+                self.active_since[i] = arrived
+        stale = self.time - self.active_since > self.timeout + self.latency
+        return np.where(stale[:, None], 0.0, self.active)
+
+    def step(self, period):
+        """Advance every car ``period`` seconds under its due command."""
+        cfg, q = self.cfg, self.state
+        cmd = self._due()
+        phi = twist.steering(cmd[:, 0], cmd[:, 1], cfg.wheelbase, q[:, 3], twist.STANDSTILL)
+        phi = np.clip(phi, -cfg.max_steering, cfg.max_steering)
+        omega = np.clip((phi - q[:, 3]) / period, -cfg.gain_c, cfg.gain_c)
+        u = np.column_stack([cmd[:, 0], omega])
+        self.state = self.model.advance(q, u, period, cfg.integration_step)
+        self.speed = np.column_stack([cmd[:, 0], twist.yaw_rate(cmd[:, 0], self.state[:, 3],
+                                                                cfg.wheelbase)])
+        self.time += period
+
+    def odometry(self):
+        """Return the noisy poses (N, 3), x, y, yaw in (-pi, pi], and the speeds (N, 2)."""
+        pose = self.model.pose(self.state)
+        sigma_xy, sigma_th = self.noise
+        if sigma_xy or sigma_th:
+            pose = pose + self.rng.normal(0.0, 1.0, pose.shape) * [sigma_xy, sigma_xy, sigma_th]
+            pose[:, 2] = np.angle(np.exp(1j * pose[:, 2]))
+        return pose, self.speed
