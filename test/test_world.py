@@ -43,7 +43,7 @@ def test_yaw_from_a_quaternion():
 
 
 def drive_both(cfg, steps):
-    """The control loop closed over its own car and over the world's twist interface."""
+    """Close the control loop over its own car and over the world's twist interface."""
     internal = ControlLoop(cfg, np.array([[0.0, 0.0, 0.3], [0.5, 0.2, -2.0],
                                           [-0.4, 0.1, 1.0], [0.1, -0.6, 2.5]]),
                            np.array([[5.0, 0.0, 0.0], [0.0, 5.0, 1.0],

@@ -28,8 +28,7 @@ import collections
 
 import numpy as np
 
-from ..core import twist
-from ..core import models
+from ..core import models, twist
 
 
 class World:
