@@ -30,9 +30,10 @@ COMMANDS = {
     'formation-agent-group': 'ros.cli:agent_group',
     'formation-supervisor': 'ros.cli:supervisor',
     'formation-launch': 'ros.launcher:main',
+    'formation-world': 'ros.cli:world',
 }
 ROS_EXECUTABLES = {'agent': 'ros.cli:agent', 'agent_group': 'ros.cli:agent_group',
-                   'supervisor': 'ros.cli:supervisor'}
+                   'supervisor': 'ros.cli:supervisor', 'world': 'ros.cli:world'}
 # A pip build (wheel or editable) puts only the formation-* names on PATH; colcon's
 # `setup.py install/develop` also installs the short names `ros2 run` expects.
 PIP_BUILD = any(cmd in sys.argv for cmd in ('bdist_wheel', 'editable_wheel', 'dist_info'))
@@ -52,7 +53,7 @@ setup(
     extras_require={
         # ROS 2 Jazzy from PyPI wheels, where there is no system ROS (a colcon workspace has it)
         'ros': ['ros-jazzy-rclpy[fastrtps]', 'ros-jazzy-geometry-msgs', 'ros-jazzy-std-msgs',
-                'ros-jazzy-rosgraph-msgs', 'ros-jazzy-visualization-msgs'],
+                'ros-jazzy-nav-msgs', 'ros-jazzy-rosgraph-msgs', 'ros-jazzy-visualization-msgs'],
         'test': ['pytest', 'hypothesis', 'colcon-common-extensions', 'ros-jazzy-ament-package',
                  'mcap', 'mcap-ros2-support', 'flake8', 'flake8-builtins',
                  'flake8-comprehensions', 'flake8-docstrings', 'flake8-import-order',

@@ -16,7 +16,8 @@
 Launch the team: ros2 launch formation_control formation.launch.py num_robots:=8.
 
 The supervisor and N agent nodes (one process each, namespace /robot_<i>; with
-agents_per_process:=K, agent groups of K nodes per process), every node reading the
+agents_per_process:=K, agent groups of K nodes per process; with plant:=external also the
+world node, which simulates the cars and owns /clock), every node reading the
 package's config/formation.yaml (or config:=FILE). The processes are those formation-launch
 starts (formation_control.ros.team_layout). The launch ends when the supervisor ends (its
 verdict is the last line of its log and in summary.json): the agents then get SIGINT and
@@ -50,6 +51,10 @@ ARGUMENTS = {
     'agents_per_process': ('1', 'agent nodes per process: 1, or K for agent groups'),
     'robots': ('', 'start only the agents of robots A:B (A included, B excluded) here; '
                    'default: all'),
+    'plant': ('internal', 'internal: each agent drives its own bicycle; external: the world '
+                          'node simulates the cars behind odom / cmd_vel and owns /clock '
+                          '(every node on use_sim_time)'),
+    'realtime_factor': ('1.0', 'plant:=external: simulated seconds per wall second'),
     'supervisor': ('true', 'true: start the supervisor here too; false: it runs elsewhere; '
                            'only: start only the supervisor'),
 }
@@ -62,8 +67,11 @@ def team(context):
     overrides = scenario_overrides(
         num_robots=int(arg['num_robots']), seed=int(arg['seed']),
         controller=arg['controller'], duration=float(arg['duration']),
-        rate_hz=float(arg['rate_hz']) if arg['rate_hz'] else None)
+        rate_hz=float(arg['rate_hz']) if arg['rate_hz'] else None, plant=arg['plant'])
     cfg = params.load(config, overrides)
+    external = cfg.plant == 'external'
+    if external:
+        overrides['use_sim_time'] = True
     if arg['supervisor'] not in ('true', 'false', 'only'):
         raise params.ConfigError(f"launch argument supervisor:={arg['supervisor']} is invalid: "
                                  'allowed true, false, only')
@@ -71,6 +79,12 @@ def team(context):
                       output='screen',
                       parameters=[config, overrides, {'out_dir': arg['out_dir']}])
     nodes = [] if arg['supervisor'] == 'false' else [supervisor]
+    if external and nodes:    # the world goes with the supervisor
+        nodes.append(Node(package='formation_control', executable='world', name='world',
+                          output='screen',
+                          parameters=[config, overrides,
+                                      {'publish_clock': True,
+                                       'realtime_factor': float(arg['realtime_factor'])}]))
     poses = scenario.from_config(cfg)
     robots = robot_subset('robots', arg['robots'], cfg.num_robots)
     units = {} if arg['supervisor'] == 'only' else agent_units(

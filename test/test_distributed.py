@@ -210,3 +210,19 @@ def test_a_team_started_in_parts_converges(tmp_path, ros_env):
         assert rc == 0, out
         assert '2 of 4 agents in 2 processes, ROS_DOMAIN_ID' in out
         assert f'agents of robots {first}..{first + 1} running' in out
+
+
+def test_an_external_plant_team_converges_through_the_world_node(tmp_path, ros_env):
+    """--plant external: the world simulates the cars behind odom / cmd_vel and owns /clock."""
+    cfg = write_config(tmp_path / 'four.yaml', {'num_robots': 4, 'formation_radius': 5.0})
+    code, text = finish(launch(ros_env, tmp_path / 'run', '--config', str(cfg),
+                               '--agents-per-process', '2', '--plant', 'external',
+                               '--duration', '30'))
+    assert code == 0, text
+    assert '+ supervisor + world' in text
+    summary = json.loads((tmp_path / 'run' / 'summary.json').read_text())
+    assert summary['converged'] and summary['collisions'] == 0
+    world_log = (tmp_path / 'run' / 'logs' / 'world.log').read_text()
+    assert 'publishing /clock' in world_log
+    agents_log = (tmp_path / 'run' / 'logs' / 'agents_0_1.log').read_text()
+    assert agents_log.count('odometry received: driving') == 2

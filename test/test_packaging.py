@@ -271,3 +271,14 @@ def test_the_discovery_range_is_localhost_unless_the_environment_sets_one():
     assert private_domain_env({}, domain=5)['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST'
     subnet = private_domain_env({'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET'}, domain=5)
     assert subnet['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'SUBNET' and subnet['ROS_DOMAIN_ID'] == '5'
+
+
+def test_launch_file_with_an_external_plant_adds_the_world_and_sim_time(monkeypatch):
+    nodes, _ = launch_nodes(monkeypatch, num_robots='3', plant='external', realtime_factor='2')
+    assert [n.kwargs['executable'] for n in nodes] == ['supervisor', 'world', 'agent', 'agent',
+                                                       'agent']
+    assert nodes[1].kwargs['parameters'][2] == {'publish_clock': True, 'realtime_factor': 2.0}
+    assert all(n.kwargs['parameters'][1]['use_sim_time'] is True for n in nodes)
+    assert all(n.kwargs['parameters'][1]['plant'] == 'external' for n in nodes)
+    nodes, _ = launch_nodes(monkeypatch, num_robots='3', plant='external', supervisor='false')
+    assert 'world' not in [n.kwargs['executable'] for n in nodes]     # it goes with the supervisor

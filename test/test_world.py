@@ -107,3 +107,12 @@ def test_latency_noise_and_timeout():
     again = World(CFG, np.zeros((4, 3)), noise=(0.01, 0.0), seed=3)
     np.testing.assert_array_equal(again.odometry()[0], World(
         CFG, np.zeros((4, 3)), noise=(0.01, 0.0), seed=3).odometry()[0])
+
+
+def test_a_car_that_must_steer_at_rest_creeps_unless_parked():
+    u = np.array([[0.0, 1.0], [0.0, -1.0], [0.0, 1.0], [1.0, 1.0], [0.0, 0.0]])
+    out = twist.creep(u, np.array([1.0, -1.0, 1.0, 1.0, 1.0]),
+                      np.array([False, False, True, False, False]))
+    np.testing.assert_array_equal(out[:, 0], [twist.CREEP, -twist.CREEP, 0.0, 1.0, 0.0])
+    np.testing.assert_array_equal(out[:, 1], u[:, 1])
+    assert twist.CREEP >= 10 * twist.STANDSTILL        # the twist then carries the steering

@@ -46,6 +46,8 @@ class Param:
             return 'one of ' + ', '.join(self.choices)
         if self.kind is list:
             return 'a list of finite numbers'
+        if self.kind is bool:
+            return 'true or false'
         lo = '' if self.low is None else f"{'>' if self.low_open else '>='} {self.low}"
         hi = '' if self.high is None else f'<= {self.high}'
         kind = {int: 'an integer', float: 'a number', str: 'a string'}[self.kind]
@@ -75,6 +77,10 @@ class Param:
                            f'{self.allowed()}')
 
     def _coerce(self, value):
+        if self.kind is bool:
+            if not isinstance(value, bool):
+                raise ValueError
+            return value
         if self.kind is int:
             if isinstance(value, bool) or float(value) != int(float(value)):
                 raise ValueError
@@ -106,6 +112,7 @@ class RenamedValue(FutureWarning):
 
 FORMATIONS = ('polygon', 'line', 'grid', 'poses')
 SAFETY_FILTER = ('auto', 'on', 'off')
+PLANTS = ('internal', 'external')
 
 TABLE = (
     Param('num_robots', 8, int, 'number of robots in the team', 2, 4096),
@@ -142,6 +149,11 @@ TABLE = (
     Param('init_min_separation', 0.2, float, 'initial pairwise separation [m]', 0.0, 100.0),
     Param('seed', 0, int, 'random seed of the initial poses', 0, 2 ** 32 - 1),
     Param('duration', 60.0, float, 'run length [s]', 0.0, 1e6, True),
+    Param('plant', 'internal', str, 'agent: the robot it drives: internal (its own bicycle) or '
+          'external (odometry in on odom, a TwistStamped out on cmd_vel; math S1.1)',
+          choices=PLANTS),
+    Param('odom_timeout', 0.5, float, 'agent, external plant: odometry silent this long [s] '
+          'stops the robot (zero velocity) until it returns', 0.0, 60.0, True),
     Param('peer_timeout', 10.0, float, 'agent: a neighbour silent this long [s] is forgotten; '
           'until then its last pose is kept as an obstacle', 0.0, 3600.0, True),
     Param('debug_drop_fraction', 0.0, float,

@@ -26,6 +26,7 @@ should do. Arrays are (N,) per robot, angles in rad.
 import numpy as np
 
 STANDSTILL = 1e-3    # m/s: below this speed a twist says nothing of the steering
+CREEP = 1e-2         # m/s: the speed at which a car that must steer at rest creeps
 
 
 def yaw_rate(v, phi, wheelbase):
@@ -43,6 +44,18 @@ def steering(v, w_z, wheelbase, phi_held, standstill):
     moving = np.abs(v) >= standstill
     phi = np.arctan(wheelbase * w_z / np.where(moving, v, 1.0))
     return np.where(moving, phi, phi_held)
+
+
+def creep(u, direction, parked):
+    """
+    Return inputs (N, 2) a twist can carry: a car asked to steer at rest creeps instead.
+
+    Where |V| < STANDSTILL but omega != 0 and the car is not ``parked`` (N,) bool (at its
+    goal), V = CREEP in ``direction`` (N,) (+-1, the way the car last drove), so that the
+    twist says the steering; elsewhere ``u`` as it is.
+    """
+    stuck = (np.abs(u[:, 0]) < STANDSTILL) & (u[:, 1] != 0.0) & ~parked
+    return np.column_stack([np.where(stuck, CREEP * direction, u[:, 0]), u[:, 1]])
 
 
 def yaw_from_quaternion(x, y, z, w):

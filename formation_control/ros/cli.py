@@ -50,6 +50,14 @@ parameters are dynamic: `ros2 param set /supervisor formation line` re-forms the
   ros2 run formation_control supervisor --ros-args -p out_dir:=run_out \\
       --params-file config/formation.yaml        # or: formation-supervisor --ros-args ..."""
 
+WORLD_USAGE = """The world node: every car of the team for agents with plant:=external. Each car
+is the project's bicycle driven by the TwistStamped on /robot_<i>/cmd_vel and reporting
+nav_msgs/Odometry on /robot_<i>/odom; with publish_clock:=true it owns the time and
+publishes /clock (then run the agents and the supervisor with use_sim_time:=true).
+
+  ros2 run formation_control world --ros-args -p publish_clock:=true \\
+      --params-file config/formation.yaml        # or: formation-world --ros-args ..."""
+
 
 AGENT_GROUP_USAGE = """Several agent nodes in one process, on one executor, stepped together
 (one law evaluation per tick for all of them): each still its own node /robot_<i>/agent
@@ -108,3 +116,7 @@ def agent(argv=None):
 
 def supervisor(argv=None):
     _node_main('formation-supervisor', SUPERVISOR_USAGE, 'supervisor_node', argv)
+
+
+def world(argv=None):
+    _node_main('formation-world', WORLD_USAGE, 'world_node', argv)

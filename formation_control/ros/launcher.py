@@ -67,6 +67,12 @@ def parser():
     p.add_argument('--controller', choices=params.CONTROLLER_CHOICES,
                    help='control law (default pose; seed: the old name of paper)')
     p.add_argument('--rate-hz', type=float, help='control rate [Hz] (default 50)')
+    p.add_argument('--plant', choices=params.PLANTS,
+                   help='internal: each agent drives its own bicycle (default); external: a '
+                        'world node (formation-world) simulates the cars behind odom / '
+                        'cmd_vel and publishes /clock, every node on use_sim_time')
+    p.add_argument('--realtime-factor', type=float, default=1.0, metavar='F',
+                   help='with --plant external: simulated seconds per wall second (default 1)')
     p.add_argument('--agents-per-process', type=int, default=1, metavar='K',
                    help='K agent nodes per process on one executor (default 1)')
     p.add_argument('--shm', action='store_true',
@@ -86,9 +92,11 @@ def parser():
     return p
 
 
-def ros_params_file(path, values):
-    """Write ``values`` as a ROS 2 parameter file for every node (/**)."""
+def ros_params_file(path, values, sim_time=False):
+    """Write ``values`` as a ROS 2 parameter file for every node (/**), on sim time or not."""
     clean = {k: v for k, v in values.items() if not (isinstance(v, list) and not v)}
+    if sim_time:
+        clean['use_sim_time'] = True
     with open(path, 'w', encoding='utf-8') as fh:
         yaml.safe_dump({'/**': {'ros__parameters': clean}}, fh, sort_keys=False)
 
@@ -96,6 +104,13 @@ def ros_params_file(path, values):
 def supervisor_command(params_file, folder):
     return [sys.executable, '-m', 'formation_control.ros.supervisor_node', '--ros-args',
             '-r', '__node:=supervisor', '--params-file', params_file, '-p', f'out_dir:={folder}']
+
+
+def world_command(params_file, realtime_factor):
+    """Return the command of the world node, owning the time (/clock) at ``realtime_factor``."""
+    return [sys.executable, '-m', 'formation_control.ros.world_node', '--ros-args',
+            '-r', '__node:=world', '--params-file', params_file, '-p', 'publish_clock:=true',
+            '-p', f'realtime_factor:={float(realtime_factor)!r}']
 
 
 def agent_command(params_file, folder, ids, poses):
@@ -214,26 +229,29 @@ def _already_stopping(signum, frame):
           'the records', file=sys.stderr, flush=True)
 
 
-def supervise(team, folder, cfg, params_file, units, restart):
+def supervise(team, folder, cfg, params_file, units, restart, slowdown=1.0):
     """
     Wait for the supervisor to finish (without one here: for a stop, or every agent gone).
 
     An agent process that dies is reported at once and, with ``restart``, started again from
-    its robots' last recorded poses. Returns (reason, lost agent processes).
+    its robots' last recorded poses; a world that dies ends the run. ``slowdown``: wall
+    seconds per simulated second. Returns (reason, lost agent processes).
     """
     tty = sys.stdout.isatty()
     last_print = 0.0
     here = 'supervisor' in team.children
-    deadline = time.monotonic() + cfg.duration + SUPERVISOR_SLACK + 60.0
+    deadline = time.monotonic() + cfg.duration * slowdown + SUPERVISOR_SLACK + 60.0
     lost, handled = [], set()
     while True:
         dead = team.dead()
         if 'supervisor' in dead:
             return ('finished' if dead['supervisor'] == 0 else 'supervisor failed'), lost
+        if 'world' in dead:
+            return f"world failed (exit status {dead['world']})", lost
         if not here and len(lost) == len(units):
             return 'every agent exited', lost
         status = read_json(os.path.join(folder, 'status.json'))
-        for name in sorted(set(dead) - handled):
+        for name in sorted(set(dead) - handled - {'supervisor', 'world'}):
             handled.add(name)
             ids = units[name]
             print(f'\nformation-launch: {name} exited with status {dead[name]}: '
@@ -261,7 +279,7 @@ def main(argv=None):
     args = parser().parse_args(argv)
     overrides = scenario_overrides(num_robots=args.num_robots, seed=args.seed,
                                    duration=args.duration, controller=args.controller,
-                                   rate_hz=args.rate_hz)
+                                   rate_hz=args.rate_hz, plant=args.plant)
     try:
         cfg = params.load(args.config, overrides)
         if cfg.model != 'car':
@@ -276,6 +294,10 @@ def main(argv=None):
         units = ({} if args.supervisor_only
                  else agent_units(cfg.num_robots, args.agents_per_process, robots))
         check_discovery(cfg.num_robots, args.agents_per_process, args.shm)
+        external = cfg.plant == 'external'
+        if not (0.0 < args.realtime_factor <= 1000.0):
+            raise params.ConfigError(f'--realtime-factor {args.realtime_factor:g} is invalid: '
+                                     'allowed > 0 and <= 1000')
     except params.ConfigError as exc:
         print(f'formation-launch: error: {exc}', file=sys.stderr)
         return 2
@@ -283,7 +305,7 @@ def main(argv=None):
     log_dir = os.path.join(folder, 'logs')
     os.makedirs(log_dir, exist_ok=True)
     params_file = os.path.join(folder, 'params.yaml')
-    ros_params_file(params_file, cfg.values)
+    ros_params_file(params_file, cfg.values, sim_time=external)
     env = private_domain_env(domain=os.environ.get('ROS_DOMAIN_ID') or None,
                              shm_profile=shipped_config('fastdds_shm.xml') if args.shm else None)
     transport = 'shared memory only' if args.shm else 'LOCALHOST discovery'
@@ -294,13 +316,17 @@ def main(argv=None):
     try:
         agents = sum(map(len, units.values()))
         print(f'formation-launch: {agents} of {cfg.num_robots} agents in {len(units)} '
-              f"processes{'' if args.no_supervisor else ' + supervisor'}, ROS_DOMAIN_ID="
+              f"processes{'' if args.no_supervisor else ' + supervisor'}"
+              f"{' + world' if external and not args.no_supervisor else ''}, ROS_DOMAIN_ID="
               f"{env['ROS_DOMAIN_ID']}, {transport}, records in {folder}", flush=True)
+        if external and not args.no_supervisor:
+            team.start('world', world_command(params_file, args.realtime_factor))
         if not args.no_supervisor:
             team.start('supervisor', supervisor_command(params_file, folder))
         for name, ids in units.items():
             team.start(name, agent_command(params_file, folder, ids, poses[ids]))
-        reason, lost = supervise(team, folder, cfg, params_file, units, args.restart)
+        reason, lost = supervise(team, folder, cfg, params_file, units, args.restart,
+                                 1.0 / args.realtime_factor if external else 1.0)
     except Interrupted as exc:
         reason, lost, sig = f'stop requested ({exc})', [], exc.signum
     finally:

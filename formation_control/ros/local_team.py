@@ -27,6 +27,7 @@ import time
 from geometry_msgs.msg import Pose2D
 import numpy as np
 
+from . import plant
 from .wire import BAD_POSE, GOAL, GOAL_QOS, POSE, pose_is_finite, POSE_QOS, robot_topic
 from ..core import params
 from ..core.peer_table import PeerTable
@@ -106,14 +107,13 @@ class LocalTeam:
         self.ids = np.array([a.robot_id for a in agents])
         self.row = {int(rid): k for k, rid in enumerate(self.ids)}
         self.loop = ControlLoop(self.cfg, [a.initial_pose for a in agents], ids=self.ids)
+        self.plant = plant.make(clock_node, agents, self.loop)
         table.goal_listeners.append(self.on_goal_change)
         self.replan_due = False
+        self.goal_due = np.zeros(len(agents), dtype=bool)   # a goal that waits for a pose
         self.t0 = None
-        self.last_tick = None
-        self.last_u = np.zeros((len(agents), 2))
         self.plans = [''] * len(agents)
         self.yields = np.zeros(len(agents))
-        self.late_ticks, self.longest_late = 0, 0.0
         self.was_nonfinite = np.zeros(len(agents), dtype=bool)
         clock_node.create_timer(self.cfg.period, self.tick)
         for agent in agents:
@@ -135,6 +135,9 @@ class LocalTeam:
         if k is None:
             self.replan_due = self.replan_due or bool(self.loop.has_goal.any())
             return
+        if not self.plant.ever[k]:
+            self.goal_due[k] = True          # an external robot: applied at its first pose
+            return
         rows = np.arange(len(self.agents)) == k
         self.loop.set_goals(self.table.goals[self.ids], self.table.known_goals(), rows)
         if self.t0 is None:
@@ -153,19 +156,23 @@ class LocalTeam:
     # -- the control step ----------------------------------------------------------------
     def tick(self):
         """
-        Publish each pose at this sample, compute the inputs, hold them to the next tick.
+        Sample the plant, publish each current pose, compute the inputs, send them.
 
         The inputs come from what is sensed; the dynamics follow the node clock (use_sim_time).
+        A robot without a current pose (an external one whose odometry went silent) publishes
+        nothing and is sent zero velocity.
         """
         now = self.node.get_clock().now()
         now_ns = now.nanoseconds
-        held = self.held_interval(now)
-        if held > 0.0:
-            self.loop.advance(self.last_u, held)
+        current = self.plant.sample(now)
+        for k in np.flatnonzero(self.goal_due & self.plant.ever):
+            self.goal_due[k] = False
+            self.on_goal_change(int(self.ids[k]))
         poses = self.loop.poses
-        for agent, rid, pose in zip(self.agents, self.ids, poses):
-            agent.publish_pose(pose)
-            self.table.put(rid, pose, now_ns)
+        for agent, rid, pose, ok in zip(self.agents, self.ids, poses, current):
+            if ok:                           # a robot without a current pose is not reported
+                agent.publish_pose(pose)
+                self.table.put(rid, pose, now_ns)
         t = 0.0 if self.t0 is None else (now - self.t0).nanoseconds * 1e-9
         nbrs, heard = self.table.neighbours(self.ids, poses[:, :2], now_ns,
                                             self.cfg.sensing_radius)
@@ -179,12 +186,12 @@ class LocalTeam:
         mode = self.loop.law.mode
         phi = self.loop.steering
         sent = time.time()
-        for k, agent in enumerate(self.agents):
-            agent.publish_telemetry([
+        for k in np.flatnonzero(current):
+            self.agents[k].publish_telemetry([
                 t, *map(float, poses[k]), float(phi[k]), float(u[k, 0]), float(u[k, 1]),
                 float(heard[k]), sent, float(-1 if mode is None else mode[k]),
                 float(self.yields[k])])
-        self.last_u = u
+        self.plant.command(u)
 
     def _log_nonfinite(self):
         """Say when a robot's input turns non-finite (it then holds still), once a stretch."""
@@ -204,32 +211,6 @@ class LocalTeam:
                 self.yields[k] += new == 'YIELD'
         law.events.clear()
 
-    def held_interval(self, now):
-        """
-        Seconds since the last tick; the loop holds the input for H of them at most.
-
-        A tick later than H (the input ran out, the cars stood still) is late: the first is
-        logged, later ones are counted, and close() logs the count.
-        """
-        last, self.last_tick = self.last_tick, now
-        if last is None:
-            return 0.0
-        dt = (now - last).nanoseconds * 1e-9
-        limit = self.cfg.hold_horizon
-        if dt > limit:
-            self.late_ticks += 1
-            self.longest_late = max(self.longest_late, dt)
-            if self.late_ticks == 1:
-                self.node.get_logger().warn(
-                    f'control tick {dt * 1e3:.0f} ms after the last: the input ran out after '
-                    f'{limit * 1e3:.0f} ms (hold_limit) and the car stood still for the rest '
-                    '(later late ticks are counted, the count is logged at the end)')
-        return max(dt, 0.0)
-
     def close(self):
-        """Say how many ticks came late, if any did: the process stops."""
-        if self.late_ticks:
-            self.node.get_logger().warn(
-                f'{self.late_ticks} control tick(s) came more than hold_limit = '
-                f'{self.cfg.hold_limit:g} periods after the last (longest '
-                f'{self.longest_late * 1e3:.0f} ms)')
+        """Close the plant as the process stops: it says what went wrong, stops external robots."""
+        self.plant.close()

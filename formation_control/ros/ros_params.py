@@ -21,7 +21,7 @@ from rclpy.parameter import Parameter
 
 from ..core import params
 
-ROS_TYPE = {int: Parameter.Type.INTEGER, float: Parameter.Type.DOUBLE,
+ROS_TYPE = {bool: Parameter.Type.BOOL, int: Parameter.Type.INTEGER, float: Parameter.Type.DOUBLE,
             str: Parameter.Type.STRING, list: Parameter.Type.DOUBLE_ARRAY}
 
 

@@ -17,14 +17,19 @@ The wire contract of the distributed system, in one place.
 
 Topic names, QoS profiles, the telemetry layout and the checks every received message
 passes. Every robot's topics live under its namespace /robot_<i>: ``pose`` and
-``telemetry`` (published by its agent), ``goal`` (published by the supervisor, latched).
+``telemetry`` (published by its agent), ``goal`` (published by the supervisor, latched);
+an external robot's ``odom`` (in) and ``cmd_vel`` (out, TwistStamped).
 The supervisor also publishes ``/formation/markers`` and ``/formation/status``.
 """
 import math
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from ..core.twist import yaw_from_quaternion
+
 POSE, GOAL, TELEMETRY_TOPIC = 'pose', 'goal', 'telemetry'
+ODOM, CMD_VEL = 'odom', 'cmd_vel'      # an external robot's (plant: external; the world node)
+CLOCK = '/clock'
 MARKERS = '/formation/markers'
 STATUS = '/formation/status'
 
@@ -38,6 +43,12 @@ POSE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5,
 GOAL_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                       reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+# Odometry and velocity commands: ROS's default profile, as nav2 and ros2_control use them
+# (reliable, keep the last 10, volatile).
+DRIVE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.VOLATILE)
 
 # Markers and status: for viewers, the newest message only, reliable.
 VIEW_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
@@ -64,6 +75,23 @@ def robot_topic(i, name):
 def pose_is_finite(msg):
     """Tell whether a Pose2D's x, y and theta are finite and within POSE_LIMIT."""
     return all(math.isfinite(v) and abs(v) <= POSE_LIMIT for v in (msg.x, msg.y, msg.theta))
+
+
+def odometry_pose(msg):
+    """Return (x, y, yaw) of a nav_msgs/Odometry, or None if it is not finite and in range."""
+    p, o = msg.pose.pose.position, msg.pose.pose.orientation
+    values = (p.x, p.y, o.x, o.y, o.z, o.w)
+    if not all(math.isfinite(v) and abs(v) <= POSE_LIMIT for v in values):
+        return None
+    if o.x * o.x + o.y * o.y + o.z * o.z + o.w * o.w < 1e-12:
+        return None
+    return p.x, p.y, float(yaw_from_quaternion(o.x, o.y, o.z, o.w))
+
+
+def twist_is_finite(msg):
+    """Tell whether a TwistStamped's v and w_z are finite and within POSE_LIMIT."""
+    t = msg.twist
+    return all(math.isfinite(v) and abs(v) <= POSE_LIMIT for v in (t.linear.x, t.angular.z))
 
 
 def telemetry_is_valid(msg):

@@ -24,7 +24,8 @@ import numpy as np
 
 from .. import controllers
 from ..controllers.safety_filter import SafetyFilter
-from ..core import models
+from ..core import models, twist
+from ..core.metrics import goal_errors, within_tolerance
 
 
 class ControlLoop:
@@ -36,6 +37,8 @@ class ControlLoop:
         self.state = self.model.initial(initial_poses)
         self.law = controllers.make(cfg, len(self.state), ids)
         self.safety = SafetyFilter(cfg) if cfg.safety_on else None
+        # an external car steers only while it moves (math S1.1): it creeps the way it drove
+        self.direction = np.ones(len(self.state)) if cfg.plant == 'external' else None
         self.goals = None
         self.has_goal = np.zeros(len(self.state), dtype=bool)
         self.nonfinite = np.zeros(len(self.state), dtype=bool)
@@ -81,7 +84,8 @@ class ControlLoop:
         A robot whose input is not finite (two robots at one position, s = 0, or two equal
         goals, s_f = 0, make the potentials' gradient NaN) holds still instead: no
         non-finite value leaves the loop. ``nonfinite`` marks those robots at this sample;
-        ``nonfinite_count`` counts them over the run. Then the safety filter, if on, cuts
+        ``nonfinite_count`` counts them over the run. A car behind a twist (plant: external)
+        that must steer at rest creeps (twist.creep). Then the safety filter, if on, cuts
         the speeds (M13), and the law hears what is applied.
         """
         if self.goals is None:
@@ -92,8 +96,13 @@ class ControlLoop:
         self.nonfinite = ~np.all(np.isfinite(u), axis=1)
         self.nonfinite_count += int(self.nonfinite.sum())
         u = np.where(self.nonfinite[:, None], 0.0, u)
+        if self.direction is not None:
+            parked = within_tolerance(*goal_errors(self.poses, self.goals))
+            u = twist.creep(u, self.direction, parked)
         if self.safety is not None:
             u = self.safety(self.state, u, nbrs)
+        if self.direction is not None:
+            self.direction = np.where(u[:, 0] == 0.0, self.direction, np.sign(u[:, 0]))
         self.law.applied(t, u)
         return u
 

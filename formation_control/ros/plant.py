@@ -1,0 +1,164 @@
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+What a team's agents drive: their own bicycles, or robots outside the process (math S1.1).
+
+Both backends offer one contract to local_team: ``sample(now)`` brings the control loop's
+state to the present and returns which robots' poses are current; ``command(u)`` takes the
+inputs (K, 2) chosen at that sample; ``close()`` says what went wrong over the run.
+
+- InternalPlant (plant: internal): each robot's bicycle, integrated in the process under
+  the held input, for at most H (math S4.4).
+- ExternalPlant (plant: external): the pose from nav_msgs/Odometry on ``odom``, the input
+  sent as a TwistStamped on ``cmd_vel`` (M1a); the steering is the one last commanded while
+  moving, since a twist cannot say it at standstill.
+"""
+from geometry_msgs.msg import TwistStamped
+from nav_msgs.msg import Odometry
+import numpy as np
+
+from .wire import CMD_VEL, DRIVE_QOS, ODOM, odometry_pose
+from ..core import twist
+
+
+class InternalPlant:
+    """The robots' own bicycles in ``loop``, stepped on ``node``'s clock."""
+
+    def __init__(self, node, agents, loop):
+        self.node, self.loop, self.cfg = node, loop, loop.cfg
+        self.last_u = np.zeros((len(agents), 2))
+        self.last_tick = None
+        self.late_ticks, self.longest_late = 0, 0.0
+        self.ever = np.ones(len(agents), dtype=bool)    # every pose known from the start
+
+    def sample(self, now):
+        held = self.held_interval(now)
+        if held > 0.0:
+            self.loop.advance(self.last_u, held)
+        return np.ones(len(self.last_u), dtype=bool)
+
+    def command(self, u):
+        self.last_u = u
+
+    def held_interval(self, now):
+        """
+        Seconds since the last tick; the loop holds the input for H of them at most.
+
+        A tick later than H (the input ran out, the cars stood still) is late: the first is
+        logged, later ones are counted, and close() logs the count.
+        """
+        last, self.last_tick = self.last_tick, now
+        if last is None:
+            return 0.0
+        dt = (now - last).nanoseconds * 1e-9
+        limit = self.cfg.hold_horizon
+        if dt > limit:
+            self.late_ticks += 1
+            self.longest_late = max(self.longest_late, dt)
+            if self.late_ticks == 1:
+                self.node.get_logger().warn(
+                    f'control tick {dt * 1e3:.0f} ms after the last: the input ran out after '
+                    f'{limit * 1e3:.0f} ms (hold_limit) and the car stood still for the rest '
+                    '(later late ticks are counted, the count is logged at the end)')
+        return max(dt, 0.0)
+
+    def close(self):
+        """Say how many ticks came late, if any did: the process stops."""
+        if self.late_ticks:
+            self.node.get_logger().warn(
+                f'{self.late_ticks} control tick(s) came more than hold_limit = '
+                f'{self.cfg.hold_limit:g} periods after the last (longest '
+                f'{self.longest_late * 1e3:.0f} ms)')
+
+
+class ExternalPlant:
+    """Robots that report odometry and take velocity commands, one per agent of the team."""
+
+    def __init__(self, node, agents, loop):
+        self.node, self.agents, self.loop, self.cfg = node, agents, loop, loop.cfg
+        k = len(agents)
+        self.odom = np.zeros((k, 3))
+        self.heard_at = np.full(k, None, dtype=object)
+        self.was_current = np.zeros(k, dtype=bool)
+        self.ever = np.zeros(k, dtype=bool)
+        self.ignored = 0
+        self.cmd_pubs = [a.create_publisher(TwistStamped, a.topic(CMD_VEL), DRIVE_QOS)
+                         for a in agents]
+        for row, agent in enumerate(agents):
+            agent.create_subscription(Odometry, agent.topic(ODOM),
+                                      lambda m, row=row: self.on_odometry(row, m), DRIVE_QOS)
+
+    def on_odometry(self, row, msg):
+        pose = odometry_pose(msg)
+        if pose is None:
+            self.ignored += 1
+            self.agents[row].get_logger().warn(
+                f'odometry ignored: position or orientation not finite, out of range or not a '
+                f'rotation; the last good one is kept ({self.ignored} ignored so far)',
+                throttle_duration_sec=1.0)
+            return
+        self.odom[row] = pose
+        self.heard_at[row] = self.node.get_clock().now()
+
+    def sample(self, now):
+        """Take each robot's newest odometry; a robot silent for odom_timeout is not current."""
+        limit = self.cfg.odom_timeout * 1e9
+        current = np.array([t is not None and (now - t).nanoseconds <= limit
+                            for t in self.heard_at])
+        q = self.loop.state
+        turn = np.angle(np.exp(1j * (self.odom[:, 2] - q[:, 2])))   # theta kept continuous
+        self.loop.state = np.where(current[:, None], np.column_stack(
+            [self.odom[:, :2], q[:, 2] + np.where(self.ever, turn, self.odom[:, 2] - q[:, 2]),
+             q[:, 3]]), q)
+        self.ever |= current
+        self._log_changes(current)
+        self.was_current = current
+        return current
+
+    def _log_changes(self, current):
+        for row in np.flatnonzero(current != self.was_current):
+            log = self.agents[row].get_logger()
+            if current[row]:
+                log.info('odometry received: driving')
+            elif self.ever[row]:
+                log.warn(f'no odometry for {self.cfg.odom_timeout:g} s (odom_timeout): '
+                         'commanding zero velocity until it returns')
+
+    def command(self, u):
+        """Send (V, w_z) with the steering reached by the end of the period (M1a)."""
+        cfg, q = self.cfg, self.loop.state
+        u = np.where(self.was_current[:, None], u, 0.0)
+        phi = np.clip(q[:, 3] + u[:, 1] * cfg.period, -cfg.max_steering, cfg.max_steering)
+        moving = np.abs(u[:, 0]) >= twist.STANDSTILL
+        phi = np.where(moving, phi, q[:, 3])          # a twist cannot steer at standstill
+        q[:, 3] = phi
+        w_z = twist.yaw_rate(u[:, 0], phi, cfg.wheelbase)
+        stamp = self.node.get_clock().now().to_msg()
+        for pub, v, w in zip(self.cmd_pubs, u[:, 0], w_z):
+            msg = TwistStamped()
+            msg.header.stamp = stamp
+            msg.header.frame_id = 'base_link'
+            msg.twist.linear.x, msg.twist.angular.z = float(v), float(w)
+            pub.publish(msg)
+
+    def close(self):
+        """Stop the robots: a last zero command each."""
+        self.was_current[:] = False
+        self.command(np.zeros((len(self.agents), 2)))
+
+
+def make(node, agents, loop):
+    """Return the backend the parameter ``plant`` names."""
+    return (ExternalPlant if loop.cfg.plant == 'external' else InternalPlant)(node, agents, loop)

@@ -1,0 +1,150 @@
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The world node: every car of the team, for agents with ``plant: external`` (math S1.1).
+
+It stands in for a robot simulator such as Gazebo: each car is the project's bicycle
+(sim/world.py), driven by the TwistStamped on /robot_<i>/cmd_vel, reporting
+nav_msgs/Odometry on /robot_<i>/odom (frame ``odom``, child ``robot_<i>/base_link``).
+
+    ros2 run formation_control world --ros-args -p publish_clock:=true \
+        --params-file config/formation.yaml            # or: formation-world --ros-args ...
+
+With ``publish_clock`` it owns the time: it steps one control period per
+1 / (rate_hz realtime_factor) s of wall time and publishes /clock (rosgraph_msgs/Clock);
+agents and supervisor then run with use_sim_time:=true. Without it, it steps on its own
+clock at rate_hz.
+"""
+from geometry_msgs.msg import TwistStamped
+from nav_msgs.msg import Odometry
+import numpy as np
+from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
+from rclpy.node import Node
+from rclpy.time import Time
+from rosgraph_msgs.msg import Clock as ClockMsg
+
+from . import ros_params
+from .spinning import run
+from .wire import CLOCK, CMD_VEL, DRIVE_QOS, ODOM, robot_topic, twist_is_finite
+from ..core import params, scenario
+from ..core.twist import quaternion_from_yaw
+from ..sim.world import World
+
+WORLD_TABLE = (
+    params.Param('publish_clock', False, bool, 'own the time: step on wall time and publish '
+                 '/clock (agents: use_sim_time:=true)'),
+    params.Param('realtime_factor', 1.0, float, 'with publish_clock: simulated seconds per '
+                 'wall second', 0.0, 1000.0, True),
+    params.Param('initial_poses_file', '', str, 'JSON {"<id>": [x, y, theta], ...} of the '
+                 "cars' start poses; empty: the seeded scenario (math S5)"),
+    params.Param('command_latency', 0.0, float, 'a command applies this long [s] after it '
+                 'arrives', 0.0, 10.0),
+    params.Param('command_timeout', 0.5, float, 'a car whose newest command is older than '
+                 'this [s] stops', 0.0, 60.0, True),
+    params.Param('odom_noise_position', 0.0, float, 'standard deviation [m] of the noise on '
+                 "the odometry's x and y", 0.0, 10.0),
+    params.Param('odom_noise_yaw', 0.0, float, 'standard deviation [rad] of the noise on the '
+                 "odometry's yaw", 0.0, 3.2),
+    params.Param('noise_seed', 0, int, 'seed of the odometry noise', 0, 2 ** 31 - 1),
+)
+
+
+class WorldNode(Node):
+    def __init__(self):
+        super().__init__('world')
+        self.cfg = params.validate(ros_params.declare(self, params.TABLE))
+        own = ros_params.declare(self, WORLD_TABLE)
+        n = self.cfg.num_robots
+        self.world = World(self.cfg, self._initial_poses(own['initial_poses_file']),
+                           own['command_latency'], own['command_timeout'],
+                           (own['odom_noise_position'], own['odom_noise_yaw']),
+                           own['noise_seed'])
+        self.ignored = 0
+        self.odom_pubs = [self.create_publisher(Odometry, robot_topic(i, ODOM), DRIVE_QOS)
+                          for i in range(n)]
+        for i in range(n):
+            self.create_subscription(TwistStamped, robot_topic(i, CMD_VEL),
+                                     lambda m, i=i: self.on_command(i, m), DRIVE_QOS)
+        self.owns_time = own['publish_clock']
+        if self.owns_time:
+            self.clock_pub = self.create_publisher(ClockMsg, CLOCK, 10)
+            self.sim_time = Time()
+            wall = Clock(clock_type=ClockType.STEADY_TIME)
+            self.create_timer(self.cfg.period / own['realtime_factor'], self.step, clock=wall)
+        else:
+            self.create_timer(self.cfg.period, self.step)
+        self.get_logger().info(
+            f'{n} cars, {self.cfg.rate_hz:g} Hz'
+            + (f", publishing /clock at {own['realtime_factor']:g}x real time"
+               if self.owns_time else '') + '; waiting for commands on /robot_<i>/cmd_vel')
+        self.publish_odometry(self.now())
+
+    def _initial_poses(self, path):
+        if not path:
+            return scenario.from_config(self.cfg)
+        given = params.read_pose_file(path)
+        missing = sorted(set(range(self.cfg.num_robots)) - set(given))
+        if missing:
+            raise params.ConfigError(f"parameter 'initial_poses_file' = {path!r} is invalid: "
+                                     f'no pose for robot(s) {missing}')
+        return np.array([given[i] for i in range(self.cfg.num_robots)])
+
+    def now(self):
+        return self.sim_time if self.owns_time else self.get_clock().now()
+
+    def on_command(self, i, msg):
+        if not twist_is_finite(msg):
+            self.ignored += 1
+            self.get_logger().warn(f'command of robot {i} ignored: not finite or out of range '
+                                   f'({self.ignored} ignored so far)', throttle_duration_sec=1.0)
+            return
+        self.world.command(i, msg.twist.linear.x, msg.twist.angular.z)
+
+    def step(self):
+        """Advance every car one period, then report: odometry, and /clock if owned."""
+        self.world.step(self.cfg.period)
+        if self.owns_time:
+            self.sim_time = self.sim_time + Duration(nanoseconds=round(self.cfg.period * 1e9))
+        now = self.now()
+        self.publish_odometry(now)
+        if self.owns_time:
+            self.clock_pub.publish(ClockMsg(clock=now.to_msg()))
+
+    def publish_odometry(self, now):
+        pose, speed = self.world.odometry()
+        qx, qy, qz, qw = quaternion_from_yaw(pose[:, 2])
+        stamp = now.to_msg()
+        for i, pub in enumerate(self.odom_pubs):
+            msg = Odometry()
+            msg.header.stamp = stamp
+            msg.header.frame_id = 'odom'
+            msg.child_frame_id = f'robot_{i}/base_link'
+            p = msg.pose.pose
+            p.position.x, p.position.y = float(pose[i, 0]), float(pose[i, 1])
+            p.orientation.x, p.orientation.y = float(qx[i]), float(qy[i])
+            p.orientation.z, p.orientation.w = float(qz[i]), float(qw[i])
+            msg.twist.twist.linear.x = float(speed[i, 0])
+            msg.twist.twist.angular.z = float(speed[i, 1])
+            pub.publish(msg)
+
+
+def main(args=None):
+    run('formation-world', lambda: [WorldNode()], args)
+
+
+if __name__ == '__main__':
+    from .cli import world
+    world()
