@@ -64,7 +64,7 @@ def private_domain_env(base=None, domain=None, shm_profile=None):
 def shipped_config(name):
     """Path of config/<name>: in a colcon install, a pip install, or the source tree."""
     candidates = [os.path.join(sys.prefix, 'share', 'formation_control', 'config', name),
-                  os.path.join(os.path.dirname(__file__), '..', 'config', name)]
+                  os.path.join(os.path.dirname(__file__), '..', '..', 'config', name)]
     try:
         from ament_index_python.packages import get_package_share_directory
         candidates.insert(0, os.path.join(get_package_share_directory('formation_control'),
