@@ -55,6 +55,8 @@ ARGUMENTS = {
                           'node simulates the cars behind odom / cmd_vel and owns /clock '
                           '(every node on use_sim_time)'),
     'realtime_factor': ('1.0', 'plant:=external: simulated seconds per wall second'),
+    'lockstep': ('false', 'plant:=external: true: the world steps once every robot sent its '
+                          'command for the step (a deterministic run)'),
     'supervisor': ('true', 'true: start the supervisor here too; false: it runs elsewhere; '
                            'only: start only the supervisor'),
 }
@@ -67,7 +69,8 @@ def team(context):
     overrides = scenario_overrides(
         num_robots=int(arg['num_robots']), seed=int(arg['seed']),
         controller=arg['controller'], duration=float(arg['duration']),
-        rate_hz=float(arg['rate_hz']) if arg['rate_hz'] else None, plant=arg['plant'])
+        rate_hz=float(arg['rate_hz']) if arg['rate_hz'] else None, plant=arg['plant'],
+        lockstep=arg['lockstep'] == 'true')
     cfg = params.load(config, overrides)
     external = cfg.plant == 'external'
     if external:

@@ -226,3 +226,19 @@ def test_an_external_plant_team_converges_through_the_world_node(tmp_path, ros_e
     assert 'publishing /clock' in world_log
     agents_log = (tmp_path / 'run' / 'logs' / 'agents_0_1.log').read_text()
     assert agents_log.count('odometry received: driving') == 2
+
+
+def test_two_lockstep_runs_of_one_seed_write_identical_records(tmp_path, ros_env):
+    """--lockstep: the world steps once every command is in; the records match byte for byte."""
+    cfg = write_config(tmp_path / 'four.yaml', {'num_robots': 4, 'formation_radius': 5.0})
+    runs = [tmp_path / 'first', tmp_path / 'second']
+    for out in runs:
+        code, text = finish(launch(ros_env, out, '--config', str(cfg), '--plant', 'external',
+                                   '--lockstep', '--realtime-factor', '3', '--duration', '20'))
+        assert code == 0, text
+    for name in ('distances.csv', 'goal_errors.csv', 'summary.json'):
+        first, second = ((out / name).read_bytes() for out in runs)
+        assert first == second, name
+    rows = (runs[0] / 'distances.csv').read_text().splitlines()
+    assert len(rows) == 1 + 20 * 20 - 1         # every 20 Hz sample of the 20 s, from the steps
+    assert 'in lockstep' in (runs[0] / 'logs' / 'world.log').read_text()

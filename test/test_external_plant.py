@@ -81,14 +81,25 @@ def test_odometry_in_commands_out_and_a_silent_odometry_stops_the_robot(ros_env,
     assert log.count('odometry received: driving') == 2
 
 
-def test_the_world_node_on_its_clock_drives_an_external_agent_to_its_goal(ros_env, probe):
-    probe.record('/robot_0/pose')
-    world = subprocess.Popen(
+def world_process(env):
+    return subprocess.Popen(
         [sys.executable, '-m', 'formation_control.ros.world_node', '--ros-args',
          '-p', 'num_robots:=2', '-p', 'publish_clock:=true', '-p', 'realtime_factor:=2.0'],
-        env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    proc = agent(ros_env, 0, 2, [0.0, 0.0, 0.0], plant='external', use_sim_time='true')
+        env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+@pytest.mark.parametrize('world_first', [True, False])
+def test_the_world_node_on_its_clock_drives_an_external_agent_to_its_goal(ros_env, probe,
+                                                                          world_first):
+    """Either start order works; every command obeys |V| <= c and the steering limit."""
+    probe.record('/robot_0/pose')
+    probe.record('/robot_0/cmd_vel', TwistStamped, DRIVE_QOS)
+    procs = []
     try:
+        for start in ([world_process, None] if world_first else [None, world_process]):
+            procs.append(start(ros_env) if start else agent(
+                ros_env, 0, 2, [0.0, 0.0, 0.0], plant='external', use_sim_time='true'))
+            probe.wait_for(lambda: False, 2.0)
         assert probe.wait_for(lambda: probe.messages('/robot_0/pose'), 20), 'no pose'
         probe.publisher('/robot_0/goal', latched=True).publish(Pose2D(x=8.0, y=0.0, theta=0.0))
 
@@ -97,5 +108,10 @@ def test_the_world_node_on_its_clock_drives_an_external_agent_to_its_goal(ros_en
             return np.hypot(p.x - 8.0, p.y) < 0.02 and abs(p.theta) < np.radians(1.0)
         assert probe.wait_for(docked, 40), probe.messages('/robot_0/pose')[-1][1]
     finally:
-        stop(proc, world)
+        stop(*procs)
+    world = procs[0] if world_first else procs[1]
     assert world.returncode == 0, world.stdout.read()
+    commands = [m.twist for _, m in probe.messages('/robot_0/cmd_vel')]
+    assert len(commands) > 100 and any(c.linear.x for c in commands)
+    assert all(abs(c.linear.x) <= 2.0 for c in commands)
+    assert all(abs(c.angular.z) <= abs(c.linear.x) * np.tan(0.55) + 1e-12 for c in commands)

@@ -374,3 +374,25 @@ def test_a_supervisor_that_dies_at_start_is_reported_with_its_last_error_line(
     assert 'the supervisor exited with status 1: ImportError: visualization_msgs is missing' \
         in r.stderr, r.stderr
     assert processes_in_domain(ros_env['ROS_DOMAIN_ID']) == {}
+
+
+def test_a_killed_world_stops_the_agents_and_fails_the_launcher(tmp_path, ros_env):
+    """--plant external: the world dies mid-run; agents command zero, the launcher says why."""
+    out = tmp_path / 'run'
+    proc = launch(ros_env, out, '--num-robots', '3', '--duration', '30', '--plant', 'external')
+    try:
+        assert wait_status(out, lambda s: s['started'] and s['t'] > 2.0, 60)
+        domain = ros_env['ROS_DOMAIN_ID']
+        (world,) = [pid for pid, (argv, _) in processes_in_domain(domain).items()
+                    if 'formation_control.ros.world_node' in argv]
+        os.kill(world, signal.SIGKILL)
+        text, _ = proc.communicate(timeout=90)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 1, text
+    assert 'world failed (exit status -9)' in text
+    for i in range(3):
+        log = (out / 'logs' / f'agent_{i}.log').read_text()
+        assert 'no odometry for 0.5 s (odom_timeout): commanding zero velocity' in log
+    assert processes_in_domain(domain) == {}, 'something was left running'

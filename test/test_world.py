@@ -116,3 +116,14 @@ def test_a_car_that_must_steer_at_rest_creeps_unless_parked():
     np.testing.assert_array_equal(out[:, 0], [twist.CREEP, -twist.CREEP, 0.0, 1.0, 0.0])
     np.testing.assert_array_equal(out[:, 1], u[:, 1])
     assert twist.CREEP >= 10 * twist.STANDSTILL        # the twist then carries the steering
+
+
+def test_lockstep_needs_the_external_plant():
+    import pytest
+    with pytest.raises(params.ConfigError, match="'lockstep' = True is invalid with plant "
+                                                 "'internal': allowed with plant 'external'"):
+        params.validate({'lockstep': True})
+    assert params.validate({'lockstep': True, 'plant': 'external'}).lockstep
+    with pytest.raises(params.ConfigError, match="'lockstep' = 'yes' is invalid: allowed true "
+                                                 'or false'):
+        params.validate({'lockstep': 'yes', 'plant': 'external'})

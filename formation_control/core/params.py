@@ -152,6 +152,9 @@ TABLE = (
     Param('plant', 'internal', str, 'agent: the robot it drives: internal (its own bicycle) or '
           'external (odometry in on odom, a TwistStamped out on cmd_vel; math S1.1)',
           choices=PLANTS),
+    Param('lockstep', False, bool, 'external plant: the world steps only once every robot '
+          "sent its command for the step, agents step on the world's odometry: a deterministic "
+          'run (math S1.1)'),
     Param('odom_timeout', 0.5, float, 'agent, external plant: odometry silent this long [s] '
           'stops the robot (zero velocity) until it returns', 0.0, 60.0, True),
     Param('peer_timeout', 10.0, float, 'agent: a neighbour silent this long [s] is forgotten; '
@@ -211,6 +214,9 @@ def validate(overrides=None, base=None):
         raise ConfigError(f"parameter 'controller' = {values['controller']!r} is invalid for "
                           "model 'chained': allowed chained")
     _check_safety_filter(values)
+    if values['lockstep'] and values['plant'] != 'external':
+        raise ConfigError("parameter 'lockstep' = True is invalid with plant "
+                          f"{values['plant']!r}: allowed with plant 'external'")
     poses = values['formation_poses']
     if len(poses) % 3:
         raise ConfigError(f"parameter 'formation_poses' has {len(poses)} numbers: allowed a "

@@ -32,7 +32,7 @@ from std_msgs.msg import Float64MultiArray
 
 from . import local_team, ros_params
 from .spinning import run
-from .wire import POSE, POSE_QOS, robot_namespace, TELEMETRY_TOPIC
+from .wire import POSE, POSE_QOS, robot_namespace, telemetry_qos, TELEMETRY_TOPIC
 from ..core import params, scenario
 
 AGENT_TABLE = (
@@ -66,7 +66,7 @@ class AgentNode(Node):
                        else robot_namespace(self.robot_id).lstrip('/') + '/')
         self.pose_pub = self.create_publisher(Pose2D, self.topic(POSE), POSE_QOS)
         self.telemetry_pub = self.create_publisher(Float64MultiArray, self.topic(TELEMETRY_TOPIC),
-                                                   POSE_QOS)
+                                                   telemetry_qos(self.cfg))
 
     def topic(self, name):
         """Return the robot's own topic ``name``, under its namespace (/robot_<i>/ if none)."""

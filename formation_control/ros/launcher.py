@@ -48,6 +48,7 @@ from .team_layout import agent_units, robot_subset, scenario_overrides
 from .wire import robot_namespace
 from ..command_line import OneLineParser
 from ..core import formations, params, scenario
+from ..sim.world import WORLD_TABLE
 
 PR_SET_PDEATHSIG = 1
 STOP_GRACE = 5.0      # seconds an agent process gets between SIGINT and SIGKILL
@@ -71,8 +72,17 @@ def parser():
                    help='internal: each agent drives its own bicycle (default); external: a '
                         'world node (formation-world) simulates the cars behind odom / '
                         'cmd_vel and publishes /clock, every node on use_sim_time')
+    p.add_argument('--lockstep', action='store_true',
+                   help='with --plant external: the world steps only once every robot sent its '
+                        'command for the step; two runs of one seed write identical records')
+    p.add_argument('--command-latency', type=float, default=0.0, metavar='S',
+                   help='with --plant external: the world applies each command S s late')
+    p.add_argument('--odom-noise', default='0,0', metavar='M,RAD',
+                   help="with --plant external: standard deviations of the odometry's "
+                        'position [m] and yaw [rad] noise (seeded by --seed)')
     p.add_argument('--realtime-factor', type=float, default=1.0, metavar='F',
-                   help='with --plant external: simulated seconds per wall second (default 1)')
+                   help='with --plant external: simulated seconds per wall second (default 1; '
+                        'in lockstep at most this)')
     p.add_argument('--agents-per-process', type=int, default=1, metavar='K',
                    help='K agent nodes per process on one executor (default 1)')
     p.add_argument('--shm', action='store_true',
@@ -106,11 +116,24 @@ def supervisor_command(params_file, folder):
             '-r', '__node:=supervisor', '--params-file', params_file, '-p', f'out_dir:={folder}']
 
 
-def world_command(params_file, realtime_factor):
-    """Return the command of the world node, owning the time (/clock) at ``realtime_factor``."""
+def world_command(params_file, world):
+    """Return the command of the world node (owning /clock) with its parameters ``world``."""
     return [sys.executable, '-m', 'formation_control.ros.world_node', '--ros-args',
             '-r', '__node:=world', '--params-file', params_file, '-p', 'publish_clock:=true',
-            '-p', f'realtime_factor:={float(realtime_factor)!r}']
+            *(arg for name, value in world.items() for arg in ('-p', f'{name}:={value!r}'))]
+
+
+def world_parameters(args, cfg):
+    """Return the world node's parameters from the options; a bad one is a ConfigError."""
+    try:
+        position, yaw = (float(v) for v in args.odom_noise.split(','))
+    except ValueError:
+        raise params.ConfigError(f'--odom-noise {args.odom_noise!r} is invalid: allowed M,RAD, '
+                                 'two numbers') from None
+    table = {p.name: p for p in WORLD_TABLE}
+    given = {'realtime_factor': args.realtime_factor, 'command_latency': args.command_latency,
+             'odom_noise_position': position, 'odom_noise_yaw': yaw, 'noise_seed': cfg.seed}
+    return {name: table[name].check(value) for name, value in given.items()}
 
 
 def agent_command(params_file, folder, ids, poses):
@@ -279,7 +302,8 @@ def main(argv=None):
     args = parser().parse_args(argv)
     overrides = scenario_overrides(num_robots=args.num_robots, seed=args.seed,
                                    duration=args.duration, controller=args.controller,
-                                   rate_hz=args.rate_hz, plant=args.plant)
+                                   rate_hz=args.rate_hz, plant=args.plant,
+                                   lockstep=True if args.lockstep else None)
     try:
         cfg = params.load(args.config, overrides)
         if cfg.model != 'car':
@@ -295,9 +319,7 @@ def main(argv=None):
                  else agent_units(cfg.num_robots, args.agents_per_process, robots))
         check_discovery(cfg.num_robots, args.agents_per_process, args.shm)
         external = cfg.plant == 'external'
-        if not (0.0 < args.realtime_factor <= 1000.0):
-            raise params.ConfigError(f'--realtime-factor {args.realtime_factor:g} is invalid: '
-                                     'allowed > 0 and <= 1000')
+        world = world_parameters(args, cfg) if external else {}
     except params.ConfigError as exc:
         print(f'formation-launch: error: {exc}', file=sys.stderr)
         return 2
@@ -320,7 +342,7 @@ def main(argv=None):
               f"{' + world' if external and not args.no_supervisor else ''}, ROS_DOMAIN_ID="
               f"{env['ROS_DOMAIN_ID']}, {transport}, records in {folder}", flush=True)
         if external and not args.no_supervisor:
-            team.start('world', world_command(params_file, args.realtime_factor))
+            team.start('world', world_command(params_file, world))
         if not args.no_supervisor:
             team.start('supervisor', supervisor_command(params_file, folder))
         for name, ids in units.items():

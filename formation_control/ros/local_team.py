@@ -25,12 +25,16 @@ and telemetry through that robot's node and logs through its logger.
 import time
 
 from geometry_msgs.msg import Pose2D
+from nav_msgs.msg import Odometry
 import numpy as np
+from rclpy.clock import ClockType
+from rclpy.time import Time
 
 from . import plant
-from .wire import BAD_POSE, GOAL, GOAL_QOS, POSE, pose_is_finite, POSE_QOS, robot_topic
+from .wire import (BAD_POSE, drive_qos, GOAL, GOAL_QOS, ODOM, odometry_pose, POSE,
+                   pose_is_finite, POSE_QOS, robot_topic)
 from ..core import params
-from ..core.peer_table import PeerTable
+from ..core.peer_table import NEVER, PeerTable
 from ..sim.control_loop import ControlLoop
 
 
@@ -45,6 +49,7 @@ class TableFeed:
     def __init__(self, node, table):
         self.node, self.table = node, table
         self.ignored = 0
+        self.listeners = []        # f(), called after each odometry message (lockstep)
 
     def pose(self, j, topic):
         def heard(msg):
@@ -57,6 +62,16 @@ class TableFeed:
                 f'pose of robot {j} {_values(msg)} ignored: {BAD_POSE}; the last good one is kept '
                 f'({self.ignored} ignored so far)', throttle_duration_sec=1.0)
         self.node.create_subscription(Pose2D, topic, heard, POSE_QOS)
+
+    def odometry(self, j, topic, qos):
+        """Lockstep: robot j's pose from its stamped odometry, heard as of its stamp."""
+        def heard(msg):
+            pose = odometry_pose(msg)
+            if pose is not None:
+                self.table.hear_pose(j, pose, Time.from_msg(msg.header.stamp).nanoseconds)
+                for listener in self.listeners:
+                    listener()
+        self.node.create_subscription(Odometry, topic, heard, qos)
 
     def goal(self, j, topic):
         def heard(msg):
@@ -86,11 +101,16 @@ def start(clock_node, agents):
                       cfg.debug_delay, local[0])
     feed = TableFeed(clock_node, table)
     for j in sorted(set(range(cfg.num_robots)) - set(local)):
-        feed.pose(j, robot_topic(j, POSE))
+        if cfg.lockstep:
+            feed.odometry(j, robot_topic(j, ODOM), drive_qos(cfg))
+        else:
+            feed.pose(j, robot_topic(j, POSE))
         feed.goal(j, robot_topic(j, GOAL))
     for agent in agents:
         TableFeed(agent, table).goal(agent.robot_id, agent.topic(GOAL))
-    return LocalTeam(clock_node, agents, table)
+    team = LocalTeam(clock_node, agents, table)
+    feed.listeners.append(team.step_if_complete)
+    return team
 
 
 class LocalTeam:
@@ -115,7 +135,11 @@ class LocalTeam:
         self.plans = [''] * len(agents)
         self.yields = np.zeros(len(agents))
         self.was_nonfinite = np.zeros(len(agents), dtype=bool)
-        clock_node.create_timer(self.cfg.period, self.tick)
+        self.last_step = NEVER
+        if self.cfg.lockstep:
+            self.plant.listeners.append(self.step_if_complete)
+        else:
+            clock_node.create_timer(self.cfg.period, self.tick)
         for agent in agents:
             x, y, th = agent.initial_pose
             agent.get_logger().info(
@@ -140,7 +164,7 @@ class LocalTeam:
             return
         rows = np.arange(len(self.agents)) == k
         self.loop.set_goals(self.table.goals[self.ids], self.table.known_goals(), rows)
-        if self.t0 is None:
+        if self.t0 is None and not self.cfg.lockstep:
             self.t0 = self.node.get_clock().now()
         goal = self.table.goals[j]
         self.agents[k].get_logger().info(f'goal ({goal[0]:.3f}, {goal[1]:.3f}, {goal[2]:.3f})')
@@ -154,7 +178,27 @@ class LocalTeam:
             self.plans[k] = plan
 
     # -- the control step ----------------------------------------------------------------
-    def tick(self):
+    def step_if_complete(self):
+        """
+        Lockstep: step once the world's odometry of one instant is in for every robot.
+
+        The team's own robots and every other robot (the table), with every robot's goal
+        known (the docking paths depend on them all): each step then uses the same data in
+        every run, whatever the message timing.
+        """
+        stamp = self.plant.heard_at[0]
+        if stamp <= self.last_step or np.any(self.plant.heard_at != stamp):
+            return
+        others = np.ones(self.cfg.num_robots, dtype=bool)
+        others[self.ids] = False
+        if np.any(self.table.heard_at[others] != stamp):
+            return
+        if np.any(np.isnan(self.table.goals[:, 0])):
+            return
+        self.last_step = stamp
+        self.tick(Time(nanoseconds=int(stamp), clock_type=ClockType.ROS_TIME))
+
+    def tick(self, now=None):
         """
         Sample the plant, publish each current pose, compute the inputs, send them.
 
@@ -162,12 +206,14 @@ class LocalTeam:
         A robot without a current pose (an external one whose odometry went silent) publishes
         nothing and is sent zero velocity.
         """
-        now = self.node.get_clock().now()
+        now = self.node.get_clock().now() if now is None else now
         now_ns = now.nanoseconds
         current = self.plant.sample(now)
         for k in np.flatnonzero(self.goal_due & self.plant.ever):
             self.goal_due[k] = False
             self.on_goal_change(int(self.ids[k]))
+        if self.t0 is None and self.cfg.lockstep:
+            self.t0 = now                   # lockstep: the run starts at its first step
         poses = self.loop.poses
         for agent, rid, pose, ok in zip(self.agents, self.ids, poses, current):
             if ok:                           # a robot without a current pose is not reported
@@ -191,7 +237,7 @@ class LocalTeam:
                 t, *map(float, poses[k]), float(phi[k]), float(u[k, 0]), float(u[k, 1]),
                 float(heard[k]), sent, float(-1 if mode is None else mode[k]),
                 float(self.yields[k])])
-        self.plant.command(u)
+        self.plant.command(u, now)
 
     def _log_nonfinite(self):
         """Say when a robot's input turns non-finite (it then holds still), once a stretch."""

@@ -25,12 +25,18 @@ inputs (K, 2) chosen at that sample; ``close()`` says what went wrong over the r
   sent as a TwistStamped on ``cmd_vel`` (M1a); the steering is the one last commanded while
   moving, since a twist cannot say it at standstill.
 """
+import time
+
 from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
 import numpy as np
 
-from .wire import CMD_VEL, DRIVE_QOS, ODOM, odometry_pose
+from rclpy.clock import Clock, ClockType
+from rclpy.time import Time
+
+from .wire import CMD_VEL, drive_qos, ODOM, odometry_pose
 from ..core import twist
+from ..core.peer_table import NEVER
 
 
 class InternalPlant:
@@ -49,7 +55,7 @@ class InternalPlant:
             self.loop.advance(self.last_u, held)
         return np.ones(len(self.last_u), dtype=bool)
 
-    def command(self, u):
+    def command(self, u, now=None):
         self.last_u = u
 
     def held_interval(self, now):
@@ -90,15 +96,20 @@ class ExternalPlant:
         self.node, self.agents, self.loop, self.cfg = node, agents, loop, loop.cfg
         k = len(agents)
         self.odom = np.zeros((k, 3))
-        self.heard_at = np.full(k, None, dtype=object)
+        self.heard_at = np.full(k, NEVER, dtype=np.int64)   # lockstep: the stamp [ns]
+        self.heard_wall = np.full(k, -np.inf)                # time.monotonic() [s]
         self.was_current = np.zeros(k, dtype=bool)
         self.ever = np.zeros(k, dtype=bool)
         self.ignored = 0
-        self.cmd_pubs = [a.create_publisher(TwistStamped, a.topic(CMD_VEL), DRIVE_QOS)
-                         for a in agents]
+        self.listeners = []        # f(), called after each odometry message (lockstep)
+        qos = drive_qos(self.cfg)
+        self.cmd_pubs = [a.create_publisher(TwistStamped, a.topic(CMD_VEL), qos) for a in agents]
         for row, agent in enumerate(agents):
             agent.create_subscription(Odometry, agent.topic(ODOM),
-                                      lambda m, row=row: self.on_odometry(row, m), DRIVE_QOS)
+                                      lambda m, row=row: self.on_odometry(row, m), qos)
+        if not self.cfg.lockstep:    # a watchdog on wall time: it runs when /clock stops too
+            node.create_timer(self.cfg.odom_timeout / 5, self.watchdog,
+                              clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def on_odometry(self, row, msg):
         pose = odometry_pose(msg)
@@ -110,13 +121,36 @@ class ExternalPlant:
                 throttle_duration_sec=1.0)
             return
         self.odom[row] = pose
-        self.heard_at[row] = self.node.get_clock().now()
+        self.heard_at[row] = Time.from_msg(msg.header.stamp).nanoseconds
+        self.heard_wall[row] = time.monotonic()
+        for listener in self.listeners:
+            listener()
+
+    def current(self, now):
+        """
+        Return which robots' odometry is current, (K,) bool.
+
+        Heard within odom_timeout of wall time (whatever the ROS clock does); in lockstep,
+        stamped with this step, ``now``.
+        """
+        if self.cfg.lockstep:
+            return self.heard_at == now.nanoseconds
+        return time.monotonic() - self.heard_wall <= self.cfg.odom_timeout
+
+    def watchdog(self):
+        """Command zero to a robot whose odometry went silent, between ticks too."""
+        silent = self.was_current & ~self.current(None)
+        if not np.any(silent):
+            return
+        self._log_changes(self.was_current & ~silent)
+        self.was_current = self.was_current & ~silent
+        stamp = self.node.get_clock().now().to_msg()
+        for row in np.flatnonzero(silent):
+            self._publish(row, 0.0, 0.0, stamp)
 
     def sample(self, now):
         """Take each robot's newest odometry; a robot silent for odom_timeout is not current."""
-        limit = self.cfg.odom_timeout * 1e9
-        current = np.array([t is not None and (now - t).nanoseconds <= limit
-                            for t in self.heard_at])
+        current = self.current(now)
         q = self.loop.state
         turn = np.angle(np.exp(1j * (self.odom[:, 2] - q[:, 2])))   # theta kept continuous
         self.loop.state = np.where(current[:, None], np.column_stack(
@@ -136,8 +170,12 @@ class ExternalPlant:
                 log.warn(f'no odometry for {self.cfg.odom_timeout:g} s (odom_timeout): '
                          'commanding zero velocity until it returns')
 
-    def command(self, u):
-        """Send (V, w_z) with the steering reached by the end of the period (M1a)."""
+    def command(self, u, now=None):
+        """
+        Send (V, w_z) with the steering reached by the end of the period (M1a).
+
+        Stamped ``now`` (the sample's time; default the node's clock).
+        """
         cfg, q = self.cfg, self.loop.state
         u = np.where(self.was_current[:, None], u, 0.0)
         phi = np.clip(q[:, 3] + u[:, 1] * cfg.period, -cfg.max_steering, cfg.max_steering)
@@ -145,13 +183,16 @@ class ExternalPlant:
         phi = np.where(moving, phi, q[:, 3])          # a twist cannot steer at standstill
         q[:, 3] = phi
         w_z = twist.yaw_rate(u[:, 0], phi, cfg.wheelbase)
-        stamp = self.node.get_clock().now().to_msg()
-        for pub, v, w in zip(self.cmd_pubs, u[:, 0], w_z):
-            msg = TwistStamped()
-            msg.header.stamp = stamp
-            msg.header.frame_id = 'base_link'
-            msg.twist.linear.x, msg.twist.angular.z = float(v), float(w)
-            pub.publish(msg)
+        stamp = (self.node.get_clock().now() if now is None else now).to_msg()
+        for row, (v, w) in enumerate(zip(u[:, 0], w_z)):
+            self._publish(row, v, w, stamp)
+
+    def _publish(self, row, v, w_z, stamp):
+        msg = TwistStamped()
+        msg.header.stamp = stamp
+        msg.header.frame_id = 'base_link'
+        msg.twist.linear.x, msg.twist.angular.z = float(v), float(w_z)
+        self.cmd_pubs[row].publish(msg)
 
     def close(self):
         """Stop the robots: a last zero command each."""

@@ -26,14 +26,17 @@ formation_radius, formation_spacing, formation_poses), e.g. with
 `ros2 param set /supervisor formation line`: the goals are re-published and the team re-forms.
 """
 import json
+import math
 import os
 import time
 
 from geometry_msgs.msg import Pose2D
+from nav_msgs.msg import Odometry
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.serialization import serialize_message
+from rclpy.time import Time
 from std_msgs.msg import Float64MultiArray, String
 from visualization_msgs.msg import MarkerArray
 
@@ -42,8 +45,9 @@ from .markers import team_markers
 from .run_records import RunRecords
 from .run_summary import verdict
 from .spinning import run
-from .wire import (GOAL, GOAL_QOS, MARKERS, POSE, pose_is_finite, POSE_QOS, recorded_topics,
-                   robot_topic, STATUS, TELEMETRY, telemetry_is_valid, TELEMETRY_TOPIC, VIEW_QOS)
+from .wire import (drive_qos, GOAL, GOAL_QOS, MARKERS, ODOM, odometry_pose, POSE,
+                   pose_is_finite, POSE_QOS, recorded_topics, robot_topic, STATUS, TELEMETRY,
+                   telemetry_is_valid, telemetry_qos, TELEMETRY_TOPIC, VIEW_QOS)
 from ..core import formations, params
 from ..core.metrics import goal_errors, Metrics, within_tolerance
 from ..sim.recording import History
@@ -110,7 +114,18 @@ class SupervisorNode(Node):
             self.create_subscription(Pose2D, robot_topic(i, POSE),
                                      lambda m, i=i: self.on_pose(i, m), POSE_QOS)
             self.create_subscription(Float64MultiArray, robot_topic(i, TELEMETRY_TOPIC),
-                                     lambda m, i=i: self.on_telemetry(i, m), POSE_QOS)
+                                     lambda m, i=i: self.on_telemetry(i, m),
+                                     telemetry_qos(self.cfg))
+        # lockstep: the records are sampled on the world's steps, from its odometry
+        self.step_poses = np.full((n, 3), np.nan)
+        self.step_stamps = np.full(n, -1, dtype=np.int64)
+        self.last_step = -1
+        self.steps_per_record = self.cfg.rate_hz / own['record_rate_hz']
+        if self.cfg.lockstep:
+            for i in range(n):
+                self.create_subscription(Odometry, robot_topic(i, ODOM),
+                                         lambda m, i=i: self.on_odometry(i, m),
+                                         drive_qos(self.cfg))
         self.marker_pub = self.create_publisher(MarkerArray, MARKERS, VIEW_QOS)
         self.status_pub = self.create_publisher(String, STATUS, VIEW_QOS)
         self.add_on_set_parameters_callback(self.check_formation)
@@ -133,7 +148,9 @@ class SupervisorNode(Node):
         return (self.get_clock().now() - since).nanoseconds * 1e-9
 
     def run_time(self):
-        """Seconds since the goals went out (0 before)."""
+        """Seconds since the goals went out (0 before); lockstep: to the last step."""
+        if self.cfg.lockstep and self.t0:
+            return (self.last_step - self.t0.nanoseconds) * 1e-9
         return self.elapsed(self.t0) if self.t0 else 0.0
 
     def now_ns(self):
@@ -187,6 +204,37 @@ class SupervisorNode(Node):
         data = dict(zip(TELEMETRY, msg.data))
         self.metrics.bound(np.array(data['phi']), np.array([data['v'], data['omega']]))
 
+    def on_odometry(self, i, msg):
+        """Lockstep: collect the world's odometry of one step; a complete step is sampled."""
+        pose = odometry_pose(msg)
+        if pose is None:
+            return
+        self.step_poses[i] = pose
+        self.step_stamps[i] = Time.from_msg(msg.header.stamp).nanoseconds
+        stamp = self.step_stamps[0]
+        if stamp > self.last_step and np.all(self.step_stamps == stamp):
+            self.last_step = stamp
+            self.on_step(stamp)
+
+    def on_step(self, stamp):
+        """
+        Lockstep: the step at ``stamp`` [ns] is complete.
+
+        The first sends the goals (the world waits for every robot's command, which waits for
+        its goal: the run starts at that step); then the first step at or after each
+        1 / record_rate_hz is sampled.
+        """
+        if self.finished:
+            return
+        if self.t0 is None:
+            self.t0 = Time(nanoseconds=int(stamp), clock_type=self.get_clock().clock_type)
+            self.publish_goals()
+            return
+        steps = round((stamp - self.t0.nanoseconds) * 1e-9 * self.cfg.rate_hz)
+        if math.floor(steps / self.steps_per_record + 1e-9) > \
+                math.floor((steps - 1) / self.steps_per_record + 1e-9):
+            self.take_sample(steps / self.cfg.rate_hz, self.step_poses.copy())
+
     # -- periodic work -------------------------------------------------------------------
     def ready(self):
         """Every agent heard, and every agent hears all the others."""
@@ -194,7 +242,7 @@ class SupervisorNode(Node):
         return all(r.telemetry is not None and r.telemetry[7] >= n - 1 for r in self.robots)
 
     def sample(self):
-        if self.finished:
+        if self.finished or self.cfg.lockstep:      # lockstep: sampled on the steps
             return
         if self.t0 is None:
             if self.ready() or self.elapsed(self.created) > self.own['start_timeout']:
@@ -203,13 +251,15 @@ class SupervisorNode(Node):
                 self.t0 = self.get_clock().now()
                 self.publish_goals()
             return
-        t = self.elapsed(self.t0)
+        if any(r.pose is None for r in self.robots):
+            return
+        self.take_sample(self.elapsed(self.t0), np.array([r.pose for r in self.robots]))
+
+    def take_sample(self, t, poses):
+        """Record the team at run time ``t``; the run is over at ``duration``."""
         if t >= self.cfg.duration:
             self.finish('completed')
             return
-        if any(r.pose is None for r in self.robots):
-            return
-        poses = np.array([r.pose for r in self.robots])
         self.metrics.observe(t, poses)
         self.history.add(t, poses)
         pos, head = goal_errors(poses, self.goals)

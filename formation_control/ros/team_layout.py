@@ -21,7 +21,8 @@ start the same processes.
 from ..core import params
 
 # the scenario options both take, as (option / launch argument name, parameter name)
-SCENARIO_OPTIONS = ('num_robots', 'seed', 'duration', 'controller', 'rate_hz', 'plant')
+SCENARIO_OPTIONS = ('num_robots', 'seed', 'duration', 'controller', 'rate_hz', 'plant',
+                    'lockstep')
 
 
 def scenario_overrides(**given):

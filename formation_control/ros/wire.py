@@ -50,6 +50,23 @@ DRIVE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
 
+# Lockstep runs (parameter lockstep): odometry, commands and telemetry must all arrive, in
+# order, or the run is not deterministic: reliable, keep all.
+LOCKSTEP_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL,
+                          reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.VOLATILE)
+
+
+def drive_qos(cfg):
+    """Return the QoS of odometry and commands: DRIVE_QOS, or LOCKSTEP_QOS in lockstep."""
+    return LOCKSTEP_QOS if cfg.lockstep else DRIVE_QOS
+
+
+def telemetry_qos(cfg):
+    """Return the QoS of telemetry: POSE_QOS, or LOCKSTEP_QOS in a lockstep run."""
+    return LOCKSTEP_QOS if cfg.lockstep else POSE_QOS
+
+
 # Markers and status: for viewers, the newest message only, reliable.
 VIEW_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                       reliability=ReliabilityPolicy.RELIABLE,

@@ -25,8 +25,12 @@ nav_msgs/Odometry on /robot_<i>/odom (frame ``odom``, child ``robot_<i>/base_lin
 With ``publish_clock`` it owns the time: it steps one control period per
 1 / (rate_hz realtime_factor) s of wall time and publishes /clock (rosgraph_msgs/Clock);
 agents and supervisor then run with use_sim_time:=true. Without it, it steps on its own
-clock at rate_hz.
+clock at rate_hz. With ``lockstep`` (a team parameter) it owns the time too, and steps only
+when it holds every car's command stamped with the current step: agents on use_sim_time
+then make a deterministic run.
 """
+import time
+
 from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
 import numpy as np
@@ -38,28 +42,12 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 
 from . import ros_params
 from .spinning import run
-from .wire import CLOCK, CMD_VEL, DRIVE_QOS, ODOM, robot_topic, twist_is_finite
+from .wire import CLOCK, CMD_VEL, drive_qos, ODOM, robot_topic, twist_is_finite
 from ..core import params, scenario
 from ..core.twist import quaternion_from_yaw
-from ..sim.world import World
+from ..sim.world import World, WORLD_TABLE
 
-WORLD_TABLE = (
-    params.Param('publish_clock', False, bool, 'own the time: step on wall time and publish '
-                 '/clock (agents: use_sim_time:=true)'),
-    params.Param('realtime_factor', 1.0, float, 'with publish_clock: simulated seconds per '
-                 'wall second', 0.0, 1000.0, True),
-    params.Param('initial_poses_file', '', str, 'JSON {"<id>": [x, y, theta], ...} of the '
-                 "cars' start poses; empty: the seeded scenario (math S5)"),
-    params.Param('command_latency', 0.0, float, 'a command applies this long [s] after it '
-                 'arrives', 0.0, 10.0),
-    params.Param('command_timeout', 0.5, float, 'a car whose newest command is older than '
-                 'this [s] stops', 0.0, 60.0, True),
-    params.Param('odom_noise_position', 0.0, float, 'standard deviation [m] of the noise on '
-                 "the odometry's x and y", 0.0, 10.0),
-    params.Param('odom_noise_yaw', 0.0, float, 'standard deviation [rad] of the noise on the '
-                 "odometry's yaw", 0.0, 3.2),
-    params.Param('noise_seed', 0, int, 'seed of the odometry noise', 0, 2 ** 31 - 1),
-)
+RESEND = 0.5      # s of wall time: a stalled lockstep step's odometry is sent again
 
 
 class WorldNode(Node):
@@ -73,12 +61,15 @@ class WorldNode(Node):
                            (own['odom_noise_position'], own['odom_noise_yaw']),
                            own['noise_seed'])
         self.ignored = 0
-        self.odom_pubs = [self.create_publisher(Odometry, robot_topic(i, ODOM), DRIVE_QOS)
+        qos = drive_qos(self.cfg)
+        self.odom_pubs = [self.create_publisher(Odometry, robot_topic(i, ODOM), qos)
                           for i in range(n)]
         for i in range(n):
             self.create_subscription(TwistStamped, robot_topic(i, CMD_VEL),
-                                     lambda m, i=i: self.on_command(i, m), DRIVE_QOS)
-        self.owns_time = own['publish_clock']
+                                     lambda m, i=i: self.on_command(i, m), qos)
+        self.answered = np.zeros(n, dtype=bool)      # lockstep: a command for this step
+        self.stalled_since = time.monotonic()
+        self.owns_time = own['publish_clock'] or self.cfg.lockstep
         if self.owns_time:
             self.clock_pub = self.create_publisher(ClockMsg, CLOCK, 10)
             self.sim_time = Time()
@@ -89,7 +80,9 @@ class WorldNode(Node):
         self.get_logger().info(
             f'{n} cars, {self.cfg.rate_hz:g} Hz'
             + (f", publishing /clock at {own['realtime_factor']:g}x real time"
-               if self.owns_time else '') + '; waiting for commands on /robot_<i>/cmd_vel')
+               if self.owns_time else '')
+            + (', in lockstep (a step once every car has its command)' if self.cfg.lockstep
+               else '') + '; waiting for commands on /robot_<i>/cmd_vel')
         self.publish_odometry(self.now())
 
     def _initial_poses(self, path):
@@ -111,10 +104,28 @@ class WorldNode(Node):
             self.get_logger().warn(f'command of robot {i} ignored: not finite or out of range '
                                    f'({self.ignored} ignored so far)', throttle_duration_sec=1.0)
             return
+        if self.cfg.lockstep:
+            if Time.from_msg(msg.header.stamp).nanoseconds != self.sim_time.nanoseconds \
+                    or self.answered[i]:
+                return                 # not this step's command (late, or a repeat)
+            self.answered[i] = True
         self.world.command(i, msg.twist.linear.x, msg.twist.angular.z)
 
     def step(self):
-        """Advance every car one period, then report: odometry, and /clock if owned."""
+        """
+        Advance every car one period, then report: odometry, and /clock if owned.
+
+        In lockstep only once every car has its command for this step; while it waits, the
+        step's odometry and clock go out again every RESEND s, for a node that starts late.
+        """
+        if self.cfg.lockstep and not self.answered.all():
+            if time.monotonic() - self.stalled_since > RESEND:
+                self.stalled_since = time.monotonic()
+                self.publish_odometry(self.sim_time)
+                self.clock_pub.publish(ClockMsg(clock=self.sim_time.to_msg()))
+            return
+        self.answered[:] = False
+        self.stalled_since = time.monotonic()
         self.world.step(self.cfg.period)
         if self.owns_time:
             self.sim_time = self.sim_time + Duration(nanoseconds=round(self.cfg.period * 1e9))
