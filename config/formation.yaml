@@ -29,6 +29,7 @@
     duration: 60.0            # s
     plant: internal           # agent: internal (its own bicycle) | external (odom in, cmd_vel out)
     lockstep: false           # external plant: deterministic steps with formation-world
+    odom_blend: 1.0           # external plant: share of each new odometry in the estimate
     odom_timeout: 0.5         # s, agent, external plant: silent odometry stops the robot
     peer_timeout: 10.0        # s, agent: a silent neighbour is kept as an obstacle this long
     debug_drop_fraction: 0.0  # agent, test harness: fraction of neighbour poses dropped

@@ -127,3 +127,20 @@ def test_lockstep_needs_the_external_plant():
     with pytest.raises(params.ConfigError, match="'lockstep' = 'yes' is invalid: allowed true "
                                                  'or false'):
         params.validate({'lockstep': 'yes', 'plant': 'external'})
+
+
+def test_blending_odometry_filters_its_noise_and_keeps_theta_continuous():
+    rng = np.random.default_rng(1)
+    truth = np.array([[1.0, 2.0, 3.1]])
+    q = np.array([[0.0, 0.0, -3.1, 0.2]])
+    first = twist.blend(q, truth, [1.0])
+    np.testing.assert_allclose(first, [[1.0, 2.0, -3.1 + (6.2 - 2 * np.pi)]])   # wrapped
+    est = np.column_stack([first, [0.2]])
+    raw, filtered = [], []
+    for _ in range(2000):
+        z = truth + rng.normal(0.0, 0.01, (1, 3))
+        est[:, :3] = twist.blend(est, z, [0.02])
+        raw.append(z[0, 0])
+        filtered.append(est[0, 0])
+    assert np.std(filtered[200:]) < 0.2 * np.std(raw[200:])     # sqrt(0.02 / 1.98) = 0.1
+    assert abs(np.mean(filtered[200:]) - 1.0) < 0.003

@@ -155,6 +155,9 @@ TABLE = (
     Param('lockstep', False, bool, 'external plant: the world steps only once every robot '
           "sent its command for the step, agents step on the world's odometry: a deterministic "
           'run (math S1.1)'),
+    Param('odom_blend', 1.0, float, 'agent, external plant: the share of each new odometry '
+          'in the pose estimate (1: odometry as it is; lower filters its noise, math S1.1)',
+          0.0, 1.0, True),
     Param('odom_timeout', 0.5, float, 'agent, external plant: odometry silent this long [s] '
           'stops the robot (zero velocity) until it returns', 0.0, 60.0, True),
     Param('peer_timeout', 10.0, float, 'agent: a neighbour silent this long [s] is forgotten; '

@@ -58,6 +58,16 @@ def creep(u, direction, parked):
     return np.column_stack([np.where(stuck, CREEP * direction, u[:, 0]), u[:, 1]])
 
 
+def blend(q, z, gain):
+    """
+    Return q's (x, y, theta) pulled towards the odometry ``z`` (N, 3) by ``gain`` (N,) (M1b).
+
+    q (N, >=3) the predicted state; theta stays continuous (the yaw error is wrapped).
+    """
+    error = np.column_stack([z[:, :2] - q[:, :2], np.angle(np.exp(1j * (z[:, 2] - q[:, 2])))])
+    return q[:, :3] + np.asarray(gain)[:, None] * error
+
+
 def yaw_from_quaternion(x, y, z, w):
     """Return the yaw (rotation about z, in (-pi, pi]) of a unit quaternion (x, y, z, w)."""
     return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))

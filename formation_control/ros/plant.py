@@ -102,6 +102,8 @@ class ExternalPlant:
         self.ever = np.zeros(k, dtype=bool)
         self.ignored = 0
         self.listeners = []        # f(), called after each odometry message (lockstep)
+        self.used = np.full(k, NEVER, dtype=np.int64)         # the odometry last blended in
+        self.last_sample, self.last_u = None, np.zeros((k, 2))
         qos = drive_qos(self.cfg)
         self.cmd_pubs = [a.create_publisher(TwistStamped, a.topic(CMD_VEL), qos) for a in agents]
         for row, agent in enumerate(agents):
@@ -149,13 +151,27 @@ class ExternalPlant:
             self._publish(row, 0.0, 0.0, stamp)
 
     def sample(self, now):
-        """Take each robot's newest odometry; a robot silent for odom_timeout is not current."""
+        """
+        Estimate each robot's state from its newest odometry (M1b).
+
+        The estimate moves with the last command since the last sample and is pulled towards
+        each new odometry by odom_blend (1: the odometry as it is; the first one is taken
+        whole). A robot silent for odom_timeout is not current.
+        """
         current = self.current(now)
+        if self.last_sample is not None and self.cfg.odom_blend < 1.0:
+            held = (now.nanoseconds - self.last_sample) * 1e-9
+            if held > 0.0:
+                # the steering is already the commanded one (command()): hold it
+                speed = np.where(self.was_current, self.last_u[:, 0], 0.0)
+                self.loop.advance(np.column_stack([speed, np.zeros_like(speed)]), held)
+        self.last_sample = now.nanoseconds
         q = self.loop.state
-        turn = np.angle(np.exp(1j * (self.odom[:, 2] - q[:, 2])))   # theta kept continuous
-        self.loop.state = np.where(current[:, None], np.column_stack(
-            [self.odom[:, :2], q[:, 2] + np.where(self.ever, turn, self.odom[:, 2] - q[:, 2]),
-             q[:, 3]]), q)
+        new = current & (self.heard_at != self.used)
+        self.used = np.where(new, self.heard_at, self.used)
+        gain = np.where(self.ever, self.cfg.odom_blend, 1.0)
+        self.loop.state = np.where(new[:, None], np.column_stack(
+            [twist.blend(q, self.odom, gain), q[:, 3]]), q)
         self.ever |= current
         self._log_changes(current)
         self.was_current = current
@@ -178,6 +194,7 @@ class ExternalPlant:
         """
         cfg, q = self.cfg, self.loop.state
         u = np.where(self.was_current[:, None], u, 0.0)
+        self.last_u = u
         phi = np.clip(q[:, 3] + u[:, 1] * cfg.period, -cfg.max_steering, cfg.max_steering)
         moving = np.abs(u[:, 0]) >= twist.STANDSTILL
         phi = np.where(moving, phi, q[:, 3])          # a twist cannot steer at standstill

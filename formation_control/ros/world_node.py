@@ -29,6 +29,7 @@ clock at rate_hz. With ``lockstep`` (a team parameter) it owns the time too, and
 when it holds every car's command stamped with the current step: agents on use_sim_time
 then make a deterministic run.
 """
+import json
 import time
 
 from geometry_msgs.msg import TwistStamped
@@ -151,9 +152,20 @@ class WorldNode(Node):
             msg.twist.twist.angular.z = float(speed[i, 1])
             pub.publish(msg)
 
+    def close(self):
+        """Log every car's true pose (x, y, theta wrapped), unaffected by odometry noise."""
+        poses = self.world.model.pose(self.world.state)
+        self.get_logger().info('final true poses: ' + json.dumps(
+            {str(i): [round(float(v), 6) for v in p] for i, p in enumerate(poses)}))
+
 
 def main(args=None):
-    run('formation-world', lambda: [WorldNode()], args)
+    nodes = []
+
+    def make():
+        nodes.append(WorldNode())
+        return nodes
+    run('formation-world', make, args, at_exit=lambda reason: nodes[0].close())
 
 
 if __name__ == '__main__':
