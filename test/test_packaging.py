@@ -280,5 +280,9 @@ def test_launch_file_with_an_external_plant_adds_the_world_and_sim_time(monkeypa
     assert nodes[1].kwargs['parameters'][2] == {'publish_clock': True, 'realtime_factor': 2.0}
     assert all(n.kwargs['parameters'][1]['use_sim_time'] is True for n in nodes)
     assert all(n.kwargs['parameters'][1]['plant'] == 'external' for n in nodes)
+    nodes, _ = launch_nodes(monkeypatch, num_robots='3', plant='external', lockstep='true')
+    assert all(n.kwargs['parameters'][1]['lockstep'] is True for n in nodes)
+    with pytest.raises(Exception, match='lockstep'):
+        launch_nodes(monkeypatch, num_robots='3', lockstep='true')     # needs plant:=external
     nodes, _ = launch_nodes(monkeypatch, num_robots='3', plant='external', supervisor='false')
     assert 'world' not in [n.kwargs['executable'] for n in nodes]     # it goes with the supervisor
