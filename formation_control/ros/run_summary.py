@@ -33,8 +33,15 @@ def verdict(summary):
     t_conv = 'none' if summary['t_conv'] is None else f"{summary['t_conv']:.2f} s"
     sep = summary['min_separation']
     sep = 'none' if sep is None else f'{sep:.3f} m'
+    events = summary.get('lost_events') or []
+    gaps = ''
+    if events:
+        lost = sorted({e[1] for e in events if e[2] == 'lost'})
+        back = sum(e[2] == 'back' for e in events)
+        gaps = (f" (during the run: robots {', '.join(map(str, lost))} went silent, "
+                f'{back} came back; lost_events in summary.json)')
     return (f"converged {summary['converged']}, t_conv {t_conv}, min separation {sep}, "
-            f"collisions {summary['collisions']}, lost {summary['lost_robots']}")
+            f"collisions {summary['collisions']}, lost {summary['lost_robots']}{gaps}")
 
 
 def _table(path):

@@ -1,0 +1,154 @@
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+A team over several hosts: network namespaces joined by a bridge, with partitions.
+
+Each host runs formation-launch for its part of the team (the supervisor alone, robots 0-3,
+robots 4-7), discovering the others over the bridge (ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET,
+UDPv4 only: shared memory would bypass the network). Nothing reaches beyond the test's own
+namespaces.
+"""
+import json
+import os
+import subprocess
+import time
+
+from formation_control.core import params
+from formation_control.sim import simulator
+import netns
+import pytest
+
+pytestmark = [pytest.mark.ros,
+              pytest.mark.skipif(bool(netns.available()), reason=netns.available() or 'ok')]
+
+HOSTS = {'sup': ['--supervisor-only'], 'a': ['--robots', '0:4', '--no-supervisor'],
+         'b': ['--robots', '4:8', '--no-supervisor']}
+
+
+@pytest.fixture
+def network(tmp_path):
+    prefix = f'fc{os.getpid() % 10000}'
+    with netns.Network(list(HOSTS), prefix) as net:
+        yield net
+    listed = subprocess.run(['ip', 'netns', 'list'], capture_output=True, text=True).stdout
+    assert prefix not in listed, 'a namespace was left behind'
+
+
+def host_env(ros_env):
+    return dict(ros_env, ROS_AUTOMATIC_DISCOVERY_RANGE='SUBNET',
+                FASTDDS_BUILTIN_TRANSPORTS='UDPv4')
+
+
+def start_team(net, env, tmp_path, duration):
+    procs = {}
+    for name, args in HOSTS.items():
+        extra = ['--duration', str(duration)] if name == 'sup' else []
+        procs[name] = net.start(name, ['formation-launch', *args, *extra, '--out',
+                                       str(tmp_path / name)], env, tmp_path / f'{name}.log')
+    return procs
+
+
+def status(tmp_path):
+    try:
+        return json.loads((tmp_path / 'sup' / 'status.json').read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def wait_for(predicate, timeout):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(0.05)
+    return None
+
+
+def finish(procs, tmp_path):
+    """Wait for the supervisor's launcher, stop the agents' launchers; return the summary."""
+    assert procs['sup'].wait(240) == 0, (tmp_path / 'sup.log').read_text()[-2000:]
+    for name in ('a', 'b'):
+        assert procs[name].poll() is None, f'the launcher of host {name} ended on its own'
+        procs[name].send_signal(2)
+        assert procs[name].wait(30) == 0, (tmp_path / f'{name}.log').read_text()[-2000:]
+    return json.loads((tmp_path / 'sup' / 'summary.json').read_text())
+
+
+def test_hosts_reach_only_each_other(network):
+    for name in HOSTS:
+        assert sorted(network.links(name)) == ['eth0', 'lo']
+        assert 'default' not in network.routes(name)
+    assert sorted(network.links('bridge')) == sorted(
+        ['lo', 'br0'] + [f'{network.prefix}b{k}' for k in range(len(HOSTS))])
+
+
+def test_the_paper_scenario_over_three_hosts(network, ros_env, tmp_path):
+    """Supervisor + 2 x 4 agents on three hosts: converges as on one host (within 20 %)."""
+    procs = start_team(network, host_env(ros_env), tmp_path, 40)
+    summary = finish(procs, tmp_path)
+    assert summary['converged'] and summary['collisions'] == 0
+    assert summary['lost_events'] == []
+    one_host = simulator.run(params.validate({'duration': 40.0}))['t_conv']
+    assert abs(summary['t_conv'] - one_host) <= 0.2 * one_host, (summary['t_conv'], one_host)
+    assert (tmp_path / 'sup' / 'bag' / 'metadata.yaml').exists()     # records complete
+
+
+def partition(network, tmp_path, host, at=5.0, seconds=5.0):
+    """Cut ``host``'s link at run time ``at`` for ``seconds``; return when the loss showed."""
+    assert wait_for(lambda: (status(tmp_path) or {}).get('t', 0) >= at
+                    and status(tmp_path)['started'], 90)
+    network.cut(host)
+    cut = time.monotonic()
+    shown = wait_for(lambda: (status(tmp_path) or {}).get('lost') and time.monotonic() - cut,
+                     seconds)
+    time.sleep(max(0.0, seconds - (time.monotonic() - cut)))
+    network.cut(host, up=True)
+    return shown
+
+
+def test_a_five_second_partition_of_an_agent_host(network, ros_env, tmp_path):
+    procs = start_team(network, host_env(ros_env), tmp_path, 90)
+    shown = partition(network, tmp_path, 'b')
+    assert shown is not None and shown < 1.6           # lost_after (1 s) + the 5 Hz watch
+    summary = finish(procs, tmp_path)
+    assert summary['converged'] and summary['collisions'] == 0
+    assert summary['lost_robots'] == []
+    events = summary['lost_events']
+    assert sorted({e[1] for e in events if e[2] == 'lost'}) == [4, 5, 6, 7]
+    assert sum(e[2] == 'back' for e in events) == 4
+    assert 'robots 4, 5, 6, 7 went silent, 4 came back' in (tmp_path / 'sup.log').read_text()
+
+
+def test_a_five_second_partition_of_the_supervisor_host(network, ros_env, tmp_path):
+    """The agents keep driving on their latched goals; the supervisor records the gap."""
+    procs = start_team(network, host_env(ros_env), tmp_path, 40)
+    partition(network, tmp_path, 'sup')
+    summary = finish(procs, tmp_path)
+    assert summary['converged'] and summary['collisions'] == 0
+    lost = sorted({e[1] for e in summary['lost_events'] if e[2] == 'lost'})
+    assert lost == list(range(8)) and summary['lost_robots'] == []
+
+
+def test_ten_percent_packet_loss_on_an_agent_host_link(network, ros_env, tmp_path):
+    """Lose 10 % of host b's packets (netem), if the kernel can; else skip, saying why."""
+    tried = subprocess.run(['ip', 'netns', 'exec', network.hosts['b'], 'tc', 'qdisc', 'add',
+                            'dev', 'eth0', 'root', 'netem', 'loss', '10%'],
+                           capture_output=True, text=True)
+    if tried.returncode != 0:
+        pytest.skip(f'the kernel has no netem qdisc ({tried.stderr.strip()}): packet loss '
+                    'is covered by the in-process loss harness (docs/reliability.md)')
+    summary = finish(start_team(network, host_env(ros_env), tmp_path, 60), tmp_path)
+    assert summary['converged'] and summary['collisions'] == 0
