@@ -147,9 +147,11 @@ def test_bad_neighbour_poses_are_ignored_counted_and_the_last_good_one_kept(ros_
     warnings = [line for line in out.splitlines() if 'ignored' in line]
     assert 1 <= len(warnings) <= 8, warnings          # at most about once a second for 6 s
     assert 'ignored so far' in warnings[-1]
-    # the last good view, (2.5, 0.4), is still an obstacle: the agent went round it
-    assert np.hypot(path[:, 0] - 2.5, path[:, 1] - 0.4).min() >= 0.1
-    assert np.abs(path[:, 1]).max() > 0.1
+    # the last good view, (2.5, 0.4), is kept, but a robot not heard for seconds may have
+    # driven anywhere within c times that (math S4.4): the agent stops short and waits
+    assert np.hypot(path[:, 0] - 2.5, path[:, 1] - 0.4).min() > 1.0
+    waiting = path[-50:]                   # the last second of poses: standing still
+    assert np.ptp(waiting, axis=0).max() < 1e-3, waiting
 
 
 def test_a_non_finite_goal_is_rejected_and_the_previous_goal_stays(ros_env, probe):

@@ -80,8 +80,8 @@ def test_a_stale_pose_widens_by_what_the_neighbour_can_have_driven():
     fresh = speed_bound(*args)
     nbrs.age[0, 0] = 0.1
     np.testing.assert_allclose(speed_bound(*args), fresh - cfg.gain_c * 0.1 / (2 * 0.15))
-    nbrs.age[0, 0] = 5.0               # silent far longer than H = 0.15 s: counted as H
-    np.testing.assert_allclose(speed_bound(*args), fresh - cfg.gain_c * 0.15 / (2 * 0.15))
+    nbrs.age[0, 0] = 0.5               # silent: it may be 1 m closer, on top of us
+    np.testing.assert_allclose(speed_bound(*args), 0.0)
 
 
 def test_a_late_tick_holds_the_input_for_h_then_stands_still():

@@ -21,7 +21,7 @@ e_ij the unit vector from j to i, beta_ij the angle between robot i's direction 
 and e_ij, a_ij the age of j's pose (0 when every robot is sampled at once).
 
     (M12)  w_ij = max(0, -cos(min(pi, beta_ij + c kappa H)))
-    (M13)  |V_i| <= min_j (s_ij - m - c min(a_ij, H))^+ / (2 H w_ij)  (none where w_ij = 0)
+    (M13)  |V_i| <= min_j (s_ij - m - c a_ij)^+ / (2 H w_ij)     (no bound where w_ij = 0)
 
 Only the speed is scaled (never its sign, never the steering), so the speed lemma (M9) still
 holds; a robot moving away from or alongside its neighbours is not slowed.
@@ -51,11 +51,10 @@ def speed_bound(q, v, nbrs, margin, horizon, turn, c):
     Return the bound (M13) on |V_i|, (N,); inf for a robot nothing bounds.
 
     ``margin`` m, ``horizon`` H [s], ``turn`` c kappa H, ``c`` the speed bound; ``nbrs.age``
-    the age of each sensed pose, counted up to H: a neighbour silent for longer is taken to
-    stand at its last pose (its input ran out, math S4.4).
+    the age of each sensed pose: a silent neighbour may be anywhere within c a_ij of it.
     """
     w, s = closing_rate(q, v, nbrs, turn)
-    gap = np.maximum(0.0, s - margin - c * np.minimum(nbrs.age, horizon))
+    gap = np.maximum(0.0, s - margin - c * nbrs.age)
     bound = np.divide(gap, 2.0 * horizon * w, out=np.full_like(w, np.inf), where=w > 0.0)
     return bound.min(axis=1, initial=np.inf)
 

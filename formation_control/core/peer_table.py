@@ -81,18 +81,21 @@ class PeerTable:
             self.put(j, pose, now_ns)
         return self.heard_at >= now_ns - self.timeout_ns
 
-    def neighbours(self, ids, own_xy, now_ns, radius):
+    def neighbours(self, ids, own_xy, now_ns, radius, reach=0.0):
         """
         Return what robots ``ids`` (K,) at ``own_xy`` (K, 2) sense.
 
-        Neighbours (K robots) of the others heard within ``radius``, each pose's age the time
-        since it was heard, and (K,) how many others each has heard at all.
+        Neighbours (K robots) of the others heard within ``radius`` (plus ``reach`` [m/s]
+        times the pose's age: a silent robot may have driven closer), each pose's age the
+        time since it was heard, and (K,) how many others each has heard at all.
         """
         ids = np.asarray(ids)
         heard = self.heard(now_ns)
         cand = np.flatnonzero(heard)
         gap = self.poses[cand, :2] - np.asarray(own_xy, dtype=float)[:, None, :]
-        near = (np.hypot(gap[..., 0], gap[..., 1]) <= radius) & (cand != ids[:, None])
+        ages = np.maximum(0, now_ns - self.heard_at[cand]) * 1e-9
+        near = (np.hypot(gap[..., 0], gap[..., 1]) <= radius + reach * ages) & \
+            (cand != ids[:, None])
         i, c = np.nonzero(near)
         j = cand[c]
         d = self.goals[ids[i], :2] - self.goals[j, :2]       # s_f (math S2), inf if unknown

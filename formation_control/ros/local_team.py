@@ -220,8 +220,10 @@ class LocalTeam:
                 agent.publish_pose(pose)
                 self.table.put(rid, pose, now_ns)
         t = 0.0 if self.t0 is None else (now - self.t0).nanoseconds * 1e-9
+        # with the safety filter, a silent robot counts wherever it may have driven (S4.4)
+        reach = self.cfg.gain_c if self.cfg.safety_on else 0.0
         nbrs, heard = self.table.neighbours(self.ids, poses[:, :2], now_ns,
-                                            self.cfg.sensing_radius)
+                                            self.cfg.sensing_radius, reach)
         if self.replan_due:
             self.loop.set_known_goals(self.table.known_goals())
             self._log_plans()
