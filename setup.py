@@ -48,6 +48,7 @@ setup(
         (f'share/{PACKAGE}', ['package.xml']),
         (f'share/{PACKAGE}/launch', glob('launch/*.launch.py')),
         (f'share/{PACKAGE}/config', glob('config/*.yaml') + glob('config/*.xml')),
+        (f'share/{PACKAGE}/config/maps', glob('config/maps/*')),
     ],
     install_requires=['setuptools', 'numpy', 'scipy', 'matplotlib', 'pyyaml', 'rosbags'],
     extras_require={

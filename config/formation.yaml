@@ -31,6 +31,7 @@
     lockstep: false           # external plant: deterministic steps with formation-world
     odom_blend: 1.0           # external plant: share of each new odometry in the estimate
     odom_timeout: 0.5         # s, agent, external plant: silent odometry stops the robot
+    map: ''                   # nav2 map YAML of static obstacles (e.g. config/maps/pillars.yaml)
     peer_timeout: 10.0        # s, agent: a silent neighbour is kept as an obstacle this long
     debug_drop_fraction: 0.0  # agent, test harness: fraction of neighbour poses dropped
     debug_delay: 0.0          # s, agent, test harness: delay added to neighbour poses

@@ -102,3 +102,16 @@ def test_a_map_without_obstacles():
     m = OccupancyMap(np.zeros((5, 5), dtype=bool), RES)
     assert np.isinf(m.clearance(np.zeros((2, 2)))).all()
     assert (m.gradient(np.zeros((2, 2))) == 0.0).all()
+
+
+def test_the_shipped_pillars_map():
+    m = OccupancyMap.load('config/maps/pillars.yaml')
+    centres = 5 * np.array([[np.cos(np.radians(a)), np.sin(np.radians(a))]
+                            for a in (45, 135, 225, 315)])
+    assert (m.clearance(centres) == 0.0).all()
+    beside = centres * (1 + 0.8 / 5)                          # 0.8 m out: 0.3 m from the edge
+    np.testing.assert_allclose(m.clearance(beside), 0.3, atol=RES)
+    route = np.column_stack([np.zeros(201), np.linspace(0.0, 10.0, 201)])   # robot 0's
+    blocked = route[m.clearance(route) == 0.0]
+    assert len(blocked) and np.abs(blocked[:, 1] - 6.0).max() <= 0.15
+    assert m.clearance(np.array([[0.0, 0.0]]))[0] > 4.0        # the start disc is clear

@@ -125,3 +125,21 @@ def test_auto_is_on_for_the_pose_law_only():
     assert params.validate({'controller': 'paper', 'safety_filter': 'on'}).safety_on
     assert params.validate({'rate_hz': 1.0, 'safety_filter': 'off'}).period == 1.0
     assert params.validate({'rate_hz': 3.1915}).safety_on     # the smallest rate named above
+
+
+def test_a_car_driving_into_a_wall_at_5_hz_stops_a_margin_short(tmp_path):
+    from formation_control.core.occupancy_map import OccupancyMap
+    wall = np.zeros((40, 80), dtype=bool)
+    wall[:, 60:] = True                                # x >= 3.0 m is wall (5 cm cells)
+    obstacles = OccupancyMap(wall, 0.05)
+    cfg = params.validate({'num_robots': 2, 'rate_hz': 5.0})
+    loop = ControlLoop(cfg, [[0.5, 1.0, 0.0], [0.5, 0.3, np.pi]], obstacles=obstacles)
+    closest = np.inf
+    for _ in range(40):
+        u = np.array([[2.0, 0.0], [-2.0, 0.0]])        # both drive at x = 3 m, full speed
+        u = loop.safety(loop.state, u, Neighbours.empty(2))
+        loop.advance(u)
+        closest = min(closest, obstacles.clearance(loop.poses[:, :2]).min())
+    assert loop.safety.cuts > 0
+    assert closest >= cfg.safety_margin
+    assert loop.poses[:, 0].max() > 3.0 - 0.5          # it got close, then stopped

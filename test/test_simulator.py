@@ -20,7 +20,7 @@ import subprocess
 
 from formation_control.core import params
 from formation_control.core.metrics import Metrics
-from formation_control.sim import simulator
+from formation_control.sim import cli, simulator
 from formation_control.sim.recording import read_trajectory
 import numpy as np
 import pytest
@@ -164,3 +164,14 @@ def test_initial_poses_respect_disc_and_separation():
     assert np.all((p[:, 2] > -np.pi) & (p[:, 2] <= np.pi))
     with pytest.raises(params.ConfigError, match='init_radius'):
         initial_poses(100, 0.1, 0.2, 0)
+
+
+def test_a_map_run_keeps_the_margin_from_the_obstacles_and_reports_it(tmp_path):
+    code = cli.main(['--map', 'config/maps/pillars.yaml', '--duration', '20', '--out',
+                     str(tmp_path), '--no-figures'])
+    assert code == 0
+    summary = json.loads((tmp_path / 'summary.json').read_text())
+    assert summary['map'] == 'config/maps/pillars.yaml' and summary['safety_cuts'] > 0
+    assert summary['min_obstacle_clearance'] >= params.validate({}).safety_margin
+    assert cli.main(['--map', str(tmp_path / 'none.yaml'), '--out', str(tmp_path / 'x')]) == 2
+    assert not (tmp_path / 'x').exists()                      # refused before writing

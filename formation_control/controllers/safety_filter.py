@@ -24,7 +24,11 @@ and e_ij, a_ij the age of j's pose (0 when every robot is sampled at once).
     (M13)  |V_i| <= min_j (s_ij - m - c a_ij)^+ / (2 H w_ij)     (no bound where w_ij = 0)
 
 Only the speed is scaled (never its sign, never the steering), so the speed lemma (M9) still
-holds; a robot moving away from or alongside its neighbours is not slowed.
+holds; a robot moving away from or alongside its neighbours is not slowed. Static obstacles
+(a map) do not move, and the distance to them is 1-Lipschitz: with d_i robot i's clearance
+and r the map's resolution (the clearance's error),
+
+    (M14)  |V_i| <= (d_i - m - r)^+ / H
 """
 import numpy as np
 
@@ -60,10 +64,11 @@ def speed_bound(q, v, nbrs, margin, horizon, turn, c):
 
 
 class SafetyFilter:
-    """(M13) with a configuration's m, H and c; ``cuts`` counts the speeds it cut."""
+    """(M13) and (M14) with a configuration's m, H, c and map; ``cuts`` counts speeds cut."""
 
-    def __init__(self, cfg):
+    def __init__(self, cfg, obstacles=None):
         self.margin, self.horizon, self.c = cfg.safety_margin, cfg.hold_horizon, cfg.gain_c
+        self.obstacles = obstacles          # an OccupancyMap, or None
         self.turn = cfg.gain_c * np.tan(cfg.max_steering) / cfg.wheelbase * self.horizon
         self.cuts = 0
 
@@ -71,6 +76,9 @@ class SafetyFilter:
         """Return ``u`` (N, 2) with each |V| cut to its bound (M13); omega is kept."""
         v = u[:, 0]
         bound = speed_bound(q, v, nbrs, self.margin, self.horizon, self.turn, self.c)
+        if self.obstacles is not None:
+            room = self.obstacles.clearance(q[:, :2]) - self.margin - self.obstacles.resolution
+            bound = np.minimum(bound, np.maximum(room, 0.0) / self.horizon)     # (M14)
         cut = np.abs(v) > bound
         if not np.any(cut):
             return u

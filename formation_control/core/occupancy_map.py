@@ -108,6 +108,12 @@ class OccupancyMap:
         occ, free_cells = occupancy(grey, bool(data['negate']), occupied, free)
         return cls(occ | ~free_cells, resolution, origin)
 
+    def extent(self):
+        """Return (left, right, bottom, top) [m] of the map, as matplotlib's imshow takes it."""
+        rows, cols = self.obstacle.shape
+        x0, y0 = self.origin
+        return x0, x0 + cols * self.resolution, y0, y0 + rows * self.resolution
+
     def _cell(self, xy):
         """Return continuous grid coordinates (N, 2) of points: cell centres at integers."""
         return (np.asarray(xy, dtype=float) - self.origin) / self.resolution - 0.5

@@ -160,6 +160,8 @@ TABLE = (
           0.0, 1.0, True),
     Param('odom_timeout', 0.5, float, 'agent, external plant: odometry silent this long [s] '
           'stops the robot (zero velocity) until it returns', 0.0, 60.0, True),
+    Param('map', '', str, 'nav2 map YAML of static obstacles (config/maps/); empty: none. '
+          'The safety filter keeps every robot safety_margin from them (math S4.4)'),
     Param('peer_timeout', 10.0, float, 'agent: a neighbour silent this long [s] is forgotten; '
           'until then its last pose is kept as an obstacle', 0.0, 3600.0, True),
     Param('debug_drop_fraction', 0.0, float,

@@ -23,6 +23,7 @@ import numpy as np
 from . import simulator
 from ..command_line import OneLineParser
 from ..core import formations, params, scenario
+from ..core.occupancy_map import OccupancyMap
 
 SUMMARY_COLUMNS = ('seed', 'converged', 't_conv', 'min_separation', 'collisions',
                    'max_position_error', 'max_heading_error_deg', 'max_abs_v', 'max_abs_omega',
@@ -45,6 +46,8 @@ def parser():
     p.add_argument('--init-radius', type=float, help='initial disc radius [m]')
     p.add_argument('--safety-filter', choices=params.SAFETY_FILTER,
                    help='sample-time safety filter (default auto: on for the pose law)')
+    p.add_argument('--map', help='nav2 map YAML of static obstacles (e.g. config/maps/'
+                                 'pillars.yaml)')
     p.add_argument('--config', help='YAML parameter file (flat or /**: ros__parameters:)')
     p.add_argument('--out', default='sim_out', help='output folder (default sim_out)')
     p.add_argument('--jobs', type=int, default=1, help='parallel processes for a batch')
@@ -54,7 +57,7 @@ def parser():
 
 def overrides(args):
     names = ('controller', 'model', 'chain_states', 'num_robots', 'seed', 'duration', 'rate_hz',
-             'formation', 'formation_radius', 'init_radius', 'safety_filter')
+             'formation', 'formation_radius', 'init_radius', 'safety_filter', 'map')
     return {n: getattr(args, n) for n in names if getattr(args, n) is not None}
 
 
@@ -104,6 +107,8 @@ def main(argv=None):
         seeds = params.parse_range('--seeds', args.seeds) if args.seeds else None
         formations.make(cfg)           # an unreachable formation or start: refused here
         scenario.from_config(cfg)
+        if cfg.map:
+            OccupancyMap.load(cfg.map)     # a bad map: refused before anything is written
         os.makedirs(args.out, exist_ok=True)
         if seeds is None:
             rows = [simulator.run(cfg, args.out, progress=True, plots=not args.no_figures)]

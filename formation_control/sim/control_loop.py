@@ -29,14 +29,18 @@ from ..core.metrics import goal_errors, within_tolerance
 
 
 class ControlLoop:
-    """N robots (those of one agent process, or all in the simulator) under one law."""
+    """
+    N robots (those of one agent process, or all in the simulator) under one law.
 
-    def __init__(self, cfg, initial_poses, goals=None, ids=None):
+    ``obstacles``: an OccupancyMap the safety filter keeps the robots clear of, or None.
+    """
+
+    def __init__(self, cfg, initial_poses, goals=None, ids=None, obstacles=None):
         self.cfg = cfg
         self.model = models.make(cfg)
         self.state = self.model.initial(initial_poses)
         self.law = controllers.make(cfg, len(self.state), ids)
-        self.safety = SafetyFilter(cfg) if cfg.safety_on else None
+        self.safety = SafetyFilter(cfg, obstacles) if cfg.safety_on else None
         # an external car steers only while it moves (math S1.1): it creeps the way it drove
         self.direction = np.ones(len(self.state)) if cfg.plant == 'external' else None
         self.goals = None

@@ -24,9 +24,12 @@ from ..core.metrics import COLLISION_DISTANCE, nearest_distances  # noqa: E402
 PAIRWISE_LIMIT = 16  # above this, Fig. 3 shows each robot's nearest-neighbour distance
 
 
-def trajectories(ax, poses, goals):
-    """Fig. 2: paths from the start (o) to the goal poses (arrows)."""
+def trajectories(ax, poses, goals, obstacles=None):
+    """Fig. 2: paths from the start (o) to the goal poses (arrows), over the map's obstacles."""
     n = poses.shape[1]
+    if obstacles is not None:
+        ax.imshow(obstacles.obstacle, cmap='Greys', vmin=0, vmax=1.5, extent=obstacles.extent(),
+                  interpolation='nearest', zorder=0)
     colours = plt.cm.viridis(np.linspace(0, 1, n))
     for i in range(n):
         ax.plot(poses[:, i, 0], poses[:, i, 1], color=colours[i], lw=1)
@@ -67,10 +70,13 @@ def goal_distance(ax, t, poses, goals):
     ax.set_title('Distances to the goals (Fig. 4)')
 
 
-def write_all(out_dir, t, poses, goals, title=''):
+def write_all(out_dir, t, poses, goals, title='', obstacles=None):
     """fig2_trajectories.png, fig3_inter_robot_distances.png, fig4_goal_distances.png."""
     paths = []
-    for name, draw in (('fig2_trajectories.png', lambda ax: trajectories(ax, poses, goals)),
+
+    def fig2(ax):
+        trajectories(ax, poses, goals, obstacles)
+    for name, draw in (('fig2_trajectories.png', fig2),
                        ('fig3_inter_robot_distances.png', lambda ax: inter_robot(ax, t, poses)),
                        ('fig4_goal_distances.png', lambda ax: goal_distance(ax, t, poses, goals))):
         fig, ax = plt.subplots(figsize=(6.4, 5.2), dpi=110)

@@ -18,10 +18,13 @@ import os
 import sys
 import time
 
+import numpy as np
+
 from .recording import History, TrajectoryWriter
 from ..core import formations, scenario
 from ..core.metrics import Metrics, within_tolerance
 from ..core.neighbours import sense
+from ..core.occupancy_map import OccupancyMap
 from ..sim.control_loop import ControlLoop
 
 
@@ -31,9 +34,12 @@ class Simulation:
     def __init__(self, cfg):
         self.cfg = cfg
         self.goals = formations.make(cfg)
-        self.loop = ControlLoop(cfg, scenario.from_config(cfg), self.goals)
+        self.obstacles = OccupancyMap.load(cfg.map) if cfg.map else None
+        self.loop = ControlLoop(cfg, scenario.from_config(cfg), self.goals,
+                                obstacles=self.obstacles)
         self.steps = round(cfg.duration * cfg.rate_hz)
         self.metrics = Metrics(self.goals)
+        self.min_clearance = np.inf           # to the map's obstacles, over the run
 
     def step(self, k):
         """Sample k: sense, compute the input, record, then hold it one period."""
@@ -42,6 +48,9 @@ class Simulation:
         u = loop.control(t, sense(poses, self.cfg.sensing_radius, self.goals))
         phi = loop.steering
         self.metrics.update(t, poses, phi, u)
+        if self.obstacles is not None:
+            self.min_clearance = min(self.min_clearance,
+                                     float(self.obstacles.clearance(poses[:, :2]).min()))
         loop.advance(u)
         return t, poses, phi, u
 
@@ -51,6 +60,9 @@ class Simulation:
                 'seed': cfg.seed, 'num_robots': cfg.num_robots, 'duration': cfg.duration,
                 'rate_hz': cfg.rate_hz, 'nonfinite_inputs': self.loop.nonfinite_count,
                 'safety_filter': cfg.safety_on, 'safety_cuts': self.loop.safety_cuts,
+                'map': cfg.map or None,
+                'min_obstacle_clearance': (None if self.obstacles is None
+                                           else self.min_clearance),
                 **self.loop.law.stats()}
 
 
@@ -81,7 +93,8 @@ def run(cfg, out_dir=None, progress=False, plots=True):
             from . import figures  # matplotlib: imported only where figures are drawn
             t, poses = history.arrays()
             figures.write_all(out_dir, t, poses, sim.goals,
-                              f'{cfg.controller}, N = {cfg.num_robots}, seed {cfg.seed}')
+                              f'{cfg.controller}, N = {cfg.num_robots}, seed {cfg.seed}',
+                              sim.obstacles)
     return summary
 
 
