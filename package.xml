@@ -22,6 +22,7 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-pil</exec_depend>
   <!-- the bag recorder; a pip key: rosdep/formation_control.yaml -->
   <exec_depend>python3-rosbags-pip</exec_depend>
 

@@ -50,7 +50,8 @@ setup(
         (f'share/{PACKAGE}/config', glob('config/*.yaml') + glob('config/*.xml')),
         (f'share/{PACKAGE}/config/maps', glob('config/maps/*')),
     ],
-    install_requires=['setuptools', 'numpy', 'scipy', 'matplotlib', 'pyyaml', 'rosbags'],
+    install_requires=['setuptools', 'numpy', 'scipy', 'matplotlib', 'pillow', 'pyyaml',
+                      'rosbags'],
     extras_require={
         # ROS 2 Jazzy from PyPI wheels, where there is no system ROS (a colcon workspace has it)
         'ros': ['ros-jazzy-rclpy[fastrtps]', 'ros-jazzy-geometry-msgs', 'ros-jazzy-std-msgs',
