@@ -102,7 +102,8 @@ class ExternalPlant:
         self.ever = np.zeros(k, dtype=bool)
         self.ignored = 0
         self.listeners = []        # f(), called after each odometry message (lockstep)
-        self.used = np.full(k, NEVER, dtype=np.int64)         # the odometry last blended in
+        self.received = np.zeros(k, dtype=np.int64)           # odometry messages so far
+        self.used = np.zeros(k, dtype=np.int64)               # ... of them blended in
         self.last_sample, self.last_u = None, np.zeros((k, 2))
         qos = drive_qos(self.cfg)
         self.cmd_pubs = [a.create_publisher(TwistStamped, a.topic(CMD_VEL), qos) for a in agents]
@@ -125,6 +126,7 @@ class ExternalPlant:
         self.odom[row] = pose
         self.heard_at[row] = Time.from_msg(msg.header.stamp).nanoseconds
         self.heard_wall[row] = time.monotonic()
+        self.received[row] += 1
         for listener in self.listeners:
             listener()
 
@@ -167,8 +169,8 @@ class ExternalPlant:
                 self.loop.advance(np.column_stack([speed, np.zeros_like(speed)]), held)
         self.last_sample = now.nanoseconds
         q = self.loop.state
-        new = current & (self.heard_at != self.used)
-        self.used = np.where(new, self.heard_at, self.used)
+        new = current & (self.received != self.used)
+        self.used = np.where(new, self.received, self.used)
         gain = np.where(self.ever, self.cfg.odom_blend, 1.0)
         self.loop.state = np.where(new[:, None], np.column_stack(
             [twist.blend(q, self.odom, gain), q[:, 3]]), q)
