@@ -215,11 +215,16 @@ def wait_status(folder, predicate, timeout):
     return None
 
 
-def agent_pid(domain, robot_id):
+def pid_of(domain, arg):
+    """Return the pid of the process in ``domain`` with ``arg`` among its arguments."""
     for pid, (argv, _) in processes_in_domain(domain).items():
-        if f'robot_id:={robot_id}' in argv:
+        if arg in argv:
             return pid
     return None
+
+
+def agent_pid(domain, robot_id):
+    return pid_of(domain, f'robot_id:={robot_id}')
 
 
 def test_a_killed_agent_is_reported_lost_and_the_launcher_fails(tmp_path, ros_env):
@@ -385,9 +390,7 @@ def test_a_killed_world_stops_the_agents_and_fails_the_launcher(tmp_path, ros_en
     try:
         assert wait_status(out, lambda s: s['started'] and s['t'] > 2.0, 60)
         domain = ros_env['ROS_DOMAIN_ID']
-        (world,) = [pid for pid, (argv, _) in processes_in_domain(domain).items()
-                    if 'formation_control.ros.world_node' in argv]
-        os.kill(world, signal.SIGKILL)
+        os.kill(pid_of(domain, 'formation_control.ros.world_node'), signal.SIGKILL)
         text, _ = proc.communicate(timeout=90)
     finally:
         if proc.poll() is None:

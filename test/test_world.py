@@ -55,16 +55,14 @@ def drive_both(cfg, steps):
         u = internal.control(t, sense(internal.poses, cfg.sensing_radius, internal.goals))
         internal.advance(u)
         u = external.control(t, sense(external.poses, cfg.sensing_radius, external.goals))
-        phi_end = np.clip(external.steering + u[:, 1] * cfg.period, -cfg.max_steering,
-                          cfg.max_steering)
-        for i, (v, w_z) in enumerate(zip(u[:, 0], twist.yaw_rate(u[:, 0], phi_end, 1.0))):
-            world.command(i, v, w_z)
+        w_z, phi = twist.command(u, external.steering, cfg.period, cfg.wheelbase,
+                                 cfg.max_steering)
+        for i, (v, w) in enumerate(zip(u[:, 0], w_z)):
+            world.command(i, v, w)
         world.step(cfg.period)
-        moving = np.abs(u[:, 0]) >= twist.STANDSTILL
         pose, _ = world.odometry()
         external.state = np.column_stack([pose[:, :2], external.state[:, 2] + np.angle(
-            np.exp(1j * (pose[:, 2] - external.state[:, 2]))),
-            np.where(moving, phi_end, external.steering)])
+            np.exp(1j * (pose[:, 2] - external.state[:, 2]))), phi])
     return internal, external, world
 
 

@@ -34,6 +34,18 @@ def yaw_rate(v, phi, wheelbase):
     return np.asarray(v) * np.tan(phi) / wheelbase
 
 
+def command(u, phi, period, wheelbase, phi_max):
+    """
+    Return the yaw rates w_z (N,) that send inputs ``u`` (N, 2), and the steering they leave.
+
+    The steering is the one reached by the end of the ``period``, phi + omega T within
+    +-``phi_max`` (M1a); at standstill (|V| < STANDSTILL) a twist cannot steer: phi stays.
+    """
+    moving = np.abs(u[:, 0]) >= STANDSTILL
+    phi_next = np.where(moving, np.clip(phi + u[:, 1] * period, -phi_max, phi_max), phi)
+    return yaw_rate(u[:, 0], phi_next, wheelbase), phi_next
+
+
 def steering(v, w_z, wheelbase, phi_held, standstill):
     """
     Return the steering angle a twist (v, w_z) asks for (M1a).

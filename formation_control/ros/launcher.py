@@ -320,6 +320,7 @@ def main(argv=None):
         check_discovery(cfg.num_robots, args.agents_per_process, args.shm)
         external = cfg.plant == 'external'
         world = world_parameters(args, cfg) if external else {}
+        with_world = external and not args.no_supervisor     # the world goes with it
     except params.ConfigError as exc:
         print(f'formation-launch: error: {exc}', file=sys.stderr)
         return 2
@@ -339,9 +340,9 @@ def main(argv=None):
         agents = sum(map(len, units.values()))
         print(f'formation-launch: {agents} of {cfg.num_robots} agents in {len(units)} '
               f"processes{'' if args.no_supervisor else ' + supervisor'}"
-              f"{' + world' if external and not args.no_supervisor else ''}, ROS_DOMAIN_ID="
+              f"{' + world' if with_world else ''}, ROS_DOMAIN_ID="
               f"{env['ROS_DOMAIN_ID']}, {transport}, records in {folder}", flush=True)
-        if external and not args.no_supervisor:
+        if with_world:
             team.start('world', world_command(params_file, world))
         if not args.no_supervisor:
             team.start('supervisor', supervisor_command(params_file, folder))

@@ -139,6 +139,10 @@ class LocalTeam:
         self.yields = np.zeros(len(agents))
         self.was_nonfinite = np.zeros(len(agents), dtype=bool)
         self.last_step = NEVER
+        self.others = np.ones(self.cfg.num_robots, dtype=bool)   # the robots of other processes
+        self.others[self.ids] = False
+        # with the safety filter, a silent robot counts wherever it may have driven (S4.4)
+        self.reach = self.cfg.gain_c if self.cfg.safety_on else 0.0
         if self.cfg.lockstep:
             self.plant.listeners.append(self.step_if_complete)
         else:
@@ -192,9 +196,7 @@ class LocalTeam:
         stamp = self.plant.heard_at[0]
         if stamp <= self.last_step or np.any(self.plant.heard_at != stamp):
             return
-        others = np.ones(self.cfg.num_robots, dtype=bool)
-        others[self.ids] = False
-        if np.any(self.table.heard_at[others] != stamp):
+        if np.any(self.table.heard_at[self.others] != stamp):
             return
         if np.any(np.isnan(self.table.goals[:, 0])):
             return
@@ -223,10 +225,8 @@ class LocalTeam:
                 agent.publish_pose(pose)
                 self.table.put(rid, pose, now_ns)
         t = 0.0 if self.t0 is None else (now - self.t0).nanoseconds * 1e-9
-        # with the safety filter, a silent robot counts wherever it may have driven (S4.4)
-        reach = self.cfg.gain_c if self.cfg.safety_on else 0.0
         nbrs, heard = self.table.neighbours(self.ids, poses[:, :2], now_ns,
-                                            self.cfg.sensing_radius, reach)
+                                            self.cfg.sensing_radius, self.reach)
         if self.replan_due:
             self.loop.set_known_goals(self.table.known_goals())
             self._log_plans()

@@ -30,7 +30,6 @@ import time
 from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
 import numpy as np
-
 from rclpy.clock import Clock, ClockType
 from rclpy.time import Time
 
@@ -197,11 +196,7 @@ class ExternalPlant:
         cfg, q = self.cfg, self.loop.state
         u = np.where(self.was_current[:, None], u, 0.0)
         self.last_u = u
-        phi = np.clip(q[:, 3] + u[:, 1] * cfg.period, -cfg.max_steering, cfg.max_steering)
-        moving = np.abs(u[:, 0]) >= twist.STANDSTILL
-        phi = np.where(moving, phi, q[:, 3])          # a twist cannot steer at standstill
-        q[:, 3] = phi
-        w_z = twist.yaw_rate(u[:, 0], phi, cfg.wheelbase)
+        w_z, q[:, 3] = twist.command(u, q[:, 3], cfg.period, cfg.wheelbase, cfg.max_steering)
         stamp = (self.node.get_clock().now() if now is None else now).to_msg()
         for row, (v, w) in enumerate(zip(u[:, 0], w_z)):
             self._publish(row, v, w, stamp)
