@@ -142,3 +142,13 @@ def test_blending_odometry_filters_its_noise_and_keeps_theta_continuous():
         filtered.append(est[0, 0])
     assert np.std(filtered[200:]) < 0.2 * np.std(raw[200:])     # sqrt(0.02 / 1.98) = 0.1
     assert abs(np.mean(filtered[200:]) - 1.0) < 0.003
+
+
+def test_a_command_steers_to_the_end_of_the_period_and_not_at_standstill():
+    u = np.array([[1.0, 2.0], [1.0, -2.0], [0.0, 2.0], [-0.5, 1.0]])
+    phi = np.array([0.1, -0.5, 0.2, 0.0])
+    w_z, phi_next = twist.command(u, phi, 0.02, 1.0, 0.55)
+    np.testing.assert_allclose(phi_next, [0.14, -0.54, 0.2, 0.02])     # the third: at rest
+    np.testing.assert_allclose(w_z, u[:, 0] * np.tan(phi_next))
+    _, clipped = twist.command(np.array([[1.0, 2.0]]), np.array([0.54]), 0.02, 1.0, 0.55)
+    assert clipped[0] == 0.55
