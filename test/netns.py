@@ -70,9 +70,18 @@ class Network:
         ip('link', 'set', bridge_end, 'master', 'br0', ns=self.bridge)
         ip('link', 'set', bridge_end, 'up', ns=self.bridge)
         ip('link', 'set', 'lo', 'up', ns=ns)
-        ip('addr', 'add', f'{SUBNET}.{k + 1}/24', 'dev', 'eth0', ns=ns)
+        ip('addr', 'add', f'{SUBNET}.{k + 1}/24', 'dev', 'eth0', ns=ns)     # = address()
         ip('link', 'set', 'eth0', 'up', ns=ns)
         ip('route', 'add', '224.0.0.0/4', 'dev', 'eth0', ns=ns)
+
+    def address(self, name):
+        """Return host ``name``'s IPv4 address."""
+        return f'{SUBNET}.{list(self.hosts).index(name) + 1}'
+
+    def without_multicast(self):
+        """Delete every host's multicast route: discovery must then go by unicast."""
+        for ns in self.hosts.values():
+            ip('route', 'del', '224.0.0.0/4', 'dev', 'eth0', ns=ns)
 
     def links(self, name):
         """Return the interface names of host ``name`` (or 'bridge')."""

@@ -46,17 +46,28 @@ def network(tmp_path):
     assert prefix not in listed, 'a namespace was left behind'
 
 
-def host_env(ros_env):
-    return dict(ros_env, ROS_AUTOMATIC_DISCOVERY_RANGE='SUBNET',
-                FASTDDS_BUILTIN_TRANSPORTS='UDPv4')
+def subnet_env(ros_env):
+    """Return each host's environment for discovery by multicast over the subnet."""
+    env = dict(ros_env, ROS_AUTOMATIC_DISCOVERY_RANGE='SUBNET',
+               FASTDDS_BUILTIN_TRANSPORTS='UDPv4')
+    return {name: env for name in HOSTS}
 
 
-def start_team(net, env, tmp_path, duration):
+def static_peers_env(ros_env, net):
+    """Return each host's environment for unicast discovery of the others (ROS_STATIC_PEERS)."""
+    return {name: dict(ros_env, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+                       FASTDDS_BUILTIN_TRANSPORTS='UDPv4',
+                       ROS_STATIC_PEERS=';'.join(net.address(h) for h in HOSTS if h != name))
+            for name in HOSTS}
+
+
+def start_team(net, envs, tmp_path, duration):
     procs = {}
     for name, args in HOSTS.items():
         extra = ['--duration', str(duration)] if name == 'sup' else []
         procs[name] = net.start(name, ['formation-launch', *args, *extra, '--out',
-                                       str(tmp_path / name)], env, tmp_path / f'{name}.log')
+                                       str(tmp_path / name)], envs[name],
+                                tmp_path / f'{name}.log')
     return procs
 
 
@@ -88,6 +99,9 @@ def finish(procs, tmp_path):
 
 
 def test_hosts_reach_only_each_other(network):
+    in_the_machine = subprocess.run(['ip', '-o', 'link', 'show'], capture_output=True,
+                                    text=True, check=True).stdout
+    assert network.prefix not in in_the_machine     # no veth of the test's in the real world
     for name in HOSTS:
         assert sorted(network.links(name)) == ['eth0', 'lo']
         assert 'default' not in network.routes(name)
@@ -95,9 +109,15 @@ def test_hosts_reach_only_each_other(network):
         ['lo', 'br0'] + [f'{network.prefix}b{k}' for k in range(len(HOSTS))])
 
 
-def test_the_paper_scenario_over_three_hosts(network, ros_env, tmp_path):
+@pytest.mark.parametrize('discovery', ['subnet', 'static peers'])
+def test_the_paper_scenario_over_three_hosts(network, ros_env, tmp_path, discovery):
     """Supervisor + 2 x 4 agents on three hosts: converges as on one host (within 20 %)."""
-    procs = start_team(network, host_env(ros_env), tmp_path, 40)
+    if discovery == 'static peers':
+        network.without_multicast()
+        envs = static_peers_env(ros_env, network)
+    else:
+        envs = subnet_env(ros_env)
+    procs = start_team(network, envs, tmp_path, 40)
     summary = finish(procs, tmp_path)
     assert summary['converged'] and summary['collisions'] == 0
     assert summary['lost_events'] == []
@@ -120,9 +140,9 @@ def partition(network, tmp_path, host, at=5.0, seconds=5.0):
 
 
 def test_a_five_second_partition_of_an_agent_host(network, ros_env, tmp_path):
-    procs = start_team(network, host_env(ros_env), tmp_path, 90)
+    procs = start_team(network, subnet_env(ros_env), tmp_path, 90)
     shown = partition(network, tmp_path, 'b')
-    assert shown is not None and shown < 1.6           # lost_after (1 s) + the 5 Hz watch
+    assert shown is not None and shown < 1.0      # lost_after (0.5 s) + its watch period (0.1 s)
     summary = finish(procs, tmp_path)
     assert summary['converged'] and summary['collisions'] == 0
     assert summary['lost_robots'] == []
@@ -134,7 +154,7 @@ def test_a_five_second_partition_of_an_agent_host(network, ros_env, tmp_path):
 
 def test_a_five_second_partition_of_the_supervisor_host(network, ros_env, tmp_path):
     """The agents keep driving on their latched goals; the supervisor records the gap."""
-    procs = start_team(network, host_env(ros_env), tmp_path, 40)
+    procs = start_team(network, subnet_env(ros_env), tmp_path, 40)
     partition(network, tmp_path, 'sup')
     summary = finish(procs, tmp_path)
     assert summary['converged'] and summary['collisions'] == 0
@@ -150,5 +170,5 @@ def test_ten_percent_packet_loss_on_an_agent_host_link(network, ros_env, tmp_pat
     if tried.returncode != 0:
         pytest.skip(f'the kernel has no netem qdisc ({tried.stderr.strip()}): packet loss '
                     'is covered by the in-process loss harness (docs/reliability.md)')
-    summary = finish(start_team(network, host_env(ros_env), tmp_path, 60), tmp_path)
+    summary = finish(start_team(network, subnet_env(ros_env), tmp_path, 60), tmp_path)
     assert summary['converged'] and summary['collisions'] == 0

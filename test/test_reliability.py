@@ -236,7 +236,7 @@ def test_a_killed_agent_is_reported_lost_and_the_launcher_fails(tmp_path, ros_en
         os.kill(victim, signal.SIGKILL)
         killed = time.monotonic()
         lost = wait_status(out, lambda s: s['lost'] == [1], 10)
-        assert lost is not None and time.monotonic() - killed < 1.6
+        assert lost is not None and time.monotonic() - killed < 1.0     # lost_after 0.5 s
         text, _ = proc.communicate(timeout=90)
     finally:
         if proc.poll() is None:
@@ -246,6 +246,26 @@ def test_a_killed_agent_is_reported_lost_and_the_launcher_fails(tmp_path, ros_en
     summary = json.loads((out / 'summary.json').read_text())
     assert summary['lost_robots'] == [1] and summary['collisions'] == 0
     assert [e[1:] for e in summary['lost_events']] == [[1, 'lost']]
+
+
+def test_a_stalled_supervisor_does_not_report_robots_lost(tmp_path, ros_env):
+    """Frozen for 1.5 s (SIGSTOP), it finds old poses in its queue: its own stall, no one lost."""
+    out = tmp_path / 'run'
+    proc = launch(ros_env, out, '--num-robots', '3', '--duration', '10')
+    try:
+        assert wait_status(out, lambda s: s['started'] and s['t'] > 2.0, 60)
+        supervisor = pid_of(ros_env['ROS_DOMAIN_ID'], 'formation_control.ros.supervisor_node')
+        os.kill(supervisor, signal.SIGSTOP)
+        time.sleep(1.5)
+        os.kill(supervisor, signal.SIGCONT)
+        text, _ = proc.communicate(timeout=90)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode in (0, 1), text               # 1: not converged in 10 s
+    summary = json.loads((out / 'summary.json').read_text())
+    assert summary['lost_events'] == [] and summary['collisions'] == 0
+    assert 'went silent' not in text
 
 
 def test_with_restart_a_killed_agent_rejoins_and_the_team_converges(tmp_path, ros_env):
@@ -263,7 +283,7 @@ def test_with_restart_a_killed_agent_rejoins_and_the_team_converges(tmp_path, ro
     summary = json.loads((out / 'summary.json').read_text())
     assert summary['converged'] and summary['collisions'] == 0
     assert summary['lost_robots'] == []                      # back by the end
-    # on record if the restart took longer than lost_after (1 s), as it may or may not
+    # on record if the restart took longer than lost_after (0.5 s), as it may or may not
     events = summary['lost_events']
     assert [e[1:] for e in events] in ([], [[2, 'lost'], [2, 'back']]), events
     assert all(4.0 < e[0] for e in events)

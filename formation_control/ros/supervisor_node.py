@@ -62,8 +62,8 @@ SUPERVISOR_TABLE = (
     params.Param('start_timeout', 30.0, float,
                  'seconds to wait for every agent to hear every other before the goals go out',
                  0.0, 3600.0),
-    params.Param('lost_after', 1.0, float, 'a robot not heard from this long [s] is lost',
-                 0.0, 3600.0, True),
+    params.Param('lost_after', 0.5, float, 'a robot not heard from this long [s] is lost '
+                 '(checked every lost_after / 5)', 0.0, 3600.0, True),
 )
 
 
@@ -138,7 +138,8 @@ class SupervisorNode(Node):
         self.finished = False
         self.create_timer(1.0 / own['record_rate_hz'], self.sample)
         self.create_timer(1.0, self.report)
-        self.create_timer(0.2, self.watch)
+        self.watched_at = None       # when watch last ran, to tell our own stall from theirs
+        self.create_timer(own['lost_after'] / 5, self.watch)
         self.create_timer(0.2, self.publish_markers)
         self.get_logger().info(f'{n} robots, formation {self.cfg.formation}, recording to '
                                f'{self.records.folder}')
@@ -276,8 +277,17 @@ class SupervisorNode(Node):
                 'poses': [r.pose for r in self.robots]}
 
     def watch(self):
-        """Report a robot not heard from for lost_after seconds as lost, and again as back."""
+        """
+        Report a robot not heard from for lost_after seconds as lost, and again as back.
+
+        A watch that comes late by more than half of lost_after judges no one: the supervisor
+        itself was stalled (a loaded machine), and the poses it has not yet taken in from the
+        queue are no sign of a silent robot.
+        """
         now = self.get_clock().now()
+        last, self.watched_at = self.watched_at, now
+        if last is not None and (now - last).nanoseconds * 1e-9 > self.own['lost_after'] / 2:
+            return
         before = set(self.lost)
         for i, r in enumerate(self.robots):
             if r.heard_at is None:
