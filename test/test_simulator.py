@@ -171,7 +171,7 @@ def test_a_map_run_keeps_the_margin_from_the_obstacles_and_reports_it(tmp_path):
                      str(tmp_path), '--no-figures'])
     assert code == 0
     summary = json.loads((tmp_path / 'summary.json').read_text())
-    assert summary['map'] == 'config/maps/pillars.yaml' and summary['safety_cuts'] > 0
+    assert summary['map'] == 'config/maps/pillars.yaml'
     assert summary['min_obstacle_clearance'] >= params.validate({}).safety_margin
     assert cli.main(['--map', str(tmp_path / 'none.yaml'), '--out', str(tmp_path / 'x')]) == 2
     assert not (tmp_path / 'x').exists()                      # refused before writing

@@ -25,6 +25,12 @@ from .pose import PoseController
 LAWS = {c.name: c for c in (PaperController, ChainedController, PoseController)}
 
 
-def make(cfg, n, ids=None):
-    """Return the configured law for n robots; ``ids`` (default 0..n-1) name them."""
-    return LAWS[cfg.controller](cfg, n, ids)
+def make(cfg, n, ids=None, obstacles=None):
+    """
+    Return the configured law for n robots; ``ids`` (default 0..n-1) name them.
+
+    ``obstacles``: the map's OccupancyMap, or None; the `pose` law drives round them.
+    """
+    law = LAWS[cfg.controller](cfg, n, ids)
+    law.obstacles = obstacles
+    return law

@@ -25,6 +25,8 @@ class Law:
 
     name = ''
     mode = None
+    obstacles = None        # an OccupancyMap (controllers.make sets it), or None
+    unreachable = {}        # {robot id: why} for goals it cannot reach; reset rebinds it
 
     def __init__(self, cfg, n, ids=None):
         self.cfg = cfg

@@ -79,29 +79,48 @@ def point(goals, k, sigma, s):
                             wrap_angle(goals[:, 2] + h)])
 
 
-def choose_curvature(goals, sigma, known=None, max_curvature=CURVATURE):
+def choose_curvature(goals, sigma, known=None, max_curvature=CURVATURE, obstacles=None,
+                     length=0.0, wanted=1.0):
     """
     Choose each robot's path curvature k.
 
     k is 0 if its path keeps CLEARANCE from every other known goal, else whichever of 0,
     +k_b, -k_b keeps the most, k_b = min(CURVATURE, max_curvature). ``known`` (M, 2) are the
     goal positions (default: the rows of ``goals``); a robot's own goal is not an obstacle.
+    With ``obstacles`` (an OccupancyMap) a path must also keep ``wanted`` [m] from the map's
+    obstacles from the goal to ``length`` (the staging distance) back (obstacle_clearance):
+    each clearance counts as a share of the one wanted, the smaller share deciding.
     """
     known = goals[:, :2] if known is None else np.asarray(known, dtype=float).reshape(-1, 2)
     n = len(goals)
-    if len(known) == 0:
-        return np.zeros(n)
-    tree = cKDTree(known)
-    k_b = min(CURVATURE, max_curvature)
-    ks = np.array([0.0, k_b, -k_b])
+    ks = np.array([0.0, min(CURVATURE, max_curvature)])
+    ks = np.append(ks, -ks[1])
+    tree = cKDTree(known) if len(known) else None
     samples = np.linspace(0.0, CHECKED_LENGTH, 21)
-    clearance = np.empty((n, len(ks)))
+    share = np.full((n, len(ks)), np.inf)
     for c, kc in enumerate(ks):
-        pts = np.stack([point(goals, np.full(n, kc), sigma, -sigma * d)[:, :2]
-                        for d in samples], axis=1)            # (N, samples, 2)
-        clearance[:, c] = _clearance(tree, known, pts, goals[:, :2])
-    best = np.argmax(clearance, axis=1)
-    return np.where(clearance[:, 0] >= CLEARANCE, 0.0, ks[best])
+        if tree is not None:
+            pts = np.stack([point(goals, np.full(n, kc), sigma, -sigma * d)[:, :2]
+                            for d in samples], axis=1)            # (N, samples, 2)
+            share[:, c] = _clearance(tree, known, pts, goals[:, :2]) / CLEARANCE
+        if obstacles is not None:
+            share[:, c] = np.minimum(share[:, c], obstacle_clearance(
+                goals, np.full(n, kc), sigma, obstacles, length) / wanted)
+    best = np.argmax(share, axis=1)
+    return np.where(share[:, 0] >= 1.0, 0.0, ks[best])
+
+
+def obstacle_clearance(goals, k, sigma, obstacles, length):
+    """
+    Return each path's smallest distance to the map's obstacles, goal to ``length`` back.
+
+    ``length`` [m], a number or one per robot (N,); sampled every 10 cm or finer.
+    """
+    length = np.broadcast_to(np.asarray(length, dtype=float), (len(goals),))
+    fractions = np.linspace(0.0, 1.0, int(np.ceil(length.max(initial=0.0) / 0.1)) + 1)
+    pts = np.stack([point(goals, k, sigma, -sigma * f * length)[:, :2] for f in fractions],
+                   axis=1)
+    return obstacles.clearance(pts.reshape(-1, 2)).reshape(len(goals), -1).min(axis=1)
 
 
 def _clearance(tree, known, pts, own):

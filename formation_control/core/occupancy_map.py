@@ -149,3 +149,9 @@ class OccupancyMap:
         gx = ((d10 - d00) * (1 - fy) + (d11 - d01) * fy) / self.resolution
         gy = ((d01 - d00) * (1 - fx) + (d11 - d10) * fx) / self.resolution
         return np.column_stack([gx, gy])
+
+    def nearest_point(self, xy):
+        """Return the nearest obstacle point (N, 2) of each point: down the distance gradient."""
+        g = self.gradient(xy)
+        unit = g / np.maximum(np.hypot(g[:, 0], g[:, 1]), 1e-12)[:, None]
+        return np.asarray(xy, dtype=float) - self.clearance(xy)[:, None] * unit

@@ -189,6 +189,11 @@ class Config:
         return self.bump_a, self.bump_b, self.bump_p
 
     @property
+    def obstacle_bump(self):
+        """The obstacle barrier's (a, b, p) (M15): h = 1 below bump_a / 2, 0 above bump_a."""
+        return 0.5 * self.bump_a, self.bump_a, self.bump_p
+
+    @property
     def period(self):
         return 1.0 / self.rate_hz
 

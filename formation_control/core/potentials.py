@@ -86,6 +86,35 @@ def collision_force(p_i, nbrs, bump_params, s_goal=None):
     return np.sum(bp[..., None] * d, axis=1)
 
 
+def obstacle_barrier(p_i, obstacles, bump_params):
+    """
+    beta_o = (1/s_o - 1/B)^2 h(s_o) of each robot's clearance d, s_o = d^2/2 (M15).
+
+    The collision potential (M3) on the distance to the map's obstacles with s_f = B = b^2/2:
+    infinite at contact, zero with zero slope from b on, so only the cells within b < R
+    count; 0 without a map. ``p_i`` (N, 2); ``bump_params`` (a, b, p).
+    """
+    if obstacles is None:
+        return np.zeros(len(p_i))
+    a, b, p = bump_params
+    d = obstacles.clearance(p_i)
+    far = d >= b
+    s = 0.5 * np.where(far, b, d) ** 2
+    return np.where(far, 0.0, collision(s, 0.5 * b * b, a, b, p))
+
+
+def obstacle_force(p_i, obstacles, bump_params):
+    """Return d beta_o / d p_i = beta'(s_o) d grad d (M15), (N, 2); 0 without a map or beyond b."""
+    if obstacles is None:
+        return np.zeros((len(p_i), 2))
+    a, b, p = bump_params
+    d = obstacles.clearance(p_i)
+    far = d >= b
+    dd = np.where(far, b, d)
+    bp = np.where(far, 0.0, collision_derivative(0.5 * dd * dd, 0.5 * b * b, a, b, p))
+    return (bp * dd)[:, None] * obstacles.gradient(p_i)
+
+
 def total_potential(q, q_f, s_goal_matrix, bump_params, adjacency):
     """
     Phi = sum_i (gamma_i + 0.5 sum_{j in N_i} beta_ij) (eq. 8).

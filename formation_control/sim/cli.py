@@ -23,7 +23,6 @@ import numpy as np
 from . import simulator
 from ..command_line import OneLineParser
 from ..core import formations, params, scenario
-from ..core.occupancy_map import OccupancyMap
 
 SUMMARY_COLUMNS = ('seed', 'converged', 't_conv', 'min_separation', 'collisions',
                    'max_position_error', 'max_heading_error_deg', 'max_abs_v', 'max_abs_omega',
@@ -107,8 +106,8 @@ def main(argv=None):
         seeds = params.parse_range('--seeds', args.seeds) if args.seeds else None
         formations.make(cfg)           # an unreachable formation or start: refused here
         scenario.from_config(cfg)
-        if cfg.map:
-            OccupancyMap.load(cfg.map)     # a bad map: refused before anything is written
+        if cfg.map:     # a bad map, or a goal it leaves no room at: refused before any write
+            simulator.Simulation(cfg)
         os.makedirs(args.out, exist_ok=True)
         if seeds is None:
             rows = [simulator.run(cfg, args.out, progress=True, plots=not args.no_figures)]

@@ -39,7 +39,7 @@ class ControlLoop:
         self.cfg = cfg
         self.model = models.make(cfg)
         self.state = self.model.initial(initial_poses)
-        self.law = controllers.make(cfg, len(self.state), ids)
+        self.law = controllers.make(cfg, len(self.state), ids, obstacles)
         self.safety = SafetyFilter(cfg, obstacles) if cfg.safety_on else None
         # an external car steers only while it moves (math S1.1): it creeps the way it drove
         self.direction = np.ones(len(self.state)) if cfg.plant == 'external' else None
@@ -64,7 +64,9 @@ class ControlLoop:
         Take new goals for ``rows`` (bool (N,), default all).
 
         ``goals`` (N, 3), the other rows ignored; ``known_goals`` (M, 2) the goal positions known
-        besides (see Law.reset). A robot that never had a goal holds still.
+        besides (see Law.reset). A robot that never had a goal holds still. Return the law's
+        ``unreachable``: {robot id: why} for goals the map lets no car dock at (they are still
+        driven to, the safety filter keeping them clear of the obstacles).
         """
         n = len(self.state)
         rows = np.ones(n, dtype=bool) if rows is None else np.asarray(rows, dtype=bool)
@@ -75,6 +77,7 @@ class ControlLoop:
         self.goals = np.where(rows[:, None], goals, np.where(self.has_goal[:, None], old,
                                                              self.poses))
         self.law.reset(self.state, self.goals, known_goals, rows)
+        return self.law.unreachable
 
     def set_known_goals(self, known_goals):
         """Other robots' goal positions (M, 2) changed; the own goals are kept."""

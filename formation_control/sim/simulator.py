@@ -21,7 +21,7 @@ import time
 import numpy as np
 
 from .recording import History, TrajectoryWriter
-from ..core import formations, scenario
+from ..core import formations, params, scenario
 from ..core.metrics import Metrics, within_tolerance
 from ..core.neighbours import sense
 from ..core.occupancy_map import OccupancyMap
@@ -35,8 +35,11 @@ class Simulation:
         self.cfg = cfg
         self.goals = formations.make(cfg)
         self.obstacles = OccupancyMap.load(cfg.map) if cfg.map else None
-        self.loop = ControlLoop(cfg, scenario.from_config(cfg), self.goals,
-                                obstacles=self.obstacles)
+        self.loop = ControlLoop(cfg, scenario.from_config(cfg), obstacles=self.obstacles)
+        unreachable = self.loop.set_goals(self.goals)
+        if unreachable:
+            robot, why = next(iter(unreachable.items()))
+            raise params.ConfigError(f"map file {cfg.map}: robot {robot}'s {why}")
         self.steps = round(cfg.duration * cfg.rate_hz)
         self.metrics = Metrics(self.goals)
         self.min_clearance = np.inf           # to the map's obstacles, over the run

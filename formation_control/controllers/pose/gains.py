@@ -32,6 +32,8 @@ class PoseGains:
     max_push_backs: int = 3
     no_progress_s: float = 4.0          # no progress this long near the staging pose: push back
     staging_near: float = 1.5           # "near the staging pose"
+    route_lookahead: float = 1.5        # a route's target runs this far ahead (M16)
+    approach_distance: float = 3.0      # a route ends this far behind the staging pose
     # the STAGE -> DOCK funnel, in docking path coordinates xi = sigma s, y, th_m
     funnel_far: float = 6.0             # -(funnel_far + 2 L_add) < xi
     funnel_near: float = 0.5            # xi < -funnel_near
@@ -59,6 +61,7 @@ class PoseGains:
     # speed
     g_polar: float = 1.0                # g in STAGE and YIELD
     g_line: float = 10.0                # g in DOCK and BACKUP
+    g_route: float = 3.0                # g in STAGE along a route (its target runs ahead)
     rest_speed: float = 0.01            # |V| below this: at rest
     # YIELD, the deadlock tie-break
     stuck_speed: float = 0.1            # |V| below this for stuck_s: stuck

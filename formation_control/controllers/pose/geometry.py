@@ -18,12 +18,14 @@ One sample's geometry for the `pose` law.
 The docking path frame, the neighbours, the mode targets, the speed function S of the
 mode potential (M9) and the steering.
 """
+from dataclasses import dataclass
+
 import numpy as np
 
 from .gains import GAINS as G
 from .modes import BACKUP, DOCK, STAGE, YIELD
 from .. import docking_path, polar
-from ...core.potentials import collision_force, wrap_angle
+from ...core.potentials import collision_force, obstacle_force, wrap_angle
 
 
 class SampleGeometry:
@@ -32,7 +34,7 @@ class SampleGeometry:
     def __init__(self, law, q, goals, nbrs):
         cfg = law.cfg
         self.cfg, self.goals, self.nbrs, self._q = cfg, goals, nbrs, q
-        self.k_dock, self.sigma = law.k_dock, law.sigma
+        self.k_dock, self.sigma, self.obstacles = law.k_dock, law.sigma, law.obstacles
         self.s, self.y, self.dth_path, self.k_path = docking_path.frame(q, goals, self.k_dock,
                                                                         self.sigma)
         self.dth = wrap_angle(q[:, 2] - goals[:, 2])
@@ -40,6 +42,11 @@ class SampleGeometry:
         staging = G.staging_distance + law.staging_extra
         self.staging = docking_path.point(goals, self.k_dock, self.sigma, -self.sigma * staging)
         self.e_stage = np.hypot(*(self.staging[:, :2] - q[:, :2]).T)
+        if law.obstacles is not None:     # where a route round obstacles ends
+            self.approach = _approach(law, goals, staging)
+        # STAGE's target and drive direction: a route's (law._follow_routes), or these
+        self.route_target, self.route_sigma = self.staging, law.sigma
+        self.routed = np.zeros(len(q), dtype=bool)
         dist = np.where(nbrs.mask, np.hypot(*(nbrs.pos - q[:, None, :2]).transpose(2, 0, 1)),
                         np.inf)
         lower = nbrs.ids < law.ids[:, None]
@@ -47,6 +54,9 @@ class SampleGeometry:
         self.lower_near = np.any((dist < G.near) & lower, axis=1)
         self.lower_in_range = np.any(nbrs.mask & lower, axis=1)
         self.sensed = np.any(nbrs.mask, axis=1)
+        self.others = _with_obstacle_points(nbrs, law.obstacles, q)
+        if law.obstacles is not None:     # an obstacle close by counts as a neighbour: YIELD
+            self.near = self.near | (law.obstacles.clearance(q[:, :2]) < G.near)
 
     def distance_to_target(self, law):
         mode = law.mode
@@ -63,10 +73,13 @@ class SampleGeometry:
         """
         mode = law.mode
         self.line = (mode == DOCK) | (mode == BACKUP)
-        self.polar_target = np.where((mode == YIELD)[:, None], law.yield_target, self.staging)
-        self.polar_sigma = np.where(mode == YIELD, law.yield_sigma, law.sigma)
+        self.polar_target = np.where((mode == YIELD)[:, None], law.yield_target,
+                                     self.route_target)
+        self.polar_sigma = np.where(mode == YIELD, law.yield_sigma,
+                                    np.where(mode == STAGE, self.route_sigma, law.sigma))
         self.x_star = np.where(mode == BACKUP, -law.sigma * G.backup_distance, 0.0)
-        self.gain = np.where(self.line, G.g_line, G.g_polar)
+        self.gain = np.where(self.line, G.g_line,
+                             np.where(self.routed & (mode == STAGE), G.g_route, G.g_polar))
         self.sign = np.where(self.line, 1.0, self.polar_sigma)
         self.geometry = (None if self.line.all()      # only the polar modes need it
                          else polar.polar(self._q, self.polar_target, self.polar_sigma))
@@ -78,7 +91,8 @@ class SampleGeometry:
         S is taken in the robot's driving frame; ``current``: ``q`` is this sample's state (its
         geometry is known).
         """
-        force = collision_force(q[:, :2], self.nbrs, self.cfg.bump, s_goal=np.inf)
+        force = (collision_force(q[:, :2], self.nbrs, self.cfg.bump, s_goal=np.inf)
+                 + obstacle_force(q[:, :2], self.obstacles, self.cfg.obstacle_bump))
 
         def on_polar():
             g = self.geometry if current else polar.polar(q, self.polar_target,
@@ -104,14 +118,14 @@ class SampleGeometry:
 
         def on_polar():
             return self.polar_sigma * polar.curvature(self.geometry, v * self.polar_sigma,
-                                                      self._q[:, :2], self.nbrs)
+                                                      self._q[:, :2], self.others)
 
         def on_line():
             look = 0.25 + 0.2 * np.abs(v)
             heading_m = self._q[:, 2] + np.where(motion < 0, np.pi, 0.0)
             # keep right of neighbours ahead on the line: track a line shifted to the right
             y_m = motion * self.y + G.lane_shift * polar.right_hand(self._q[:, :2], heading_m,
-                                                                    self.nbrs)
+                                                                    self.others)
             kappa_m = -G.kappa_max * np.tanh(
                 (y_m / look ** 2 + 2.0 * np.sin(self.dth_path) / look) / G.kappa_max)
             return self.k_path + motion * kappa_m
@@ -122,6 +136,41 @@ class SampleGeometry:
         phi_0 = np.where(self.line, np.arctan(cfg.wheelbase * self.k_path), 0.0)
         width = cfg.max_steering - np.abs(phi_0)
         return phi_0 + width * np.tanh((np.arctan(cfg.wheelbase * kappa) - phi_0) / width)
+
+
+def _approach(law, goals, staging):
+    """
+    Return the docking path's point G.approach_distance behind the staging pose (N, 3).
+
+    Nearer (half as far, or the staging pose) where that point lacks the routes' widest
+    clearance.
+    """
+    far, half, near = (docking_path.point(goals, law.k_dock, law.sigma,
+                                          -law.sigma * (staging + back))
+                       for back in (G.approach_distance, 0.5 * G.approach_distance, 0.0))
+
+    def clear(p):
+        return (law.obstacles.clearance(p[:, :2]) >= law.clearances[0])[:, None]
+    point = np.where(clear(half), half, near)
+    return np.where(clear(far), far, point)
+
+
+@dataclass
+class Points:
+    """Points the right-hand rule keeps on the left: pos (N, K, 2), mask (N, K)."""
+
+    pos: np.ndarray
+    mask: np.ndarray
+
+
+def _with_obstacle_points(nbrs, obstacles, q):
+    """Return the neighbours and, with a map, each robot's nearest obstacle point."""
+    if obstacles is None:
+        return nbrs
+    point = obstacles.nearest_point(q[:, :2])
+    near = obstacles.clearance(q[:, :2]) < polar.RIGHT_HAND_RADII[1]
+    return Points(np.concatenate([nbrs.pos, point[:, None, :]], axis=1),
+                  np.concatenate([nbrs.mask, near[:, None]], axis=1))
 
 
 def _lazy(mask, when_true, when_false):

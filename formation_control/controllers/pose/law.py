@@ -21,7 +21,8 @@ common barrier beta_ij = h(s)/s^2. In every mode the speed comes from the speed 
 tan(phi)/d, so V S <= 0 whatever the steering: inside a mode Phi_m cannot increase and the
 barrier keeps robots apart. The step limiter mu and the chatter damper rho only shrink |V|.
 Each sample's geometry (targets, speed function, steering) is geometry.py's; the gains are
-gains.py's.
+gains.py's. With a map (math S4.5) the barrier has an obstacle term (M15) and STAGE follows a
+route round the obstacles (M16).
 """
 import numpy as np
 
@@ -30,8 +31,11 @@ from .geometry import SampleGeometry
 from .modes import ModeMachine, STAGE
 from .. import docking_path
 from ..base import Law
+from ...core import route
 from ...core.chained_form import goal_frame
 from ...core.dynamics import bicycle_flow
+from ...core.potentials import wrap_angle
+from ...core.route import Router
 
 
 class PoseController(ModeMachine, Law):
@@ -58,6 +62,14 @@ class PoseController(ModeMachine, Law):
         self.t_mode, self.fast_at, self.lower_at = np.zeros(n), np.zeros(n), np.zeros(n)
         self.best_stage, self.best_at = np.zeros(n), np.zeros(n)
         self.unclocked = np.ones(n, dtype=bool)
+        # routes round the map's obstacles (M16, math S4.5): each robot's polyline to its
+        # approach point
+        self.router, self.unreachable = None, {}
+        self.routes = [None] * n        # polylines (K, 2) from where it was planned
+        self.along, self.unrouted = np.zeros(n), np.zeros(n, dtype=bool)
+        self.route_sigma = np.ones(n)   # the drive direction along a route
+        # the clearances a route tries, widest first; the last is the least a path keeps
+        self.clearances = (cfg.bump_b, cfg.bump_a, 0.5 * cfg.bump_a)
         self.reset(np.zeros((n, 4)), np.zeros((n, 3)))
 
     def reset(self, q, goals, known_goals=None, rows=None):
@@ -82,12 +94,48 @@ class PoseController(ModeMachine, Law):
         self.yield_sigma = np.where(rows, 1.0, self.yield_sigma)
         self.yield_target = np.where(rows[:, None], 0.0, self.yield_target)
         self.unclocked = self.unclocked | rows
+        self.unrouted = self.unrouted | rows
+        if self.obstacles is not None:
+            self._check_goals(goals, rows)
 
     def replan(self, goals, known_goals=None):
         """Plan the docking paths, clear of the other known goals; modes are kept."""
         # bent paths use at most half the steering limit: the rest is for tracking
         k_max = 0.5 * np.tan(self.cfg.max_steering) / self.cfg.wheelbase
-        self.k_dock = docking_path.choose_curvature(goals, self.sigma, known_goals, k_max)
+        choose = lambda sigma: docking_path.choose_curvature(                # noqa: E731
+            goals, sigma, known_goals, k_max, self.obstacles,
+            G.staging_distance + G.approach_distance, self.cfg.obstacle_bump[1])
+        self.k_dock = choose(self.sigma)
+        if self.obstacles is not None:
+            # a docking path into an obstacle's reach: dock from the other side if that is clear
+            blocked = self._path_clearance(goals, self.k_dock, self.sigma) < self.clearances[-1]
+            if np.any(blocked):
+                k_other = choose(-self.sigma)
+                better = blocked & (self._path_clearance(goals, k_other, -self.sigma)
+                                    >= self.clearances[-1])
+                self.sigma = np.where(better, -self.sigma, self.sigma)
+                self.k_dock = np.where(better, k_other, self.k_dock)
+
+    def _path_clearance(self, goals, k, sigma, extra=0.0):
+        return docking_path.obstacle_clearance(goals, k, sigma, self.obstacles,
+                                               G.staging_distance + extra)
+
+    def _check_goals(self, goals, rows):
+        """List in ``unreachable`` the robots whose goal the map lets no car dock at."""
+        at_goal = self.obstacles.clearance(goals[:, :2])
+        path = self._path_clearance(goals, self.k_dock, self.sigma)
+        self.unreachable = {}
+        for i in np.flatnonzero(rows):
+            goal = ', '.join(f'{v:.2f}' for v in goals[i])
+            if at_goal[i] < self.cfg.bump_a:
+                why = (f'{at_goal[i]:.2f} m from an obstacle, closer than bump_a '
+                       f'({self.cfg.bump_a:g} m), where the obstacle barrier holds it off')
+            elif path[i] < self.clearances[-1]:
+                why = (f'its docking path ({G.staging_distance:g} m back, either side) passes '
+                       f'{path[i]:.2f} m from an obstacle, closer than {self.clearances[-1]:g} m')
+            else:
+                continue
+            self.unreachable[int(self.ids[i])] = f'goal ({goal}) is {why}'
 
     def plan(self, i=0):
         k = self.k_dock[i]
@@ -117,6 +165,8 @@ class PoseController(ModeMachine, Law):
         if np.any(self.unclocked):
             self._start_clocks(t)
         ctx = SampleGeometry(self, q, goals, nbrs)
+        if self.obstacles is not None:
+            self._follow_routes(q, ctx)
         self._transitions(t, q, goals, nbrs, ctx)
         ctx.targets(self)
         s0 = ctx.speed_function(q, current=True)
@@ -128,6 +178,57 @@ class PoseController(ModeMachine, Law):
         omega = self.cfg.gain_c * np.tanh(self.k_phi * (ctx.steering(v) - q[:, 3]))
         v = v * self._step_limit(q, v, omega, s0, ctx)
         return np.column_stack([v, omega])
+
+    def _follow_routes(self, q, ctx):
+        """
+        Route the robots that (re-)entered STAGE, and move their route targets on (M16).
+
+        A STAGE robot with a route targets the route's point G.route_lookahead further along
+        than its own projection on it (which only moves forwards), with the heading of the
+        robot's bearing to it (vth = 0 in M10: the polar law pursues the point), driven forwards
+        or in reverse, whichever its heading at the route's start is closer to. Within
+        G.route_lookahead of the route's end the route is done: the staging pose itself is
+        the target (in the docking direction sigma).
+        """
+        if self.router is None:
+            self.router = Router(self.obstacles)
+        for i in np.flatnonzero(self.unrouted & (self.mode == STAGE)):
+            polyline = self.routes[i] = self._route(q[i, :2], ctx.approach[i, :2])
+            self.along[i] = 0.0
+            self.unrouted[i] = False
+            if polyline is not None:
+                first = np.arctan2(*(polyline[1] - polyline[0])[::-1])
+                self.route_sigma[i] = 1.0 if np.cos(first - q[i, 2]) >= 0.0 else -1.0
+        target, sigma = ctx.staging.copy(), self.sigma.copy()
+        routed = np.zeros(len(q), dtype=bool)
+        for i in np.flatnonzero(self.mode == STAGE):
+            polyline = self.routes[i]
+            if polyline is None:
+                continue
+            self.along[i] = max(self.along[i], route.project(polyline, q[i, :2]))
+            if self.along[i] + G.route_lookahead >= route.arc_lengths(polyline)[-1]:
+                self.routes[i] = None             # at the route's end: the staging pose
+                continue
+            x, y = route.point_at(polyline, self.along[i] + G.route_lookahead)
+            sigma[i], routed[i] = self.route_sigma[i], True
+            # heading as seen from the robot (vth = 0): the polar law pursues the point
+            bearing = np.arctan2(y - q[i, 1], x - q[i, 0])
+            target[i] = (x, y, wrap_angle(bearing + (0.0 if sigma[i] > 0 else np.pi)))
+        ctx.route_target, ctx.route_sigma, ctx.routed = target, sigma, routed
+
+    def _route(self, start, approach):
+        """
+        Return a polyline (K, 2) from ``start`` to ``approach`` round the obstacles, or None.
+
+        ``approach``: the docking path's point G.approach_distance behind the staging pose,
+        from where the polar law takes over as in open space. The widest of self.clearances
+        that a route keeps is taken; None: no route keeps even the least.
+        """
+        for clearance in self.clearances:
+            waypoints = self.router.route(start, approach, clearance)
+            if waypoints is not None:
+                return np.vstack([start, waypoints])
+        return None
 
     def applied(self, t, u):
         """Feed the applied speeds (after the safety filter) to the damper and the stuck clock."""

@@ -23,6 +23,7 @@ import numpy as np
 
 from .gains import GAINS as G
 from ...core.potentials import wrap_angle
+from ...core.route import segment_clear
 
 STAGE, DOCK, BACKUP, YIELD = 0, 1, 2, 3
 MODES = ('STAGE', 'DOCK', 'BACKUP', 'YIELD')
@@ -74,7 +75,7 @@ class ModeMachine:
                  & (ctx.distance_to_target(self) > G.stuck_min_distance))
         give_way = stuck & (ctx.lower_near | (slow > G.stuck_alone_s)) & free
         if np.any(give_way):
-            self._yield(give_way, q, nbrs, t)
+            self._yield(give_way, q, ctx.others, t)
 
     def _enter(self, mask, mode, t):
         if not np.any(mask):
@@ -86,6 +87,7 @@ class ModeMachine:
         self.switches += mask
         self.totals['mode_switches'] += int(mask.sum())
         if mode == STAGE:
+            self.unrouted = self.unrouted | mask
             self.backups = np.where(mask, 0, self.backups)
             self.best_stage = np.where(mask, np.inf, self.best_stage)
             self.best_at = np.where(mask, t, self.best_at)
@@ -98,18 +100,24 @@ class ModeMachine:
         self.best_at = np.where(better, t, self.best_at)
         push = (staging & (t - self.best_at > G.no_progress_s) & (ctx.e_stage < G.staging_near)
                 & ~ctx.near & (self.push_backs < G.max_push_backs))
+        if np.any(push) and self.obstacles is not None:     # not into an obstacle's reach
+            further = self._path_clearance(ctx.goals, self.k_dock, self.sigma,
+                                           self.staging_extra + G.push_back)
+            push = push & (further >= self.clearances[-1])
         if np.any(push):
             self.staging_extra += G.push_back * push
             self.push_backs += push
             self.best_stage = np.where(push, np.inf, self.best_stage)
             self.best_at = np.where(push, t, self.best_at)
             self.totals['push_backs'] += int(push.sum())
+            self.unrouted = self.unrouted | push
 
     def _yield(self, mask, q, nbrs, t):
         """
         Yield: target the end of a circular arc to the right of the free direction.
 
-        The free direction points away from the close neighbours; the arc has a chord of 3 m at
+        The free direction points away from the close neighbours (``nbrs``: pos, mask, with
+        the nearest obstacle point); the arc has a chord of 3 m at
         -35 deg and a heading change of -70 deg, driven forwards or in reverse, whichever starts
         closer to the free direction.
         """
@@ -120,12 +128,37 @@ class ModeMachine:
         away = -np.sum(unit, axis=1)
         free_dir = np.arctan2(away[:, 1], away[:, 0])
         sig = np.where(np.cos(free_dir - q[:, 2]) >= 0.0, 1.0, -1.0)
-        flip = np.where(sig < 0, np.pi, 0.0)
-        chord = free_dir + G.yield_chord_angle
-        target = np.column_stack([q[:, 0] + G.yield_chord * np.cos(chord),
-                                  q[:, 1] + G.yield_chord * np.sin(chord),
-                                  wrap_angle(free_dir + G.yield_turn - flip)])
+        target = _arc_end(q, free_dir, sig, 1.0)
+        if self.obstacles is not None:
+            # the arc to the left where the right one runs into an obstacle's reach; else none
+            right = self._arc_clear(q, target, mask)
+            left_target = _arc_end(q, free_dir, sig, -1.0)
+            left = self._arc_clear(q, left_target, mask & ~right)
+            target = np.where(left[:, None], left_target, target)
+            mask = mask & (right | left)
         self.yield_target = np.where(mask[:, None], target, self.yield_target)
         self.yield_sigma = np.where(mask, sig, self.yield_sigma)
         self.totals['yields'] += int(mask.sum())
         self._enter(mask, YIELD, t)
+
+    def _arc_clear(self, q, target, rows):
+        """Return, for ``rows``, whether the chord to the yield target keeps enough clearance."""
+        clear = np.zeros(len(q), dtype=bool)
+        for i in np.flatnonzero(rows):
+            clear[i] = segment_clear(self.obstacles, q[i, :2], target[i, :2],
+                                     self.clearances[-1])
+        return clear
+
+
+def _arc_end(q, free_dir, sig, side):
+    """
+    Return the yield arc's end pose (N, 3), to the right (side 1) or left (-1) of free_dir.
+
+    Chord G.yield_chord at side * G.yield_chord_angle, heading change side * G.yield_turn,
+    driven in direction sig.
+    """
+    flip = np.where(sig < 0, np.pi, 0.0)
+    chord = free_dir + side * G.yield_chord_angle
+    return np.column_stack([q[:, 0] + G.yield_chord * np.cos(chord),
+                            q[:, 1] + G.yield_chord * np.sin(chord),
+                            wrap_angle(free_dir + side * G.yield_turn - flip)])

@@ -1,0 +1,141 @@
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Routes round a map's obstacles: waypoints whose straight segments keep a clearance (M16).
+
+The map's distance field is sampled on a planning grid of cells about ``CELL`` wide; a cell
+is free where its clearance is at least the wanted one. The shortest 8-connected path of
+free cells (Dijkstra, scipy.sparse.csgraph) from the start to the end is then shortened:
+from each waypoint, the farthest later point of the path that a straight segment reaches
+with the clearance kept. Points are (x, y) in m, arrays (K, 2).
+"""
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+CELL = 0.25       # m, the planning grid's cell, at least the map's resolution
+STEPS = (1, 0), (0, 1), (1, 1), (1, -1)
+
+
+def segment_clear(obstacles, a, b, clearance):
+    """Return whether the segment a -> b keeps ``clearance`` [m] everywhere (sampled)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    count = max(2, int(np.ceil(np.hypot(*(b - a)) / (0.5 * obstacles.resolution))) + 1)
+    points = a + np.linspace(0.0, 1.0, count)[:, None] * (b - a)
+    return bool(np.all(obstacles.clearance(points) >= clearance))
+
+
+class Router:
+    """Routes on one OccupancyMap; the planning graph of each clearance is built once."""
+
+    def __init__(self, obstacles):
+        self.map = obstacles
+        self.stride = max(1, int(round(CELL / obstacles.resolution)))
+        field = obstacles.field[::self.stride, ::self.stride]
+        self.shape = field.shape
+        self.clearance = field - 0.5 * obstacles.resolution      # at the coarse cell centres
+        self.cell = self.stride * obstacles.resolution
+        self._graphs = {}
+
+    def centres(self, index):
+        """Return the middle points, (K, 2), of planning-grid cells given by flat index."""
+        i, j = np.unravel_index(index, self.shape)
+        step = np.column_stack([i, j]) * self.stride + 0.5
+        return self.map.origin + step * self.map.resolution
+
+    def _graph(self, clearance):
+        """Return the 8-connected graph of the free cells and their flat indices."""
+        if clearance not in self._graphs:
+            free = (self.clearance >= clearance).ravel()
+            i, j = np.indices(self.shape).reshape(2, -1)
+            rows, cols, weights = [], [], []
+            for di, dj in STEPS:
+                i2, j2 = i + di, j + dj
+                inside = (i2 >= 0) & (i2 < self.shape[0]) & (j2 >= 0) & (j2 < self.shape[1])
+                src = np.ravel_multi_index((i[inside], j[inside]), self.shape)
+                dst = np.ravel_multi_index((i2[inside], j2[inside]), self.shape)
+                both = free[src] & free[dst]
+                rows.append(src[both])
+                cols.append(dst[both])
+                weights.append(np.full(both.sum(), np.hypot(di, dj) * self.cell))
+            graph = coo_matrix((np.concatenate(weights),
+                                (np.concatenate(rows), np.concatenate(cols))),
+                               shape=(free.size, free.size)).tocsr()
+            self._graphs[clearance] = (graph, np.flatnonzero(free))
+        return self._graphs[clearance]
+
+    def _nearest_free(self, point, free_index):
+        centres = self.centres(free_index)
+        return free_index[np.argmin(np.sum((centres - point) ** 2, axis=1))]
+
+    def route(self, start, end, clearance):
+        """
+        Return waypoints (K, 2) from ``start`` to ``end`` (its last row), or None.
+
+        Every segment keeps ``clearance`` except where ``start`` or ``end`` themselves have
+        less (then the segment from or to them keeps theirs); None: no route keeps it.
+        """
+        start, end = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
+        own = min(clearance, *self.map.clearance(np.array([start, end])))
+        if segment_clear(self.map, start, end, own):
+            return end[None, :]
+        graph, free_index = self._graph(clearance)
+        if not free_index.size:
+            return None
+        a, b = self._nearest_free(start, free_index), self._nearest_free(end, free_index)
+        dist, pred = dijkstra(graph, directed=False, indices=a, return_predecessors=True)
+        if not np.isfinite(dist[b]):
+            return None
+        cells = [b]
+        while cells[-1] != a:
+            cells.append(pred[cells[-1]])
+        path = np.vstack([start, self.centres(np.array(cells[::-1])), end])
+        return self._shorten(path, own)
+
+    def _shorten(self, path, clearance):
+        """Keep, from each kept point, the farthest later point a clear segment reaches."""
+        kept, i = [], 0
+        while i < len(path) - 1:
+            j = len(path) - 1
+            while j > i + 1 and not segment_clear(self.map, path[i], path[j], clearance):
+                j -= 1
+            kept.append(path[j])
+            i = j
+        return np.array(kept)
+
+
+def arc_lengths(polyline):
+    """Return the arc length (K,) at each vertex of a polyline (K, 2), 0 at the first."""
+    return np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(polyline, axis=0).T))])
+
+
+def project(polyline, point):
+    """Return the arc length of the polyline's point closest to ``point`` (2,)."""
+    a, b = polyline[:-1], polyline[1:]
+    ab = b - a
+    length2 = np.maximum(np.sum(ab * ab, axis=1), 1e-18)
+    f = np.clip(np.sum((point - a) * ab, axis=1) / length2, 0.0, 1.0)
+    gap = np.hypot(*(a + f[:, None] * ab - point).T)
+    k = int(np.argmin(gap))
+    return arc_lengths(polyline)[k] + f[k] * np.sqrt(length2[k])
+
+
+def point_at(polyline, s):
+    """Return the point (2,) at arc length ``s`` along the polyline (clipped to its ends)."""
+    lengths = arc_lengths(polyline)
+    k = int(np.clip(np.searchsorted(lengths, s, side='right') - 1, 0, len(polyline) - 2))
+    a, b = polyline[k], polyline[k + 1]
+    span = max(lengths[k + 1] - lengths[k], 1e-12)
+    return a + np.clip((s - lengths[k]) / span, 0.0, 1.0) * (b - a)

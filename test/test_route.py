@@ -1,0 +1,101 @@
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Routes round a map's obstacles (M16) and the obstacle barrier (M15), against brute force."""
+from formation_control.core import potentials, route
+from formation_control.core.occupancy_map import OccupancyMap
+import numpy as np
+import pytest
+
+RES = 0.05
+
+
+def wall_map(size=(200, 160), wall=((3.0, 2.0), (7.0, 2.4))):
+    """Return a 10 x 8 m map at RES from (0, 0) with one rectangular wall (x, y corners)."""
+    w, h = size
+    x = (np.arange(w) + 0.5) * RES
+    y = (h - 1 - np.arange(h) + 0.5) * RES            # rows from the top
+    gx, gy = np.meshgrid(x, y)
+    (x0, y0), (x1, y1) = wall
+    return OccupancyMap((gx >= x0) & (gx <= x1) & (gy >= y0) & (gy <= y1), RES)
+
+
+def brute_clearance(points, m):
+    """Distance from each point to the nearest obstacle cell's edge, by brute force."""
+    rows, cols = np.nonzero(m.obstacle)
+    h = m.obstacle.shape[0]
+    centres = np.column_stack([(cols + 0.5) * RES, (h - 1 - rows + 0.5) * RES])
+    d = np.hypot(*(points[:, None, :] - centres[None]).transpose(2, 0, 1))
+    return d.min(axis=1) - 0.5 * RES
+
+
+def test_a_route_round_a_wall_keeps_its_clearance_on_every_segment():
+    m = wall_map()
+    start, end = np.array([5.0, 0.5]), np.array([5.0, 4.5])      # the wall between them
+    assert not route.segment_clear(m, start, end, 0.5)
+    path = route.Router(m).route(start, end, 1.0)
+    assert path is not None and np.allclose(path[-1], end) and len(path) >= 2
+    polyline = np.vstack([start, path])
+    samples = np.vstack([a + np.linspace(0, 1, 50)[:, None] * (b - a)
+                         for a, b in zip(polyline[:-1], polyline[1:])])
+    assert brute_clearance(samples, m).min() >= 1.0 - 2 * RES
+    length = route.arc_lengths(polyline)[-1]
+    assert length < 1.3 * (2 * np.hypot(2.0 + 1.0, 2.0))        # round one end, not far off
+
+
+def test_a_straight_line_is_its_own_route_and_an_enclosed_goal_has_none():
+    path = route.Router(wall_map()).route([1.0, 1.0], [1.0, 6.0], 0.5)
+    assert np.allclose(path, [[1.0, 6.0]])
+    walls = np.ones((60, 60), dtype=bool)
+    walls[5:55, 5:55] = False                                     # a room with no door
+    room = OccupancyMap(np.pad(walls, 20), RES)                   # room from 1.25 to 3.75 m
+    inside, outside = [2.5, 2.5], [0.4, 0.4]
+    assert route.Router(room).route(inside, outside, 0.3) is None
+    assert route.Router(room).route(inside, [2.0, 2.0], 0.3) is not None
+
+
+def test_project_and_point_at_walk_a_polyline():
+    line = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 3.0]])
+    assert route.arc_lengths(line).tolist() == [0.0, 2.0, 5.0]
+    assert route.project(line, np.array([2.5, 1.0])) == pytest.approx(3.0)
+    assert route.project(line, np.array([-1.0, 0.2])) == pytest.approx(0.0)
+    np.testing.assert_allclose(route.point_at(line, 3.5), [2.0, 1.5])
+    np.testing.assert_allclose(route.point_at(line, 9.0), [2.0, 3.0])    # clipped to the end
+
+
+def test_the_obstacle_barrier_is_m3_on_the_clearance_and_its_force_its_gradient():
+    m = wall_map()
+    bump = (0.5, 1.0, 2)
+    pts = np.array([[5.0, 1.3], [2.6, 2.2], [7.5, 3.1], [5.0, 0.2]])  # within b, and beyond
+    d = m.clearance(pts)
+    s = 0.5 * d * d
+    expected = np.where(d < 1.0, potentials.collision(s, 0.5, 0.5, 1.0, 2), 0.0)
+    np.testing.assert_allclose(potentials.obstacle_barrier(pts, m, bump), expected)
+    assert potentials.obstacle_barrier(pts, m, bump)[-1] == 0.0 and d[-1] > 1.0
+    h = 1e-6
+    fd = np.column_stack([
+        (potentials.obstacle_barrier(pts + [h, 0], m, bump)
+         - potentials.obstacle_barrier(pts - [h, 0], m, bump)) / (2 * h),
+        (potentials.obstacle_barrier(pts + [0, h], m, bump)
+         - potentials.obstacle_barrier(pts - [0, h], m, bump)) / (2 * h)])
+    np.testing.assert_allclose(potentials.obstacle_force(pts, m, bump), fd, rtol=1e-4,
+                               atol=1e-6)
+    closer = potentials.obstacle_barrier(np.array([[5.0, 1.9], [5.0, 1.99]]), m, bump)
+    assert closer[1] > 100 * closer[0] > 0                      # grows without bound at contact
+
+
+def test_no_map_no_barrier():
+    pts = np.zeros((3, 2))
+    assert potentials.obstacle_barrier(pts, None, (0.5, 1.0, 2)).tolist() == [0.0] * 3
+    assert potentials.obstacle_force(pts, None, (0.5, 1.0, 2)).shape == (3, 2)
