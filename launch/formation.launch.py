@@ -57,9 +57,21 @@ ARGUMENTS = {
     'realtime_factor': ('1.0', 'plant:=external: simulated seconds per wall second'),
     'lockstep': ('false', 'plant:=external: true: the world steps once every robot sent its '
                           'command for the step (a deterministic run)'),
+    'map': ('', 'nav2 map YAML of static obstacles (a relative path not found here is looked '
+                'up in the package share, e.g. config/maps/pillars.yaml); the supervisor '
+                'publishes it on /map'),
     'supervisor': ('true', 'true: start the supervisor here too; false: it runs elsewhere; '
                            'only: start only the supervisor'),
 }
+
+
+def map_file(given):
+    """Return the map YAML's absolute path: as given, else in the package share; None: none."""
+    if not given:
+        return None
+    if os.path.isabs(given) or os.path.exists(given):
+        return os.path.abspath(given)
+    return os.path.join(get_package_share_directory('formation_control'), given)
 
 
 def team(context):
@@ -70,7 +82,7 @@ def team(context):
         num_robots=int(arg['num_robots']), seed=int(arg['seed']),
         controller=arg['controller'], duration=float(arg['duration']),
         rate_hz=float(arg['rate_hz']) if arg['rate_hz'] else None, plant=arg['plant'],
-        lockstep=arg['lockstep'] == 'true')
+        lockstep=arg['lockstep'] == 'true', map=map_file(arg['map']))
     cfg = params.load(config, overrides)
     external = cfg.plant == 'external'
     if external:

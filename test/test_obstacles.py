@@ -16,11 +16,18 @@
 import subprocess
 import sys
 
+from builtin_interfaces.msg import Time
 from formation_control.core import params
+from formation_control.core.occupancy_map import OccupancyMap
+from formation_control.ros.markers import obstacle_marker
+from formation_control.ros.wire import map_from_message, map_message
 from formation_control.sim import simulator
+from geometry_msgs.msg import Pose2D
+from nav_msgs.msg import OccupancyGrid
 import numpy as np
 from PIL import Image
 import pytest
+from ros_harness import agent, Probe, stop
 import yaml
 
 PILLARS = 'config/maps/pillars.yaml'
@@ -58,17 +65,17 @@ def test_a_robot_docks_beside_a_wall_after_driving_round_it(tmp_path):
 def test_the_pillars_scenario_converges_clear_of_every_obstacle():
     summary = simulator.run(params.validate({'map': PILLARS, 'duration': 90.0}))
     assert summary['converged'] and summary['collisions'] == 0
-    assert summary['min_obstacle_clearance'] > 0.1
+    assert summary['min_obstacle_clearance'] > 0.1 and summary['obstacle_contacts'] == 0
 
 
 def test_a_law_blind_to_the_map_is_held_at_the_obstacles():
     """The same run with the map given to the safety filter only: some robots never arrive."""
     sim = simulator.Simulation(params.validate({'map': PILLARS, 'duration': 90.0}))
-    sim.loop.law.obstacles = None                 # the law blind to the map, the filter not
+    sim.loop.law.use_map(None)                    # the law blind to the map, the filter not
     sim.loop.set_goals(sim.goals)
     for k in range(sim.steps):
         sim.step(k)
-    assert sim.min_clearance > 0.1
+    assert sim.metrics.min_obstacle_clearance > 0.1 and not sim.metrics.obstacle_contacts
     assert np.hypot(*(sim.loop.poses[:, :2] - sim.goals[:, :2]).T).max() > 1.0
 
 
@@ -94,3 +101,49 @@ def test_formation_sim_refuses_it_with_one_line_and_exit_2(tmp_path):
     lines = run.stderr.strip().splitlines()
     assert len(lines) == 1 and "robot 0's goal" in lines[0] and PILLARS in lines[0], lines
     assert not out.exists()
+
+
+@pytest.mark.ros
+def test_an_agent_that_starts_late_takes_the_map_from_its_topic_and_drives_round_it(ros_env):
+    """/map is latched: an agent started after it was published still gets it."""
+    x = -2.0 + (np.arange(240) + 0.5) * 0.05
+    y = 4.0 - (np.arange(160) + 0.5) * 0.05                      # rows from the top
+    gx, gy = np.meshgrid(x, y)
+    wall = OccupancyMap((np.abs(gx - 4.0) <= 0.1) & (np.abs(gy) <= 2.0), 0.05, (-2.0, -4.0))
+    probe = Probe(ros_env)
+    try:
+        probe.publisher('/map', OccupancyGrid, latched=True).publish(map_message(wall, Time()))
+        probe.record('/robot_0/pose')
+        probe.wait_for(lambda: False, 1.0)                      # the map is out before the agent
+        proc = agent(ros_env, 0, 2, [0.0, 0.0, 0.0])
+        try:
+            assert probe.wait_for(lambda: probe.messages('/robot_0/pose'), 20)
+            probe.publisher('/robot_0/goal', latched=True).publish(Pose2D(x=8.0, y=0.0))
+            past = probe.wait_for(lambda: probe.messages('/robot_0/pose')[-1][1].x > 5.0, 60)
+        finally:
+            stop(proc)
+        text = proc.stdout.read()
+        poses = np.array([[m.x, m.y] for _, m in probe.messages('/robot_0/pose')])
+    finally:
+        probe.close()
+    assert 'map from /map: 240 x 160 cells' in text, text[-2000:]
+    assert past, 'it did not get past the wall'
+    assert wall.clearance(poses).min() > 0.3
+
+
+def test_the_map_message_round_trip_and_its_marker():
+    m = OccupancyMap.load(PILLARS)
+    msg = map_message(m, Time())
+    assert (msg.header.frame_id, msg.info.width, msg.info.height) == ('map', 480, 480)
+    assert msg.data[0] == 0 and max(msg.data) == 100       # row 0 is the bottom row
+    back = map_from_message(msg)
+    assert (back.obstacle == m.obstacle).all() and np.allclose(back.origin, m.origin)
+    msg.info.origin.orientation.z, msg.info.origin.orientation.w = 0.38, 0.92
+    with pytest.raises(params.ConfigError, match='allowed no rotation'):
+        map_from_message(msg)
+    msg.info.origin.orientation.z, msg.info.origin.orientation.w = 0.0, 1.0
+    msg.info.width = 7
+    with pytest.raises(params.ConfigError, match='230400 cells for 7 x 480'):
+        map_from_message(msg)
+    cubes = np.array([[p.x, p.y] for p in obstacle_marker(m, Time()).points])
+    assert len(cubes) == m.obstacle.sum() and (m.clearance(cubes) == 0.0).all()

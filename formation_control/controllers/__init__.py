@@ -32,5 +32,5 @@ def make(cfg, n, ids=None, obstacles=None):
     ``obstacles``: the map's OccupancyMap, or None; the `pose` law drives round them.
     """
     law = LAWS[cfg.controller](cfg, n, ids)
-    law.obstacles = obstacles
+    law.use_map(obstacles)
     return law

@@ -25,7 +25,7 @@ class Law:
 
     name = ''
     mode = None
-    obstacles = None        # an OccupancyMap (controllers.make sets it), or None
+    obstacles = None        # an OccupancyMap (use_map), or None
     unreachable = {}        # {robot id: why} for goals it cannot reach; reset rebinds it
 
     def __init__(self, cfg, n, ids=None):
@@ -42,6 +42,10 @@ class Law:
 
     def replan(self, goals, known_goals=None):
         """Other robots' goals changed (``known_goals`` as in reset); the robots' own did not."""
+
+    def use_map(self, obstacles):
+        """Take the map's obstacles (an OccupancyMap, or None) from the next sample on."""
+        self.obstacles = obstacles
 
     def applied(self, t, u):
         """Hear the inputs (N, 2) applied at time t, after the safety filter."""

@@ -51,10 +51,18 @@ def nearest_distances(xy):
 
 
 class Metrics:
-    """Convergence, separation, collisions and input bounds over a run."""
+    """
+    Convergence, separation, collisions and input bounds over a run.
 
-    def __init__(self, goals):
+    With ``obstacles`` (an OccupancyMap) also the least clearance to them, and the robots
+    that came within COLLISION_DISTANCE of one (contacts).
+    """
+
+    def __init__(self, goals, obstacles=None):
         self.goals = np.asarray(goals, dtype=float)
+        self.obstacles = obstacles
+        self.min_obstacle_clearance = math.inf
+        self.obstacle_contacts = set()
         self.since = None           # first sample of the current all-converged stretch
         self.min_separation = math.inf
         self.collision_pairs = set()
@@ -75,6 +83,11 @@ class Metrics:
         self.min_separation = min(self.min_separation, nearest)
         if self.min_separation < COLLISION_DISTANCE:
             self.collision_pairs.update(cKDTree(poses[:, :2]).query_pairs(COLLISION_DISTANCE))
+        if self.obstacles is not None:
+            clearance = self.obstacles.clearance(poses[:, :2])
+            self.min_obstacle_clearance = min(self.min_obstacle_clearance,
+                                              float(clearance.min()))
+            self.obstacle_contacts.update(np.flatnonzero(clearance < COLLISION_DISTANCE).tolist())
 
     def bound(self, phi, u):
         for key, arr in (('v', u[..., 0]), ('omega', u[..., 1]), ('phi', phi)):
@@ -102,4 +115,7 @@ class Metrics:
             'max_abs_v': self.max_abs['v'],
             'max_abs_omega': self.max_abs['omega'],
             'max_abs_phi': self.max_abs['phi'],
+            'min_obstacle_clearance': (None if self.obstacles is None or not seen
+                                       else self.min_obstacle_clearance),
+            'obstacle_contacts': len(self.obstacle_contacts),
         }

@@ -68,6 +68,9 @@ def occupancy(grey, negate, occupied_thresh, free_thresh):
     return p > occupied_thresh, p < free_thresh
 
 
+OCCUPIED_PERCENT = 65      # an OccupancyGrid cell this occupied or more is an obstacle
+
+
 class OccupancyMap:
     """Obstacle cells (H, W) bool, row 0 at the top, the lower-left pixel's corner at origin."""
 
@@ -107,6 +110,31 @@ class OccupancyMap:
             raise ConfigError(f'map file {path}: image {image}: {exc}') from None
         occ, free_cells = occupancy(grey, bool(data['negate']), occupied, free)
         return cls(occ | ~free_cells, resolution, origin)
+
+    @classmethod
+    def from_grid(cls, data, width, height, resolution, origin):
+        """
+        Return the map of a ROS OccupancyGrid's fields; a bad grid is a ConfigError.
+
+        ``data``: width x height values, row-major from the origin's row upwards, 0..100 the
+        occupancy in percent, -1 unknown: cells of -1 or >= 65 (nav2's occupied_thresh) are
+        obstacles, as in load.
+        """
+        values = np.asarray(data, dtype=np.int16)
+        if width <= 0 or height <= 0 or values.size != width * height:
+            raise ConfigError(f'map grid: {values.size} cells for {width} x {height}: allowed '
+                              'width x height cells, both > 0')
+        if not (math.isfinite(resolution) and resolution > 0.0):
+            raise ConfigError(f'map grid: resolution = {resolution} is invalid: allowed > 0')
+        if not all(math.isfinite(v) for v in origin):
+            raise ConfigError(f'map grid: origin = {tuple(origin)} is invalid: allowed finite')
+        grid = values.reshape(height, width)
+        return cls(((grid < 0) | (grid >= OCCUPIED_PERCENT))[::-1], resolution, origin)
+
+    def to_grid(self):
+        """Return (data, width, height) of an OccupancyGrid: 100 obstacle, 0 free, rows up."""
+        rows, cols = self.obstacle.shape
+        return (np.where(self.obstacle[::-1], 100, 0).astype(np.int8).ravel(), cols, rows)
 
     def extent(self):
         """Return (left, right, bottom, top) [m] of the map, as matplotlib's imshow takes it."""

@@ -48,6 +48,7 @@ from .team_layout import agent_units, robot_subset, scenario_overrides
 from .wire import robot_namespace
 from ..command_line import OneLineParser
 from ..core import formations, params, scenario
+from ..sim import simulator
 from ..sim.world import WORLD_TABLE
 
 PR_SET_PDEATHSIG = 1
@@ -72,6 +73,8 @@ def parser():
                    help='internal: each agent drives its own bicycle (default); external: a '
                         'world node (formation-world) simulates the cars behind odom / '
                         'cmd_vel and publishes /clock, every node on use_sim_time')
+    p.add_argument('--map', help='nav2 map YAML of static obstacles (e.g. config/maps/'
+                   'pillars.yaml): the supervisor publishes it on /map, the agents drive round')
     p.add_argument('--lockstep', action='store_true',
                    help='with --plant external: the world steps only once every robot sent its '
                         'command for the step; two runs of one seed write identical records')
@@ -303,7 +306,8 @@ def main(argv=None):
     overrides = scenario_overrides(num_robots=args.num_robots, seed=args.seed,
                                    duration=args.duration, controller=args.controller,
                                    rate_hz=args.rate_hz, plant=args.plant,
-                                   lockstep=True if args.lockstep else None)
+                                   lockstep=True if args.lockstep else None,
+                                   map=os.path.abspath(args.map) if args.map else None)
     try:
         cfg = params.load(args.config, overrides)
         if cfg.model != 'car':
@@ -311,6 +315,8 @@ def main(argv=None):
                                      'distributed system: allowed car')
         poses = scenario.from_config(cfg)
         formations.make(cfg)
+        if cfg.map:     # a bad map, or a goal it leaves no room at: refused before any start
+            simulator.Simulation(cfg)
         robots = robot_subset('--robots', args.robots, cfg.num_robots)
         if args.supervisor_only and args.robots:
             raise params.ConfigError('--robots is invalid with --supervisor-only: allowed one '
@@ -418,7 +424,7 @@ def report(reason, lost, folder, wall):
     if reason.startswith('stop requested'):
         return 0
     ok = not lost and reason == 'finished' and summary['converged'] and \
-        summary['collisions'] == 0
+        summary['collisions'] == 0 and not summary.get('obstacle_contacts')
     return 0 if ok else 1
 
 

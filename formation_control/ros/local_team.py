@@ -25,14 +25,14 @@ and telemetry through that robot's node and logs through its logger.
 import time
 
 from geometry_msgs.msg import Pose2D
-from nav_msgs.msg import Odometry
+from nav_msgs.msg import OccupancyGrid, Odometry
 import numpy as np
 from rclpy.clock import ClockType
 from rclpy.time import Time
 
 from . import plant
-from .wire import (BAD_POSE, drive_qos, GOAL, GOAL_QOS, ODOM, odometry_pose, POSE,
-                   pose_is_finite, POSE_QOS, robot_topic)
+from .wire import (BAD_POSE, drive_qos, GOAL, GOAL_QOS, MAP, map_from_message, MAP_QOS,
+                   ODOM, odometry_pose, POSE, pose_is_finite, POSE_QOS, robot_topic)
 from ..core import params
 from ..core.occupancy_map import OccupancyMap
 from ..core.peer_table import NEVER, PeerTable
@@ -132,6 +132,7 @@ class LocalTeam:
                                 obstacles=obstacles)
         self.plant = plant.make(clock_node, agents, self.loop)
         table.goal_listeners.append(self.on_goal_change)
+        clock_node.create_subscription(OccupancyGrid, MAP, self.on_map, MAP_QOS)
         self.replan_due = False
         self.goal_due = np.zeros(len(agents), dtype=bool)   # a goal that waits for a pose
         self.t0 = None
@@ -170,12 +171,29 @@ class LocalTeam:
             self.goal_due[k] = True          # an external robot: applied at its first pose
             return
         rows = np.arange(len(self.agents)) == k
-        self.loop.set_goals(self.table.goals[self.ids], self.table.known_goals(), rows)
+        unreachable = self.loop.set_goals(self.table.goals[self.ids], self.table.known_goals(),
+                                          rows)
+        if j in unreachable:      # it still drives there; the safety filter keeps it clear
+            self.agents[k].get_logger().error(f'robot {j}: {unreachable[j]} (map)')
         if self.t0 is None and not self.cfg.lockstep:
             self.t0 = self.node.get_clock().now()
         goal = self.table.goals[j]
         self.agents[k].get_logger().info(f'goal ({goal[0]:.3f}, {goal[1]:.3f}, {goal[2]:.3f})')
         self._log_plans()
+
+    def on_map(self, msg):
+        """Take the supervisor's map (/map) for the law and the safety filter; a bad one: log."""
+        log = self.agents[0].get_logger()
+        try:
+            obstacles = map_from_message(msg)
+        except params.ConfigError as exc:
+            log.error(f'{MAP} ignored: {exc}')
+            return
+        self.loop.set_obstacles(obstacles)
+        self.replan_due = self.replan_due or bool(self.loop.has_goal.any())
+        rows, cols = obstacles.obstacle.shape
+        log.info(f'map from {MAP}: {cols} x {rows} cells of {obstacles.resolution:g} m, '
+                 f'{int(obstacles.obstacle.sum())} of them obstacles')
 
     def _log_plans(self):
         for k, agent in enumerate(self.agents):

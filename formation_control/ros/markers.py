@@ -12,10 +12,11 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""RViz markers of the team: a car arrow per robot, the goals, and sensing-range edges."""
+"""RViz markers: a car arrow per robot, the goals, sensing-range edges, the obstacles."""
 import math
 
 from geometry_msgs.msg import Point, Pose, Quaternion, Vector3
+import numpy as np
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -23,6 +24,7 @@ FRAME = 'map'
 ROBOT = ColorRGBA(r=0.1, g=0.4, b=0.9, a=1.0)
 GOAL = ColorRGBA(r=0.1, g=0.7, b=0.2, a=0.6)
 EDGE = ColorRGBA(r=0.9, g=0.5, b=0.1, a=0.8)
+OBSTACLE = ColorRGBA(r=0.3, g=0.3, b=0.3, a=1.0)
 
 
 def _pose(x, y, theta):
@@ -51,3 +53,16 @@ def team_markers(poses, goals, sensing_radius, stamp):
                                  Point(x=float(q[0]), y=float(q[1]))]
     out.markers.append(edges)
     return out
+
+
+def obstacle_marker(occupancy_map, stamp):
+    """Return a CUBE_LIST of the map's obstacle cells (ns 'obstacles'), one cube per cell."""
+    rows, cols = np.nonzero(occupancy_map.obstacle[::-1])       # rows from the bottom
+    r = occupancy_map.resolution
+    x0, y0 = occupancy_map.origin
+    marker = Marker(header=Header(frame_id=FRAME, stamp=stamp), ns='obstacles', id=0,
+                    type=Marker.CUBE_LIST, action=Marker.ADD, pose=_pose(0, 0, 0),
+                    scale=Vector3(x=r, y=r, z=0.3), color=OBSTACLE)
+    marker.points = [Point(x=float(x0 + (c + 0.5) * r), y=float(y0 + (w + 0.5) * r), z=0.15)
+                     for w, c in zip(rows, cols)]
+    return marker

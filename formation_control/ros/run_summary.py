@@ -40,8 +40,12 @@ def verdict(summary):
         back = sum(e[2] == 'back' for e in events)
         gaps = (f" (during the run: robots {', '.join(map(str, lost))} went silent, "
                 f'{back} came back; lost_events in summary.json)')
+    clear = summary.get('min_obstacle_clearance')
+    obstacles = ('' if clear is None else f', min obstacle clearance {clear:.3f} m, '
+                 f"obstacle contacts {summary['obstacle_contacts']}")
     return (f"converged {summary['converged']}, t_conv {t_conv}, min separation {sep}, "
-            f"collisions {summary['collisions']}, lost {summary['lost_robots']}{gaps}")
+            f"collisions {summary['collisions']}{obstacles}, lost {summary['lost_robots']}"
+            f'{gaps}')
 
 
 def _table(path):

@@ -31,7 +31,7 @@ import os
 import time
 
 from geometry_msgs.msg import Pose2D
-from nav_msgs.msg import Odometry
+from nav_msgs.msg import OccupancyGrid, Odometry
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
@@ -41,15 +41,17 @@ from std_msgs.msg import Float64MultiArray, String
 from visualization_msgs.msg import MarkerArray
 
 from . import ros_params
-from .markers import team_markers
+from .markers import obstacle_marker, team_markers
 from .run_records import RunRecords
 from .run_summary import verdict
 from .spinning import run
-from .wire import (drive_qos, GOAL, GOAL_QOS, MARKERS, ODOM, odometry_pose, POSE,
-                   pose_is_finite, POSE_QOS, recorded_topics, robot_topic, STATUS, TELEMETRY,
-                   telemetry_is_valid, telemetry_qos, TELEMETRY_TOPIC, VIEW_QOS)
+from .wire import (drive_qos, GOAL, GOAL_QOS, MAP, map_message, MAP_QOS, MARKERS, ODOM,
+                   odometry_pose, POSE, pose_is_finite, POSE_QOS, recorded_topics, robot_topic,
+                   STATUS, TELEMETRY, telemetry_is_valid, telemetry_qos, TELEMETRY_TOPIC,
+                   VIEW_QOS)
 from ..core import formations, params
 from ..core.metrics import goal_errors, Metrics, within_tolerance
+from ..core.occupancy_map import OccupancyMap
 from ..sim.recording import History
 
 FORMATION_PARAMS = ('formation', 'formation_radius', 'formation_spacing', 'formation_poses')
@@ -106,10 +108,16 @@ class SupervisorNode(Node):
         self.robots = [Robot() for _ in range(n)]
         self.records = RunRecords(own['out_dir'] or default_run_folder(), n,
                                   recorded_topics(n))
-        self.metrics = Metrics(self.goals)
+        self.obstacles = OccupancyMap.load(self.cfg.map) if self.cfg.map else None
+        self.metrics = Metrics(self.goals, self.obstacles)
         self.history = History(round(self.cfg.duration * own['record_rate_hz']) + 1)
         self.goal_pubs = [self.create_publisher(Pose2D, robot_topic(i, GOAL), GOAL_QOS)
                           for i in range(n)]
+        if self.obstacles is not None:       # latched: every agent, late or not, takes it in
+            self.map_pub = self.create_publisher(OccupancyGrid, MAP, MAP_QOS)
+            grid = map_message(self.obstacles, self.get_clock().now().to_msg())
+            self.map_pub.publish(grid)
+            self.record(MAP, grid)
         for i in range(n):
             self.create_subscription(Pose2D, robot_topic(i, POSE),
                                      lambda m, i=i: self.on_pose(i, m), POSE_QOS)
@@ -127,6 +135,7 @@ class SupervisorNode(Node):
                                          lambda m, i=i: self.on_odometry(i, m),
                                          drive_qos(self.cfg))
         self.marker_pub = self.create_publisher(MarkerArray, MARKERS, VIEW_QOS)
+        self.markers_sent = 0
         self.status_pub = self.create_publisher(String, STATUS, VIEW_QOS)
         self.add_on_set_parameters_callback(self.check_formation)
         self.add_post_set_parameters_callback(self.apply_formation)
@@ -326,6 +335,9 @@ class SupervisorNode(Node):
         poses = [r.pose for r in self.robots]
         stamp = self.get_clock().now().to_msg()
         msg = team_markers(poses, self.goals, self.cfg.sensing_radius, stamp)
+        self.markers_sent += 1
+        if self.obstacles is not None and self.markers_sent % 5 == 1:   # RViz keeps them
+            msg.markers.append(obstacle_marker(self.obstacles, stamp))
         self.marker_pub.publish(msg)
         self.record(MARKERS, msg)
 
@@ -337,7 +349,7 @@ class SupervisorNode(Node):
                 'lost_robots': sorted(self.lost), 'lost_events': self.lost_events,
                 'duplicate_ids': sorted(self.duplicates),
                 'formation': cfg.formation, 'started': self.t0 is not None,
-                't_end': self.run_time(), 'end': end,
+                't_end': self.run_time(), 'end': end, 'map': cfg.map or None,
                 'written_by': 'supervisor'}
 
     def finish(self, end):

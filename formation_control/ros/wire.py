@@ -19,12 +19,18 @@ Topic names, QoS profiles, the telemetry layout and the checks every received me
 passes. Every robot's topics live under its namespace /robot_<i>: ``pose`` and
 ``telemetry`` (published by its agent), ``goal`` (published by the supervisor, latched);
 an external robot's ``odom`` (in) and ``cmd_vel`` (out, TwistStamped).
-The supervisor also publishes ``/formation/markers`` and ``/formation/status``.
+The supervisor also publishes ``/formation/markers`` and ``/formation/status``, and with a
+map ``/map`` (nav_msgs/OccupancyGrid, latched, frame ``map``), which every agent takes in.
 """
 import math
 
+from geometry_msgs.msg import Point, Pose
+from nav_msgs.msg import MapMetaData, OccupancyGrid
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Header
 
+from ..core.occupancy_map import OccupancyMap
+from ..core.params import ConfigError
 from ..core.twist import yaw_from_quaternion
 
 POSE, GOAL, TELEMETRY_TOPIC = 'pose', 'goal', 'telemetry'
@@ -32,6 +38,8 @@ ODOM, CMD_VEL = 'odom', 'cmd_vel'      # an external robot's (plant: external; t
 CLOCK = '/clock'
 MARKERS = '/formation/markers'
 STATUS = '/formation/status'
+MAP = '/map'
+MAP_FRAME = 'map'
 
 # Poses, telemetry: a stream where only the newest sample matters (like sensor data):
 # best effort, keep the last 5, volatile. Every pose publisher and subscriber uses it.
@@ -43,6 +51,10 @@ POSE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5,
 GOAL_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                       reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+# The map: latched like map_server's (reliable, transient local, keep the last 1), so an agent
+# that starts late still gets it.
+MAP_QOS = GOAL_QOS
 
 # Odometry and velocity commands: ROS's default profile, as nav2 and ros2_control use them
 # (reliable, keep the last 10, volatile).
@@ -116,6 +128,28 @@ def telemetry_is_valid(msg):
     return len(msg.data) == len(TELEMETRY) and all(math.isfinite(v) for v in msg.data)
 
 
+def map_message(occupancy_map, stamp):
+    """Return the OccupancyGrid of an OccupancyMap: 100 for an obstacle cell, 0 for a free one."""
+    data, width, height = occupancy_map.to_grid()
+    x, y = occupancy_map.origin
+    info = MapMetaData(map_load_time=stamp, resolution=occupancy_map.resolution, width=width,
+                       height=height, origin=Pose(position=Point(x=float(x), y=float(y))))
+    msg = OccupancyGrid(header=Header(frame_id=MAP_FRAME, stamp=stamp), info=info)
+    msg.data = data.tolist()
+    return msg
+
+
+def map_from_message(msg):
+    """Return the OccupancyMap of an OccupancyGrid; a bad or rotated grid is a ConfigError."""
+    info, o = msg.info, msg.info.origin.orientation
+    if abs(o.x) + abs(o.y) + abs(o.z) > 1e-9 or not math.isclose(abs(o.w), 1.0, abs_tol=1e-9):
+        raise ConfigError(f'map grid: origin orientation ({o.x}, {o.y}, {o.z}, {o.w}) is '
+                          'invalid: allowed no rotation')
+    p = info.origin.position
+    return OccupancyMap.from_grid(msg.data, info.width, info.height, info.resolution,
+                                  (p.x, p.y))
+
+
 def recorded_topics(n):
     """[(topic, message type, QoS)] of what the supervisor records in the bag."""
     pose, telemetry = 'geometry_msgs/msg/Pose2D', 'std_msgs/msg/Float64MultiArray'
@@ -123,4 +157,5 @@ def recorded_topics(n):
               for name, kind, qos in ((POSE, pose, POSE_QOS), (GOAL, pose, GOAL_QOS),
                                       (TELEMETRY_TOPIC, telemetry, POSE_QOS))]
     return robots + [(MARKERS, 'visualization_msgs/msg/MarkerArray', VIEW_QOS),
-                     (STATUS, 'std_msgs/msg/String', VIEW_QOS)]
+                     (STATUS, 'std_msgs/msg/String', VIEW_QOS),
+                     (MAP, 'nav_msgs/msg/OccupancyGrid', MAP_QOS)]

@@ -84,6 +84,19 @@ class ControlLoop:
         if self.goals is not None:
             self.law.replan(self.goals, known_goals)
 
+    def set_obstacles(self, obstacles):
+        """
+        Take a (new) map's obstacles (an OccupancyMap, or None) for the law and the filter.
+
+        The docking paths are replanned with the goals known so far; the caller replans again
+        with the other robots' goals (set_known_goals), if it knows them.
+        """
+        self.law.use_map(obstacles)
+        if self.safety is not None:
+            self.safety.obstacles = obstacles
+        if self.goals is not None:
+            self.law.replan(self.goals)
+
     def control(self, t, nbrs):
         """
         Return the input for the current sample; zero for a robot without a goal.

@@ -18,8 +18,6 @@ import os
 import sys
 import time
 
-import numpy as np
-
 from .recording import History, TrajectoryWriter
 from ..core import formations, params, scenario
 from ..core.metrics import Metrics, within_tolerance
@@ -41,8 +39,7 @@ class Simulation:
             robot, why = next(iter(unreachable.items()))
             raise params.ConfigError(f"map file {cfg.map}: robot {robot}'s {why}")
         self.steps = round(cfg.duration * cfg.rate_hz)
-        self.metrics = Metrics(self.goals)
-        self.min_clearance = np.inf           # to the map's obstacles, over the run
+        self.metrics = Metrics(self.goals, self.obstacles)
 
     def step(self, k):
         """Sample k: sense, compute the input, record, then hold it one period."""
@@ -51,9 +48,6 @@ class Simulation:
         u = loop.control(t, sense(poses, self.cfg.sensing_radius, self.goals))
         phi = loop.steering
         self.metrics.update(t, poses, phi, u)
-        if self.obstacles is not None:
-            self.min_clearance = min(self.min_clearance,
-                                     float(self.obstacles.clearance(poses[:, :2]).min()))
         loop.advance(u)
         return t, poses, phi, u
 
@@ -64,8 +58,6 @@ class Simulation:
                 'rate_hz': cfg.rate_hz, 'nonfinite_inputs': self.loop.nonfinite_count,
                 'safety_filter': cfg.safety_on, 'safety_cuts': self.loop.safety_cuts,
                 'map': cfg.map or None,
-                'min_obstacle_clearance': (None if self.obstacles is None
-                                           else self.min_clearance),
                 **self.loop.law.stats()}
 
 

@@ -116,6 +116,12 @@ class PoseController(ModeMachine, Law):
                 self.sigma = np.where(better, -self.sigma, self.sigma)
                 self.k_dock = np.where(better, k_other, self.k_dock)
 
+    def use_map(self, obstacles):
+        """Take a (new) map: every STAGE robot routes anew; replan redoes the docking paths."""
+        self.obstacles, self.router = obstacles, None
+        self.routes = [None] * len(self.mode)
+        self.unrouted = np.ones(len(self.mode), dtype=bool)
+
     def _path_clearance(self, goals, k, sigma, extra=0.0):
         return docking_path.obstacle_clearance(goals, k, sigma, self.obstacles,
                                                G.staging_distance + extra)
