@@ -29,6 +29,11 @@ holds; a robot moving away from or alongside its neighbours is not slowed. Stati
 and r the map's resolution (the clearance's error),
 
     (M14)  |V_i| <= (d_i - m - r)^+ / H
+
+An intruder (an id >= num_robots) takes no half of the gap and may advance c H on it
+within a hold, so robot i keeps the whole rest to itself:
+
+    (M13i) |V_i| <= (s_iI - m - c a_iI - c H)^+ / (H w_iI)
 """
 import numpy as np
 
@@ -50,16 +55,19 @@ def closing_rate(q, v, nbrs, turn):
     return np.where(nbrs.mask, np.where(s > 0.0, w, 1.0), 0.0), s
 
 
-def speed_bound(q, v, nbrs, margin, horizon, turn, c):
+def speed_bound(q, v, nbrs, margin, horizon, turn, c, team=np.inf):
     """
-    Return the bound (M13) on |V_i|, (N,); inf for a robot nothing bounds.
+    Return the bound (M13, M13i) on |V_i|, (N,); inf for a robot nothing bounds.
 
     ``margin`` m, ``horizon`` H [s], ``turn`` c kappa H, ``c`` the speed bound; ``nbrs.age``
     the age of each sensed pose: a silent neighbour may be anywhere within c a_ij of it.
+    Neighbours with an id >= ``team`` (the number of robots) are intruders.
     """
     w, s = closing_rate(q, v, nbrs, turn)
-    gap = np.maximum(0.0, s - margin - c * nbrs.age)
-    bound = np.divide(gap, 2.0 * horizon * w, out=np.full_like(w, np.inf), where=w > 0.0)
+    intruder = nbrs.ids >= team
+    gap = np.maximum(0.0, s - margin - c * nbrs.age - np.where(intruder, c * horizon, 0.0))
+    share = np.where(intruder, 1.0, 2.0)
+    bound = np.divide(gap, share * horizon * w, out=np.full_like(w, np.inf), where=w > 0.0)
     return bound.min(axis=1, initial=np.inf)
 
 
@@ -68,6 +76,7 @@ class SafetyFilter:
 
     def __init__(self, cfg, obstacles=None):
         self.margin, self.horizon, self.c = cfg.safety_margin, cfg.hold_horizon, cfg.gain_c
+        self.team = cfg.num_robots          # ids from here on are intruders (M13i)
         self.obstacles = obstacles          # an OccupancyMap, or None
         self.turn = cfg.gain_c * np.tan(cfg.max_steering) / cfg.wheelbase * self.horizon
         self.cuts = 0
@@ -75,7 +84,8 @@ class SafetyFilter:
     def __call__(self, q, u, nbrs):
         """Return ``u`` (N, 2) with each |V| cut to its bound (M13); omega is kept."""
         v = u[:, 0]
-        bound = speed_bound(q, v, nbrs, self.margin, self.horizon, self.turn, self.c)
+        bound = speed_bound(q, v, nbrs, self.margin, self.horizon, self.turn, self.c,
+                            self.team)
         if self.obstacles is not None:
             room = self.obstacles.clearance(q[:, :2]) - self.margin - self.obstacles.resolution
             bound = np.minimum(bound, np.maximum(room, 0.0) / self.horizon)     # (M14)
@@ -83,4 +93,5 @@ class SafetyFilter:
         if not np.any(cut):
             return u
         self.cuts += int(cut.sum())
-        return np.column_stack([np.where(cut, np.sign(v) * bound, v), u[:, 1]])
+        return np.column_stack([np.where(cut, np.sign(v) * np.where(cut, bound, 0.0), v),
+                                u[:, 1]])

@@ -63,16 +63,28 @@ class Metrics:
         self.obstacles = obstacles
         self.min_obstacle_clearance = math.inf
         self.obstacle_contacts = set()
+        self.min_intruder_distance = None      # None: no intruder seen
+        self.intruder_contacts = set()
         self.since = None           # first sample of the current all-converged stretch
         self.min_separation = math.inf
         self.collision_pairs = set()
         self.max_abs = {'v': 0.0, 'omega': 0.0, 'phi': 0.0}
         self.final = None
 
-    def update(self, t, poses, phi, u):
-        """One sample: the poses at t, and the steering angles and inputs applied there."""
+    def update(self, t, poses, phi, u, intruders=()):
+        """One sample: the poses at t, the steering and inputs applied, intruders (K, 3)."""
         self.observe(t, poses)
         self.bound(phi, u)
+        if len(intruders):
+            self.observe_intruders(poses, intruders)
+
+    def observe_intruders(self, poses, intruders):
+        """The robots' distances to the intruders (K, >=2); contacts within COLLISION_DISTANCE."""
+        d = np.hypot(*(poses[:, None, :2] - np.asarray(intruders)[None, :, :2]).transpose(2, 0, 1))
+        nearest = float(d.min())
+        self.min_intruder_distance = (nearest if self.min_intruder_distance is None
+                                      else min(self.min_intruder_distance, nearest))
+        self.intruder_contacts.update(np.flatnonzero(d.min(axis=1) < COLLISION_DISTANCE).tolist())
 
     def observe(self, t, poses):
         pos, head = goal_errors(poses, self.goals)
@@ -118,4 +130,6 @@ class Metrics:
             'min_obstacle_clearance': (None if self.obstacles is None or not seen
                                        else self.min_obstacle_clearance),
             'obstacle_contacts': len(self.obstacle_contacts),
+            'min_intruder_distance': self.min_intruder_distance,
+            'intruder_contacts': len(self.intruder_contacts),
         }

@@ -18,7 +18,7 @@ The sensing model: each robot sees only the robots within its sensing radius R.
 Neighbour sets are padded to a common width K so that the controllers stay
 vectorised over robots; ``mask`` marks the real entries.
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -63,6 +63,21 @@ def sense(poses, radius, goals=None):
         d = np.asarray(goals, dtype=float)[i, :2] - np.asarray(goals, dtype=float)[j, :2]
         s_goal = 0.5 * np.sum(d * d, axis=1)
     return from_pairs(n, i, j, poses[j], s_goal)
+
+
+def sense_with_intruders(poses, radius, goals, intruders):
+    """
+    Neighbours of N robots within ``radius``, among them intruders (K, 3) that sense nothing.
+
+    Intruder k has id N + k and no known goal (s_f = inf). ``goals`` (N, >=2).
+    """
+    n = len(poses)
+    if not len(intruders):
+        return sense(poses, radius, goals)
+    everyone = np.vstack([np.asarray(poses, dtype=float)[:, :3], intruders])
+    unknown = np.full((len(intruders), 2), np.inf)
+    nb = sense(everyone, radius, np.vstack([np.asarray(goals, dtype=float)[:, :2], unknown]))
+    return Neighbours(*(getattr(nb, f.name)[:n] for f in fields(Neighbours)))
 
 
 def from_pairs(n, i, ids, poses, s_goal=None, age=None):

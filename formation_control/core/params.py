@@ -162,6 +162,11 @@ TABLE = (
           'stops the robot (zero velocity) until it returns', 0.0, 60.0, True),
     Param('map', '', str, 'nav2 map YAML of static obstacles (config/maps/); empty: none. '
           'The safety filter keeps every robot safety_margin from them (math S4.4)'),
+    Param('intruder', [], list, 'a robot that ignores the team: [x0, y0, heading, speed] '
+          '(a straight line) or [.., turn_radius] (a circle, + to the left) [m, rad, m/s]; '
+          'empty: none (simulator; formation-intruder takes the same)'),
+    Param('intruders', 0, int, 'agent: how many /intruder_<k>/pose topics it senses like '
+          'neighbours that never yield', 0, 16),
     Param('peer_timeout', 10.0, float, 'agent: a neighbour silent this long [s] is forgotten; '
           'until then its last pose is kept as an obstacle', 0.0, 3600.0, True),
     Param('debug_drop_fraction', 0.0, float,
@@ -234,6 +239,11 @@ def validate(overrides=None, base=None):
     if values['formation'] == 'poses' and len(poses) // 3 < values['num_robots']:
         raise ConfigError(f"parameter 'formation_poses' has {len(poses) // 3} poses: allowed at "
                           f"least num_robots = {values['num_robots']}")
+    path = values['intruder']
+    if path and not (len(path) in (4, 5) and path[3] >= 0.0
+                     and (len(path) == 4 or path[4] != 0.0)):
+        raise ConfigError(f"parameter 'intruder' = {path} is invalid: allowed [x0, y0, heading, "
+                          'speed >= 0] or [x0, y0, heading, speed >= 0, turn_radius != 0]')
     starts = values['initial_poses']
     if starts and len(starts) != 3 * values['num_robots']:
         raise ConfigError(f"parameter 'initial_poses' has {len(starts)} numbers: allowed "

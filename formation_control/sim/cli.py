@@ -47,6 +47,9 @@ def parser():
                    help='sample-time safety filter (default auto: on for the pose law)')
     p.add_argument('--map', help='nav2 map YAML of static obstacles (e.g. config/maps/'
                                  'pillars.yaml)')
+    p.add_argument('--intruder', type=numbers('--intruder'), metavar='X0,Y0,HEADING,SPEED[,R]',
+                   help='a robot that ignores the team, on a straight line (or a circle of '
+                        'turn radius R, + to the left) [m, rad, m/s]')
     p.add_argument('--config', help='YAML parameter file (flat or /**: ros__parameters:)')
     p.add_argument('--out', default='sim_out', help='output folder (default sim_out)')
     p.add_argument('--jobs', type=int, default=1, help='parallel processes for a batch')
@@ -54,9 +57,20 @@ def parser():
     return p
 
 
+def numbers(option):
+    """Return an argparse type: comma-separated numbers, refused with one line naming ``option``."""
+    def parse(text):
+        try:
+            return [float(v) for v in text.split(',')]
+        except ValueError:
+            raise argparse.ArgumentTypeError(f'{option} {text!r} is invalid: allowed numbers '
+                                             'separated by commas') from None
+    return parse
+
+
 def overrides(args):
     names = ('controller', 'model', 'chain_states', 'num_robots', 'seed', 'duration', 'rate_hz',
-             'formation', 'formation_radius', 'init_radius', 'safety_filter', 'map')
+             'formation', 'formation_radius', 'init_radius', 'safety_filter', 'map', 'intruder')
     return {n: getattr(args, n) for n in names if getattr(args, n) is not None}
 
 

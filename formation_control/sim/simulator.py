@@ -18,10 +18,12 @@ import os
 import sys
 import time
 
+import numpy as np
+
 from .recording import History, TrajectoryWriter
-from ..core import formations, params, scenario
+from ..core import formations, intruder, params, scenario
 from ..core.metrics import Metrics, within_tolerance
-from ..core.neighbours import sense
+from ..core.neighbours import sense_with_intruders
 from ..core.occupancy_map import OccupancyMap
 from ..sim.control_loop import ControlLoop
 
@@ -40,14 +42,20 @@ class Simulation:
             raise params.ConfigError(f"map file {cfg.map}: robot {robot}'s {why}")
         self.steps = round(cfg.duration * cfg.rate_hz)
         self.metrics = Metrics(self.goals, self.obstacles)
+        self.intruder = intruder.Path.of(cfg.intruder) if cfg.intruder else None
+
+    def intruders(self, t):
+        """Return the intruders' poses (K, 3) at time t; K = 0 without one."""
+        return np.array([self.intruder.pose(t)]) if self.intruder else np.zeros((0, 3))
 
     def step(self, k):
         """Sample k: sense, compute the input, record, then hold it one period."""
         loop, t = self.loop, k * self.cfg.period
-        poses = loop.poses
-        u = loop.control(t, sense(poses, self.cfg.sensing_radius, self.goals))
+        poses, others = loop.poses, self.intruders(t)
+        u = loop.control(t, sense_with_intruders(poses, self.cfg.sensing_radius, self.goals,
+                                                 others))
         phi = loop.steering
-        self.metrics.update(t, poses, phi, u)
+        self.metrics.update(t, poses, phi, u, others)
         loop.advance(u)
         return t, poses, phi, u
 
