@@ -44,5 +44,5 @@ class Path:
         h = self.heading + s / self.radius
         r = self.radius
         return (self.x0 + r * (math.sin(h) - math.sin(self.heading)),
-                self.y0 - r * (math.cos(h) - math.cos(self.heading)), math.atan2(math.sin(h),
-                                                                                  math.cos(h)))
+                self.y0 - r * (math.cos(h) - math.cos(self.heading)),
+                math.atan2(math.sin(h), math.cos(h)))

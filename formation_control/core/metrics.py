@@ -79,7 +79,7 @@ class Metrics:
             self.observe_intruders(poses, intruders)
 
     def observe_intruders(self, poses, intruders):
-        """The robots' distances to the intruders (K, >=2); contacts within COLLISION_DISTANCE."""
+        """Take the robots' distances to the intruders (K, >=2); contacts: closer than 0.1 m."""
         d = np.hypot(*(poses[:, None, :2] - np.asarray(intruders)[None, :, :2]).transpose(2, 0, 1))
         nearest = float(d.min())
         self.min_intruder_distance = (nearest if self.min_intruder_distance is None

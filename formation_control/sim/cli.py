@@ -13,6 +13,7 @@
 # limitations under the License.
 
 """`formation-sim`: the in-process simulator from the command line, one run or a seed batch."""
+import argparse
 from concurrent.futures import ProcessPoolExecutor
 import csv
 import os
@@ -58,7 +59,7 @@ def parser():
 
 
 def numbers(option):
-    """Return an argparse type: comma-separated numbers, refused with one line naming ``option``."""
+    """Return an argparse type: numbers separated by commas; a bad one names ``option``."""
     def parse(text):
         try:
             return [float(v) for v in text.split(',')]
