@@ -31,9 +31,11 @@ COMMANDS = {
     'formation-supervisor': 'ros.cli:supervisor',
     'formation-launch': 'ros.launcher:main',
     'formation-world': 'ros.cli:world',
+    'formation-intruder': 'ros.cli:intruder',
 }
 ROS_EXECUTABLES = {'agent': 'ros.cli:agent', 'agent_group': 'ros.cli:agent_group',
-                   'supervisor': 'ros.cli:supervisor', 'world': 'ros.cli:world'}
+                   'supervisor': 'ros.cli:supervisor', 'world': 'ros.cli:world',
+                   'intruder': 'ros.cli:intruder'}
 # A pip build (wheel or editable) puts only the formation-* names on PATH; colcon's
 # `setup.py install/develop` also installs the short names `ros2 run` expects.
 PIP_BUILD = any(cmd in sys.argv for cmd in ('bdist_wheel', 'editable_wheel', 'dist_info'))

@@ -21,3 +21,14 @@ class OneLineParser(argparse.ArgumentParser):
 
     def error(self, message):
         self.exit(2, f'{self.prog}: error: {message}\n')
+
+
+def numbers(option):
+    """Return an argparse type: numbers separated by commas; a bad one names ``option``."""
+    def parse(text):
+        try:
+            return [float(v) for v in text.split(',')]
+        except ValueError:
+            raise argparse.ArgumentTypeError(f'{option} {text!r} is invalid: allowed numbers '
+                                             'separated by commas') from None
+    return parse

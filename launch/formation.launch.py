@@ -29,7 +29,7 @@ import os
 from ament_index_python.packages import get_package_share_directory
 from formation_control.core import params, scenario
 from formation_control.ros.team_layout import agent_units, robot_subset, scenario_overrides
-from formation_control.ros.wire import robot_namespace
+from formation_control.ros.wire import intruder_namespace, robot_namespace
 from launch import LaunchDescription
 from launch.actions import (DeclareLaunchArgument, EmitEvent, OpaqueFunction,
                             RegisterEventHandler, SetEnvironmentVariable)
@@ -60,6 +60,8 @@ ARGUMENTS = {
     'map': ('', 'nav2 map YAML of static obstacles (a relative path not found here is looked '
                 'up in the package share, e.g. config/maps/pillars.yaml); the supervisor '
                 'publishes it on /map'),
+    'intruder': ('', 'X0,Y0,HEADING,SPEED[,R]: start an intruder with the supervisor, a robot '
+                     'that ignores the team on a line (or a circle); the agents sense it'),
     'supervisor': ('true', 'true: start the supervisor here too; false: it runs elsewhere; '
                            'only: start only the supervisor'),
 }
@@ -82,7 +84,9 @@ def team(context):
         num_robots=int(arg['num_robots']), seed=int(arg['seed']),
         controller=arg['controller'], duration=float(arg['duration']),
         rate_hz=float(arg['rate_hz']) if arg['rate_hz'] else None, plant=arg['plant'],
-        lockstep=arg['lockstep'] == 'true', map=map_file(arg['map']))
+        lockstep=arg['lockstep'] == 'true', map=map_file(arg['map']),
+        intruder=[float(v) for v in arg['intruder'].split(',')] if arg['intruder'] else None,
+        intruders=1 if arg['intruder'] else None)
     cfg = params.load(config, overrides)
     external = cfg.plant == 'external'
     if external:
@@ -100,6 +104,10 @@ def team(context):
                           parameters=[config, overrides,
                                       {'publish_clock': True,
                                        'realtime_factor': float(arg['realtime_factor'])}]))
+    if cfg.intruder and nodes:      # the intruder too
+        nodes.append(Node(package='formation_control', executable='intruder', name='intruder',
+                          namespace=intruder_namespace(0), output='screen',
+                          parameters=[config, overrides]))
     poses = scenario.from_config(cfg)
     robots = robot_subset('robots', arg['robots'], cfg.num_robots)
     units = {} if arg['supervisor'] == 'only' else agent_units(

@@ -74,3 +74,30 @@ def test_an_intruder_through_the_centre_in_the_paper_scenario_touches_no_one():
     summary = simulator.run(cfg)
     assert summary['intruder_contacts'] == 0 and summary['collisions'] == 0
     assert summary['min_intruder_distance'] is not None and summary['converged']
+
+
+@pytest.mark.ros
+def test_an_agent_senses_the_intruder_topic_and_keeps_off_it(ros_env):
+    """An intruder standing on robot 0's way (intruders:=1): robot 0 never runs into it."""
+    from geometry_msgs.msg import Pose2D
+    from ros_harness import agent, Probe, stop
+    probe = Probe(ros_env)
+    try:
+        probe.record('/robot_0/pose')
+        proc = agent(ros_env, 0, 2, [0.0, 0.0, 0.0], intruders=1)
+        intruder = probe.publisher('/intruder_0/pose')
+        try:
+            assert probe.wait_for(lambda: probe.messages('/robot_0/pose'), 20)
+            probe.publisher('/robot_0/goal', latched=True).publish(Pose2D(x=8.0, y=0.0))
+
+            def driven():
+                intruder.publish(Pose2D(x=3.0, y=0.0, theta=np.pi / 2))
+                return probe.messages('/robot_0/pose')[-1][1].x > 6.0
+            probe.wait_for(driven, 15)
+        finally:
+            stop(proc)
+        xy = np.array([[m.x, m.y] for _, m in probe.messages('/robot_0/pose')])
+    finally:
+        probe.close()
+    assert xy[:, 0].max() > 1.0                                  # it drove
+    assert np.hypot(xy[:, 0] - 3.0, xy[:, 1]).min() > 0.15       # never onto the intruder

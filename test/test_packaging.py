@@ -266,7 +266,7 @@ def test_a_bad_pose_file_for_an_agent_group_is_one_line(tmp_path, ros_env, conte
 
 
 def test_the_discovery_range_is_localhost_unless_the_environment_sets_one():
-    """A team on several computers sets SUBNET (or OFF with ROS_STATIC_PEERS) itself."""
+    """A team on several computers sets SUBNET (or LOCALHOST with ROS_STATIC_PEERS) itself."""
     from formation_control.ros.ros_env import private_domain_env
     assert private_domain_env({}, domain=5)['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST'
     subnet = private_domain_env({'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET'}, domain=5)
@@ -286,3 +286,17 @@ def test_launch_file_with_an_external_plant_adds_the_world_and_sim_time(monkeypa
         launch_nodes(monkeypatch, num_robots='3', lockstep='true')     # needs plant:=external
     nodes, _ = launch_nodes(monkeypatch, num_robots='3', plant='external', supervisor='false')
     assert 'world' not in [n.kwargs['executable'] for n in nodes]     # it goes with the supervisor
+
+
+def test_launch_file_with_a_map_and_an_intruder(monkeypatch):
+    nodes, _ = launch_nodes(monkeypatch, num_robots='2', map='config/maps/pillars.yaml',
+                            intruder='-10,0,0,1')
+    assert [n.kwargs['executable'] for n in nodes] == ['supervisor', 'intruder', 'agent',
+                                                       'agent']
+    assert nodes[1].kwargs['namespace'] == '/intruder_0'
+    overrides = [n.kwargs['parameters'][1] for n in nodes]
+    assert all(o['map'] == os.path.abspath('config/maps/pillars.yaml') for o in overrides)
+    assert all(o['intruders'] == 1 and o['intruder'] == [-10.0, 0.0, 0.0, 1.0]
+               for o in overrides)
+    nodes, _ = launch_nodes(monkeypatch, num_robots='2', intruder='-10,0,0,1', supervisor='false')
+    assert 'intruder' not in [n.kwargs['executable'] for n in nodes]   # with the supervisor

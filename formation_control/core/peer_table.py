@@ -40,7 +40,7 @@ class PeerTable:
     as heard.
     """
 
-    def __init__(self, num_robots, timeout, drop_fraction=0.0, delay=0.0, seed=0):
+    def __init__(self, num_robots, timeout, drop_fraction=0.0, delay=0.0, seed=0, team=None):
         self.poses = np.zeros((num_robots, 3))
         self.heard_at = np.full(num_robots, NEVER, dtype=np.int64)
         self.goals = np.full((num_robots, 3), np.nan)
@@ -50,6 +50,7 @@ class PeerTable:
         self.rng = random.Random(seed)
         self.delayed = collections.deque()   # (release time [ns], j, pose)
         self.goal_listeners = []             # f(j), called when robot j's goal changes
+        self.team = num_robots if team is None else team    # ids from here on: intruders
 
     def hear_pose(self, j, pose, now_ns):
         """Take a pose message of robot j that arrived at ``now_ns``."""
@@ -87,7 +88,8 @@ class PeerTable:
 
         Neighbours (K robots) of the others heard within ``radius`` (plus ``reach`` [m/s]
         times the pose's age: a silent robot may have driven closer), each pose's age the
-        time since it was heard, and (K,) how many others each has heard at all.
+        time since it was heard, and (K,) how many others of the team (intruders not
+        counted) each has heard at all.
         """
         ids = np.asarray(ids)
         heard = self.heard(now_ns)
@@ -101,7 +103,8 @@ class PeerTable:
         d = self.goals[ids[i], :2] - self.goals[j, :2]       # s_f (math S2), inf if unknown
         s_goal = np.nan_to_num(0.5 * np.sum(d * d, axis=1), nan=np.inf)
         age = np.maximum(0, now_ns - self.heard_at[j]) * 1e-9
-        return from_pairs(len(ids), i, j, self.poses[j], s_goal, age), len(cand) - heard[ids]
+        return (from_pairs(len(ids), i, j, self.poses[j], s_goal, age),
+                int(heard[:self.team].sum()) - heard[ids])
 
     def known_goals(self):
         """(M, 2): every goal position heard (the laws skip a robot's own)."""

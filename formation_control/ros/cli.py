@@ -58,6 +58,14 @@ publishes /clock (then run the agents and the supervisor with use_sim_time:=true
   ros2 run formation_control world --ros-args -p publish_clock:=true \\
       --params-file config/formation.yaml        # or: formation-world --ros-args ..."""
 
+INTRUDER_USAGE = """A robot that ignores the team: it drives a straight line (or a circle) at a
+given speed and publishes its Pose2D on <ns>/pose; agents with intruders:=1 sense
+/intruder_0/pose within R like a neighbour that never yields. Its time starts with robot
+0's goal (start_on_goal).
+
+  ros2 run formation_control intruder --ros-args -r __ns:=/intruder_0 \\
+      -p "intruder:=[-10.0, 0.0, 0.0, 1.0]"      # or: formation-intruder --ros-args ..."""
+
 
 AGENT_GROUP_USAGE = """Several agent nodes in one process, on one executor, stepped together
 (one law evaluation per tick for all of them): each still its own node /robot_<i>/agent
@@ -120,3 +128,7 @@ def supervisor(argv=None):
 
 def world(argv=None):
     _node_main('formation-world', WORLD_USAGE, 'world_node', argv)
+
+
+def intruder(argv=None):
+    _node_main('formation-intruder', INTRUDER_USAGE, 'intruder_node', argv)

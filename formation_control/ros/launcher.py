@@ -45,8 +45,8 @@ from .run_records import fresh_folder, write_json
 from .run_summary import from_csvs, verdict
 from .stop_request import STOP_SIGNALS
 from .team_layout import agent_units, robot_subset, scenario_overrides
-from .wire import robot_namespace
-from ..command_line import OneLineParser
+from .wire import intruder_namespace, robot_namespace
+from ..command_line import numbers, OneLineParser
 from ..core import formations, params, scenario
 from ..sim import simulator
 from ..sim.world import WORLD_TABLE
@@ -75,6 +75,9 @@ def parser():
                         'cmd_vel and publishes /clock, every node on use_sim_time')
     p.add_argument('--map', help='nav2 map YAML of static obstacles (e.g. config/maps/'
                    'pillars.yaml): the supervisor publishes it on /map, the agents drive round')
+    p.add_argument('--intruder', type=numbers('--intruder'), metavar='X0,Y0,HEADING,SPEED[,R]',
+                   help='start formation-intruder (with the supervisor): a robot that ignores '
+                        'the team on a line (or a circle of turn radius R); agents sense it')
     p.add_argument('--lockstep', action='store_true',
                    help='with --plant external: the world steps only once every robot sent its '
                         'command for the step; two runs of one seed write identical records')
@@ -124,6 +127,12 @@ def world_command(params_file, world):
     return [sys.executable, '-m', 'formation_control.ros.world_node', '--ros-args',
             '-r', '__node:=world', '--params-file', params_file, '-p', 'publish_clock:=true',
             *(arg for name, value in world.items() for arg in ('-p', f'{name}:={value!r}'))]
+
+
+def intruder_command(params_file):
+    """Return the command of the intruder node, /intruder_0 (the params file has its path)."""
+    return [sys.executable, '-m', 'formation_control.ros.intruder_node', '--ros-args',
+            '-r', f'__ns:={intruder_namespace(0)}', '--params-file', params_file]
 
 
 def world_parameters(args, cfg):
@@ -277,7 +286,7 @@ def supervise(team, folder, cfg, params_file, units, restart, slowdown=1.0):
         if not here and len(lost) == len(units):
             return 'every agent exited', lost
         status = read_json(os.path.join(folder, 'status.json'))
-        for name in sorted(set(dead) - handled - {'supervisor', 'world'}):
+        for name in sorted(set(dead) - handled - {'supervisor', 'world', 'intruder'}):
             handled.add(name)
             ids = units[name]
             print(f'\nformation-launch: {name} exited with status {dead[name]}: '
@@ -307,7 +316,8 @@ def main(argv=None):
                                    duration=args.duration, controller=args.controller,
                                    rate_hz=args.rate_hz, plant=args.plant,
                                    lockstep=True if args.lockstep else None,
-                                   map=os.path.abspath(args.map) if args.map else None)
+                                   map=os.path.abspath(args.map) if args.map else None,
+                                   intruder=args.intruder, intruders=1 if args.intruder else None)
     try:
         cfg = params.load(args.config, overrides)
         if cfg.model != 'car':
@@ -352,6 +362,8 @@ def main(argv=None):
             team.start('world', world_command(params_file, world))
         if not args.no_supervisor:
             team.start('supervisor', supervisor_command(params_file, folder))
+            if cfg.intruder:
+                team.start('intruder', intruder_command(params_file))
         for name, ids in units.items():
             team.start(name, agent_command(params_file, folder, ids, poses[ids]))
         reason, lost = supervise(team, folder, cfg, params_file, units, args.restart,
@@ -424,7 +436,8 @@ def report(reason, lost, folder, wall):
     if reason.startswith('stop requested'):
         return 0
     ok = not lost and reason == 'finished' and summary['converged'] and \
-        summary['collisions'] == 0 and not summary.get('obstacle_contacts')
+        summary['collisions'] == 0 and not summary.get('obstacle_contacts') and \
+        not summary.get('intruder_contacts')
     return 0 if ok else 1
 
 

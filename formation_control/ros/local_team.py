@@ -31,8 +31,9 @@ from rclpy.clock import ClockType
 from rclpy.time import Time
 
 from . import plant
-from .wire import (BAD_POSE, drive_qos, GOAL, GOAL_QOS, MAP, map_from_message, MAP_QOS,
-                   ODOM, odometry_pose, POSE, pose_is_finite, POSE_QOS, robot_topic)
+from .wire import (BAD_POSE, drive_qos, GOAL, GOAL_QOS, intruder_topic, MAP,
+                   map_from_message, MAP_QOS, ODOM, odometry_pose, POSE, pose_is_finite,
+                   POSE_QOS, robot_topic)
 from ..core import params
 from ..core.occupancy_map import OccupancyMap
 from ..core.peer_table import NEVER, PeerTable
@@ -98,8 +99,8 @@ def start(clock_node, agents):
     """
     cfg = agents[0].cfg
     local = [a.robot_id for a in agents]
-    table = PeerTable(cfg.num_robots, cfg.peer_timeout, cfg.debug_drop_fraction,
-                      cfg.debug_delay, local[0])
+    table = PeerTable(cfg.num_robots + cfg.intruders, cfg.peer_timeout, cfg.debug_drop_fraction,
+                      cfg.debug_delay, local[0], team=cfg.num_robots)
     feed = TableFeed(clock_node, table)
     for j in sorted(set(range(cfg.num_robots)) - set(local)):
         if cfg.lockstep:
@@ -107,6 +108,8 @@ def start(clock_node, agents):
         else:
             feed.pose(j, robot_topic(j, POSE))
         feed.goal(j, robot_topic(j, GOAL))
+    for k in range(cfg.intruders):        # sensed like a robot, never yielding (math S4.5)
+        feed.pose(cfg.num_robots + k, intruder_topic(k))
     for agent in agents:
         TableFeed(agent, table).goal(agent.robot_id, agent.topic(GOAL))
     team = LocalTeam(clock_node, agents, table)
@@ -140,7 +143,7 @@ class LocalTeam:
         self.yields = np.zeros(len(agents))
         self.was_nonfinite = np.zeros(len(agents), dtype=bool)
         self.last_step = NEVER
-        self.others = np.ones(self.cfg.num_robots, dtype=bool)   # the robots of other processes
+        self.others = np.arange(len(table.poses)) < self.cfg.num_robots   # other processes'
         self.others[self.ids] = False
         # with the safety filter, a silent robot counts wherever it may have driven (S4.4)
         self.reach = self.cfg.gain_c if self.cfg.safety_on else 0.0

@@ -43,6 +43,10 @@ def verdict(summary):
     clear = summary.get('min_obstacle_clearance')
     obstacles = ('' if clear is None else f', min obstacle clearance {clear:.3f} m, '
                  f"obstacle contacts {summary['obstacle_contacts']}")
+    near = summary.get('min_intruder_distance')
+    if near is not None:
+        obstacles += (f', min intruder distance {near:.3f} m, intruder contacts '
+                      f"{summary['intruder_contacts']}")
     return (f"converged {summary['converged']}, t_conv {t_conv}, min separation {sep}, "
             f"collisions {summary['collisions']}{obstacles}, lost {summary['lost_robots']}"
             f'{gaps}')

@@ -45,10 +45,10 @@ from .markers import obstacle_marker, team_markers
 from .run_records import RunRecords
 from .run_summary import verdict
 from .spinning import run
-from .wire import (drive_qos, GOAL, GOAL_QOS, MAP, map_message, MAP_QOS, MARKERS, ODOM,
-                   odometry_pose, POSE, pose_is_finite, POSE_QOS, recorded_topics, robot_topic,
-                   STATUS, TELEMETRY, telemetry_is_valid, telemetry_qos, TELEMETRY_TOPIC,
-                   VIEW_QOS)
+from .wire import (drive_qos, GOAL, GOAL_QOS, intruder_topic, MAP, map_message, MAP_QOS,
+                   MARKERS, ODOM, odometry_pose, POSE, pose_is_finite, POSE_QOS,
+                   recorded_topics, robot_topic, STATUS, TELEMETRY, telemetry_is_valid,
+                   telemetry_qos, TELEMETRY_TOPIC, VIEW_QOS)
 from ..core import formations, params
 from ..core.metrics import goal_errors, Metrics, within_tolerance
 from ..core.occupancy_map import OccupancyMap
@@ -107,7 +107,7 @@ class SupervisorNode(Node):
         self.goals = formations.make(self.cfg)
         self.robots = [Robot() for _ in range(n)]
         self.records = RunRecords(own['out_dir'] or default_run_folder(), n,
-                                  recorded_topics(n))
+                                  recorded_topics(n, self.cfg.intruders))
         self.obstacles = OccupancyMap.load(self.cfg.map) if self.cfg.map else None
         self.metrics = Metrics(self.goals, self.obstacles)
         self.history = History(round(self.cfg.duration * own['record_rate_hz']) + 1)
@@ -118,6 +118,10 @@ class SupervisorNode(Node):
             grid = map_message(self.obstacles, self.get_clock().now().to_msg())
             self.map_pub.publish(grid)
             self.record(MAP, grid)
+        self.intruders = [None] * self.cfg.intruders     # their last poses, for the metrics
+        for k in range(self.cfg.intruders):
+            self.create_subscription(Pose2D, intruder_topic(k),
+                                     lambda m, k=k: self.on_intruder(k, m), POSE_QOS)
         for i in range(n):
             self.create_subscription(Pose2D, robot_topic(i, POSE),
                                      lambda m, i=i: self.on_pose(i, m), POSE_QOS)
@@ -206,6 +210,11 @@ class SupervisorNode(Node):
         robot.pose = (msg.x, msg.y, msg.theta)
         robot.heard_at = self.get_clock().now()
 
+    def on_intruder(self, k, msg):
+        self.record(intruder_topic(k), msg)
+        if pose_is_finite(msg):
+            self.intruders[k] = (msg.x, msg.y, msg.theta)
+
     def on_telemetry(self, i, msg):
         self.record(robot_topic(i, TELEMETRY_TOPIC), msg)
         if not telemetry_is_valid(msg):
@@ -271,6 +280,9 @@ class SupervisorNode(Node):
             self.finish('completed')
             return
         self.metrics.observe(t, poses)
+        heard = [p for p in self.intruders if p is not None]
+        if heard:
+            self.metrics.observe_intruders(poses, np.array(heard))
         self.history.add(t, poses)
         pos, head = goal_errors(poses, self.goals)
         self.records.sample(t, poses, pos, head)

@@ -22,7 +22,7 @@ from ..core import params
 
 # the scenario options both take, as (option / launch argument name, parameter name)
 SCENARIO_OPTIONS = ('num_robots', 'seed', 'duration', 'controller', 'rate_hz', 'plant',
-                    'lockstep', 'map')
+                    'lockstep', 'map', 'intruder', 'intruders')
 
 
 def scenario_overrides(**given):

@@ -96,6 +96,15 @@ def robot_namespace(i):
     return f'/robot_{i}'
 
 
+def intruder_namespace(k):
+    return f'/intruder_{k}'
+
+
+def intruder_topic(k):
+    """Return the pose topic of intruder ``k``: a robot outside the team (/intruder_<k>/pose)."""
+    return f'{intruder_namespace(k)}/{POSE}'
+
+
 def robot_topic(i, name):
     """Return the absolute name of robot ``i``'s topic ``name`` (POSE, GOAL, TELEMETRY_TOPIC)."""
     return f'{robot_namespace(i)}/{name}'
@@ -150,12 +159,13 @@ def map_from_message(msg):
                                   (p.x, p.y))
 
 
-def recorded_topics(n):
+def recorded_topics(n, intruders=0):
     """[(topic, message type, QoS)] of what the supervisor records in the bag."""
     pose, telemetry = 'geometry_msgs/msg/Pose2D', 'std_msgs/msg/Float64MultiArray'
     robots = [(robot_topic(i, name), kind, qos) for i in range(n)
               for name, kind, qos in ((POSE, pose, POSE_QOS), (GOAL, pose, GOAL_QOS),
                                       (TELEMETRY_TOPIC, telemetry, POSE_QOS))]
+    robots += [(intruder_topic(k), pose, POSE_QOS) for k in range(intruders)]
     return robots + [(MARKERS, 'visualization_msgs/msg/MarkerArray', VIEW_QOS),
                      (STATUS, 'std_msgs/msg/String', VIEW_QOS),
                      (MAP, 'nav_msgs/msg/OccupancyGrid', MAP_QOS)]

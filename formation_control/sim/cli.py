@@ -13,7 +13,6 @@
 # limitations under the License.
 
 """`formation-sim`: the in-process simulator from the command line, one run or a seed batch."""
-import argparse
 from concurrent.futures import ProcessPoolExecutor
 import csv
 import os
@@ -22,7 +21,7 @@ import sys
 import numpy as np
 
 from . import simulator
-from ..command_line import OneLineParser
+from ..command_line import numbers, OneLineParser
 from ..core import formations, params, scenario
 
 SUMMARY_COLUMNS = ('seed', 'converged', 't_conv', 'min_separation', 'collisions',
@@ -56,17 +55,6 @@ def parser():
     p.add_argument('--jobs', type=int, default=1, help='parallel processes for a batch')
     p.add_argument('--no-figures', action='store_true', help='skip the PNG figures')
     return p
-
-
-def numbers(option):
-    """Return an argparse type: numbers separated by commas; a bad one names ``option``."""
-    def parse(text):
-        try:
-            return [float(v) for v in text.split(',')]
-        except ValueError:
-            raise argparse.ArgumentTypeError(f'{option} {text!r} is invalid: allowed numbers '
-                                             'separated by commas') from None
-    return parse
 
 
 def overrides(args):
