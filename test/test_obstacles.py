@@ -147,3 +147,18 @@ def test_the_map_message_round_trip_and_its_marker():
         map_from_message(msg)
     cubes = np.array([[p.x, p.y] for p in obstacle_marker(m, Time()).points])
     assert len(cubes) == m.obstacle.sum() and (m.clearance(cubes) == 0.0).all()
+
+
+def test_a_map_run_with_an_intruder_draws_its_clearance_and_an_animation(tmp_path):
+    from formation_control.sim import animation, cli
+    code = cli.main(['--map', PILLARS, '--intruder=-10,0,0,1', '--duration', '6', '--animate',
+                     '--out', str(tmp_path)])
+    assert code == 0
+    assert (tmp_path / 'fig5_obstacle_clearance.png').stat().st_size > 0
+    movie = next(tmp_path.glob('run.*'))
+    assert movie.suffix in ('.gif', '.mp4')
+    if movie.suffix == '.gif':
+        with Image.open(movie) as gif:
+            assert gif.n_frames == len(animation.frames(np.arange(0.0, 6.01, 0.02)))
+    np.testing.assert_array_equal(animation.frames(np.arange(0.0, 1.01, 0.1)), [0, 2, 4, 6, 8,
+                                                                                 10])

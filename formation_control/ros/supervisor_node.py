@@ -111,6 +111,7 @@ class SupervisorNode(Node):
         self.obstacles = OccupancyMap.load(self.cfg.map) if self.cfg.map else None
         self.metrics = Metrics(self.goals, self.obstacles)
         self.history = History(round(self.cfg.duration * own['record_rate_hz']) + 1)
+        self.intruder_history = History(round(self.cfg.duration * own['record_rate_hz']) + 1)
         self.goal_pubs = [self.create_publisher(Pose2D, robot_topic(i, GOAL), GOAL_QOS)
                           for i in range(n)]
         if self.obstacles is not None:       # latched: every agent, late or not, takes it in
@@ -284,6 +285,8 @@ class SupervisorNode(Node):
         if heard:
             self.metrics.observe_intruders(poses, np.array(heard))
         self.history.add(t, poses)
+        if self.intruders:        # an intruder not yet heard: NaN (not drawn)
+            self.intruder_history.add(t, np.array([p or (np.nan,) * 3 for p in self.intruders]))
         pos, head = goal_errors(poses, self.goals)
         self.records.sample(t, poses, pos, head)
 
@@ -380,8 +383,10 @@ class SupervisorNode(Node):
         t, poses = self.history.arrays()
         if len(t):
             from ..sim import figures  # matplotlib: imported only where figures are drawn
+            intruders = self.intruder_history.arrays()[1] if self.intruders else None
             figures.write_all(self.records.folder, t, poses, self.goals,
-                              f"distributed, {summary['controller']}, N = {summary['num_robots']}")
+                              f"distributed, {summary['controller']}, N = {summary['num_robots']}",
+                              self.obstacles, intruders, self.cfg.safety_margin)
         self.get_logger().info(f'{end}: {verdict(summary)}; {self.records.folder}')
 
 

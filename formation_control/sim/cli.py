@@ -54,6 +54,8 @@ def parser():
     p.add_argument('--out', default='sim_out', help='output folder (default sim_out)')
     p.add_argument('--jobs', type=int, default=1, help='parallel processes for a batch')
     p.add_argument('--no-figures', action='store_true', help='skip the PNG figures')
+    p.add_argument('--animate', action='store_true',
+                   help='also an animation of the run: run.mp4 (ffmpeg present) or run.gif')
     return p
 
 
@@ -113,7 +115,8 @@ def main(argv=None):
             simulator.Simulation(cfg)
         os.makedirs(args.out, exist_ok=True)
         if seeds is None:
-            rows = [simulator.run(cfg, args.out, progress=True, plots=not args.no_figures)]
+            rows = [simulator.run(cfg, args.out, progress=True, plots=not args.no_figures,
+                                  animate=args.animate)]
         else:
             rows = batch(cfg, seeds, args.out, args.jobs, not args.no_figures)
     except params.ConfigError as exc:

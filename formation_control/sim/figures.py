@@ -12,7 +12,12 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The paper's three figures (section 5) from a run's pose history."""
+"""
+The paper's three figures (section 5) from a run's pose history, and what a map adds.
+
+Arrays: ``t`` (T,) sample times, ``poses`` (T, N, 3) the robots', ``goals`` (N, 3),
+``intruders`` (T, K, 3) or None, ``obstacles`` an OccupancyMap or None.
+"""
 import matplotlib
 
 matplotlib.use('Agg')
@@ -24,12 +29,20 @@ from ..core.metrics import COLLISION_DISTANCE, nearest_distances  # noqa: E402
 PAIRWISE_LIMIT = 16  # above this, Fig. 3 shows each robot's nearest-neighbour distance
 
 
-def trajectories(ax, poses, goals, obstacles=None):
-    """Fig. 2: paths from the start (o) to the goal poses (arrows), over the map's obstacles."""
-    n = poses.shape[1]
+def draw_map(ax, obstacles):
     if obstacles is not None:
         ax.imshow(obstacles.obstacle, cmap='Greys', vmin=0, vmax=1.5, extent=obstacles.extent(),
                   interpolation='nearest', zorder=0)
+
+
+def trajectories(ax, poses, goals, obstacles=None, intruders=None):
+    """Fig. 2: paths from the start (o) to the goal poses (arrows), over the map's obstacles."""
+    n = poses.shape[1]
+    draw_map(ax, obstacles)
+    if intruders is not None:
+        for k in range(intruders.shape[1]):
+            ax.plot(intruders[:, k, 0], intruders[:, k, 1], 'r--', lw=1,
+                    label='intruder' if k == 0 else None)
     colours = plt.cm.viridis(np.linspace(0, 1, n))
     for i in range(n):
         ax.plot(poses[:, i, 0], poses[:, i, 1], color=colours[i], lw=1)
@@ -70,15 +83,34 @@ def goal_distance(ax, t, poses, goals):
     ax.set_title('Distances to the goals (Fig. 4)')
 
 
-def write_all(out_dir, t, poses, goals, title='', obstacles=None):
-    """fig2_trajectories.png, fig3_inter_robot_distances.png, fig4_goal_distances.png."""
-    paths = []
+def obstacle_clearance(ax, t, poses, obstacles, margin):
+    """Each robot's distance to the nearest obstacle over time (with a map)."""
+    n = poses.shape[1]
+    clearance = obstacles.clearance(poses[:, :, :2].reshape(-1, 2)).reshape(len(t), n)
+    ax.plot(t, clearance, lw=0.8)
+    ax.axhline(COLLISION_DISTANCE, color='r', ls='--', lw=1, label='contact (0.1 m)')
+    ax.axhline(margin, color='orange', ls=':', lw=1, label=f'safety margin ({margin:g} m)')
+    ax.set_xlabel('t [s]')
+    ax.set_ylabel('distance to the nearest obstacle [m]')
+    ax.set_title('Obstacle clearance of each robot')
+    ax.legend(fontsize=7)
 
-    def fig2(ax):
-        trajectories(ax, poses, goals, obstacles)
-    for name, draw in (('fig2_trajectories.png', fig2),
-                       ('fig3_inter_robot_distances.png', lambda ax: inter_robot(ax, t, poses)),
-                       ('fig4_goal_distances.png', lambda ax: goal_distance(ax, t, poses, goals))):
+
+def write_all(out_dir, t, poses, goals, title='', obstacles=None, intruders=None, margin=0.12):
+    """
+    Write fig2_trajectories.png, fig3_inter_robot_distances.png, fig4_goal_distances.png.
+
+    With a map also fig5_obstacle_clearance.png; returns the paths written.
+    """
+    paths = []
+    figures = [('fig2_trajectories.png',
+                lambda ax: trajectories(ax, poses, goals, obstacles, intruders)),
+               ('fig3_inter_robot_distances.png', lambda ax: inter_robot(ax, t, poses)),
+               ('fig4_goal_distances.png', lambda ax: goal_distance(ax, t, poses, goals))]
+    if obstacles is not None:
+        figures.append(('fig5_obstacle_clearance.png',
+                        lambda ax: obstacle_clearance(ax, t, poses, obstacles, margin)))
+    for name, draw in figures:
         fig, ax = plt.subplots(figsize=(6.4, 5.2), dpi=110)
         draw(ax)
         if title:

@@ -69,8 +69,12 @@ class Simulation:
                 **self.loop.law.stats()}
 
 
-def run(cfg, out_dir=None, progress=False, plots=True):
-    """Run to ``cfg.duration``; with ``out_dir`` write trajectory.csv, summary.json, figures."""
+def run(cfg, out_dir=None, progress=False, plots=True, animate=False):
+    """
+    Run to ``cfg.duration``; with ``out_dir`` write trajectory.csv, summary.json, figures.
+
+    ``animate``: also an animation of the run (run.mp4 or run.gif, animation.py).
+    """
     sim = Simulation(cfg)
     writer = TrajectoryWriter(os.path.join(out_dir, 'trajectory.csv')) if out_dir else None
     history = History(sim.steps + 1)
@@ -92,12 +96,16 @@ def run(cfg, out_dir=None, progress=False, plots=True):
     if out_dir:
         with open(os.path.join(out_dir, 'summary.json'), 'w', encoding='utf-8') as fh:
             json.dump(summary, fh, indent=2)
+        t, poses = history.arrays()
+        intruders = (np.array([sim.intruders(tk) for tk in t]) if sim.intruder else None)
+        title = f'{cfg.controller}, N = {cfg.num_robots}, seed {cfg.seed}'
         if plots:
             from . import figures  # matplotlib: imported only where figures are drawn
-            t, poses = history.arrays()
-            figures.write_all(out_dir, t, poses, sim.goals,
-                              f'{cfg.controller}, N = {cfg.num_robots}, seed {cfg.seed}',
-                              sim.obstacles)
+            figures.write_all(out_dir, t, poses, sim.goals, title, sim.obstacles, intruders,
+                              cfg.safety_margin)
+        if animate:
+            from .animation import animate as movie
+            movie(out_dir, t, poses, sim.goals, sim.obstacles, intruders, title)
     return summary
 
 
