@@ -160,5 +160,5 @@ def test_a_map_run_with_an_intruder_draws_its_clearance_and_an_animation(tmp_pat
     if movie.suffix == '.gif':
         with Image.open(movie) as gif:
             assert gif.n_frames == len(animation.frames(np.arange(0.0, 6.01, 0.02)))
-    every_fifth = animation.frames(np.arange(0.0, 1.01, 0.1))      # 0.2 s of run a frame
-    np.testing.assert_array_equal(every_fifth, [0, 2, 4, 6, 8, 10])
+    two_samples_a_frame = animation.frames(np.arange(0.0, 1.01, 0.1))      # 0.2 s of run a frame
+    np.testing.assert_array_equal(two_samples_a_frame, [0, 2, 4, 6, 8, 10])

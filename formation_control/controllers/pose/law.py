@@ -227,9 +227,12 @@ class PoseController(ModeMachine, Law):
         Return a polyline (K, 2) from ``start`` to ``approach`` round the obstacles, or None.
 
         ``approach``: the docking path's point G.approach_distance behind the staging pose,
-        from where the polar law takes over as in open space. The widest of self.clearances
-        that a route keeps is taken; None: no route keeps even the least.
+        from where the polar law takes over as in open space. None where the straight line
+        to it keeps the widest of self.clearances (the polar law drives as in open space), or
+        where no route keeps even the least; else the route of the widest it keeps.
         """
+        if route.segment_clear(self.obstacles, start, approach, self.clearances[0]):
+            return None
         for clearance in self.clearances:
             waypoints = self.router.route(start, approach, clearance)
             if waypoints is not None:
