@@ -50,7 +50,7 @@ def test_a_route_round_a_wall_keeps_its_clearance_on_every_segment():
     samples = np.vstack([a + np.linspace(0, 1, 50)[:, None] * (b - a)
                          for a, b in zip(polyline[:-1], polyline[1:])])
     assert brute_clearance(samples, m).min() >= 1.0 - 2 * RES
-    length = route.arc_lengths(polyline)[-1]
+    length = route.arc_lengths(polyline[None])[0, -1]
     assert length < 1.3 * (2 * np.hypot(2.0 + 1.0, 2.0))        # round one end, not far off
 
 
@@ -65,13 +65,18 @@ def test_a_straight_line_is_its_own_route_and_an_enclosed_goal_has_none():
     assert route.Router(room).route(inside, [2.0, 2.0], 0.3) is not None
 
 
-def test_project_and_point_at_walk_a_polyline():
-    line = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 3.0]])
-    assert route.arc_lengths(line).tolist() == [0.0, 2.0, 5.0]
-    assert route.project(line, np.array([2.5, 1.0])) == pytest.approx(3.0)
-    assert route.project(line, np.array([-1.0, 0.2])) == pytest.approx(0.0)
-    np.testing.assert_allclose(route.point_at(line, 3.5), [2.0, 1.5])
-    np.testing.assert_allclose(route.point_at(line, 9.0), [2.0, 3.0])    # clipped to the end
+def test_project_and_point_at_walk_polylines_of_any_length():
+    lines = route.pad([np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 3.0]]),
+                       np.array([[1.0, 1.0], [1.0, -1.0]])])         # the short one padded
+    assert route.arc_lengths(lines).tolist() == [[0.0, 2.0, 5.0], [0.0, 2.0, 2.0]]
+    np.testing.assert_allclose(route.project(lines, np.array([[2.5, 1.0], [3.0, 0.5]])),
+                               [3.0, 0.5])
+    np.testing.assert_allclose(route.project(lines, np.array([[-1.0, 0.2], [1.0, -4.0]])),
+                               [0.0, 2.0])
+    np.testing.assert_allclose(route.point_at(lines, np.array([3.5, 1.5])),
+                               [[2.0, 1.5], [1.0, -0.5]])
+    np.testing.assert_allclose(route.point_at(lines, np.array([9.0, 9.0])),
+                               [[2.0, 3.0], [1.0, -1.0]])                # clipped to the ends
 
 
 def test_the_obstacle_barrier_is_m3_on_the_clearance_and_its_force_its_gradient():

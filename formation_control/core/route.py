@@ -116,26 +116,36 @@ class Router:
         return np.array(kept)
 
 
-def arc_lengths(polyline):
-    """Return the arc length (K,) at each vertex of a polyline (K, 2), 0 at the first."""
-    return np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(polyline, axis=0).T))])
+def pad(polylines):
+    """Return polylines (each (K_i, 2), K_i >= 2) as one array (N, K, 2), each repeating its end."""
+    k = max(len(p) for p in polylines)
+    out = np.empty((len(polylines), k, 2))
+    for i, p in enumerate(polylines):
+        out[i, :len(p)], out[i, len(p):] = p, p[-1]
+    return out
 
 
-def project(polyline, point):
-    """Return the arc length of the polyline's point closest to ``point`` (2,)."""
-    a, b = polyline[:-1], polyline[1:]
-    ab = b - a
-    length2 = np.maximum(np.sum(ab * ab, axis=1), 1e-18)
-    f = np.clip(np.sum((point - a) * ab, axis=1) / length2, 0.0, 1.0)
-    gap = np.hypot(*(a + f[:, None] * ab - point).T)
-    k = int(np.argmin(gap))
-    return arc_lengths(polyline)[k] + f[k] * np.sqrt(length2[k])
+def arc_lengths(polylines):
+    """Return the arc length (N, K) at each vertex of polylines (N, K, 2), 0 at the first."""
+    step = np.hypot(*np.moveaxis(np.diff(polylines, axis=1), -1, 0))
+    return np.concatenate([np.zeros((len(polylines), 1)), np.cumsum(step, axis=1)], axis=1)
 
 
-def point_at(polyline, s):
-    """Return the point (2,) at arc length ``s`` along the polyline (clipped to its ends)."""
-    lengths = arc_lengths(polyline)
-    k = int(np.clip(np.searchsorted(lengths, s, side='right') - 1, 0, len(polyline) - 2))
-    a, b = polyline[k], polyline[k + 1]
-    span = max(lengths[k + 1] - lengths[k], 1e-12)
-    return a + np.clip((s - lengths[k]) / span, 0.0, 1.0) * (b - a)
+def project(polylines, points):
+    """Return the arc length (N,) of each polyline's point closest to its point (N, 2)."""
+    a, ab = polylines[:, :-1], np.diff(polylines, axis=1)
+    length2 = np.maximum(np.sum(ab * ab, axis=-1), 1e-18)
+    f = np.clip(np.sum((points[:, None, :] - a) * ab, axis=-1) / length2, 0.0, 1.0)
+    gap = np.hypot(*np.moveaxis(a + f[..., None] * ab - points[:, None, :], -1, 0))
+    rows, k = np.arange(len(points)), np.argmin(gap, axis=1)
+    return arc_lengths(polylines)[rows, k] + f[rows, k] * np.sqrt(length2[rows, k])
+
+
+def point_at(polylines, s):
+    """Return the point (N, 2) at arc length s (N,) along each polyline, clipped to its ends."""
+    lengths = arc_lengths(polylines)
+    rows = np.arange(len(s))
+    k = np.clip(np.sum(lengths <= s[:, None], axis=1) - 1, 0, polylines.shape[1] - 2)
+    a, b = polylines[rows, k], polylines[rows, k + 1]
+    span = np.maximum(lengths[rows, k + 1] - lengths[rows, k], 1e-12)
+    return a + np.clip((s - lengths[rows, k]) / span, 0.0, 1.0)[:, None] * (b - a)

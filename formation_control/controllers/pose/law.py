@@ -63,11 +63,10 @@ class PoseController(ModeMachine, Law):
         self.best_stage, self.best_at = np.zeros(n), np.zeros(n)
         self.unclocked = np.ones(n, dtype=bool)
         # routes round the map's obstacles (M16, math S4.5): each robot's polyline to its
-        # approach point
-        self.router, self.unreachable = None, {}
-        self.routes = [None] * n        # polylines (K, 2) from where it was planned
-        self.along, self.unrouted = np.zeros(n), np.zeros(n, dtype=bool)
-        self.route_sigma = np.ones(n)   # the drive direction along a route
+        # approach point (use_map), how far along it is, the direction it drives it in
+        self.unreachable = {}
+        self.use_map(None)
+        self.along, self.route_sigma = np.zeros(n), np.ones(n)
         # the clearances a route tries, widest first; the last is the least a path keeps
         self.clearances = (cfg.bump_b, cfg.bump_a, 0.5 * cfg.bump_a)
         self.reset(np.zeros((n, 4)), np.zeros((n, 3)))
@@ -119,7 +118,8 @@ class PoseController(ModeMachine, Law):
     def use_map(self, obstacles):
         """Take a (new) map: every STAGE robot routes anew; replan redoes the docking paths."""
         self.obstacles, self.router = obstacles, None
-        self.routes = [None] * len(self.mode)
+        # each robot's polyline (K_i, 2) or None, and all of them padded (N, K, 2)
+        self.routes, self.route_array = [None] * len(self.mode), None
         self.unrouted = np.ones(len(self.mode), dtype=bool)
 
     def _path_clearance(self, goals, k, sigma, extra=0.0):
@@ -198,28 +198,35 @@ class PoseController(ModeMachine, Law):
         """
         if self.router is None:
             self.router = Router(self.obstacles)
+        replanned = self.route_array is None
         for i in np.flatnonzero(self.unrouted & (self.mode == STAGE)):
+            replanned = True
             polyline = self.routes[i] = self._route(q[i, :2], ctx.approach[i, :2])
             self.along[i] = 0.0
             self.unrouted[i] = False
             if polyline is not None:
                 first = np.arctan2(*(polyline[1] - polyline[0])[::-1])
                 self.route_sigma[i] = 1.0 if np.cos(first - q[i, 2]) >= 0.0 else -1.0
-        target, sigma = ctx.staging.copy(), self.sigma.copy()
-        routed = np.zeros(len(q), dtype=bool)
-        for i in np.flatnonzero(self.mode == STAGE):
-            polyline = self.routes[i]
-            if polyline is None:
-                continue
-            self.along[i] = max(self.along[i], route.project(polyline, q[i, :2]))
-            if self.along[i] + G.route_lookahead >= route.arc_lengths(polyline)[-1]:
+        if replanned:
+            self.route_array = route.pad([np.zeros((2, 2)) if r is None else r
+                                          for r in self.routes])
+        routed = (self.mode == STAGE) & np.array([r is not None for r in self.routes])
+        if np.any(routed):
+            lines = self.route_array[routed]
+            along = np.maximum(self.along[routed], route.project(lines, q[routed, :2]))
+            self.along[routed] = along
+            done = along + G.route_lookahead >= route.arc_lengths(lines)[:, -1]
+            for i in np.flatnonzero(routed)[done]:
                 self.routes[i] = None             # at the route's end: the staging pose
-                continue
-            x, y = route.point_at(polyline, self.along[i] + G.route_lookahead)
-            sigma[i], routed[i] = self.route_sigma[i], True
+            routed[routed] = ~done
+        target, sigma = ctx.staging.copy(), self.sigma.copy()
+        if np.any(routed):
+            xy = route.point_at(self.route_array[routed], self.along[routed] + G.route_lookahead)
+            sigma[routed] = self.route_sigma[routed]
             # heading as seen from the robot (vth = 0): the polar law pursues the point
-            bearing = np.arctan2(y - q[i, 1], x - q[i, 0])
-            target[i] = (x, y, wrap_angle(bearing + (0.0 if sigma[i] > 0 else np.pi)))
+            bearing = np.arctan2(xy[:, 1] - q[routed, 1], xy[:, 0] - q[routed, 0])
+            target[routed] = np.column_stack(
+                [xy, wrap_angle(bearing + np.where(sigma[routed] > 0, 0.0, np.pi))])
         ctx.route_target, ctx.route_sigma, ctx.routed = target, sigma, routed
 
     def _route(self, start, approach):

@@ -1,0 +1,103 @@
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+What the obstacles cost a simulator step: N robots on a 1000 x 1000 cell map, against none.
+
+The team of sim_speed.py (N = 1000: start disc sqrt(N/8), polygon radius 10 N / 8) on a map
+of 1000 x 1000 cells of 5 cm centred on the start, with 40 round pillars (radius 0.5 m)
+between 14 and 24 m out; the same team without a map, side by side in one run, in
+alternating blocks. The first step (where the routes are planned) is timed apart.
+
+    python benchmarks/obstacle_cost.py                 # N = 1000; ~2 min on 2 cores
+    python benchmarks/obstacle_cost.py --sizes 64 1000 --seconds 10
+
+Figures only, no pass/fail: the target is in docs/benchmarks.md.
+"""
+import argparse
+import time
+
+from formation_control.core.neighbours import sense
+from formation_control.core.occupancy_map import OccupancyMap
+from formation_control.sim.control_loop import ControlLoop
+import numpy as np
+from sim_speed import team
+
+CELLS, RESOLUTION = 1000, 0.05
+
+
+def pillars(count=40, seed=1):
+    """Return the benchmark map's cells (H, W): ``count`` round pillars 14 to 24 m out."""
+    rng = np.random.default_rng(seed)
+    radius, angle = rng.uniform(14.0, 24.0, count), rng.uniform(0.0, 2 * np.pi, count)
+    centres = np.column_stack([radius * np.cos(angle), radius * np.sin(angle)])
+    half = CELLS * RESOLUTION / 2
+    x = -half + (np.arange(CELLS) + 0.5) * RESOLUTION
+    gx, gy = np.meshgrid(x, x[::-1])                          # rows from the top
+    near = np.min(np.hypot(gx[..., None] - centres[:, 0], gy[..., None] - centres[:, 1]),
+                  axis=-1)
+    return near <= 0.5
+
+
+def steps_per_second(loop, cfg, goals, seconds, first_step):
+    """Step ``loop`` for ``seconds`` from sample ``first_step`` on; return (steps/s, next step)."""
+    k, t0 = first_step, time.perf_counter()
+    while time.perf_counter() - t0 < seconds:
+        u = loop.control(k * cfg.period, sense(loop.poses, cfg.sensing_radius, goals))
+        loop.advance(u)
+        k += 1
+    return (k - first_step) / (time.perf_counter() - t0), k
+
+
+def compare(n, obstacles, seconds, blocks):
+    cfg, start, goals = team(n)
+    loops = {'no map': ControlLoop(cfg, start, goals),
+             'map': ControlLoop(cfg, start, goals, obstacles=obstacles)}
+    loops['map'].set_goals(goals)            # with the map's docking paths
+    first, next_step = {}, {}
+    for name, loop in loops.items():
+        t0 = time.perf_counter()
+        loop.advance(loop.control(0.0, sense(loop.poses, cfg.sensing_radius, goals)))
+        first[name], next_step[name] = time.perf_counter() - t0, 1   # the routes planned
+    rates = {name: [] for name in loops}
+    for _ in range(blocks):
+        for name, loop in loops.items():
+            rate, next_step[name] = steps_per_second(loop, cfg, goals, seconds, next_step[name])
+            rates[name].append(rate)
+    bare, mapped = np.median(rates['no map']), np.median(rates['map'])
+    routed = sum(r is not None for r in loops['map'].law.routes)
+    print(f'N = {n:5d}: {bare:6.1f} steps/s without a map, {mapped:6.1f} with it: the '
+          f'obstacle term adds {100 * (bare / mapped - 1):5.1f} % to a step; first step '
+          f"{first['no map']:.2f} s / {first['map']:.2f} s ({routed} robots routed)")
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument('--sizes', type=int, nargs='+', default=[1000])
+    p.add_argument('--seconds', type=float, default=15.0, help='per block')
+    p.add_argument('--blocks', type=int, default=3)
+    args = p.parse_args()
+    cells = pillars()
+    half = CELLS * RESOLUTION / 2
+    t0 = time.perf_counter()
+    obstacles = OccupancyMap(cells, RESOLUTION, (-half, -half))
+    print(f'map: {CELLS} x {CELLS} cells of {RESOLUTION:g} m, {int(obstacles.obstacle.sum())} '
+          f'obstacle cells, distance field in {time.perf_counter() - t0:.2f} s')
+    for n in args.sizes:
+        compare(n, obstacles, args.seconds, args.blocks)
+
+
+if __name__ == '__main__':
+    main()
