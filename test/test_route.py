@@ -16,7 +16,6 @@
 from formation_control.core import potentials, route
 from formation_control.core.occupancy_map import OccupancyMap
 import numpy as np
-import pytest
 
 RES = 0.05
 

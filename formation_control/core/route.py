@@ -117,7 +117,7 @@ class Router:
 
 
 def pad(polylines):
-    """Return polylines (each (K_i, 2), K_i >= 2) as one array (N, K, 2), each repeating its end."""
+    """Return polylines (each (K_i, 2), K_i >= 2) as one array (N, K, 2), ends repeated."""
     k = max(len(p) for p in polylines)
     out = np.empty((len(polylines), k, 2))
     for i, p in enumerate(polylines):
