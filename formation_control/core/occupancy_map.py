@@ -183,3 +183,8 @@ class OccupancyMap:
         g = self.gradient(xy)
         unit = g / np.maximum(np.hypot(g[:, 0], g[:, 1]), 1e-12)[:, None]
         return np.asarray(xy, dtype=float) - self.clearance(xy)[:, None] * unit
+
+
+def of_config(cfg):
+    """Return the OccupancyMap of a configuration's ``map`` file, or None without one."""
+    return OccupancyMap.load(cfg.map) if cfg.map else None

@@ -34,8 +34,7 @@ from . import plant
 from .wire import (BAD_POSE, drive_qos, GOAL, GOAL_QOS, intruder_topic, MAP,
                    map_from_message, MAP_QOS, ODOM, odometry_pose, POSE, pose_is_finite,
                    POSE_QOS, robot_topic)
-from ..core import params
-from ..core.occupancy_map import OccupancyMap
+from ..core import occupancy_map, params
 from ..core.peer_table import NEVER, PeerTable
 from ..sim.control_loop import ControlLoop
 
@@ -130,7 +129,7 @@ class LocalTeam:
         self.node, self.agents, self.table = clock_node, agents, table
         self.ids = np.array([a.robot_id for a in agents])
         self.row = {int(rid): k for k, rid in enumerate(self.ids)}
-        obstacles = OccupancyMap.load(self.cfg.map) if self.cfg.map else None
+        obstacles = occupancy_map.of_config(self.cfg)
         self.loop = ControlLoop(self.cfg, [a.initial_pose for a in agents], ids=self.ids,
                                 obstacles=obstacles)
         self.plant = plant.make(clock_node, agents, self.loop)

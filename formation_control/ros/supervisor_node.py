@@ -49,9 +49,8 @@ from .wire import (drive_qos, GOAL, GOAL_QOS, intruder_topic, MAP, map_message, 
                    MARKERS, ODOM, odometry_pose, POSE, pose_is_finite, POSE_QOS,
                    recorded_topics, robot_topic, STATUS, TELEMETRY, telemetry_is_valid,
                    telemetry_qos, TELEMETRY_TOPIC, VIEW_QOS)
-from ..core import formations, params
+from ..core import formations, occupancy_map, params
 from ..core.metrics import goal_errors, Metrics, within_tolerance
-from ..core.occupancy_map import OccupancyMap
 from ..sim.recording import History
 
 FORMATION_PARAMS = ('formation', 'formation_radius', 'formation_spacing', 'formation_poses')
@@ -108,7 +107,7 @@ class SupervisorNode(Node):
         self.robots = [Robot() for _ in range(n)]
         self.records = RunRecords(own['out_dir'] or default_run_folder(), n,
                                   recorded_topics(n, self.cfg.intruders))
-        self.obstacles = OccupancyMap.load(self.cfg.map) if self.cfg.map else None
+        self.obstacles = occupancy_map.of_config(self.cfg)
         self.metrics = Metrics(self.goals, self.obstacles)
         self.history = History(round(self.cfg.duration * own['record_rate_hz']) + 1)
         self.intruder_history = History(round(self.cfg.duration * own['record_rate_hz']) + 1)

@@ -21,10 +21,9 @@ import time
 import numpy as np
 
 from .recording import History, TrajectoryWriter
-from ..core import formations, intruder, params, scenario
+from ..core import formations, intruder, occupancy_map, params, scenario
 from ..core.metrics import Metrics, within_tolerance
 from ..core.neighbours import sense_with_intruders
-from ..core.occupancy_map import OccupancyMap
 from ..sim.control_loop import ControlLoop
 
 
@@ -34,7 +33,7 @@ class Simulation:
     def __init__(self, cfg):
         self.cfg = cfg
         self.goals = formations.make(cfg)
-        self.obstacles = OccupancyMap.load(cfg.map) if cfg.map else None
+        self.obstacles = occupancy_map.of_config(cfg)
         self.loop = ControlLoop(cfg, scenario.from_config(cfg), obstacles=self.obstacles)
         unreachable = self.loop.set_goals(self.goals)
         if unreachable:
