@@ -101,9 +101,11 @@ class PoseController(ModeMachine, Law):
         """Plan the docking paths, clear of the other known goals; modes are kept."""
         # bent paths use at most half the steering limit: the rest is for tracking
         k_max = 0.5 * np.tan(self.cfg.max_steering) / self.cfg.wheelbase
-        choose = lambda sigma: docking_path.choose_curvature(                # noqa: E731
-            goals, sigma, known_goals, k_max, self.obstacles,
-            G.staging_distance + G.approach_distance, self.cfg.obstacle_bump[1])
+
+        def choose(sigma):
+            return docking_path.choose_curvature(
+                goals, sigma, known_goals, k_max, self.obstacles,
+                G.staging_distance + G.approach_distance, self.cfg.obstacle_bump[1])
         self.k_dock = choose(self.sigma)
         if self.obstacles is not None:
             # a docking path into an obstacle's reach: dock from the other side if that is clear
@@ -196,20 +198,7 @@ class PoseController(ModeMachine, Law):
         G.route_lookahead of the route's end the route is done: the staging pose itself is
         the target (in the docking direction sigma).
         """
-        if self.router is None:
-            self.router = Router(self.obstacles)
-        replanned = self.route_array is None
-        for i in np.flatnonzero(self.unrouted & (self.mode == STAGE)):
-            replanned = True
-            polyline = self.routes[i] = self._route(q[i, :2], ctx.approach[i, :2])
-            self.along[i] = 0.0
-            self.unrouted[i] = False
-            if polyline is not None:
-                first = np.arctan2(*(polyline[1] - polyline[0])[::-1])
-                self.route_sigma[i] = 1.0 if np.cos(first - q[i, 2]) >= 0.0 else -1.0
-        if replanned:
-            self.route_array = route.pad([np.zeros((2, 2)) if r is None else r
-                                          for r in self.routes])
+        self._plan_routes(q, ctx)
         routed = (self.mode == STAGE) & np.array([r is not None for r in self.routes])
         if np.any(routed):
             lines = self.route_array[routed]
@@ -228,6 +217,23 @@ class PoseController(ModeMachine, Law):
             target[routed] = np.column_stack(
                 [xy, wrap_angle(bearing + np.where(sigma[routed] > 0, 0.0, np.pi))])
         ctx.route_target, ctx.route_sigma, ctx.routed = target, sigma, routed
+
+    def _plan_routes(self, q, ctx):
+        """Route the robots that (re-)entered STAGE; keep every route padded in route_array."""
+        if self.router is None:
+            self.router = Router(self.obstacles)
+        replanned = self.route_array is None
+        for i in np.flatnonzero(self.unrouted & (self.mode == STAGE)):
+            replanned = True
+            polyline = self.routes[i] = self._route(q[i, :2], ctx.approach[i, :2])
+            self.along[i] = 0.0
+            self.unrouted[i] = False
+            if polyline is not None:
+                first = np.arctan2(*(polyline[1] - polyline[0])[::-1])
+                self.route_sigma[i] = 1.0 if np.cos(first - q[i, 2]) >= 0.0 else -1.0
+        if replanned:
+            self.route_array = route.pad([np.zeros((2, 2)) if r is None else r
+                                          for r in self.routes])
 
     def _route(self, start, approach):
         """
