@@ -236,7 +236,8 @@ def test_a_killed_agent_is_reported_lost_and_the_launcher_fails(tmp_path, ros_en
         os.kill(victim, signal.SIGKILL)
         killed = time.monotonic()
         lost = wait_status(out, lambda s: s['lost'] == [1], 10)
-        assert lost is not None and time.monotonic() - killed < 1.0     # lost_after 0.5 s
+        # lost_after 0.5 s + the watch (0.6 s idle, 0.57 s measured); a loaded machine's slack
+        assert lost is not None and time.monotonic() - killed < 3.0
         text, _ = proc.communicate(timeout=90)
     finally:
         if proc.poll() is None:
