@@ -178,11 +178,11 @@ class OccupancyMap:
         gy = ((d01 - d00) * (1 - fx) + (d11 - d10) * fx) / self.resolution
         return np.column_stack([gx, gy])
 
-    def nearest_point(self, xy):
-        """Return the nearest obstacle point (N, 2) of each point: down the distance gradient."""
+    def nearest_point(self, xy, clearance):
+        """Return the nearest obstacle point (N, 2) of each point, given its clearance (N,)."""
         g = self.gradient(xy)
         unit = g / np.maximum(np.hypot(g[:, 0], g[:, 1]), 1e-12)[:, None]
-        return np.asarray(xy, dtype=float) - self.clearance(xy)[:, None] * unit
+        return np.asarray(xy, dtype=float) - clearance[:, None] * unit
 
 
 def of_config(cfg):

@@ -54,9 +54,11 @@ class SampleGeometry:
         self.lower_near = np.any((dist < G.near) & lower, axis=1)
         self.lower_in_range = np.any(nbrs.mask & lower, axis=1)
         self.sensed = np.any(nbrs.mask, axis=1)
-        self.others = _with_obstacle_points(nbrs, law.obstacles, q)
+        self.others = nbrs
         if law.obstacles is not None:     # an obstacle close by counts as a neighbour: YIELD
-            self.near = self.near | (law.obstacles.clearance(q[:, :2]) < G.near)
+            clearance = law.obstacles.clearance(q[:, :2])
+            self.near = self.near | (clearance < G.near)
+            self.others = _with_obstacle_points(nbrs, law.obstacles, q, clearance)
 
     def distance_to_target(self, law):
         mode = law.mode
@@ -163,12 +165,10 @@ class Points:
     mask: np.ndarray
 
 
-def _with_obstacle_points(nbrs, obstacles, q):
-    """Return the neighbours and, with a map, each robot's nearest obstacle point."""
-    if obstacles is None:
-        return nbrs
-    point = obstacles.nearest_point(q[:, :2])
-    near = obstacles.clearance(q[:, :2]) < polar.RIGHT_HAND_RADII[1]
+def _with_obstacle_points(nbrs, obstacles, q, clearance):
+    """Return the neighbours and each robot's nearest obstacle point (``clearance`` (N,) its)."""
+    point = obstacles.nearest_point(q[:, :2], clearance)
+    near = clearance < polar.RIGHT_HAND_RADII[1]
     return Points(np.concatenate([nbrs.pos, point[:, None, :]], axis=1),
                   np.concatenate([nbrs.mask, near[:, None]], axis=1))
 
