@@ -17,9 +17,11 @@ The `pose` law (math S4.3): docking, pairs, the deadlock breaker, the paper's sc
 
 Head-on and antipodal pairs, and the bounds that hold by construction.
 """
-from formation_control.controllers.pose import PoseController
-from formation_control.controllers.pose.modes import MODES, YIELD
-from formation_control.core import formations, params
+from formation_control.controllers import docking_path, polar
+from formation_control.controllers.pose import gains, PoseController
+from formation_control.controllers.pose.modes import DOCK, MODES, STAGE, YIELD
+from formation_control.core import formations, params, potentials
+from formation_control.core.dynamics import bicycle_flow
 from formation_control.core.metrics import goal_errors
 from formation_control.core.neighbours import Neighbours
 from formation_control.sim.control_loop import ControlLoop
@@ -41,28 +43,55 @@ def docking_grid():
 BLOCKING_GOALS = np.array([[0.0, 0.0], [-2.5, 0.4], [2.5, 0.4]])
 
 
-@pytest.mark.parametrize('known', [None, BLOCKING_GOALS], ids=['straight', 'arc'])
-def test_a_single_robot_docks_from_every_start_of_a_grid(known):
+# another car and barrier: the law's manoeuvre lengths follow the turning radius (gains.for_car)
+LONG_CAR = {'wheelbase': 1.5, 'bump_a': 1.0, 'bump_b': 2.5, 'sensing_radius': 3.0}
+SHORT_CAR = {'wheelbase': 0.5, 'bump_a': 0.6, 'bump_b': 1.0, 'sensing_radius': 1.5}
+
+
+@pytest.mark.parametrize('known, car, scale, duration', [
+    (None, {}, 1.0, 60), (BLOCKING_GOALS, {}, 1.0, 60), (None, LONG_CAR, 1.5, 90)],
+    ids=['straight', 'arc', 'longer car'])
+def test_a_single_robot_docks_from_every_start_of_a_grid(known, car, scale, duration):
     """
     A single robot docks from every start of a grid.
 
     No neighbours: 128 independent robots, vectorised; each reaches 1 cm / 1 deg and stays
-    (docking along the goal's heading line, or along an arc when other goals block it).
+    (docking along the goal's heading line, or along an arc when other goals block it); a
+    longer car (turning radius 2.4 m) with a wider barrier from a grid 1.5 times as wide.
     """
-    cfg = params.validate({})
-    starts = docking_grid()
+    cfg = params.validate(car)
+    starts = docking_grid() * np.array([scale, scale, 1.0])
     goals = np.zeros((len(starts), 3))
     loop = ControlLoop(cfg, starts)
     loop.set_goals(goals, known)
     assert np.all((loop.law.k_dock != 0.0) == (known is not None))
     since = np.full(len(starts), np.nan)
-    for k in range(60 * 50):
+    for k in range(duration * 50):
         loop.advance(loop.control(k * cfg.period, Neighbours.empty(len(starts))))
         pos, head = goal_errors(loop.poses, goals)
         inside = (pos <= 0.01) & (head <= 1.0)
         since = np.where(inside, np.where(np.isnan(since), k * cfg.period, since), np.nan)
         assert np.all(np.abs(loop.steering) < cfg.max_steering)
     assert not np.any(np.isnan(since)), starts[np.isnan(since)]
+
+
+def test_the_gains_follow_the_car_and_the_barrier():
+    reference = gains.for_car(params.validate({}))
+    assert reference == gains.GAINS
+    long_car = gains.for_car(params.validate(LONG_CAR))
+    scale = 1.5                                         # the turning radius is 1.5 times as long
+    assert long_car.staging_distance == pytest.approx(scale * gains.GAINS.staging_distance)
+    assert long_car.kappa_max == pytest.approx(gains.GAINS.kappa_max / scale)
+    assert long_car.near == 2.5 and long_car.right_hand_radii == (2.25, 3.0)
+
+
+def test_a_short_car_with_a_narrow_barrier_converges_on_the_paper_scenario():
+    """With the reference car's manoeuvre lengths this car and seed deadlock (9 of 10 seeds)."""
+    sim = Simulation(params.validate({**SHORT_CAR, 'seed': 1}))
+    for k in range(sim.steps + 1):
+        sim.step(k)
+    s = sim.summary()
+    assert s['converged'] and s['collisions'] == 0, s
 
 
 def pair(initial, goals, duration):
@@ -148,25 +177,57 @@ def test_the_chatter_damper_recovers_at_one_rate_per_second():
     assert laws[1].rho_growth == 1.05          # 50 Hz, the rate the law is tuned at: as before
 
 
-def test_speed_lemma_every_sample_every_mode(monkeypatch):
+def mode_potential(law, ctx, q):
     """
-    V S <= 0 (the speed lemma, M9) in the driving frame, at every sample, in every mode.
+    Phi_m of each robot: its mode's goal potential plus its barrier, neighbours frozen (M9).
 
-    The speed never climbs the mode's potential plus barrier, whatever the steering and
-    whatever rho and mu do.
+    Polar modes: lam e^2/2 + (alpha^2 + hh vth^2)/2 toward the mode's target; DOCK, BACKUP:
+    lam_d (s - x*)^2/2 along the docking path; plus sum_j h/s_ij^2 and the obstacle term.
     """
-    sim = Simulation(params.validate({'seed': 3, 'duration': 30}))
-    law = sim.loop.law
+    g = polar.polar(q, ctx.polar_target, ctx.polar_sigma)
+    to_target = 0.5 * (polar.LAM * g.e ** 2 + g.alpha ** 2 + polar.HH * g.vth ** 2)
+    along = docking_path.frame(q, ctx.goals, law.k_dock, law.sigma)[0]
+    to_line = 0.5 * law.g.lam_dock * (along - ctx.x_star) ** 2
+    d = q[:, None, :2] - ctx.nbrs.pos
+    s = np.where(ctx.nbrs.mask, 0.5 * np.sum(d * d, axis=-1), 1.0)
+    pairs = np.where(ctx.nbrs.mask, potentials.collision(s, np.inf, *law.cfg.bump), 0.0)
+    barrier = pairs.sum(axis=1) + potentials.obstacle_barrier(q[:, :2], ctx.obstacles,
+                                                              law.cfg.obstacle_bump)
+    return np.where(ctx.line, to_line, to_target) + barrier
+
+
+@pytest.mark.parametrize('over', [{'seed': 3}, {'seed': 0, 'map': 'config/maps/pillars.yaml'}],
+                         ids=['paper', 'pillars'])
+def test_the_speed_function_is_the_derivative_of_the_mode_potential(monkeypatch, over):
+    """
+    S (M9) is dPhi_m/dt per unit speed in the driving frame, at every sample, in every mode.
+
+    Central differences of Phi_m (mode_potential) along the car's own motion, 1e-5 s either
+    way at unit speed in the mode's drive direction, steering held: so V = -c tanh(g S)
+    makes Phi_m fall at every sample whatever rho and mu do (the speed lemma).
+    """
+    sim = Simulation(params.validate({'duration': 30, **over}))
+    law, cfg = sim.loop.law, sim.loop.cfg
     original = law._step_limit
-    captured = {}
+    seen, worst = set(), [0.0]
 
-    def spy(q, v, omega, s0, ctx):
-        captured.update(s=s0, sign=ctx.sign)
+    def moved(q, ctx, direction, dt):
+        u = np.column_stack([direction * ctx.sign, np.zeros(len(q))])
+        return bicycle_flow(q, u, dt, dt, cfg.wheelbase, cfg.max_steering)
+
+    def check(q, v, omega, s0, ctx):
+        dt = 1e-5
+        rate = (mode_potential(law, ctx, moved(q, ctx, 1.0, dt))
+                - mode_potential(law, ctx, moved(q, ctx, -1.0, dt))) / (2.0 * dt)
+        g = polar.polar(q, ctx.polar_target, ctx.polar_sigma)
+        # away from the polar coordinates' singularities (e = 0, alpha = +-pi)
+        regular = ctx.line | ((g.e > 1e-2) & (np.abs(g.alpha) < 3.0) & (np.abs(g.vth) < 3.0))
+        error = np.abs(rate - s0) / (1.0 + np.abs(s0))
+        worst[0] = max(worst[0], float(np.max(error[regular], initial=0.0)))
+        seen.update(law.mode[regular].tolist())
         return original(q, v, omega, s0, ctx)
-    monkeypatch.setattr(law, '_step_limit', spy)
-    seen = set()
+    monkeypatch.setattr(law, '_step_limit', check)
     for k in range(sim.steps + 1):
-        _, _, _, u = sim.step(k)
-        seen.update(law.mode.tolist())
-        assert np.all(u[:, 0] * captured['sign'] * captured['s'] <= 1e-12)
-    assert len(seen) >= 2
+        sim.step(k)
+    assert worst[0] < 1e-6
+    assert {STAGE, DOCK} <= seen and len(seen) >= 3, seen

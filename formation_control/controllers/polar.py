@@ -28,7 +28,6 @@ import numpy as np
 from ..core.potentials import bump, wrap_angle
 
 LAM, K, HH, EPS, K_R, DELTA = 0.25, 4.0, 20.0, 0.05, 2.0, 0.5
-RIGHT_HAND_RADII = (1.5, 2.0)  # bump radii [m] of the right-hand-rule weight w_j
 
 
 @dataclass
@@ -59,7 +58,7 @@ def speed_function(g, force, wheelbase):
             + force[:, 0] * np.cos(g.th) + force[:, 1] * np.sin(g.th))
 
 
-def curvature(g, v, xy, others):
+def curvature(g, v, xy, others, radii):
     """
     Return the curvature kappa* = w* V / (V^2 + eps^2) of (M10).
 
@@ -68,20 +67,20 @@ def curvature(g, v, xy, others):
     """
     ee = np.maximum(g.e, 1e-9)
     turn = (K * g.alpha + v * np.sinc(g.alpha / np.pi) / ee * (g.alpha + HH * g.vth)
-            - K_R * right_hand(xy, g.th, others))
+            - K_R * right_hand(xy, g.th, others, radii))
     return turn * v / (v * v + EPS ** 2)
 
 
-def right_hand(xy, th, others):
+def right_hand(xy, th, others, radii):
     """
     Return the right-hand rule's sum_j w_j (sin b_j + delta).
 
     b_j is the bearing of point j from the driving direction and
-    w_j = h(||p_ij||^2/2; 1.5, 2) max(cos b_j, 0)^2: neighbours (and the nearest obstacle
-    point) are kept on the left. ``others`` has ``pos`` (N, K, 2) and ``mask`` (N, K), as
-    Neighbours.
+    w_j = h(||p_ij||^2/2; r_1, r_2) max(cos b_j, 0)^2 with ``radii`` (r_1, r_2) [m] (1.5, 2 for
+    the reference car): neighbours (and the nearest obstacle point) are kept on the left.
+    ``others`` has ``pos`` (N, K, 2) and ``mask`` (N, K), as Neighbours.
     """
     d = others.pos - xy[:, None, :]
     b = wrap_angle(np.arctan2(d[..., 1], d[..., 0]) - th[:, None])
-    w = bump(0.5 * np.sum(d * d, axis=-1), *RIGHT_HAND_RADII) * np.maximum(np.cos(b), 0.0) ** 2
+    w = bump(0.5 * np.sum(d * d, axis=-1), *radii) * np.maximum(np.cos(b), 0.0) ** 2
     return np.sum(np.where(others.mask, w * (np.sin(b) + DELTA), 0.0), axis=1)

@@ -17,9 +17,11 @@ The `pose` law's gains and thresholds (math S4.3; controller.md), in one frozen 
 
 Symbols as in controller.md: lam_d the docking line potential's gain, kappa_max the docking
 curvature limit, g the speed function's gain per mode, k_phi the steering actuator's gain.
-Distances in m, times in s, angles in rad.
+Distances in m, times in s, angles in rad. GAINS are tuned for the reference car (wheelbase
+1 m, max_steering 0.55 rad: turning radius 1.63 m; bump_b 1.5 m, R 2 m); ``for_car`` scales
+them to the configured car and barrier.
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -68,7 +70,7 @@ class PoseGains:
     stuck_s: float = 1.0
     stuck_alone_s: float = 3.0          # stuck this long: yield even to a higher id
     stuck_min_distance: float = 0.3     # not stuck if this close to the mode's target
-    near: float = 1.5                   # a neighbour this close counts for YIELD
+    near: float = 1.5                   # a neighbour this close counts for YIELD (bump_b)
     yield_chord: float = 3.0
     yield_chord_angle: float = np.radians(-35.0)
     yield_turn: float = np.radians(-70.0)
@@ -79,6 +81,29 @@ class PoseGains:
     k_phi: float = 4.0                  # at most; T c k_phi < 1 caps it at low rates
     rho_growth: float = 1.05            # rho recovers x rho_growth per rho_sample of time
     rho_sample: float = 0.02
+    # the right-hand rule's weight: 1 within the first radius, 0 from the second (bump_b, R)
+    right_hand_radii: tuple = (1.5, 2.0)
 
 
 GAINS = PoseGains()
+REFERENCE_TURNING_RADIUS = 1.0 / np.tan(0.55)     # m, d / tan(phi_max) of the reference car
+# the distances that a car's manoeuvres set: they scale with its turning radius
+MANOEUVRE_LENGTHS = ('staging_distance', 'push_back', 'staging_near', 'route_lookahead',
+                     'approach_distance', 'funnel_far', 'funnel_near', 'off_path',
+                     'backup_distance', 'backup_max_offset', 'yield_chord')
+
+
+def for_car(cfg):
+    """
+    Return GAINS for the configured car and barrier (unchanged for the reference car).
+
+    Manoeuvre lengths scale with the turning radius r = d / tan(phi_max) (curvatures with
+    1 / r); YIELD's "near" is the barrier's reach bump_b; the right-hand weight runs from
+    bump_b (or 3/4 R if R is smaller) to the sensing radius R, where a neighbour is first heard.
+    """
+    scale = cfg.wheelbase / np.tan(cfg.max_steering) / REFERENCE_TURNING_RADIUS
+    lengths = {name: getattr(GAINS, name) * scale for name in MANOEUVRE_LENGTHS}
+    return replace(GAINS, **lengths, kappa_max=GAINS.kappa_max / scale,
+                   funnel_turn_per_m=GAINS.funnel_turn_per_m / scale, near=cfg.bump_b,
+                   right_hand_radii=(min(cfg.bump_b, 0.75 * cfg.sensing_radius),
+                                     cfg.sensing_radius))

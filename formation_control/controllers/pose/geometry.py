@@ -22,7 +22,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .gains import GAINS as G
 from .modes import BACKUP, DOCK, STAGE, YIELD
 from .. import docking_path, polar
 from ...core.potentials import collision_force, obstacle_force, wrap_angle
@@ -33,13 +32,14 @@ class SampleGeometry:
 
     def __init__(self, law, q, goals, nbrs):
         cfg = law.cfg
+        self.g = law.g
         self.cfg, self.goals, self.nbrs, self._q = cfg, goals, nbrs, q
         self.k_dock, self.sigma, self.obstacles = law.k_dock, law.sigma, law.obstacles
         self.s, self.y, self.dth_path, self.k_path = docking_path.frame(q, goals, self.k_dock,
                                                                         self.sigma)
         self.dth = wrap_angle(q[:, 2] - goals[:, 2])
         self.e_goal = np.hypot(q[:, 0] - goals[:, 0], q[:, 1] - goals[:, 1])
-        staging = G.staging_distance + law.staging_extra
+        staging = self.g.staging_distance + law.staging_extra
         self.staging = docking_path.point(goals, self.k_dock, self.sigma, -self.sigma * staging)
         self.e_stage = np.hypot(*(self.staging[:, :2] - q[:, :2]).T)
         if law.obstacles is not None:     # where a route round obstacles ends
@@ -50,21 +50,22 @@ class SampleGeometry:
         dist = np.where(nbrs.mask, np.hypot(*(nbrs.pos - q[:, None, :2]).transpose(2, 0, 1)),
                         np.inf)
         lower = nbrs.ids < law.ids[:, None]
-        self.near = np.any(dist < G.near, axis=1)
-        self.lower_near = np.any((dist < G.near) & lower, axis=1)
+        self.near = np.any(dist < self.g.near, axis=1)
+        self.lower_near = np.any((dist < self.g.near) & lower, axis=1)
         self.lower_in_range = np.any(nbrs.mask & lower, axis=1)
         self.sensed = np.any(nbrs.mask, axis=1)
         self.others = nbrs
         if law.obstacles is not None:     # an obstacle close by counts as a neighbour: YIELD
             clearance = law.obstacles.clearance(q[:, :2])
-            self.near = self.near | (clearance < G.near)
-            self.others = _with_obstacle_points(nbrs, law.obstacles, q, clearance)
+            self.near = self.near | (clearance < self.g.near)
+            self.others = _with_obstacle_points(nbrs, law.obstacles, q, clearance,
+                                                self.g.right_hand_radii[1])
 
     def distance_to_target(self, law):
         mode = law.mode
         return np.where(mode == STAGE, self.e_stage, np.where(
             mode == DOCK, self.e_goal, np.where(
-                mode == BACKUP, np.abs(self.s + law.sigma * G.backup_distance), np.inf)))
+                mode == BACKUP, np.abs(self.s + law.sigma * self.g.backup_distance), np.inf)))
 
     def targets(self, law):
         """
@@ -79,9 +80,10 @@ class SampleGeometry:
                                      self.route_target)
         self.polar_sigma = np.where(mode == YIELD, law.yield_sigma,
                                     np.where(mode == STAGE, self.route_sigma, law.sigma))
-        self.x_star = np.where(mode == BACKUP, -law.sigma * G.backup_distance, 0.0)
-        self.gain = np.where(self.line, G.g_line,
-                             np.where(self.routed & (mode == STAGE), G.g_route, G.g_polar))
+        self.x_star = np.where(mode == BACKUP, -law.sigma * self.g.backup_distance, 0.0)
+        self.gain = np.where(self.line, self.g.g_line,
+                             np.where(self.routed & (mode == STAGE), self.g.g_route,
+                                      self.g.g_polar))
         self.sign = np.where(self.line, 1.0, self.polar_sigma)
         self.geometry = (None if self.line.all()      # only the polar modes need it
                          else polar.polar(self._q, self.polar_target, self.polar_sigma))
@@ -107,7 +109,7 @@ class SampleGeometry:
                                                               self.sigma))
             # d/dt of lam_d (s - x*)^2 / 2 per unit speed: s' = cos(dth) / (1 - k y) (Frenet);
             # exact wherever DOCK runs (|y| < 1 m, |k| <= 0.3 1/m: 1 - k y >= 0.7)
-            return (G.lam_dock * (along - self.x_star) * np.cos(dth)
+            return (self.g.lam_dock * (along - self.x_star) * np.cos(dth)
                     / np.maximum(1.0 - k * lateral, 0.1)
                     + force[:, 0] * np.cos(q[:, 2]) + force[:, 1] * np.sin(q[:, 2]))
 
@@ -120,16 +122,17 @@ class SampleGeometry:
 
         def on_polar():
             return self.polar_sigma * polar.curvature(self.geometry, v * self.polar_sigma,
-                                                      self._q[:, :2], self.others)
+                                                      self._q[:, :2], self.others,
+                                                      self.g.right_hand_radii)
 
         def on_line():
             look = 0.25 + 0.2 * np.abs(v)
             heading_m = self._q[:, 2] + np.where(motion < 0, np.pi, 0.0)
             # keep right of neighbours ahead on the line: track a line shifted to the right
-            y_m = motion * self.y + G.lane_shift * polar.right_hand(self._q[:, :2], heading_m,
-                                                                    self.others)
-            kappa_m = -G.kappa_max * np.tanh(
-                (y_m / look ** 2 + 2.0 * np.sin(self.dth_path) / look) / G.kappa_max)
+            y_m = motion * self.y + self.g.lane_shift * polar.right_hand(
+                self._q[:, :2], heading_m, self.others, self.g.right_hand_radii)
+            kappa_m = -self.g.kappa_max * np.tanh(
+                (y_m / look ** 2 + 2.0 * np.sin(self.dth_path) / look) / self.g.kappa_max)
             return self.k_path + motion * kappa_m
 
         kappa = _lazy(self.line, on_line, on_polar)
@@ -142,14 +145,15 @@ class SampleGeometry:
 
 def _approach(law, goals, staging):
     """
-    Return the docking path's point G.approach_distance behind the staging pose (N, 3).
+    Return the docking path's point g.approach_distance behind the staging pose (N, 3).
 
     Nearer (half as far, or the staging pose) where that point lacks the routes' widest
     clearance.
     """
     far, half, near = (docking_path.point(goals, law.k_dock, law.sigma,
                                           -law.sigma * (staging + back))
-                       for back in (G.approach_distance, 0.5 * G.approach_distance, 0.0))
+                       for back in (law.g.approach_distance, 0.5 * law.g.approach_distance,
+                                    0.0))
 
     def clear(p):
         return (law.obstacles.clearance(p[:, :2]) >= law.clearances[0])[:, None]
@@ -165,10 +169,14 @@ class Points:
     mask: np.ndarray
 
 
-def _with_obstacle_points(nbrs, obstacles, q, clearance):
-    """Return the neighbours and each robot's nearest obstacle point (``clearance`` (N,) its)."""
+def _with_obstacle_points(nbrs, obstacles, q, clearance, reach):
+    """
+    Return the neighbours and each robot's nearest obstacle point (``clearance`` (N,) its).
+
+    The point counts where it is within ``reach`` (the right-hand rule's outer radius).
+    """
     point = obstacles.nearest_point(q[:, :2], clearance)
-    near = clearance < polar.RIGHT_HAND_RADII[1]
+    near = clearance < reach
     return Points(np.concatenate([nbrs.pos, point[:, None, :]], axis=1),
                   np.concatenate([nbrs.mask, near[:, None]], axis=1))
 

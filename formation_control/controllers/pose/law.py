@@ -26,7 +26,7 @@ route round the obstacles (M16).
 """
 import numpy as np
 
-from .gains import GAINS as G
+from .gains import for_car
 from .geometry import SampleGeometry
 from .modes import ModeMachine, STAGE
 from .. import docking_path
@@ -46,10 +46,11 @@ class PoseController(ModeMachine, Law):
     def __init__(self, cfg, n, ids=None):
         super().__init__(cfg, n, ids)
         self.ids = np.arange(n) if ids is None else np.asarray(ids)
+        self.g = for_car(cfg)
         # H c k_phi < 1: no held steering update overshoots phi_d (|phi| < phi_max), late or not
-        self.k_phi = min(G.k_phi, 0.8 / (cfg.hold_horizon * cfg.gain_c))
-        # rho recovers by G.rho_growth per G.rho_sample of time, whatever the rate
-        self.rho_growth = G.rho_growth ** (cfg.period / G.rho_sample)
+        self.k_phi = min(self.g.k_phi, 0.8 / (cfg.hold_horizon * cfg.gain_c))
+        # rho recovers by self.g.rho_growth per self.g.rho_sample of time, whatever the rate
+        self.rho_growth = self.g.rho_growth ** (cfg.period / self.g.rho_sample)
         self.totals = {'mode_switches': 0, 'yields': 0, 'backups': 0, 'push_backs': 0,
                        'limited_steps': 0}
         # per-robot state (N,): the mode machine's, and the timers of modes.ModeMachine
@@ -105,7 +106,7 @@ class PoseController(ModeMachine, Law):
         def choose(sigma):
             return docking_path.choose_curvature(
                 goals, sigma, known_goals, k_max, self.obstacles,
-                G.staging_distance + G.approach_distance, self.cfg.obstacle_bump[1])
+                self.g.staging_distance + self.g.approach_distance, self.cfg.obstacle_bump[1])
         self.k_dock = choose(self.sigma)
         if self.obstacles is not None:
             # a docking path into an obstacle's reach: dock from the other side if that is clear
@@ -126,7 +127,7 @@ class PoseController(ModeMachine, Law):
 
     def _path_clearance(self, goals, k, sigma, extra=0.0):
         return docking_path.obstacle_clearance(goals, k, sigma, self.obstacles,
-                                               G.staging_distance + extra)
+                                               self.g.staging_distance + extra)
 
     def _check_goals(self, goals, rows):
         """List in ``unreachable`` the robots whose goal the map lets no car dock at."""
@@ -139,8 +140,9 @@ class PoseController(ModeMachine, Law):
                 why = (f'{at_goal[i]:.2f} m from an obstacle, closer than bump_a '
                        f'({self.cfg.bump_a:g} m), where the obstacle barrier holds it off')
             elif path[i] < self.clearances[-1]:
-                why = (f'its docking path ({G.staging_distance:g} m back, either side) passes '
-                       f'{path[i]:.2f} m from an obstacle, closer than {self.clearances[-1]:g} m')
+                why = (f'its docking path ({self.g.staging_distance:g} m back, either side) '
+                       f'passes {path[i]:.2f} m from an obstacle, closer than '
+                       f'{self.clearances[-1]:g} m')
             else:
                 continue
             self.unreachable[int(self.ids[i])] = f'goal ({goal}) is {why}'
@@ -191,11 +193,11 @@ class PoseController(ModeMachine, Law):
         """
         Route the robots that (re-)entered STAGE, and move their route targets on (M16).
 
-        A STAGE robot with a route targets the route's point G.route_lookahead further along
+        A STAGE robot with a route targets the route's point self.g.route_lookahead further along
         than its own projection on it (which only moves forwards), with the heading of the
         robot's bearing to it (vth = 0 in M10: the polar law pursues the point), driven forwards
         or in reverse, whichever its heading at the route's start is closer to. Within
-        G.route_lookahead of the route's end the route is done: the staging pose itself is
+        self.g.route_lookahead of the route's end the route is done: the staging pose itself is
         the target (in the docking direction sigma).
         """
         self._plan_routes(q, ctx)
@@ -204,13 +206,14 @@ class PoseController(ModeMachine, Law):
             lines = self.route_array[routed]
             along = np.maximum(self.along[routed], route.project(lines, q[routed, :2]))
             self.along[routed] = along
-            done = along + G.route_lookahead >= route.arc_lengths(lines)[:, -1]
+            done = along + self.g.route_lookahead >= route.arc_lengths(lines)[:, -1]
             for i in np.flatnonzero(routed)[done]:
                 self.routes[i] = None             # at the route's end: the staging pose
             routed[routed] = ~done
         target, sigma = ctx.staging.copy(), self.sigma.copy()
         if np.any(routed):
-            xy = route.point_at(self.route_array[routed], self.along[routed] + G.route_lookahead)
+            xy = route.point_at(self.route_array[routed],
+                                self.along[routed] + self.g.route_lookahead)
             sigma[routed] = self.route_sigma[routed]
             # heading as seen from the robot (vth = 0): the polar law pursues the point
             bearing = np.arctan2(xy[:, 1] - q[routed, 1], xy[:, 0] - q[routed, 0])
@@ -239,7 +242,7 @@ class PoseController(ModeMachine, Law):
         """
         Return a polyline (K, 2) from ``start`` to ``approach`` round the obstacles, or None.
 
-        ``approach``: the docking path's point G.approach_distance behind the staging pose,
+        ``approach``: the docking path's point self.g.approach_distance behind the staging pose,
         from where the polar law takes over as in open space. None where the straight line
         to it keeps the widest of self.clearances (the polar law drives as in open space), or
         where no route keeps even the least; else the route of the widest it keeps.
@@ -255,7 +258,7 @@ class PoseController(ModeMachine, Law):
     def applied(self, t, u):
         """Feed the applied speeds (after the safety filter) to the damper and the stuck clock."""
         v = u[:, 0]
-        self.fast_at = np.where(np.abs(v) >= G.stuck_speed, t, self.fast_at)
+        self.fast_at = np.where(np.abs(v) >= self.g.stuck_speed, t, self.fast_at)
         self.last_v = v
 
     def _step_limit(self, q, v, omega, s0, ctx):

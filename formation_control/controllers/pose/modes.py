@@ -21,7 +21,6 @@ arrays (N,) over robots.
 """
 import numpy as np
 
-from .gains import GAINS as G
 from ...core.potentials import wrap_angle
 from ...core.route import segment_clear
 
@@ -34,46 +33,47 @@ class ModeMachine:
     """The switches of the pose law (mixed into law.PoseController)."""
 
     def _transitions(self, t, q, goals, nbrs, ctx):
-        mode, free = self.mode, self.switches < G.max_switches
-        at_rest = np.abs(self.last_v) < G.rest_speed
+        mode, free = self.mode, self.switches < self.g.max_switches
+        at_rest = np.abs(self.last_v) < self.g.rest_speed
         xi = self.sigma * ctx.s
         self.lower_at = np.where(ctx.lower_in_range, t, self.lower_at)
         # STAGE -> DOCK inside the funnel behind the goal
-        funnel = ((-(G.funnel_far + 2.0 * self.staging_extra) < xi) & (xi < -G.funnel_near)
-                  & (np.abs(ctx.y) < G.funnel_slope * np.abs(xi))
+        g = self.g
+        funnel = ((-(g.funnel_far + 2.0 * self.staging_extra) < xi) & (xi < -g.funnel_near)
+                  & (np.abs(ctx.y) < g.funnel_slope * np.abs(xi))
                   & (np.abs(ctx.dth_path)
-                     < np.minimum(G.funnel_turn, G.funnel_turn_per_m * np.abs(xi))))
+                     < np.minimum(g.funnel_turn, g.funnel_turn_per_m * np.abs(xi))))
         self._enter((mode == STAGE) & funnel & free, DOCK, t)
         self._push_back(t, ctx)
         # DOCK: a cusp when at rest on the goal but not yet within tolerance; off the line
-        on_goal = (ctx.e_goal < G.dock_position_tol) & (np.abs(ctx.dth) < G.dock_heading_tol)
-        cusp = (self.mode == DOCK) & at_rest & (np.abs(ctx.s) < G.along_tol) & ~on_goal & free
+        on_goal = (ctx.e_goal < g.dock_position_tol) & (np.abs(ctx.dth) < g.dock_heading_tol)
+        cusp = (self.mode == DOCK) & at_rest & (np.abs(ctx.s) < g.along_tol) & ~on_goal & free
         self.backups += cusp
         self.totals['backups'] += int(cusp.sum())
         # a 1.5 m backup corrects only a small offset: a larger one is staged again
-        small = ((np.abs(ctx.y) <= G.backup_max_offset)
-                 & (np.abs(ctx.dth_path) <= G.backup_max_turn))
-        again = cusp & small & (self.backups <= G.max_backups)
+        small = ((np.abs(ctx.y) <= g.backup_max_offset)
+                 & (np.abs(ctx.dth_path) <= g.backup_max_turn))
+        again = cusp & small & (self.backups <= g.max_backups)
         self._enter(again, BACKUP, t)
         self._enter(cusp & ~again, STAGE, t)
-        off_line = (np.abs(ctx.y) > np.maximum(G.off_path, G.off_path_slope * np.abs(xi))) | \
-            (np.abs(ctx.dth_path) > G.off_path_turn)
+        off_line = (np.abs(ctx.y) > np.maximum(g.off_path, g.off_path_slope * np.abs(xi))) | \
+            (np.abs(ctx.dth_path) > g.off_path_turn)
         # pushed aside while passing a neighbour is expected: the line is kept meanwhile
         self._enter((self.mode == DOCK) & off_line & ~ctx.sensed & free, STAGE, t)
         # BACKUP -> DOCK at the backup point, or stopped there
-        x_back = -self.sigma * G.backup_distance
-        back_done = ((np.abs(ctx.s - x_back) < G.backup_reached)
-                     | (at_rest & (t - self.t_mode > G.backup_rest_s)))
+        x_back = -self.sigma * g.backup_distance
+        back_done = ((np.abs(ctx.s - x_back) < g.backup_reached)
+                     | (at_rest & (t - self.t_mode > g.backup_rest_s)))
         self._enter((self.mode == BACKUP) & back_done & free, DOCK, t)
         # YIELD: the deadlock tie-break
         in_yield = t - self.t_mode
-        leave = (self.mode == YIELD) & (((in_yield >= G.yield_min_s) & ~ctx.lower_in_range)
-                                        | (in_yield >= G.yield_max_s))
+        leave = (self.mode == YIELD) & (((in_yield >= g.yield_min_s) & ~ctx.lower_in_range)
+                                        | (in_yield >= g.yield_max_s))
         self._enter(leave & free, STAGE, t)
         slow = t - self.fast_at
-        stuck = ((self.mode != YIELD) & (slow > G.stuck_s) & ctx.near
-                 & (ctx.distance_to_target(self) > G.stuck_min_distance))
-        give_way = stuck & (ctx.lower_near | (slow > G.stuck_alone_s)) & free
+        stuck = ((self.mode != YIELD) & (slow > g.stuck_s) & ctx.near
+                 & (ctx.distance_to_target(self) > g.stuck_min_distance))
+        give_way = stuck & (ctx.lower_near | (slow > g.stuck_alone_s)) & free
         if np.any(give_way):
             self._yield(give_way, q, ctx.others, t)
 
@@ -98,14 +98,15 @@ class ModeMachine:
         better = staging & (ctx.e_stage < self.best_stage - PROGRESS)
         self.best_stage = np.where(better, ctx.e_stage, self.best_stage)
         self.best_at = np.where(better, t, self.best_at)
-        push = (staging & (t - self.best_at > G.no_progress_s) & (ctx.e_stage < G.staging_near)
-                & ~ctx.near & (self.push_backs < G.max_push_backs))
+        g = self.g
+        push = (staging & (t - self.best_at > g.no_progress_s) & (ctx.e_stage < g.staging_near)
+                & ~ctx.near & (self.push_backs < g.max_push_backs))
         if np.any(push) and self.obstacles is not None:     # not into an obstacle's reach
             further = self._path_clearance(ctx.goals, self.k_dock, self.sigma,
-                                           self.staging_extra + G.push_back)
+                                           self.staging_extra + g.push_back)
             push = push & (further >= self.clearances[-1])
         if np.any(push):
-            self.staging_extra += G.push_back * push
+            self.staging_extra += g.push_back * push
             self.push_backs += push
             self.best_stage = np.where(push, np.inf, self.best_stage)
             self.best_at = np.where(push, t, self.best_at)
@@ -123,16 +124,16 @@ class ModeMachine:
         """
         d = nbrs.pos - q[:, None, :2]
         dist = np.hypot(d[..., 0], d[..., 1])
-        close = nbrs.mask & (dist < G.near)
+        close = nbrs.mask & (dist < self.g.near)
         unit = np.where(close[..., None], d / np.maximum(dist, 1e-9)[..., None], 0.0)
         away = -np.sum(unit, axis=1)
         free_dir = np.arctan2(away[:, 1], away[:, 0])
         sig = np.where(np.cos(free_dir - q[:, 2]) >= 0.0, 1.0, -1.0)
-        target = _arc_end(q, free_dir, sig, 1.0)
+        target = _arc_end(self.g, q, free_dir, sig, 1.0)
         if self.obstacles is not None:
             # the arc to the left where the right one runs into an obstacle's reach; else none
             right = self._arc_clear(q, target, mask)
-            left_target = _arc_end(q, free_dir, sig, -1.0)
+            left_target = _arc_end(self.g, q, free_dir, sig, -1.0)
             left = self._arc_clear(q, left_target, mask & ~right)
             target = np.where(left[:, None], left_target, target)
             mask = mask & (right | left)
@@ -150,15 +151,15 @@ class ModeMachine:
         return clear
 
 
-def _arc_end(q, free_dir, sig, side):
+def _arc_end(g, q, free_dir, sig, side):
     """
     Return the yield arc's end pose (N, 3), to the right (side 1) or left (-1) of free_dir.
 
-    Chord G.yield_chord at side * G.yield_chord_angle, heading change side * G.yield_turn,
-    driven in direction sig.
+    Chord g.yield_chord at side * g.yield_chord_angle, heading change side * g.yield_turn,
+    driven in direction sig (``g`` the law's gains).
     """
     flip = np.where(sig < 0, np.pi, 0.0)
-    chord = free_dir + side * G.yield_chord_angle
-    return np.column_stack([q[:, 0] + G.yield_chord * np.cos(chord),
-                            q[:, 1] + G.yield_chord * np.sin(chord),
-                            wrap_angle(free_dir + side * G.yield_turn - flip)])
+    chord = free_dir + side * g.yield_chord_angle
+    return np.column_stack([q[:, 0] + g.yield_chord * np.cos(chord),
+                            q[:, 1] + g.yield_chord * np.sin(chord),
+                            wrap_angle(free_dir + side * g.yield_turn - flip)])
