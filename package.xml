@@ -32,6 +32,8 @@
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-mcap-pip</test_depend>
   <test_depend>python3-mcap-ros2-support-pip</test_depend>
+  <!-- the independent reference of core/reeds_shepp.py -->
+  <test_depend>python3-ompl-pip</test_depend>
   <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>

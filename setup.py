@@ -59,7 +59,7 @@ setup(
         'ros': ['ros-jazzy-rclpy[fastrtps]', 'ros-jazzy-geometry-msgs', 'ros-jazzy-std-msgs',
                 'ros-jazzy-nav-msgs', 'ros-jazzy-rosgraph-msgs', 'ros-jazzy-visualization-msgs'],
         'test': ['pytest', 'hypothesis', 'colcon-common-extensions', 'ros-jazzy-ament-package',
-                 'mcap', 'mcap-ros2-support', 'flake8', 'flake8-builtins',
+                 'mcap', 'mcap-ros2-support', 'ompl', 'flake8', 'flake8-builtins',
                  'flake8-comprehensions', 'flake8-docstrings', 'flake8-import-order',
                  'flake8-quotes', 'pydocstyle'],
     },

@@ -13,12 +13,16 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 # The `pose` law's seed sweeps (issue targets; tallies recorded in docs/controller.md).
-#   bash benchmarks/pose_sweeps.sh [SEEDS]      # SEEDS default 0:100; ~25 min on 2 cores
+#   bash benchmarks/pose_sweeps.sh [SEEDS] [--rate-hz HZ] [--hold-jitter K]   # SEEDS default 0:100
+# ~25 min for N = 8, 16, 32 on 2 cores, as long again for N = 64. Every further option is passed
+# to each formation-sim run; the tally line gives path efficiency and t_conv / lower bound.
 set -euo pipefail
-seeds=${1:-0:100}
+seeds=0:100
+if [[ $# -gt 0 && $1 != --* ]]; then seeds=$1; shift; fi
 out=${OUT:-bench_out}
 run() { name=$1; shift; echo "== $name"; formation-sim --controller pose --duration 60 --seeds "$seeds" \
           --jobs 2 --no-figures --out "$out/$name" "$@" 2>/dev/null; }
-run n8
-run n16 --num-robots 16 --formation-radius 10 --init-radius 1.41421356
-run n32 --num-robots 32 --formation-radius 20 --init-radius 2.0
+run n8 "$@"
+run n16 --num-robots 16 --formation-radius 10 --init-radius 1.41421356 "$@"
+run n32 --num-robots 32 --formation-radius 20 --init-radius 2.0 "$@"
+run n64 --num-robots 64 --formation-radius 40 --init-radius 2.82842712 --duration 120 "$@"

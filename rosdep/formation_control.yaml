@@ -23,3 +23,10 @@ python3-mcap-ros2-support-pip:
   ubuntu:
     pip:
       packages: [mcap-ros2-support]
+python3-ompl-pip:
+  debian:
+    pip:
+      packages: [ompl]
+  ubuntu:
+    pip:
+      packages: [ompl]

@@ -19,6 +19,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from .potentials import wrap_angle
+from .reeds_shepp import shortest_length
 
 POSITION_TOL = 0.01        # m
 HEADING_TOL_DEG = 1.0      # degrees
@@ -55,12 +56,15 @@ class Metrics:
     Convergence, separation, collisions and input bounds over a run.
 
     With ``obstacles`` (an OccupancyMap) also the least clearance to them, and the robots
-    that came within COLLISION_DISTANCE of one (contacts).
+    that came within COLLISION_DISTANCE of one (contacts). With ``car`` (turning radius r [m],
+    top speed c [m/s]) also how near the shortest each robot drove (path_efficiency, M17).
     """
 
-    def __init__(self, goals, obstacles=None):
+    def __init__(self, goals, obstacles=None, car=None):
         self.goals = np.asarray(goals, dtype=float)
         self.obstacles = obstacles
+        self.car = car
+        self.start = self.last = self.driven = None      # the odometer, from the goals' set
         self.min_obstacle_clearance = math.inf
         self.obstacle_contacts = set()
         self.min_intruder_distance = None      # None: no intruder seen
@@ -87,6 +91,7 @@ class Metrics:
         self.intruder_contacts.update(np.flatnonzero(d.min(axis=1) < COLLISION_DISTANCE).tolist())
 
     def observe(self, t, poses):
+        self._odometer(poses)
         pos, head = goal_errors(poses, self.goals)
         self.final = (pos, head)
         inside = np.all(within_tolerance(pos, head))
@@ -105,10 +110,35 @@ class Metrics:
         for key, arr in (('v', u[..., 0]), ('omega', u[..., 1]), ('phi', phi)):
             self.max_abs[key] = max(self.max_abs[key], float(np.max(np.abs(arr))))
 
+    def _odometer(self, poses):
+        """Add each robot's distance since the last sample (a chord per sample interval)."""
+        if self.start is None:
+            self.start, self.driven = np.array(poses[:, :3], dtype=float), np.zeros(len(poses))
+        else:
+            self.driven += np.hypot(*(poses[:, :2] - self.last[:, :2]).T)
+        self.last = np.array(poses[:, :3], dtype=float)
+
     def set_goals(self, goals):
-        """Measure convergence afresh against a new formation."""
+        """Measure convergence and path efficiency afresh against a new formation."""
         self.goals = np.asarray(goals, dtype=float)
         self.since = None
+        self.start = self.last = self.driven = None
+
+    def path_efficiency(self):
+        """
+        Each robot's distance driven over its shortest car path, start to goal (M17).
+
+        The Reeds-Shepp length at the car's turning radius; with it the lower bound on t_conv,
+        the longest of those lengths at the top speed. None without ``car`` or a sample.
+        """
+        if self.car is None or self.start is None:
+            return None, None
+        radius, speed = self.car
+        shortest = shortest_length(self.start, self.goals, radius)
+        ratio = self.driven / np.maximum(shortest, 1e-9)
+        # a robot that starts on its goal has no shortest path to compare with
+        ratio = ratio[shortest > 0.01]
+        return ratio, float(shortest.max()) / speed
 
     def summary(self):
         """
@@ -117,6 +147,7 @@ class Metrics:
         Before the first sample the measures are None.
         """
         seen = self.final is not None
+        ratio, lower_bound = self.path_efficiency()
         return {
             'converged': self.since is not None,
             't_conv': self.since,
@@ -132,4 +163,7 @@ class Metrics:
             'obstacle_contacts': len(self.obstacle_contacts),
             'min_intruder_distance': self.min_intruder_distance,
             'intruder_contacts': len(self.intruder_contacts),
+            'path_efficiency': (None if ratio is None or not len(ratio) else
+                                {'mean': float(ratio.mean()), 'max': float(ratio.max())}),
+            't_conv_lower_bound': lower_bound,
         }

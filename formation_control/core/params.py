@@ -199,6 +199,11 @@ class Config:
         return 0.5 * self.bump_a, self.bump_a, self.bump_p
 
     @property
+    def turning_radius(self):
+        """The car's least turning radius r = d / tan(phi_max) [m]."""
+        return self.wheelbase / math.tan(self.max_steering)
+
+    @property
     def period(self):
         return 1.0 / self.rate_hz
 

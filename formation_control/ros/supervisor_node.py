@@ -108,7 +108,8 @@ class SupervisorNode(Node):
         self.records = RunRecords(own['out_dir'] or default_run_folder(), n,
                                   recorded_topics(n, self.cfg.intruders))
         self.obstacles = occupancy_map.of_config(self.cfg)
-        self.metrics = Metrics(self.goals, self.obstacles)
+        self.metrics = Metrics(self.goals, self.obstacles,
+                               (self.cfg.turning_radius, self.cfg.gain_c))
         self.history = History(round(self.cfg.duration * own['record_rate_hz']) + 1)
         self.intruder_history = History(round(self.cfg.duration * own['record_rate_hz']) + 1)
         self.goal_pubs = [self.create_publisher(Pose2D, robot_topic(i, GOAL), GOAL_QOS)

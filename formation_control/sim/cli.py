@@ -26,7 +26,8 @@ from ..core import formations, params, scenario
 
 SUMMARY_COLUMNS = ('seed', 'converged', 't_conv', 'min_separation', 'collisions',
                    'max_position_error', 'max_heading_error_deg', 'max_abs_v', 'max_abs_omega',
-                   'max_abs_phi', 'safety_cuts')
+                   'max_abs_phi', 'safety_cuts', 'path_efficiency_mean', 'path_efficiency_max',
+                   't_conv_lower_bound')
 
 
 def parser():
@@ -81,7 +82,9 @@ def batch(cfg, seeds, out, jobs, plots):
         w.writeheader()
         with ProcessPoolExecutor(max(1, jobs)) as pool:
             for s in pool.map(_one, work):
-                w.writerow(s)
+                efficiency = s['path_efficiency'] or {}
+                w.writerow({**s, 'path_efficiency_mean': efficiency.get('mean'),
+                            'path_efficiency_max': efficiency.get('max')})
                 fh.flush()
                 rows.append(s)
                 t_conv = '-' if s['t_conv'] is None else f"{s['t_conv']:.2f} s"
@@ -91,17 +94,31 @@ def batch(cfg, seeds, out, jobs, plots):
 
 
 def tally(rows, cfg):
+    """
+    One line over the runs: converged, collisions, separation, t_conv, bounds, and paths.
+
+    Path efficiency (M17): the mean over robots and runs of distance driven / shortest car
+    path, the worst robot's; t_conv over its lower bound (the longest shortest path at full
+    speed), median over the converged runs.
+    """
     conv = [r for r in rows if r['converged']]
     t = sorted(r['t_conv'] for r in conv)
     median = f'{np.median(t):.1f}' if t else '-'
     longest = f'{t[-1]:.1f}' if t else '-'
+    efficiency = [r['path_efficiency'] for r in rows if r['path_efficiency']]
+    paths = ('-' if not efficiency else
+             f"{np.mean([e['mean'] for e in efficiency]):.2f} "
+             f"(worst robot {max(e['max'] for e in efficiency):.2f})")
+    ratio = [r['t_conv'] / r['t_conv_lower_bound'] for r in conv if r['t_conv_lower_bound']]
+    slowdown = f'{np.median(ratio):.2f}' if ratio else '-'
     return (f'{cfg.controller}: {len(conv)}/{len(rows)} converged, '
             f"{sum(r['collisions'] > 0 for r in rows)} with collision, "
             f"min separation {min(r['min_separation'] for r in rows):.3f} m, "
             f't_conv median {median} s max {longest} s, '
             f"max |V| {max(r['max_abs_v'] for r in rows):.3f}, "
             f"max |omega| {max(r['max_abs_omega'] for r in rows):.3f}, "
-            f"max |phi| {max(r['max_abs_phi'] for r in rows):.3f}")
+            f"max |phi| {max(r['max_abs_phi'] for r in rows):.3f}, "
+            f'path efficiency {paths}, t_conv / lower bound median {slowdown}')
 
 
 def main(argv=None):

@@ -40,7 +40,7 @@ class Simulation:
             robot, why = next(iter(unreachable.items()))
             raise params.ConfigError(f"map file {cfg.map}: robot {robot}'s {why}")
         self.steps = round(cfg.duration * cfg.rate_hz)
-        self.metrics = Metrics(self.goals, self.obstacles)
+        self.metrics = Metrics(self.goals, self.obstacles, (cfg.turning_radius, cfg.gain_c))
         self.intruder = intruder.Path.of(cfg.intruder) if cfg.intruder else None
 
     def intruders(self, t):

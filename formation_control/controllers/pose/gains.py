@@ -101,7 +101,7 @@ def for_car(cfg):
     1 / r); YIELD's "near" is the barrier's reach bump_b; the right-hand weight runs from
     bump_b (or 3/4 R if R is smaller) to the sensing radius R, where a neighbour is first heard.
     """
-    scale = cfg.wheelbase / np.tan(cfg.max_steering) / REFERENCE_TURNING_RADIUS
+    scale = cfg.turning_radius / REFERENCE_TURNING_RADIUS
     lengths = {name: getattr(GAINS, name) * scale for name in MANOEUVRE_LENGTHS}
     return replace(GAINS, **lengths, kappa_max=GAINS.kappa_max / scale,
                    funnel_turn_per_m=GAINS.funnel_turn_per_m / scale, near=cfg.bump_b,
