@@ -134,6 +134,9 @@ TABLE = (
           '[m]', 0.0, 100.0),
     Param('hold_limit', 1.5, float, 'an input is held at most this many control periods, '
           'then the car stops until the next one (math S4.4)', 1.0, 10.0),
+    Param('hold_jitter', 1.0, float, 'simulator: each input held a time drawn uniformly from '
+          '1 to this many control periods (seeded by seed), as late ticks do; 1: every hold '
+          'one period', 1.0, 100.0),
     Param('rate_hz', 50.0, float, 'control rate [Hz]: input held between samples', 0.0, 1000.0,
           True),
     Param('integration_step', 0.005, float, 'largest integration sub-interval [s]', 0.0, 0.01,

@@ -41,6 +41,9 @@ def parser():
     p.add_argument('--seeds', help='a batch of seeds A:B (A included, B excluded)')
     p.add_argument('--duration', type=float, help='simulated time [s] (default 60)')
     p.add_argument('--rate-hz', type=float, help='control rate [Hz] (default 50)')
+    p.add_argument('--hold-jitter', type=float, metavar='J',
+                   help='hold each input a time drawn from 1 to J control periods, as late '
+                        'ticks do (default 1: none)')
     p.add_argument('--formation', choices=params.FORMATIONS, help='goal formation')
     p.add_argument('--formation-radius', type=float, help='polygon radius R_f [m]')
     p.add_argument('--init-radius', type=float, help='initial disc radius [m]')
@@ -62,7 +65,7 @@ def parser():
 
 def overrides(args):
     names = ('controller', 'model', 'chain_states', 'num_robots', 'seed', 'duration', 'rate_hz',
-             'formation', 'formation_radius', 'init_radius', 'safety_filter', 'map', 'intruder')
+             'hold_jitter', 'formation', 'formation_radius', 'init_radius', 'safety_filter', 'map', 'intruder')
     return {n: getattr(args, n) for n in names if getattr(args, n) is not None}
 
 

@@ -28,7 +28,12 @@ from ..sim.control_loop import ControlLoop
 
 
 class Simulation:
-    """One seeded run of the configured scenario, stepped at the control rate."""
+    """
+    One seeded run of the configured scenario, stepped at the control rate.
+
+    Sample k at ``times[k]``: k T, or with ``hold_jitter`` J > 1 each hold drawn uniformly
+    from [T, J T] (a stream of its own, seeded by seed), as a loaded machine's late ticks.
+    """
 
     def __init__(self, cfg):
         self.cfg = cfg
@@ -39,7 +44,8 @@ class Simulation:
         if unreachable:
             robot, why = next(iter(unreachable.items()))
             raise params.ConfigError(f"map file {cfg.map}: robot {robot}'s {why}")
-        self.steps = round(cfg.duration * cfg.rate_hz)
+        self.times, self.holds = sample_times(cfg)
+        self.steps = len(self.times) - 1
         self.metrics = Metrics(self.goals, self.obstacles, (cfg.turning_radius, cfg.gain_c))
         self.intruder = intruder.Path.of(cfg.intruder) if cfg.intruder else None
 
@@ -48,24 +54,42 @@ class Simulation:
         return np.array([self.intruder.pose(t)]) if self.intruder else np.zeros((0, 3))
 
     def step(self, k):
-        """Sample k: sense, compute the input, record, then hold it one period."""
-        loop, t = self.loop, k * self.cfg.period
+        """Sample k: sense, compute the input, record, then hold it to the next sample."""
+        loop, t = self.loop, self.times[k]
         poses, others = loop.poses, self.intruders(t)
         u = loop.control(t, sense_with_intruders(poses, self.cfg.sensing_radius, self.goals,
                                                  others))
         phi = loop.steering
         self.metrics.update(t, poses, phi, u, others)
-        loop.advance(u)
+        loop.advance(u, self.holds[k])
         return t, poses, phi, u
 
     def summary(self):
         cfg = self.cfg
         return {**self.metrics.summary(), 'controller': cfg.controller, 'model': cfg.model,
                 'seed': cfg.seed, 'num_robots': cfg.num_robots, 'duration': cfg.duration,
-                'rate_hz': cfg.rate_hz, 'nonfinite_inputs': self.loop.nonfinite_count,
+                'rate_hz': cfg.rate_hz, 'hold_jitter': cfg.hold_jitter,
+                'nonfinite_inputs': self.loop.nonfinite_count,
                 'safety_filter': cfg.safety_on, 'safety_cuts': self.loop.safety_cuts,
                 'map': cfg.map or None,
                 **self.loop.law.stats()}
+
+
+def sample_times(cfg):
+    """
+    Return the sample times t_0..t_K [s], 0 to the duration, and the holds after each.
+
+    t_k = k T without jitter (K = duration / T, every hold T); else the holds are drawn
+    uniformly from [T, hold_jitter T] and the last sample is at the duration.
+    """
+    steps = round(cfg.duration * cfg.rate_hz)
+    if cfg.hold_jitter == 1.0:
+        return [k * cfg.period for k in range(steps + 1)], [cfg.period] * (steps + 1)
+    rng = np.random.default_rng([cfg.seed, 1])       # not the stream of the initial poses
+    holds = rng.uniform(cfg.period, cfg.hold_jitter * cfg.period, steps + 1)
+    times = np.concatenate([[0.0], np.cumsum(holds)])
+    times = [float(t) for t in times[times < cfg.duration]] + [cfg.duration]
+    return times, list(np.diff(times)) + [cfg.period]
 
 
 def run(cfg, out_dir=None, progress=False, plots=True, animate=False):
