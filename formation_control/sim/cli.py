@@ -65,7 +65,8 @@ def parser():
 
 def overrides(args):
     names = ('controller', 'model', 'chain_states', 'num_robots', 'seed', 'duration', 'rate_hz',
-             'hold_jitter', 'formation', 'formation_radius', 'init_radius', 'safety_filter', 'map', 'intruder')
+             'hold_jitter', 'formation', 'formation_radius', 'init_radius', 'safety_filter',
+             'map', 'intruder')
     return {n: getattr(args, n) for n in names if getattr(args, n) is not None}
 
 
