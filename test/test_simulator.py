@@ -175,3 +175,27 @@ def test_a_map_run_keeps_the_margin_from_the_obstacles_and_reports_it(tmp_path):
     assert summary['min_obstacle_clearance'] >= params.validate({}).safety_margin
     assert cli.main(['--map', str(tmp_path / 'none.yaml'), '--out', str(tmp_path / 'x')]) == 2
     assert not (tmp_path / 'x').exists()                      # refused before writing
+
+
+def test_jittered_holds_are_seeded_and_within_one_to_j_periods():
+    cfg = params.validate({'hold_jitter': 5.0, 'duration': 20.0, 'seed': 4})
+    times, holds = simulator.sample_times(cfg)
+    assert times[0] == 0.0 and times[-1] == 20.0 and len(times) == len(holds)
+    gaps = np.diff(times)
+    assert np.all(gaps[:-1] >= cfg.period) and np.all(gaps <= 5.0 * cfg.period)
+    assert 2.5 < np.mean(gaps) / cfg.period < 3.5            # uniform on [1, 5]: mean 3
+    assert simulator.sample_times(cfg) == (times, holds)
+    assert simulator.sample_times(params.validate({'hold_jitter': 5.0, 'duration': 20.0,
+                                                   'seed': 5}))[0] != times
+    plain, _ = simulator.sample_times(params.validate({'duration': 20.0}))
+    assert plain == [k * cfg.period for k in range(1001)]
+
+
+def test_a_jittered_run_keeps_the_bounds_and_records_its_holds():
+    sim = simulator.Simulation(params.validate({'hold_jitter': 5.0, 'duration': 10.0}))
+    for k in range(sim.steps + 1):
+        _, _, phi, _ = sim.step(k)
+        assert np.all(np.abs(phi) < sim.cfg.max_steering)
+    s = sim.summary()
+    assert s['hold_jitter'] == 5.0 and s['collisions'] == 0
+    assert sim.steps < 10.0 * sim.cfg.rate_hz / 2                # about a third of the samples
