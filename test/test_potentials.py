@@ -20,6 +20,7 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 from scipy.integrate import quad
+from scipy.special import betainc
 
 A, B = 1.0, 1.5
 SA, SB = A * A / 2, B * B / 2
@@ -46,6 +47,13 @@ def test_bump_matches_quadrature_of_eq6(p, s):
     f = lambda v: max(v - SA, 0) ** p * max(SB - v, 0) ** p  # noqa: E731
     expected = 1 - quad(f, SA, s)[0] / quad(f, SA, SB)[0]
     assert pot.bump(s, A, B, p) == pytest.approx(expected, abs=1e-10)
+
+
+@pytest.mark.parametrize('p', [2, 4, 10, 20])
+def test_bump_polynomial_equals_scipys_incomplete_beta(p):
+    s = np.linspace(SA, SB, 1001)
+    expected = 1.0 - betainc(p + 1, p + 1, (s - SA) / (SB - SA))
+    np.testing.assert_allclose(pot.bump(s, A, B, p), expected, rtol=0, atol=1e-14)
 
 
 @settings(max_examples=200)

@@ -18,9 +18,9 @@ Goal and collision-avoidance potentials (math S2).
 All functions are vectorised over numpy arrays and take the half squared
 distance ``s = ||p_i - p_j||^2 / 2`` as their argument, as the paper does.
 """
+import math
+
 import numpy as np
-from scipy.special import beta as beta_fn
-from scipy.special import betainc
 
 
 def wrap_angle(a):
@@ -37,13 +37,25 @@ def _t(s, a, b):
 def bump(s, a, b, p=2):
     """h(s) = 1 - I_t(p+1, p+1): 1 for distance <= a, 0 for >= b (eq. 6-7)."""
     t, _ = _t(s, a, b)
-    return 1.0 - betainc(p + 1, p + 1, t)
+    return 1.0 - _regularized_beta(t, p)
+
+
+def _regularized_beta(t, p):
+    """
+    I_t(p+1, p+1) for an integer p: a polynomial, the binomial tail (M2).
+
+    I_t(p+1, p+1) = sum_{j=p+1}^{2p+1} C(2p+1, j) t^j (1-t)^(2p+1-j), the chance of at least
+    p+1 successes in 2p+1 trials of chance t.
+    """
+    n = 2 * p + 1
+    u = 1.0 - t
+    return sum(math.comb(n, j) * t ** j * u ** (n - j) for j in range(p + 1, n + 1))
 
 
 def bump_derivative(s, a, b, p=2):
-    """dh/ds = -t^p (1-t)^p / (B(p+1, p+1) (B - A)) (eq. 6-7)."""
+    """dh/ds = -t^p (1-t)^p / (B(p+1, p+1) (B - A)), 1/B(p+1, p+1) = (2p+1) C(2p, p) (eq. 6-7)."""
     t, width = _t(s, a, b)
-    return -(t ** p) * (1.0 - t) ** p / (beta_fn(p + 1, p + 1) * width)
+    return -(2 * p + 1) * math.comb(2 * p, p) * (t ** p) * (1.0 - t) ** p / width
 
 
 def collision(s, s_f, a, b, p=2):
