@@ -87,6 +87,20 @@ def test_package_xml_declares_exactly_what_the_code_imports():
     assert declared('test_depend') == tests
 
 
+@pytest.mark.parametrize('module, function', [
+    ('formation_control.sim.cli', 'main'), ('formation_control.ros.cli', 'agent'),
+    ('formation_control.ros.launcher', 'main')])
+def test_help_loads_no_heavy_library(module, function):
+    """--help imports neither scipy, matplotlib, rosbags nor rclpy: it answers at once."""
+    probe = (f'import sys\nfrom {module} import {function}\ntry:\n    {function}(["--help"])\n'
+             'except SystemExit:\n    pass\n'
+             'print(sorted(m for m in ("scipy", "matplotlib", "rosbags", "rclpy") '
+             'if m in sys.modules))')
+    r = subprocess.run([sys.executable, '-c', probe], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.splitlines()[-1] == '[]', r.stdout
+
+
 @pytest.mark.parametrize('command', ['formation-agent', 'formation-agent-group',
                                      'formation-supervisor', 'formation-sim',
                                      'formation-launch'])

@@ -39,16 +39,11 @@ import time
 
 import yaml
 
-from .bag_recorder import recover_bag
 from .ros_env import private_domain_env, shipped_config
-from .run_records import fresh_folder, write_json
-from .run_summary import from_csvs, verdict
 from .stop_request import STOP_SIGNALS
 from .team_layout import agent_units, robot_subset, scenario_overrides
-from .wire import intruder_namespace, robot_namespace
 from ..command_line import numbers, OneLineParser
-from ..core import formations, params, scenario
-from ..sim import simulator
+from ..core import params
 from ..sim.world import WORLD_TABLE
 
 PR_SET_PDEATHSIG = 1
@@ -131,6 +126,7 @@ def world_command(params_file, world):
 
 def intruder_command(params_file):
     """Return the command of the intruder node, /intruder_0 (the params file has its path)."""
+    from .wire import intruder_namespace  # rclpy: not for --help
     return [sys.executable, '-m', 'formation_control.ros.intruder_node', '--ros-args',
             '-r', f'__ns:={intruder_namespace(0)}', '--params-file', params_file]
 
@@ -150,6 +146,7 @@ def world_parameters(args, cfg):
 
 def agent_command(params_file, folder, ids, poses):
     """One agent process for one robot, or an agent group (one executor) for several."""
+    from .wire import robot_namespace  # rclpy: not for --help
     if len(ids) == 1:
         return [sys.executable, '-m', 'formation_control.ros.agent_node', '--ros-args',
                 '-r', f'__ns:={robot_namespace(ids[0])}', '--params-file', params_file,
@@ -312,6 +309,10 @@ def supervise(team, folder, cfg, params_file, units, restart, slowdown=1.0):
 
 def main(argv=None):
     args = parser().parse_args(argv)
+    # imported once the arguments parse: --help answers without loading scipy and rosbags
+    from .run_records import fresh_folder
+    from ..core import formations, scenario
+    from ..sim import simulator
     overrides = scenario_overrides(num_robots=args.num_robots, seed=args.seed,
                                    duration=args.duration, controller=args.controller,
                                    rate_hz=args.rate_hz, plant=args.plant,
@@ -413,6 +414,9 @@ def complete_records(folder, cfg):
 
     The bag from its complete 2 s parts, summary.json from the CSVs (marked as such).
     """
+    from .bag_recorder import recover_bag
+    from .run_records import write_json
+    from .run_summary import from_csvs
     if recover_bag(os.path.join(folder, 'bag')):
         print(f'formation-launch: {folder}/bag rebuilt from its complete parts',
               file=sys.stderr)
@@ -426,6 +430,7 @@ def complete_records(folder, cfg):
 
 
 def report(reason, lost, folder, wall):
+    from .run_summary import verdict
     summary = read_json(os.path.join(folder, 'summary.json'))
     for name in lost:
         print(f'formation-launch: {name} was lost; see {folder}/logs/{name}.log', file=sys.stderr)

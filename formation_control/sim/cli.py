@@ -20,9 +20,8 @@ import sys
 
 import numpy as np
 
-from . import simulator
 from ..command_line import numbers, OneLineParser
-from ..core import formations, params, scenario
+from ..core import params
 
 SUMMARY_COLUMNS = ('seed', 'converged', 't_conv', 'min_separation', 'collisions',
                    'max_position_error', 'max_heading_error_deg', 'max_abs_v', 'max_abs_omega',
@@ -71,6 +70,7 @@ def overrides(args):
 
 
 def _one(job):
+    from . import simulator
     cfg, out_dir, plots = job
     os.makedirs(out_dir, exist_ok=True)
     return simulator.run(cfg, out_dir, plots=plots)
@@ -127,6 +127,9 @@ def tally(rows, cfg):
 
 def main(argv=None):
     args = parser().parse_args(argv)
+    # imported once the arguments parse: --help answers without loading scipy
+    from . import simulator
+    from ..core import formations, scenario
     try:
         cfg = params.load(args.config, overrides(args))
         seeds = params.parse_range('--seeds', args.seeds) if args.seeds else None
