@@ -1,0 +1,153 @@
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+This checkout against the reference commit 20d7d38, the same commands side by side in one run.
+
+The reference is exported from this repository's history (git archive) into a temporary
+folder and run from there: every command runs in a fresh Python process whose PYTHONPATH
+puts that folder (or this checkout) ahead of the installed package, so both see the same
+interpreter and libraries and differ only in formation_control. Each pair runs back to back,
+reference first; the printed figure is the ratio reference / this (> 1: this is faster).
+
+    python benchmarks/reference_compare.py              # everything; ~35 min on 2 cores
+    python benchmarks/reference_compare.py --quick      # shorter runs, no 60 s N = 1000 run
+
+Figures only, no pass/fail: the targets (issue 15) and a recorded run are in
+docs/benchmarks.md.
+"""
+import argparse
+import csv
+import os
+import pathlib
+import subprocess
+import sys
+import tempfile
+import time
+
+from formation_control.ros.ros_env import private_domain_env
+
+REFERENCE = '20d7d38'
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+# the command-line entry points of each tree (module, function)
+ENTRY = {'reference': {'sim': ('formation_control.sim_cli', 'main'),
+                       'agent': ('formation_control.agent_node', 'main'),
+                       'launch': ('formation_control.launcher', 'main')},
+         'this': {'sim': ('formation_control.sim.cli', 'main'),
+                  'agent': ('formation_control.ros.cli', 'agent'),
+                  'launch': ('formation_control.ros.launcher', 'main')}}
+# runs the entry point, then prints the process's peak resident memory [KiB] on stderr
+WRAPPER = ('import importlib, resource, sys\n'
+           'module, function = sys.argv[1:3]\n'
+           'sys.argv = [sys.argv[0]] + sys.argv[3:]\n'
+           'try:\n'
+           '    code = getattr(importlib.import_module(module), function)()\n'
+           'except SystemExit as exc:\n'
+           '    code = exc.code\n'
+           'print("peak_kib", resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,\n'
+           '      file=sys.stderr)\n'
+           'sys.exit(code or 0)\n')
+
+
+def export_reference(folder):
+    """Write the reference commit's tree into ``folder``."""
+    archive = subprocess.run(['git', '-C', str(ROOT), 'archive', REFERENCE],
+                             capture_output=True, check=True).stdout
+    subprocess.run(['tar', '-x', '-C', str(folder)], input=archive, check=True)
+
+
+def timed(tree, path, command, args, cwd, timeout):
+    """
+    Run entry point ``command`` of ``tree`` (at ``path``) with ``args``: (s, peak MiB, out).
+
+    None if it has not exited after ``timeout`` [s] (the reference's agent starts a node on
+    --help).
+    """
+    env = private_domain_env({**os.environ, 'PYTHONPATH': str(path)})
+    start = time.perf_counter()
+    try:
+        r = subprocess.run([sys.executable, '-c', WRAPPER, *ENTRY[tree][command], *args],
+                           cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return None
+    wall = time.perf_counter() - start
+    if r.returncode != 0:
+        raise RuntimeError(f'{tree} {command} {" ".join(args)} failed:\n{r.stderr[-2000:]}')
+    peak = [line for line in r.stderr.splitlines() if line.startswith('peak_kib')][-1]
+    return wall, int(peak.split()[1]) / 1024.0, r.stdout
+
+
+def compare(name, trees, command, args, workdir, timeout=None):
+    """Run the pair, print the line: wall times, their ratio, peak memory."""
+    got = {}
+    for tree, path in trees.items():
+        out = folder(workdir, tree, name)
+        out.mkdir()
+        out_args = ['--out', str(out)] if command == 'sim' else []
+        got[tree] = timed(tree, path, command, [*args, *out_args], out, timeout)
+    ref, this = got['reference'], got['this']
+    if ref is None or this is None:
+        print(f'{name:42s} ' + '   '.join('running after %g s' % timeout if r is None
+                                          else f'{r[0]:.2f} s' for r in (ref, this)),
+              flush=True)
+        return
+    print(f'{name:42s} {ref[0]:8.2f} s {this[0]:8.2f} s   x{ref[0] / this[0]:5.2f}   '
+          f'peak {ref[1]:6.0f} / {this[1]:6.0f} MiB', flush=True)
+
+
+def folder(workdir, tree, name):
+    """Return the output folder of one run: the tree and the run's name, alphanumerics only."""
+    return pathlib.Path(workdir) / ''.join(c if c.isalnum() else '_' for c in f'{tree} {name}')
+
+
+def same_tallies(workdir, name):
+    """Whether both sweeps' seeds.csv agree on every seed's convergence and collisions."""
+    rows = {}
+    for tree in ('reference', 'this'):
+        with open(folder(workdir, tree, name) / 'seeds.csv', encoding='utf-8') as fh:
+            rows[tree] = [(r['seed'], r['converged'], r['collisions']) for r in csv.DictReader(fh)]
+    return rows['reference'] == rows['this']
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[1])
+    p.add_argument('--quick', action='store_true',
+                   help='10 s runs, a 10-seed sweep, no 60 s N = 1000 memory run')
+    args = p.parse_args(argv)
+    duration, seeds = ('10', '0:10') if args.quick else ('60', '0:100')
+    big = ['--num-robots', '1000', '--init-radius', '11.2', '--formation-radius', '625']
+    with tempfile.TemporaryDirectory() as tmp:
+        reference = pathlib.Path(tmp) / 'reference'
+        reference.mkdir()
+        export_reference(reference)
+        trees = {'reference': reference, 'this': ROOT}
+        print(f'reference {REFERENCE} / this checkout, side by side:', flush=True)
+        for command in ('sim', 'agent', 'launch'):
+            compare(f'{command} --help', trees, command, ['--help'], tmp, timeout=10.0)
+        compare(f'paper scenario, {duration} s, figures', trees, 'sim',
+                ['--controller', 'pose', '--seed', '1', '--duration', duration], tmp)
+        compare('N = 1000, 10 s', trees, 'sim', [*big, '--duration', '10'], tmp)
+        if not args.quick:
+            compare('N = 1000, 60 s (peak memory)', trees, 'sim',
+                    [*big, '--duration', '60', '--no-figures'], tmp)
+        name = f'sweep {seeds}, --jobs 2'
+        compare(name, trees, 'sim', ['--controller', 'pose', '--seeds', seeds, '--jobs', '2',
+                                     '--no-figures', '--duration', duration], tmp)
+        print(f'the sweeps agree seed by seed (converged, collisions): '
+              f'{same_tallies(tmp, name)}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
