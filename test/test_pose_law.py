@@ -17,7 +17,7 @@ The `pose` law (math S4.3): docking, pairs, the deadlock breaker, the paper's sc
 
 Head-on and antipodal pairs, and the bounds that hold by construction.
 """
-from formation_control.controllers import docking_path, polar
+from formation_control.controllers import polar
 from formation_control.controllers.pose import gains, PoseController
 from formation_control.controllers.pose.modes import DOCK, MODES, STAGE, YIELD
 from formation_control.core import formations, params, potentials
@@ -181,12 +181,13 @@ def mode_potential(law, ctx, q):
     """
     Phi_m of each robot: its mode's goal potential plus its barrier, neighbours frozen (M9).
 
-    Polar modes: lam e^2/2 + (alpha^2 + hh vth^2)/2 toward the mode's target; DOCK, BACKUP:
-    lam_d (s - x*)^2/2 along the docking path; plus sum_j h/s_ij^2 and the obstacle term.
+    Polar modes: lam e^2/2 + (alpha^2 + hh vth^2)/2 toward the mode's target; DOCK, BACKUP
+    (and STAGE along a stretch of the shortest car path): lam_d (s - x*)^2/2 along the path;
+    plus sum_j h/s_ij^2 and the obstacle term.
     """
     g = polar.polar(q, ctx.polar_target, ctx.polar_sigma)
     to_target = 0.5 * (polar.LAM * g.e ** 2 + g.alpha ** 2 + polar.HH * g.vth ** 2)
-    along = docking_path.frame(q, ctx.goals, law.k_dock, law.sigma)[0]
+    along = ctx.path_frame(q)[0]
     to_line = 0.5 * law.g.lam_dock * (along - ctx.x_star) ** 2
     d = q[:, None, :2] - ctx.nbrs.pos
     s = np.where(ctx.nbrs.mask, 0.5 * np.sum(d * d, axis=-1), 1.0)
@@ -196,8 +197,9 @@ def mode_potential(law, ctx, q):
     return np.where(ctx.line, to_line, to_target) + barrier
 
 
-@pytest.mark.parametrize('over', [{'seed': 3}, {'seed': 0, 'map': 'config/maps/pillars.yaml'}],
-                         ids=['paper', 'pillars'])
+@pytest.mark.parametrize('over', [{'seed': 3}, {'seed': 0, 'map': 'config/maps/pillars.yaml'},
+                                  {'seed': 3, 'stage_path': 'reeds_shepp'}],
+                         ids=['paper', 'pillars', 'shortest car path'])
 def test_the_speed_function_is_the_derivative_of_the_mode_potential(monkeypatch, over):
     """
     S (M9) is dPhi_m/dt per unit speed in the driving frame, at every sample, in every mode.

@@ -20,7 +20,7 @@ reader can check by hand.
 """
 from formation_control.core import params
 from formation_control.core.metrics import Metrics
-from formation_control.core.reeds_shepp import shortest_length
+from formation_control.core.reeds_shepp import drive, shortest_length, shortest_path
 from formation_control.sim.simulator import Simulation
 import numpy as np
 from ompl import base as ob
@@ -92,3 +92,25 @@ def test_the_simulator_reports_the_path_efficiency():
     s = sim.summary()
     assert 0.0 < s['path_efficiency']['mean'] <= s['path_efficiency']['max']
     assert s['t_conv_lower_bound'] > 0.0
+
+
+def test_the_shortest_path_drives_from_the_start_onto_the_goal_at_its_length():
+    rng = np.random.default_rng(11)
+    for _ in range(300):
+        start = np.r_[rng.uniform(-3, 3, 2), rng.uniform(-np.pi, np.pi)]
+        goal = np.r_[rng.uniform(-6, 6, 2), rng.uniform(-np.pi, np.pi)]
+        path = shortest_path(start, goal, RADIUS)
+        pose = start
+        for turn, length in path:
+            pose = drive(pose, turn / RADIUS, length)
+        np.testing.assert_allclose(pose[:2], goal[:2], atol=1e-9)
+        assert abs(np.angle(np.exp(1j * (pose[2] - goal[2])))) < 1e-9
+        assert sum(abs(length) for _, length in path) == pytest.approx(
+            shortest_length(start, goal, RADIUS)[0], abs=1e-9)
+
+
+def test_drive_on_an_arc_and_a_line():
+    quarter = drive(np.zeros(3), 1.0 / RADIUS, RADIUS * np.pi / 2)
+    np.testing.assert_allclose(quarter, [RADIUS, RADIUS, np.pi / 2], atol=1e-12)
+    back = drive(np.array([1.0, 2.0, np.pi / 2]), 0.0, np.array([-1.0, 2.0]))
+    np.testing.assert_allclose(back, [[1.0, 1.0, np.pi / 2], [1.0, 4.0, np.pi / 2]], atol=1e-12)

@@ -112,6 +112,7 @@ class RenamedValue(FutureWarning):
 
 FORMATIONS = ('polygon', 'line', 'grid', 'poses')
 SAFETY_FILTER = ('auto', 'on', 'off')
+STAGE_PATHS = ('polar', 'reeds_shepp')
 PLANTS = ('internal', 'external')
 
 TABLE = (
@@ -120,6 +121,9 @@ TABLE = (
     Param('model', 'car', str, 'robot model: car (eq. 23) or n-state chained system (eq. 9)',
           choices=('car', 'chained')),
     Param('chain_states', 4, int, 'states n of a chained-system agent (eq. 9)', 3, 32),
+    Param('stage_path', 'polar', str, 'pose law, no map: how STAGE drives to the staging pose: '
+          'polar (the polar law, M10) or reeds_shepp (tracking the shortest car path, M18)',
+          choices=STAGE_PATHS),
     Param('gain_c', 2.0, float, 'input bound c: |V|, |omega| <= c (math S3)', 0.0, 100.0, True),
     Param('bump_p', 2, int, 'smoothness p of the bump function h (eq. 6-7)', 2, 20),
     Param('bump_a', 1.0, float, 'bump inner radius a [m]: h = 1 below', 0.0, 100.0, True),

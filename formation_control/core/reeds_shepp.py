@@ -35,25 +35,79 @@ def shortest_length(start, goal, radius):
     ``start``, ``goal``: (N, 3) poses (x, y, theta) or one (3,); ``radius``: the car's least
     turning radius r = d / tan(phi_max) [m], > 0.
     """
+    return radius * _candidates(start, goal, radius)[0].min(axis=0)
+
+
+def shortest_path(start, goal, radius):
+    """
+    Return the shortest Reeds-Shepp path from ``start`` to ``goal`` (3,) as its segments.
+
+    A list of (turn, length): turn +1 an arc to the left, -1 to the right, 0 straight;
+    length [m] signed, > 0 forwards, < 0 in reverse; zero-length segments left out.
+    """
+    lengths, words = _candidates(start, goal, radius)
+    turns, segments = words[int(np.argmin(lengths[:, 0]))]
+    return [(turn, radius * float(seg[0])) for turn, seg in zip(turns, segments)
+            if abs(seg[0]) > TOL]
+
+
+def drive(pose, curvature, s):
+    """
+    Return the poses after driving signed distances ``s`` at ``curvature`` from ``pose``.
+
+    Broadcast over the leading axes: ``pose`` (..., 3), ``curvature`` and ``s`` (...);
+    curvature 1/r > 0 turns left, 0 is straight; s < 0 in reverse. Returns (..., 3).
+    """
+    pose = np.asarray(pose, dtype=float)
+    x, y, th = pose[..., 0], pose[..., 1], pose[..., 2]
+    k, s = np.asarray(curvature, dtype=float), np.asarray(s, dtype=float)
+    heading = th + k * s
+    bent = k != 0.0
+    kk = np.where(bent, k, 1.0)
+    dx = np.where(bent, (np.sin(heading) - np.sin(th)) / kk, s * np.cos(th))
+    dy = np.where(bent, (np.cos(th) - np.cos(heading)) / kk, s * np.sin(th))
+    return np.stack(np.broadcast_arrays(x + dx, y + dy, heading), axis=-1)
+
+
+def _candidates(start, goal, radius):
+    """
+    Return every word's length (W, N) and the words: (turns, signed segment lengths) each.
+
+    Lengths in units of r, inf where a word does not reach the goal.
+    """
     start, goal = np.atleast_2d(start).astype(float), np.atleast_2d(goal).astype(float)
     dx, dy = (goal[:, :2] - start[:, :2]).T / radius
     c, s = np.cos(start[:, 2]), np.sin(start[:, 2])
     x, y = c * dx + s * dy, -s * dx + c * dy
     phi = goal[:, 2] - start[:, 2]
     back_x, back_y = x * np.cos(phi) + y * np.sin(phi), x * np.sin(phi) - y * np.cos(phi)
-    best = np.full(len(x), np.inf)
+    words = []
     for word in (_csc_same, _csc_opposite, _cccc_equal, _cccc_opposite, _ccscc):
-        best = np.minimum(best, _symmetric(word, x, y, phi))
+        words += _symmetric(word, x, y, phi, backwards=False)
     for word in (_ccc, _ccsc_same, _ccsc_opposite):
-        best = np.minimum(best, _symmetric(word, x, y, phi))
-        best = np.minimum(best, _symmetric(word, back_x, back_y, phi))
-    return radius * best
+        words += _symmetric(word, x, y, phi, backwards=False)
+        words += _symmetric(word, back_x, back_y, phi, backwards=True)
+    lengths = np.array([np.where(valid, sum(np.abs(seg) for seg in segments), np.inf)
+                        for valid, _, segments in words])
+    return lengths, [(turns, segments) for _, turns, segments in words]
 
 
-def _symmetric(word, x, y, phi):
-    """Return the least length of ``word`` over the goal, its timeflip, reflection and both."""
-    return np.minimum.reduce([word(x, y, phi), word(-x, y, -phi), word(x, -y, -phi),
-                              word(-x, -y, phi)])
+def _symmetric(word, x, y, phi, backwards):
+    """
+    Return ``word`` of the goal and of its timeflip, reflection and both: (valid, turns, segs).
+
+    Timeflip drives every segment the other way (lengths negated), reflection turns the
+    other way (turns negated); ``backwards`` (the goal's backward reading) reverses the order.
+    """
+    out = []
+    for flip, mirror in ((1.0, 1), (-1.0, 1), (1.0, -1), (-1.0, -1)):
+        valid, turns, segments = word(flip * x, mirror * y, flip * mirror * phi)
+        turns = [mirror * turn for turn in turns]
+        segments = [flip * seg for seg in segments]
+        if backwards:
+            turns, segments = turns[::-1], segments[::-1]
+        out.append((valid, turns, segments))
+    return out
 
 
 def _mod2pi(a):
@@ -65,16 +119,11 @@ def _polar(x, y):
     return np.hypot(x, y), np.arctan2(y, x)
 
 
-def _length(valid, *segments):
-    """Sum of |segment| where ``valid``, else inf."""
-    return np.where(valid, sum(np.abs(segment) for segment in segments), np.inf)
-
-
 def _csc_same(x, y, phi):
     """L+ S+ L+: (t, u, v)."""
     u, t = _polar(x - np.sin(phi), y - 1.0 + np.cos(phi))
     v = _mod2pi(phi - t)
-    return _length((t >= -TOL) & (v >= -TOL), t, u, v)
+    return (t >= -TOL) & (v >= -TOL), (1, 0, 1), (t, u, v)
 
 
 def _csc_opposite(x, y, phi):
@@ -84,7 +133,7 @@ def _csc_opposite(x, y, phi):
     u = np.sqrt(np.where(ok, u1 * u1 - 4.0, 0.0))
     t = _mod2pi(t1 + np.arctan2(2.0, u))
     v = _mod2pi(t - phi)
-    return _length(ok & (t >= -TOL) & (v >= -TOL), t, u, v)
+    return ok & (t >= -TOL) & (v >= -TOL), (1, 0, -1), (t, u, v)
 
 
 def _ccc(x, y, phi):
@@ -94,7 +143,7 @@ def _ccc(x, y, phi):
     u = -2.0 * np.arcsin(np.minimum(0.25 * u1, 1.0))
     t = _mod2pi(theta + 0.5 * u + np.pi)
     v = _mod2pi(phi - t + u)
-    return _length(ok & (t >= -TOL) & (u <= TOL), t, u, v)
+    return ok & (t >= -TOL) & (u <= TOL), (1, -1, 1), (t, u, v)
 
 
 def _tau_omega(u, v, xi, eta, phi):
@@ -114,7 +163,7 @@ def _cccc_equal(x, y, phi):
     ok = rho <= 1.0
     u = np.arccos(np.minimum(rho, 1.0))
     t, v = _tau_omega(u, -u, xi, eta, phi)
-    return _length(ok & (t >= -TOL) & (v <= TOL), t, u, u, v)
+    return ok & (t >= -TOL) & (v <= TOL), (1, -1, 1, -1), (t, u, -u, v)
 
 
 def _cccc_opposite(x, y, phi):
@@ -125,7 +174,7 @@ def _cccc_opposite(x, y, phi):
     u = -np.arccos(np.clip(rho, 0.0, 1.0))
     ok = ok & (u >= -0.5 * np.pi)
     t, v = _tau_omega(u, u, xi, eta, phi)
-    return _length(ok & (t >= -TOL) & (v >= -TOL), t, u, u, v)
+    return ok & (t >= -TOL) & (v >= -TOL), (1, -1, 1, -1), (t, u, u, v)
 
 
 def _ccsc_same(x, y, phi):
@@ -136,7 +185,8 @@ def _ccsc_same(x, y, phi):
     u = 2.0 - r
     t = _mod2pi(theta + np.arctan2(r, -2.0))
     v = _mod2pi(phi - 0.5 * np.pi - t)
-    return _length(ok & (t >= -TOL) & (u <= TOL) & (v <= TOL), t, 0.5 * np.pi, u, v)
+    return (ok & (t >= -TOL) & (u <= TOL) & (v <= TOL), (1, -1, 0, 1),
+            (t, np.full_like(t, -0.5 * np.pi), u, v))
 
 
 def _ccsc_opposite(x, y, phi):
@@ -146,7 +196,8 @@ def _ccsc_opposite(x, y, phi):
     ok = rho >= 2.0
     u = 2.0 - rho
     v = _mod2pi(t + 0.5 * np.pi - phi)
-    return _length(ok & (t >= -TOL) & (u <= TOL) & (v <= TOL), t, 0.5 * np.pi, u, v)
+    return (ok & (t >= -TOL) & (u <= TOL) & (v <= TOL), (1, -1, 0, -1),
+            (t, np.full_like(t, -0.5 * np.pi), u, v))
 
 
 def _ccscc(x, y, phi):
@@ -158,4 +209,5 @@ def _ccscc(x, y, phi):
     ok = ok & (u <= TOL)
     t = _mod2pi(np.arctan2((4.0 - u) * xi - 2.0 * eta, -2.0 * xi + (u - 4.0) * eta))
     v = _mod2pi(t - phi)
-    return _length(ok & (t >= -TOL) & (v >= -TOL), t, np.pi, u, v)
+    half = np.full_like(t, -0.5 * np.pi)
+    return ok & (t >= -TOL) & (v >= -TOL), (1, -1, 0, 1, -1), (t, half, u, half, v)

@@ -46,6 +46,9 @@ def parser():
     p.add_argument('--formation', choices=params.FORMATIONS, help='goal formation')
     p.add_argument('--formation-radius', type=float, help='polygon radius R_f [m]')
     p.add_argument('--init-radius', type=float, help='initial disc radius [m]')
+    p.add_argument('--stage-path', choices=params.STAGE_PATHS,
+                   help='pose law: STAGE by the polar law (default) or along the shortest car '
+                        'path (reeds_shepp)')
     p.add_argument('--safety-filter', choices=params.SAFETY_FILTER,
                    help='sample-time safety filter (default auto: on for the pose law)')
     p.add_argument('--map', help='nav2 map YAML of static obstacles (e.g. config/maps/'
@@ -65,7 +68,7 @@ def parser():
 def overrides(args):
     names = ('controller', 'model', 'chain_states', 'num_robots', 'seed', 'duration', 'rate_hz',
              'hold_jitter', 'formation', 'formation_radius', 'init_radius', 'safety_filter',
-             'map', 'intruder')
+             'map', 'intruder', 'stage_path')
     return {n: getattr(args, n) for n in names if getattr(args, n) is not None}
 
 

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import tracking
 from .modes import BACKUP, DOCK, STAGE, YIELD
 from .. import docking_path, polar
 from ...core.potentials import collision_force, obstacle_force, wrap_angle
@@ -72,10 +73,14 @@ class SampleGeometry:
         Set the mode's target.
 
         A pose for the polar law (STAGE, YIELD), a line point for DOCK (x* = 0) and BACKUP
-        (x* = -sigma 1.5 m).
+        (x* = -sigma 1.5 m), a stretch's end for STAGE along the shortest car path (x* = 0 in
+        the stretch's coordinates, tracking.frame).
         """
         mode = law.mode
-        self.line = (mode == DOCK) | (mode == BACKUP)
+        self.tracked = law.tracking & (mode == STAGE)
+        self._stretches = law.track_array
+        self.line = (mode == DOCK) | (mode == BACKUP) | self.tracked
+        self.line_frame = self.path_frame(self._q, (self.s, self.y, self.dth_path, self.k_path))
         self.polar_target = np.where((mode == YIELD)[:, None], law.yield_target,
                                      self.route_target)
         self.polar_sigma = np.where(mode == YIELD, law.yield_sigma,
@@ -104,9 +109,7 @@ class SampleGeometry:
             return polar.speed_function(g, force, self.cfg.wheelbase)
 
         def on_line():
-            along, lateral, dth, k = ((self.s, self.y, self.dth_path, self.k_path) if current
-                                      else docking_path.frame(q, self.goals, self.k_dock,
-                                                              self.sigma))
+            along, lateral, dth, k = self.line_frame if current else self.path_frame(q)
             # d/dt of lam_d (s - x*)^2 / 2 per unit speed: s' = cos(dth) / (1 - k y) (Frenet);
             # exact wherever DOCK runs (|y| < 1 m, |k| <= 0.3 1/m: 1 - k y >= 0.7)
             return (self.g.lam_dock * (along - self.x_star) * np.cos(dth)
@@ -114,6 +117,20 @@ class SampleGeometry:
                     + force[:, 0] * np.cos(q[:, 2]) + force[:, 1] * np.sin(q[:, 2]))
 
         return _lazy(self.line, on_line, on_polar)
+
+    def path_frame(self, q, docking=None):
+        """
+        Return (s, y, dth, k) of each robot on the path its line mode tracks.
+
+        The docking path's frame (``docking``: already computed for ``q``), a tracked
+        stretch's for STAGE along the shortest car path.
+        """
+        frame = docking if docking is not None else docking_path.frame(q, self.goals,
+                                                                       self.k_dock, self.sigma)
+        if not np.any(self.tracked):
+            return frame
+        on_stretch = tracking.frame(self._stretches, q)
+        return tuple(np.where(self.tracked, a, b) for a, b in zip(on_stretch, frame))
 
     def steering(self, v):
         """phi_d = phi_max tanh(atan(d kappa) / phi_max) with the mode's curvature (S4.3)."""
@@ -129,16 +146,17 @@ class SampleGeometry:
             look = 0.25 + 0.2 * np.abs(v)
             heading_m = self._q[:, 2] + np.where(motion < 0, np.pi, 0.0)
             # keep right of neighbours ahead on the line: track a line shifted to the right
-            y_m = motion * self.y + self.g.lane_shift * polar.right_hand(
+            _, lateral, dth, k_path = self.line_frame
+            y_m = motion * lateral + self.g.lane_shift * polar.right_hand(
                 self._q[:, :2], heading_m, self.others, self.g.right_hand_radii)
             kappa_m = -self.g.kappa_max * np.tanh(
-                (y_m / look ** 2 + 2.0 * np.sin(self.dth_path) / look) / self.g.kappa_max)
-            return self.k_path + motion * kappa_m
+                (y_m / look ** 2 + 2.0 * np.sin(dth) / look) / self.g.kappa_max)
+            return k_path + motion * kappa_m
 
         kappa = _lazy(self.line, on_line, on_polar)
         # a soft limit centred on the path's own steering angle phi_0 (0 off an arc), so that
         # the arc is tracked without bias: phi_d = phi_0 + w tanh((atan(d kappa) - phi_0) / w)
-        phi_0 = np.where(self.line, np.arctan(cfg.wheelbase * self.k_path), 0.0)
+        phi_0 = np.where(self.line, np.arctan(cfg.wheelbase * self.line_frame[3]), 0.0)
         width = cfg.max_steering - np.abs(phi_0)
         return phi_0 + width * np.tanh((np.arctan(cfg.wheelbase * kappa) - phi_0) / width)
 

@@ -26,6 +26,7 @@ route round the obstacles (M16).
 """
 import numpy as np
 
+from . import tracking
 from .gains import for_car
 from .geometry import SampleGeometry
 from .modes import ModeMachine, STAGE
@@ -36,6 +37,12 @@ from ...core.chained_form import goal_frame
 from ...core.dynamics import bicycle_flow
 from ...core.potentials import wrap_angle
 from ...core.route import Router
+
+
+END_REACH = 0.1        # m: a stretch is driven when its end is this near
+OFF_PATH = 1.0         # m: pushed this far off its stretch, a robot plans again
+MAX_REPLANS = 12       # per STAGE
+MIN_STRETCH = 0.3      # m: a shorter first stretch of a plan is skipped
 
 
 class PoseController(ModeMachine, Law):
@@ -68,6 +75,11 @@ class PoseController(ModeMachine, Law):
         self.unreachable = {}
         self.use_map(None)
         self.along, self.route_sigma = np.zeros(n), np.ones(n)
+        # STAGE along the shortest car path (stage_path reeds_shepp, tracking.py): the
+        # stretch tracked, its direction, the stretches after it, how often re-planned
+        self.tracking, self.track_dir = np.zeros(n, dtype=bool), np.ones(n)
+        self.track_array, self.stretches = np.zeros((n, 1, 5)), [[] for _ in range(n)]
+        self.replans = np.zeros(n, dtype=int)
         # the clearances a route tries, widest first; the last is the least a path keeps
         self.clearances = (cfg.bump_b, cfg.bump_a, 0.5 * cfg.bump_a)
         self.reset(np.zeros((n, 4)), np.zeros((n, 3)))
@@ -177,6 +189,8 @@ class PoseController(ModeMachine, Law):
         ctx = SampleGeometry(self, q, goals, nbrs)
         if self.obstacles is not None:
             self._follow_routes(q, ctx)
+        elif self.cfg.stage_path == 'reeds_shepp':
+            self._follow_stretches(q, ctx)
         self._transitions(t, q, goals, nbrs, ctx)
         ctx.targets(self)
         s0 = ctx.speed_function(q, current=True)
@@ -220,6 +234,43 @@ class PoseController(ModeMachine, Law):
             target[routed] = np.column_stack(
                 [xy, wrap_angle(bearing + np.where(sigma[routed] > 0, 0.0, np.pi))])
         ctx.route_target, ctx.route_sigma, ctx.routed = target, sigma, routed
+
+    def _follow_stretches(self, q, ctx):
+        """
+        Plan the shortest car path of the robots that (re-)entered STAGE; move on at its cusps.
+
+        At a stretch's end (within END_REACH, or past it), or pushed farther than OFF_PATH
+        from it, the robot plans again from where it is (at most MAX_REPLANS times per
+        STAGE; then, or at the path's end still in STAGE, the polar law takes over).
+        """
+        staging = self.mode == STAGE
+        self.tracking &= staging
+        fresh = self.unrouted & staging
+        for i in np.flatnonzero(fresh):
+            self.unrouted[i] = False
+            self.replans[i] = 0
+            self._plan_stretches(i, q, ctx)
+        if not np.any(self.tracking):
+            return
+        s, y, _, _ = tracking.frame(self.track_array, q)
+        done = (np.abs(s) < END_REACH) | (s * self.track_dir > 0.0) | (np.abs(y) > OFF_PATH)
+        for i in np.flatnonzero(self.tracking & done & ~fresh):
+            self.replans[i] += 1
+            self.tracking[i] = False
+            if self.replans[i] <= MAX_REPLANS and (self.stretches[i] or abs(y[i]) > OFF_PATH):
+                self._plan_stretches(i, q, ctx)
+
+    def _plan_stretches(self, i, q, ctx):
+        """Plan robot i's stretches from its pose q[i] (tracking.plan); track the first."""
+        stretches = tracking.plan(q[i, :3], ctx.goals[i], self.k_dock[i],
+                                  self.sigma[i], self.g.staging_distance + self.staging_extra[i],
+                                  self.cfg.turning_radius)
+        while len(stretches) > 1 and tracking.length(stretches[0][0]) < MIN_STRETCH:
+            stretches = stretches[1:]         # a wiggle shorter than this is not driven
+        (first, self.track_dir[i]), self.stretches[i] = stretches[0], stretches[1:]
+        self.track_array = tracking.pad([first if j == i else self.track_array[j]
+                                         for j in range(len(q))])
+        self.tracking[i] = True
 
     def _plan_routes(self, q, ctx):
         """Route the robots that (re-)entered STAGE; keep every route padded in route_array."""

@@ -43,7 +43,9 @@ class ModeMachine:
                   & (np.abs(ctx.y) < g.funnel_slope * np.abs(xi))
                   & (np.abs(ctx.dth_path)
                      < np.minimum(g.funnel_turn, g.funnel_turn_per_m * np.abs(xi))))
-        self._enter((mode == STAGE) & funnel & free, DOCK, t)
+        # along the shortest car path: only from its last stretch, the docking path itself
+        on_last = ~self.tracking | np.array([not later for later in self.stretches])
+        self._enter((mode == STAGE) & funnel & on_last & free, DOCK, t)
         self._push_back(t, ctx)
         # DOCK: a cusp when at rest on the goal but not yet within tolerance; off the line
         on_goal = (ctx.e_goal < g.dock_position_tol) & (np.abs(ctx.dth) < g.dock_heading_tol)

@@ -1,0 +1,139 @@
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+STAGE along the shortest car path (`stage_path: reeds_shepp`; controller.md, math M18).
+
+A robot in STAGE plans the Reeds-Shepp path (M17) from its pose onto its docking path (at
+EXTRA before the staging pose) at a planning radius r_p = PLAN_FACTOR r, continued along the
+docking path to the goal, and cuts it at the cusps into stretches, each driven in one
+direction; DOCK takes over in its funnel on the last stretch. It tracks one stretch at a
+time with the path potential of DOCK, lam_d s^2 / 2, s the signed arc length to the
+stretch's end along the car's heading, so the speed lemma (M9) holds as in DOCK; at a
+stretch's end it plans again from where it is.
+
+A stretch is its segments, arcs and straight pieces, as rows (x0, y0, th0, k, u): the start
+pose, the curvature k = d th / du and the signed extent u along the car's heading (< 0
+driven in reverse). The team's stretches padded to one array (N, S, 5) with empty (u = 0)
+segments.
+"""
+import numpy as np
+
+from .. import docking_path
+from ...core import reeds_shepp
+from ...core.potentials import wrap_angle
+
+PLAN_FACTOR = 1.5       # r_p / r: the rest of the steering range is for tracking
+EXTRA = 1.5             # m: the path joins the docking path this much before the staging pose
+SKIP = 1.0              # m: a path shorter than this to the join is a wiggle: not driven
+
+
+def plan(pose, goal, k_dock, sigma, staging_distance, turning_radius):
+    """
+    Return the stretches from ``pose`` (3,) to ``goal`` (3,) along the docking path.
+
+    A list of (segments (S, 5), direction +1 forwards / -1 in reverse): the Reeds-Shepp path
+    to the docking path's pose ``staging_distance`` + EXTRA back (curvature ``k_dock``,
+    direction ``sigma``; none where that path is shorter than SKIP), then the docking path
+    to the goal, joined to the last stretch where it runs the same way.
+    """
+    radius, back = PLAN_FACTOR * turning_radius, staging_distance + EXTRA
+    dock = _docking_segments(goal, k_dock, sigma, back)
+    path = reeds_shepp.shortest_path(pose, dock[0, :3], radius)
+    if sum(abs(length) for _, length in path) < SKIP:
+        path = []                 # at the docking path already: along it from here
+    rows, start = [], np.asarray(pose, dtype=float)[:3]
+    for turn, length in path:
+        rows.append([*start, turn / radius, length])
+        start = _end(rows[-1])
+    stretches = []
+    for row in [*rows, *dock]:
+        direction = 1.0 if row[4] > 0.0 else -1.0
+        if stretches and stretches[-1][1] == direction:
+            stretches[-1][0].append(row)
+        else:
+            stretches.append(([row], direction))
+    return [(np.array(segments), direction) for segments, direction in stretches]
+
+
+def _docking_segments(goal, k, sigma, back):
+    """Return the docking path from ``back`` [m] behind ``goal`` (3,) to it as segments."""
+    arc = docking_path.ARC_LENGTH if k != 0.0 else 0.0
+    line = max(back - arc, 0.0)
+    first = docking_path.point(goal[None, :], np.array([k]), np.array([sigma]),
+                               np.array([-sigma * back]))[0]
+    rows = [[*first, 0.0, sigma * line]]
+    if arc:
+        rows.append([*_end(rows[0]), k, sigma * min(arc, back)])
+    return np.array([r for r in rows if r[4] != 0.0])
+
+
+def _end(row):
+    """Return the end pose (3,) of a segment row (x0, y0, th0, k, u)."""
+    return reeds_shepp.drive(np.asarray(row[:3]), row[3], np.array([row[4]]))[-1]
+
+
+def length(segments):
+    """Return the length [m] of a stretch's segments (S, 5)."""
+    return float(np.sum(np.abs(segments[:, 4])))
+
+
+def pad(stretches):
+    """Return the stretches' segments (each (S_i, 5)) as one array (N, S, 5), u = 0 padded."""
+    k = max(len(s) for s in stretches)
+    out = np.zeros((len(stretches), k, 5))
+    for i, s in enumerate(stretches):
+        out[i, :len(s)] = s
+    return out
+
+
+def frame(segments, q):
+    """
+    Return each robot's stretch coordinates s, y, dth and the curvature k there, (N,) each.
+
+    s the arc length from the stretch's end along the car's heading (< 0: the end lies
+    ahead), y the offset left of the path, dth the heading error, k = d th / ds. Exact on
+    arcs and straight pieces; before its start and past its end a stretch runs on along its
+    first and last segment. ``segments`` (N, S, 5) padded, ``q`` (N, >= 3) the poses.
+    """
+    x0, y0, th0, k, extent = np.moveaxis(segments, -1, 0)
+    dx, dy = q[:, None, 0] - x0, q[:, None, 1] - y0
+    c, s = np.cos(th0), np.sin(th0)
+    along, left = c * dx + s * dy, c * dy - s * dx            # in the segment's start frame
+    bent = k != 0.0
+    kk = np.where(bent, k, 1.0)
+    # on an arc: the angle swept round its centre, the distance from it
+    swept = np.arctan2(kk * along, 1.0 - kk * left)
+    u = np.where(bent, swept / kk, along)
+    y = np.where(bent, 1.0 / kk - np.sign(kk) * np.hypot(along, left - 1.0 / kk), left)
+    real = extent != 0.0
+    count = real.sum(axis=1, keepdims=True)
+    index = np.arange(segments.shape[1])
+    lo, hi = np.minimum(0.0, extent), np.maximum(0.0, extent)
+    foot = reeds_shepp.drive(segments[..., :3], k, np.clip(u, lo, hi))     # nearest point
+    # the first segment runs on behind its start, the last past its end
+    forwards = extent > 0.0
+    first, last = index == 0, index == count - 1
+    lo = np.where((first & forwards) | (last & ~forwards), -np.inf, lo)
+    hi = np.where((first & ~forwards) | (last & forwards), np.inf, hi)
+    inside = np.clip(u, lo, hi)
+    gap = np.where(real, np.hypot(q[:, None, 0] - foot[..., 0], q[:, None, 1] - foot[..., 1]),
+                   np.inf)
+    rows = np.arange(len(q))
+    j = np.argmin(gap, axis=1)
+    before = np.concatenate([np.zeros((len(q), 1)), np.cumsum(extent, axis=1)], axis=1)
+    u_j = inside[rows, j]
+    s_out = before[rows, j] + u_j - before[rows, -1]
+    heading = th0[rows, j] + k[rows, j] * u_j
+    return (s_out, y[rows, j], wrap_angle(q[:, 2] - heading), k[rows, j])

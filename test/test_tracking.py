@@ -1,0 +1,68 @@
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""STAGE along the shortest car path (M18): its stretches, their frame, the law with it."""
+from formation_control.controllers.pose import tracking
+from formation_control.core import params
+from formation_control.core.reeds_shepp import drive, shortest_length
+from formation_control.sim.simulator import Simulation
+import numpy as np
+import pytest
+
+RADIUS = params.validate({}).turning_radius
+GOAL = np.array([0.0, 10.0, 0.0])
+
+
+def test_the_stretches_run_from_the_pose_to_the_goal_and_alternate_in_direction():
+    pose = np.array([0.0, 0.0, -1.5])
+    stretches = tracking.plan(pose, GOAL, 0.0, -1.0, 3.0, RADIUS)
+    ends = [drive(seg[-1, :3], seg[-1, 3], seg[-1, 4]) for seg, _ in stretches]
+    np.testing.assert_allclose(stretches[0][0][0, :3], pose, atol=1e-12)
+    np.testing.assert_allclose(ends[-1], GOAL, atol=1e-9)
+    directions = [d for _, d in stretches]
+    assert all(a != b for a, b in zip(directions, directions[1:]))
+    assert directions[-1] == -1.0                         # the docking direction sigma
+    for seg, d in stretches:
+        assert np.all(np.sign(seg[:, 4]) == d)
+    # the Reeds-Shepp part at r_p = 1.5 r to the join 4.5 m before the goal, then the 4.5 m
+    join = np.array([4.5, 10.0, 0.0])                     # reverse docking: ahead of the goal
+    total = sum(tracking.length(seg) for seg, _ in stretches)
+    assert total == pytest.approx(shortest_length(pose, join, 1.5 * RADIUS)[0] + 4.5)
+
+
+def test_the_frame_on_an_arc_and_on_a_line():
+    """Closed forms: the arc of radius 2 from the origin (centre (0, 2)), then a 3 m line."""
+    arc_end = drive(np.zeros(3), 0.5, 2.0 * np.pi)            # half a turn: (0, 4), heading pi
+    segments = tracking.pad([np.array([[0.0, 0.0, 0.0, 0.5, 2.0 * np.pi],
+                                       [*arc_end, 0.0, 3.0]])])
+    total = 2.0 * np.pi + 3.0
+    # 0.3 m outside the arc, half of the way round: at (2.3, 2), heading pi / 2 + 0.1
+    s, y, dth, k = tracking.frame(segments, np.array([[2.3, 2.0, np.pi / 2 + 0.1]]))
+    assert s[0] == pytest.approx(np.pi - total) and y[0] == pytest.approx(-0.3)
+    assert dth[0] == pytest.approx(0.1) and k[0] == 0.5
+    # on the line, 1 m along, 0.2 m to its left (south of y = 4 when heading west)
+    s, y, dth, k = tracking.frame(segments, np.array([[-1.0, 3.8, np.pi]]))
+    assert s[0] == pytest.approx(-2.0) and y[0] == pytest.approx(0.2) and k[0] == 0.0
+    # past the end the line runs on: s > 0
+    s, *_ = tracking.frame(segments, np.array([[-4.0, 4.0, np.pi]]))
+    assert s[0] == pytest.approx(1.0)
+
+
+def test_the_paper_scenario_converges_with_stage_along_the_shortest_car_path():
+    sim = Simulation(params.validate({'seed': 0, 'stage_path': 'reeds_shepp'}))
+    for k in range(sim.steps + 1):
+        sim.step(k)
+    s = sim.summary()
+    assert s['converged'] and s['collisions'] == 0, s
+    assert s['max_abs_phi'] < sim.cfg.max_steering
