@@ -76,9 +76,9 @@ class PoseController(ModeMachine, Law):
         self.use_map(None)
         self.along, self.route_sigma = np.zeros(n), np.ones(n)
         # STAGE along the shortest car path (stage_path reeds_shepp, tracking.py): the
-        # stretch tracked, its direction, the stretches after it, how often re-planned
+        # stretch tracked (N, S, 5), its direction, how many follow it, how often re-planned
         self.tracking, self.track_dir = np.zeros(n, dtype=bool), np.ones(n)
-        self.track_array, self.stretches = np.zeros((n, 1, 5)), [[] for _ in range(n)]
+        self.track_array, self.later = np.zeros((n, 1, 5)), np.zeros(n, dtype=int)
         self.replans = np.zeros(n, dtype=int)
         # the clearances a route tries, widest first; the last is the least a path keeps
         self.clearances = (cfg.bump_b, cfg.bump_a, 0.5 * cfg.bump_a)
@@ -257,7 +257,7 @@ class PoseController(ModeMachine, Law):
         for i in np.flatnonzero(self.tracking & done & ~fresh):
             self.replans[i] += 1
             self.tracking[i] = False
-            if self.replans[i] <= MAX_REPLANS and (self.stretches[i] or abs(y[i]) > OFF_PATH):
+            if self.replans[i] <= MAX_REPLANS and (self.later[i] or abs(y[i]) > OFF_PATH):
                 self._plan_stretches(i, q, ctx)
 
     def _plan_stretches(self, i, q, ctx):
@@ -267,7 +267,7 @@ class PoseController(ModeMachine, Law):
                                   self.cfg.turning_radius)
         while len(stretches) > 1 and tracking.length(stretches[0][0]) < MIN_STRETCH:
             stretches = stretches[1:]         # a wiggle shorter than this is not driven
-        (first, self.track_dir[i]), self.stretches[i] = stretches[0], stretches[1:]
+        (first, self.track_dir[i]), self.later[i] = stretches[0], len(stretches) - 1
         self.track_array = tracking.pad([first if j == i else self.track_array[j]
                                          for j in range(len(q))])
         self.tracking[i] = True

@@ -44,7 +44,7 @@ class ModeMachine:
                   & (np.abs(ctx.dth_path)
                      < np.minimum(g.funnel_turn, g.funnel_turn_per_m * np.abs(xi))))
         # along the shortest car path: only from its last stretch, the docking path itself
-        on_last = ~self.tracking | np.array([not later for later in self.stretches])
+        on_last = ~self.tracking | (self.later == 0)
         self._enter((mode == STAGE) & funnel & on_last & free, DOCK, t)
         self._push_back(t, ctx)
         # DOCK: a cusp when at rest on the goal but not yet within tolerance; off the line
