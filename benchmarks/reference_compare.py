@@ -21,7 +21,7 @@ puts that folder (or this checkout) ahead of the installed package, so both see 
 interpreter and libraries and differ only in formation_control. Each pair runs back to back,
 reference first; the printed figure is the ratio reference / this (> 1: this is faster).
 
-    python benchmarks/reference_compare.py              # everything; ~35 min on 2 cores
+    python benchmarks/reference_compare.py              # everything; ~10 min on 2 cores
     python benchmarks/reference_compare.py --quick      # shorter runs, no 60 s N = 1000 run
 
 Figures only, no pass/fail: the targets (issue 15) and a recorded run are in
