@@ -15,6 +15,7 @@
 """The docking path of the `pose` law: coordinates, their derivative, and the choice of k."""
 from formation_control.controllers import docking_path as dp
 from formation_control.core import formations
+from formation_control.core.reeds_shepp import drive
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
@@ -65,6 +66,24 @@ def test_arc_length_grows_at_cos_dth_over_1_minus_k_y(k, sigma):
         fd = (s_plus - s_minus) / (2 * h)
         assert fd[0] == pytest.approx(np.cos(dth[0]) / (1.0 - kp[0] * y[0]), rel=1e-6)
         assert y[0] == pytest.approx(lat, abs=1e-9)
+
+
+@pytest.mark.parametrize('k, sigma, back', [
+    (0.3, 1.0, 4.5), (-0.3, -1.0, 4.5), (0.3, 1.0, 2.0), (0.0, -1.0, 4.5)])
+def test_the_segments_drive_along_the_path_onto_the_goal(k, sigma, back):
+    """Driven segment by segment, the car passes every path point from ``back`` to the goal."""
+    goal = np.array([1.0, -2.0, 0.7])
+    rows = dp.segments(goal, k, sigma, back)
+    driven = 0.0
+    for x0, y0, th0, kk, u in rows:
+        for f in np.linspace(0.0, 1.0, 7):
+            pose = drive(np.array([x0, y0, th0]), kk, f * u)
+            expected = dp.point(goal[None, :], np.array([k]), np.array([sigma]),
+                                np.array([-sigma * (back - driven - f * abs(u))]))[0]
+            np.testing.assert_allclose(pose, expected, atol=1e-9)
+        driven += abs(u)
+    assert driven == pytest.approx(back)
+    assert np.all(np.sign(rows[:, 4]) == sigma)
 
 
 def test_sparse_formations_dock_straight():

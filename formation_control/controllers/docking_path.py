@@ -79,6 +79,22 @@ def point(goals, k, sigma, s):
                             wrap_angle(goals[:, 2] + h)])
 
 
+def segments(goal, k, sigma, back):
+    """
+    Return one robot's docking path from ``back`` [m] before ``goal`` (3,) to it, as segments.
+
+    Rows (x0, y0, th0, k, u): the start pose, the curvature and the signed extent along the
+    car's heading (sigma times the length): the tangent line, then the arc of curvature k
+    (ARC_LENGTH long, or what of it lies within ``back``); empty pieces left out.
+    """
+    arc = min(ARC_LENGTH, back) if k != 0.0 else 0.0
+    start = point(goal[None, :], np.array([k]), np.array([sigma]), np.array([-sigma * back]))[0]
+    line = [*start, 0.0, sigma * (back - arc)]
+    arc_start = point(goal[None, :], np.array([k]), np.array([sigma]), np.array([-sigma * arc]))
+    rows = [line, [*arc_start[0], k, sigma * arc]]
+    return np.array([r for r in rows if r[4] != 0.0])
+
+
 def choose_curvature(goals, sigma, known=None, max_curvature=CURVATURE, obstacles=None,
                      length=0.0, wanted=1.0):
     """

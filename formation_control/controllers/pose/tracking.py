@@ -49,14 +49,14 @@ def plan(pose, goal, k_dock, sigma, staging_distance, turning_radius):
     to the goal, joined to the last stretch where it runs the same way.
     """
     radius, back = PLAN_FACTOR * turning_radius, staging_distance + EXTRA
-    dock = _docking_segments(goal, k_dock, sigma, back)
+    dock = docking_path.segments(goal, k_dock, sigma, back)
     path = reeds_shepp.shortest_path(pose, dock[0, :3], radius)
     if sum(abs(length) for _, length in path) < SKIP:
         path = []                 # at the docking path already: along it from here
     rows, start = [], np.asarray(pose, dtype=float)[:3]
     for turn, length in path:
         rows.append([*start, turn / radius, length])
-        start = _end(rows[-1])
+        start = reeds_shepp.drive(start, turn / radius, length)
     stretches = []
     for row in [*rows, *dock]:
         direction = 1.0 if row[4] > 0.0 else -1.0
@@ -65,23 +65,6 @@ def plan(pose, goal, k_dock, sigma, staging_distance, turning_radius):
         else:
             stretches.append(([row], direction))
     return [(np.array(segments), direction) for segments, direction in stretches]
-
-
-def _docking_segments(goal, k, sigma, back):
-    """Return the docking path from ``back`` [m] behind ``goal`` (3,) to it as segments."""
-    arc = docking_path.ARC_LENGTH if k != 0.0 else 0.0
-    line = max(back - arc, 0.0)
-    first = docking_path.point(goal[None, :], np.array([k]), np.array([sigma]),
-                               np.array([-sigma * back]))[0]
-    rows = [[*first, 0.0, sigma * line]]
-    if arc:
-        rows.append([*_end(rows[0]), k, sigma * min(arc, back)])
-    return np.array([r for r in rows if r[4] != 0.0])
-
-
-def _end(row):
-    """Return the end pose (3,) of a segment row (x0, y0, th0, k, u)."""
-    return reeds_shepp.drive(np.asarray(row[:3]), row[3], np.array([row[4]]))[-1]
 
 
 def length(segments):
