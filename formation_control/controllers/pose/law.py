@@ -246,31 +246,32 @@ class PoseController(ModeMachine, Law):
         staging = self.mode == STAGE
         self.tracking &= staging
         fresh = self.unrouted & staging
-        for i in np.flatnonzero(fresh):
-            self.unrouted[i] = False
-            self.replans[i] = 0
-            self._plan_stretches(i, q, ctx)
-        if not np.any(self.tracking):
-            return
-        s, y, _, _ = tracking.frame(self.track_array, q)
-        done = (np.abs(s) < END_REACH) | (s * self.track_dir > 0.0) | (np.abs(y) > OFF_PATH)
-        for i in np.flatnonzero(self.tracking & done & ~fresh):
-            self.replans[i] += 1
-            self.tracking[i] = False
-            if self.replans[i] <= MAX_REPLANS and (self.later[i] or abs(y[i]) > OFF_PATH):
-                self._plan_stretches(i, q, ctx)
+        self.unrouted &= ~fresh
+        self.replans[fresh] = 0
+        again = np.zeros(len(q), dtype=bool)
+        if np.any(self.tracking):
+            s, y, _, _ = tracking.frame(self.track_array, q)
+            done = self.tracking & ~fresh & ((np.abs(s) < END_REACH) | (s * self.track_dir > 0.0)
+                                             | (np.abs(y) > OFF_PATH))
+            self.replans += done
+            self.tracking &= ~done
+            again = done & (self.replans <= MAX_REPLANS) & ((self.later > 0)
+                                                            | (np.abs(y) > OFF_PATH))
+        planned = {i: self._plan_stretches(i, q, ctx) for i in np.flatnonzero(fresh | again)}
+        if planned:                       # the team's stretches padded once per sample
+            self.track_array = tracking.pad([planned.get(j, self.track_array[j])
+                                             for j in range(len(q))])
 
     def _plan_stretches(self, i, q, ctx):
-        """Plan robot i's stretches from its pose q[i] (tracking.plan); track the first."""
+        """Plan robot i's stretches from its pose q[i] (tracking.plan); return the first."""
         stretches = tracking.plan(q[i, :3], ctx.goals[i], self.k_dock[i],
                                   self.sigma[i], self.g.staging_distance + self.staging_extra[i],
                                   self.cfg.turning_radius)
         while len(stretches) > 1 and tracking.length(stretches[0][0]) < MIN_STRETCH:
             stretches = stretches[1:]         # a wiggle shorter than this is not driven
         (first, self.track_dir[i]), self.later[i] = stretches[0], len(stretches) - 1
-        self.track_array = tracking.pad([first if j == i else self.track_array[j]
-                                         for j in range(len(q))])
         self.tracking[i] = True
+        return first
 
     def _plan_routes(self, q, ctx):
         """Route the robots that (re-)entered STAGE; keep every route padded in route_array."""
