@@ -14,6 +14,7 @@
 
 """STAGE along the shortest car path (M18): its stretches, their frame, the law with it."""
 from formation_control.controllers.pose import tracking
+from formation_control.controllers.pose.modes import DOCK
 from formation_control.core import params
 from formation_control.core.reeds_shepp import drive, shortest_length
 from formation_control.sim.simulator import Simulation
@@ -66,3 +67,19 @@ def test_the_paper_scenario_converges_with_stage_along_the_shortest_car_path():
     s = sim.summary()
     assert s['converged'] and s['collisions'] == 0, s
     assert s['max_abs_phi'] < sim.cfg.max_steering
+
+
+def test_dock_starts_only_on_the_last_stretch_the_docking_path(monkeypatch):
+    """A robot tracking its path enters DOCK only once no stretch follows the one it tracks."""
+    sim = Simulation(params.validate({'seed': 1, 'duration': 30, 'stage_path': 'reeds_shepp'}))
+    law = sim.loop.law
+    original, docked = law._enter, []
+
+    def spy(mask, mode, t):
+        if mode == DOCK and np.any(mask):
+            docked.append(np.all(~law.tracking[mask] | (law.later[mask] == 0)))
+        original(mask, mode, t)
+    monkeypatch.setattr(law, '_enter', spy)
+    for k in range(sim.steps + 1):
+        sim.step(k)
+    assert docked and all(docked)
