@@ -145,6 +145,50 @@ def test_the_deadlock_breaker_fires_and_is_recorded():
     assert law.stats()['yields'] >= 1 and sim.summary()['yields'] >= 1
 
 
+def test_a_robot_that_rocks_to_and_fro_on_the_spot_counts_as_stuck():
+    """
+    The creep clock: fast at times but within creep_distance for creep_s: stuck all the same.
+
+    A robot that rocks at |V| = 0.15 (above stuck_speed) round one point is stuck once
+    creep_s + stuck_s have passed; one that drives off at that speed is not; a new mode
+    starts the clock again.
+    """
+    law = PoseController(params.validate({'num_robots': 2}), 2)
+    g, period = law.g, law.cfg.period
+    assert g.stuck_speed < 0.15 and 0.15 * period < g.creep_distance
+    q = np.zeros((2, 4))
+    law._start_clocks(0.0, q)
+    stuck_for = []
+    for k in range(1, int((g.creep_s + 2.0 * g.stuck_s) / period)):
+        t = k * period
+        q[0, 0] = 0.05 * np.sin(2.0 * np.pi * t)       # to and fro by 5 cm, once per second
+        q[1, 0] = 0.15 * t                             # away at 0.15 m/s
+        law.applied(t, np.array([[0.15, 0.0], [0.15, 0.0]]))
+        stuck_for.append(law._stuck_for(t, q))
+    stuck_for = np.array(stuck_for)
+    assert stuck_for[-1, 0] > g.stuck_s and np.all(stuck_for[:, 1] <= 0.0)
+    first = np.argmax(stuck_for[:, 0] > g.stuck_s) * period + period
+    assert first == pytest.approx(g.creep_s + g.stuck_s, abs=2 * period)
+    law._enter(np.array([True, False]), YIELD, t)
+    assert law._stuck_for(t + period, q)[0] < g.stuck_s
+
+
+def test_a_robot_rocking_at_a_pillars_barrier_edge_yields_and_arrives():
+    """
+    Pillars seed 93: robot 0, alone by a pillar, rocked at S ~ 0 with |V| up to 0.15.
+
+    The speed clock alone never ran out: it was still there at 90 s, never having switched
+    mode; with the creep clock it yields and the team converges by 31 s.
+    """
+    sim = Simulation(params.validate({'seed': 93, 'duration': 32.0,
+                                      'map': 'config/maps/pillars.yaml'}))
+    for k in range(sim.steps + 1):
+        sim.step(k)
+    s = sim.summary()
+    assert any(e[1] == 0 and e[3] == MODES[YIELD] for e in sim.loop.law.events)
+    assert s['converged'] and s['collisions'] == 0 and s['obstacle_contacts'] == 0, s
+
+
 def test_the_paper_scenario_converges_within_bounds():
     sim = Simulation(params.validate({'seed': 0}))
     for k in range(sim.steps + 1):

@@ -69,6 +69,8 @@ class PoseGains:
     stuck_speed: float = 0.1            # |V| below this for stuck_s: stuck
     stuck_s: float = 1.0
     stuck_alone_s: float = 3.0          # stuck this long: yield even to a higher id
+    creep_distance: float = 0.25        # moved less than this for creep_s + stuck_s: stuck,
+    creep_s: float = 3.0                # fast or not (a robot that rocks to and fro)
     stuck_min_distance: float = 0.3     # not stuck if this close to the mode's target
     near: float = 1.5                   # a neighbour this close counts for YIELD (bump_b)
     yield_chord: float = 3.0
@@ -90,7 +92,7 @@ REFERENCE_TURNING_RADIUS = 1.0 / np.tan(0.55)     # m, d / tan(phi_max) of the r
 # the distances that a car's manoeuvres set: they scale with its turning radius
 MANOEUVRE_LENGTHS = ('staging_distance', 'push_back', 'staging_near', 'route_lookahead',
                      'approach_distance', 'funnel_far', 'funnel_near', 'off_path',
-                     'backup_distance', 'backup_max_offset', 'yield_chord')
+                     'backup_distance', 'backup_max_offset', 'yield_chord', 'creep_distance')
 
 
 def for_car(cfg):

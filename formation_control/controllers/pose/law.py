@@ -70,6 +70,7 @@ class PoseController(ModeMachine, Law):
         self.t_mode, self.fast_at, self.lower_at = np.zeros(n), np.zeros(n), np.zeros(n)
         self.best_stage, self.best_at = np.zeros(n), np.zeros(n)
         self.unclocked = np.ones(n, dtype=bool)
+        self.anchor, self.moved_at = np.zeros((n, 2)), np.zeros(n)   # the creep clock
         # routes round the map's obstacles (M16, math S4.5): each robot's polyline to its
         # approach point (use_map), how far along it is, the direction it drives it in
         self.unreachable = {}
@@ -167,16 +168,20 @@ class PoseController(ModeMachine, Law):
         return (f'docking {drive} along an arc, k = {k:+.2f} 1/m: another goal lies within '
                 f'{docking_path.CLEARANCE:g} m of the heading line')
 
-    def _start_clocks(self, t):
+    def _start_clocks(self, t, q):
         """
         Start the timers of the robots reset since the last sample.
 
-        They are the time in the mode, the last time |V| >= stuck_speed (fast_at), the last time a
-        lower-id robot was within R (lower_at), and the staging progress (best_stage, best_at).
+        They are the time in the mode, the last time |V| >= stuck_speed (fast_at), the last time
+        the robot was creep_distance from where it had been (moved_at, from anchor), the last
+        time a lower-id robot was within R (lower_at), and the staging progress (best_stage,
+        best_at).
         """
         rows = self.unclocked
         self.t_mode = np.where(rows, t, self.t_mode)
         self.fast_at = np.where(rows, t, self.fast_at)
+        self.moved_at = np.where(rows, t, self.moved_at)
+        self.anchor = np.where(rows[:, None], q[:, :2], self.anchor)
         self.lower_at = np.where(rows, -np.inf, self.lower_at)
         self.best_stage = np.where(rows, np.inf, self.best_stage)
         self.best_at = np.where(rows, t, self.best_at)
@@ -185,7 +190,7 @@ class PoseController(ModeMachine, Law):
     # -- the law -------------------------------------------------------------------------
     def __call__(self, t, q, goals, nbrs):
         if np.any(self.unclocked):
-            self._start_clocks(t)
+            self._start_clocks(t, q)
         ctx = SampleGeometry(self, q, goals, nbrs)
         if self.obstacles is not None:
             self._follow_routes(q, ctx)
