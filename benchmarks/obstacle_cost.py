@@ -20,12 +20,20 @@ of 1000 x 1000 cells of 5 cm centred on the start, with 40 round pillars (radius
 between 14 and 24 m out; the same team without a map, side by side in one run, in
 alternating blocks. The first step (where the routes are planned) is timed apart.
 
+The two runs drive differently (routes, more yields and step-limited robots among the
+pillars), so their ratio is not the price of the obstacle term alone: that is measured too,
+as the time (cProfile, callees included) inside the code that exists only for obstacles (the map's lookups,
+the obstacle barrier, route pursuit, the yield arcs' clearance checks) within the map run's
+steps, after the blocks.
+
     python benchmarks/obstacle_cost.py                 # N = 1000; ~2 min on 2 cores
     python benchmarks/obstacle_cost.py --sizes 64 1000 --seconds 10
 
 Figures only, no pass/fail: the target is in docs/benchmarks.md.
 """
 import argparse
+import cProfile
+import pstats
 import time
 
 from formation_control.core.neighbours import sense
@@ -35,6 +43,15 @@ import numpy as np
 from sim_speed import team
 
 CELLS, RESOLUTION = 1000, 0.05
+# the code that exists only for obstacles: (file name ends with, function name or None: all)
+OBSTACLE_CODE = (('core/occupancy_map.py', None), ('core/route.py', None),
+                 ('core/potentials.py', 'obstacle_force'),
+                 ('core/potentials.py', 'obstacle_barrier'),
+                 ('controllers/pose/law.py', '_follow_routes'),
+                 ('controllers/pose/law.py', '_plan_routes'),
+                 ('controllers/pose/modes.py', '_arc_clear'),
+                 ('controllers/pose/geometry.py', '_approach'),
+                 ('controllers/pose/geometry.py', '_with_obstacle_points'))
 
 
 def pillars(count=40, seed=1):
@@ -60,6 +77,28 @@ def steps_per_second(loop, cfg, goals, seconds, first_step):
     return (k - first_step) / (time.perf_counter() - t0), k
 
 
+def obstacle_share(loop, cfg, goals, first_step, steps):
+    """Return the obstacle code's share of ``steps`` map steps' time (own time, cProfile)."""
+    profile = cProfile.Profile()
+    profile.enable()
+    for k in range(first_step, first_step + steps):
+        loop.advance(loop.control(k * cfg.period, sense(loop.poses, cfg.sensing_radius, goals)))
+    profile.disable()
+    stats = pstats.Stats(profile).stats
+    total = sum(own for _, _, own, _, _ in stats.values())
+
+    def obstacle_only(func):
+        path, _, name = func
+        return any(path.endswith(f) and what in (None, name) for f, what in OBSTACLE_CODE)
+    # the time spent inside obstacle code, callees (numpy) included, counted where it is
+    # entered from the rest of the law
+    entered = sum(cumulative for func, (_, _, _, _, callers) in stats.items()
+                  if obstacle_only(func)
+                  for caller, (_, _, _, cumulative) in callers.items()
+                  if not obstacle_only(caller))
+    return entered / total
+
+
 def compare(n, obstacles, seconds, blocks):
     cfg, start, goals = team(n)
     loops = {'no map': ControlLoop(cfg, start, goals),
@@ -77,9 +116,12 @@ def compare(n, obstacles, seconds, blocks):
             rates[name].append(rate)
     bare, mapped = np.median(rates['no map']), np.median(rates['map'])
     routed = sum(r is not None for r in loops['map'].law.routes)
-    print(f'N = {n:5d}: {bare:6.1f} steps/s without a map, {mapped:6.1f} with it: the '
-          f'obstacle term adds {100 * (bare / mapped - 1):5.1f} % to a step; first step '
-          f"{first['no map']:.2f} s / {first['map']:.2f} s ({routed} robots routed)")
+    share = obstacle_share(loops['map'], cfg, goals, next_step['map'], 100)
+    print(f'N = {n:5d}: {bare:6.1f} steps/s without a map, {mapped:6.1f} with it: the map run '
+          f'costs {100 * (bare / mapped - 1):5.1f} % more per step; first step '
+          f"{first['no map']:.2f} s / {first['map']:.2f} s ({routed} robots routed)\n"
+          f'          the obstacle code: {100 * share:.1f} % of a map step (100 steps profiled, '
+          f'callees included): it adds {100 * share / (1 - share):.1f} % to a step')
 
 
 def main():
