@@ -22,9 +22,9 @@ alternating blocks. The first step (where the routes are planned) is timed apart
 
 The two runs drive differently (routes, more yields and step-limited robots among the
 pillars), so their ratio is not the price of the obstacle term alone: that is measured too,
-as the time (cProfile, callees included) inside the code that exists only for obstacles (the map's lookups,
-the obstacle barrier, route pursuit, the yield arcs' clearance checks) within the map run's
-steps, after the blocks.
+as the time (cProfile, callees included) inside the code that exists only for obstacles
+(the map's lookups, the obstacle barrier, route pursuit, the yield arcs' clearance checks)
+over 100 map steps after the blocks.
 
     python benchmarks/obstacle_cost.py                 # N = 1000; ~2 min on 2 cores
     python benchmarks/obstacle_cost.py --sizes 64 1000 --seconds 10
