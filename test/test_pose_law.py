@@ -149,28 +149,30 @@ def test_a_robot_that_rocks_to_and_fro_on_the_spot_counts_as_stuck():
     """
     The creep clock: fast at times but within creep_distance for creep_s: stuck all the same.
 
-    A robot that rocks at |V| = 0.15 (above stuck_speed) round one point is stuck once
-    creep_s + stuck_s have passed; one that drives off at that speed is not; a new mode
-    starts the clock again.
+    A robot by an obstacle that rocks at |V| = 0.15 (above stuck_speed) round one point is
+    stuck once creep_s + stuck_s have passed; one that drives off at that speed is not, nor
+    is one that rocks the same way with no obstacle near (among neighbours only the speed
+    clock decides); a new mode starts the clock again.
     """
-    law = PoseController(params.validate({'num_robots': 2}), 2)
+    law = PoseController(params.validate({'num_robots': 3}), 3)
     g, period = law.g, law.cfg.period
     assert g.stuck_speed < 0.15 and 0.15 * period < g.creep_distance
-    q = np.zeros((2, 4))
+    q = np.zeros((3, 4))
+    by_obstacle = np.array([True, True, False])
     law._start_clocks(0.0, q)
     stuck_for = []
     for k in range(1, int((g.creep_s + 2.0 * g.stuck_s) / period)):
         t = k * period
-        q[0, 0] = 0.05 * np.sin(2.0 * np.pi * t)       # to and fro by 5 cm, once per second
-        q[1, 0] = 0.15 * t                             # away at 0.15 m/s
-        law.applied(t, np.array([[0.15, 0.0], [0.15, 0.0]]))
-        stuck_for.append(law._stuck_for(t, q))
+        q[[0, 2], 0] = 0.05 * np.sin(2.0 * np.pi * t)   # to and fro by 5 cm, once per second
+        q[1, 0] = 0.15 * t                              # away at 0.15 m/s
+        law.applied(t, np.full((3, 2), 0.15))
+        stuck_for.append(law._stuck_for(t, q, by_obstacle))
     stuck_for = np.array(stuck_for)
-    assert stuck_for[-1, 0] > g.stuck_s and np.all(stuck_for[:, 1] <= 0.0)
+    assert stuck_for[-1, 0] > g.stuck_s and np.all(stuck_for[:, 1:] <= 0.0)
     first = np.argmax(stuck_for[:, 0] > g.stuck_s) * period + period
     assert first == pytest.approx(g.creep_s + g.stuck_s, abs=2 * period)
-    law._enter(np.array([True, False]), YIELD, t)
-    assert law._stuck_for(t + period, q)[0] < g.stuck_s
+    law._enter(np.array([True, False, False]), YIELD, t)
+    assert law._stuck_for(t + period, q, by_obstacle)[0] < g.stuck_s
 
 
 def test_a_robot_rocking_at_a_pillars_barrier_edge_yields_and_arrives():

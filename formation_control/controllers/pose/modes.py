@@ -72,24 +72,28 @@ class ModeMachine:
         leave = (self.mode == YIELD) & (((in_yield >= g.yield_min_s) & ~ctx.lower_in_range)
                                         | (in_yield >= g.yield_max_s))
         self._enter(leave & free, STAGE, t)
-        slow = self._stuck_for(t, q)
+        slow = self._stuck_for(t, q, ctx.by_obstacle)
         stuck = ((self.mode != YIELD) & (slow > g.stuck_s) & ctx.near
                  & (ctx.distance_to_target(self) > g.stuck_min_distance))
         give_way = stuck & (ctx.lower_near | (slow > g.stuck_alone_s)) & free
         if np.any(give_way):
             self._yield(give_way, q, ctx.others, t)
 
-    def _stuck_for(self, t, q):
+    def _stuck_for(self, t, q, by_obstacle):
         """
         Return how long each robot has been stuck: slower than stuck_speed, or creeping.
 
-        Creeping: within creep_distance of one point for more than creep_s in this mode
-        (rocking to and fro at S ~ 0 with |V| above stuck_speed at times).
+        Creeping, for a robot ``by_obstacle`` (N,) (an obstacle within near): within
+        creep_distance of one point for more than creep_s in this mode (rocking to and fro
+        at the barrier's edge, S ~ 0, with |V| above stuck_speed at times). Among neighbours
+        alone the speed clock decides: a robot that waits there while others pass is not
+        stuck.
         """
         moved = np.hypot(*(q[:, :2] - self.anchor).T) > self.g.creep_distance
         self.anchor = np.where(moved[:, None], q[:, :2], self.anchor)
         self.moved_at = np.where(moved, t, self.moved_at)
-        creeping = t - np.maximum(self.moved_at, self.t_mode) - self.g.creep_s
+        creeping = np.where(by_obstacle,
+                            t - np.maximum(self.moved_at, self.t_mode) - self.g.creep_s, -np.inf)
         return np.maximum(t - self.fast_at, creeping)
 
     def _enter(self, mask, mode, t):
