@@ -116,7 +116,7 @@ STAGE_PATHS = ('polar', 'reeds_shepp')
 PLANTS = ('internal', 'external')
 
 TABLE = (
-    Param('num_robots', 8, int, 'number of robots in the team', 2, 4096),
+    Param('num_robots', 8, int, 'number of robots in the team', 2, 10000),
     Param('controller', 'pose', str, 'control law (math S4)', choices=CONTROLLERS),
     Param('model', 'car', str, 'robot model: car (eq. 23) or n-state chained system (eq. 9)',
           choices=('car', 'chained')),
