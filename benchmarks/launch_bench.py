@@ -99,17 +99,26 @@ def scaled_config(folder, n):
     return path
 
 
-def run(n, duration, rate_hz, per_process=1, shm=False):
+def run(n, duration, rate_hz, per_process=1, shm=False, launcher=None, extra_env=None,
+        cwd=None):
+    """
+    Run one team through ``launcher`` (argv; default formation-launch) and measure it.
+
+    ``extra_env`` is added to the team's environment, and the launcher runs in ``cwd``
+    (reference_compare.py: PYTHONPATH, and a folder without a formation_control package).
+    """
     env = private_domain_env(shm_profile=shipped_config('fastdds_shm.xml') if shm else None)
     os.environ.update(env)             # the probe joins the same transport as the team
+    env = {**env, **(extra_env or {})}
     out = tempfile.mkdtemp(prefix=f'bench{n}_')
     listener = Listener(env, n)
     with open(os.path.join(out, 'stderr.txt'), 'w', encoding='utf-8') as err:
-        proc = subprocess.Popen([shutil.which('formation-launch'), '--num-robots', str(n),
+        proc = subprocess.Popen([*(launcher or [shutil.which('formation-launch')]),
+                                 '--num-robots', str(n),
                                  '--duration', str(duration), '--rate-hz', str(rate_hz),
                                  '--agents-per-process', str(per_process),
                                  '--config', scaled_config(out, n), *(['--shm'] if shm else []),
-                                 '--out', os.path.join(out, 'run')], env=env,
+                                 '--out', os.path.join(out, 'run')], env=env, cwd=cwd,
                                 stdout=subprocess.DEVNULL, stderr=err)
     cpu0, t_cpu0, peak, cpu = {}, None, {}, None
     window = (duration * 0.3, duration * 0.7)     # measure in the middle of the run
@@ -152,9 +161,8 @@ def run(n, duration, rate_hz, per_process=1, shm=False):
         rates.append((len(sel) - 1) / (sel[-1, 1] - sel[0, 1]))
         jitter.extend(np.abs(np.diff(sel[:, 1]) - 1.0 / rate_hz))
         age.extend(sel[:, 0] - sel[:, 1])
-    agents = [c for p, c in cpu.items() if 'formation_control.ros.agent' in ' '.join(peak[p][0])]
-    sup = [c for p, c in cpu.items()
-           if 'formation_control.ros.supervisor_node' in ' '.join(peak[p][0])]
+    agents = [c for p, c in cpu.items() if is_module(peak[p][0], 'agent_node', 'agent_group')]
+    sup = [c for p, c in cpu.items() if is_module(peak[p][0], 'supervisor_node')]
     rss = [r for _, r in peak.values()]
     try:
         with open(os.path.join(out, 'run', 'summary.json'), encoding='utf-8') as fh:
@@ -170,6 +178,12 @@ def run(n, duration, rate_hz, per_process=1, shm=False):
             'supervisor_cpu_pct': 100 * sum(sup), 'peak_rss_mb': max(rss),
             'holds': np.min(rates) >= 0.95 * rate_hz, 'converged': outcome.get('converged'),
             't_conv': outcome.get('t_conv'), 'min_separation': outcome.get('min_separation')}
+
+
+def is_module(argv, *names):
+    """Whether ``argv`` runs (python -m) a formation_control module of one of ``names``."""
+    module = argv[argv.index('-m') + 1] if '-m' in argv[:-1] else ''
+    return module.startswith('formation_control.') and module.rsplit('.', 1)[-1] in names
 
 
 def describe(r):

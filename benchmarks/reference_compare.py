@@ -21,8 +21,12 @@ puts that folder (or this checkout) ahead of the installed package, so both see 
 interpreter and libraries and differ only in formation_control. Each pair runs back to back,
 reference first; the printed figure is the ratio reference / this (> 1: this is faster).
 
-    python benchmarks/reference_compare.py              # everything; ~10 min on 2 cores
+    python benchmarks/reference_compare.py              # everything; ~12 min on 2 cores
     python benchmarks/reference_compare.py --quick      # shorter runs, no 60 s N = 1000 run
+
+The main job's layout (formation-launch, N = 8, one agent process per robot, 50 Hz) is
+measured by launch_bench.py's probe for each tree: CPU per agent process, the agents' rate
+and the p99 pose age.
 
 Figures only, no pass/fail: the targets (issue 15) and a recorded run are in
 docs/benchmarks.md.
@@ -106,6 +110,25 @@ def compare(name, trees, command, args, workdir, timeout=None):
           f'peak {ref[1]:6.0f} / {this[1]:6.0f} MiB', flush=True)
 
 
+def compare_agents(trees, duration, workdir):
+    """Run the main job's layout for each tree; print CPU per agent process, rates, pose age."""
+    # imported here: rclpy in this process would raise every later child's ru_maxrss (a
+    # child's high-water mark starts from its parent's at the fork)
+    sys.path.insert(0, os.path.dirname(__file__))
+    import launch_bench
+    got = {tree: launch_bench.run(8, duration, 50.0, 1,
+                                  launcher=[sys.executable, '-m', ENTRY[tree]['launch'][0]],
+                                  extra_env={'PYTHONPATH': str(path)}, cwd=workdir)
+           for tree, path in trees.items()}
+    ref, this = got['reference'], got['this']
+    print(f"{'N = 8, one agent per process, 50 Hz':42s} CPU per agent process "
+          f"{ref['agent_cpu_pct']:.1f} / {this['agent_cpu_pct']:.1f} % "
+          f"(this / reference {this['agent_cpu_pct'] / ref['agent_cpu_pct']:.2f}); "
+          f"rate mean/min {ref['rate_mean']:.1f}/{ref['rate_min']:.1f} / "
+          f"{this['rate_mean']:.1f}/{this['rate_min']:.1f} Hz; p99 pose age "
+          f"{ref['age_p99_ms']:.1f} / {this['age_p99_ms']:.1f} ms", flush=True)
+
+
 def folder(workdir, tree, name):
     """Return the output folder of one run: the tree and the run's name, alphanumerics only."""
     return pathlib.Path(workdir) / ''.join(c if c.isalnum() else '_' for c in f'{tree} {name}')
@@ -146,6 +169,7 @@ def main(argv=None):
                                      '--no-figures', '--duration', duration], tmp)
         print(f'the sweeps agree seed by seed (converged, collisions): '
               f'{same_tallies(tmp, name)}')
+        compare_agents(trees, 20.0 if args.quick else 30.0, tmp)
     return 0
 
 

@@ -20,6 +20,11 @@ scenario's real-time factor and the peak memory at N = 1000.
 
     python benchmarks/sim_speed.py                 # N = 8, 64, 512, 1000; ~3 min on 2 cores
     python benchmarks/sim_speed.py --sizes 8 64 --seconds 5
+    python benchmarks/sim_speed.py --growth docs/figures/cost_per_agent_step.png   # ~2 min
+
+``--growth FILE``: the vectorised loop's cost per agent-step from N = 8 to N = 10,000
+(starts in a disc of radius sqrt(N/8), so the neighbour count per robot stays near the
+paper's), printed and plotted on log axes; nothing else is measured.
 
 Figures only, no pass/fail: the targets are in docs/benchmarks.md.
 """
@@ -97,8 +102,9 @@ def paper_real_time_factor():
 
 def peak_memory_mb(n, duration):
     """Peak RSS of a child `formation-sim` run with trajectory.csv, without figures."""
-    code = ('import resource, tempfile; from formation_control import params, simulator, '
-            'formations; import math\n'
+    code = ('import resource, tempfile, math\n'
+            'from formation_control.core import params\n'
+            'from formation_control.sim import simulator\n'
             f"cfg = params.validate({{'num_robots': {n}, 'duration': {duration}, "
             f"'init_radius': math.sqrt({n} / 8), 'formation_radius': 10.0 * {n} / 8}})\n"
             'd = tempfile.mkdtemp(); s = simulator.run(cfg, d, plots=False)\n'
@@ -108,13 +114,41 @@ def peak_memory_mb(n, duration):
     return float(out[0]), float(out[1])
 
 
+GROWTH_SIZES = (8, 16, 32, 64, 128, 256, 512, 1000, 2000, 5000, 10000)
+
+
+def growth(path, seconds):
+    """Print and plot (to ``path``) the cost per agent-step of the vectorised loop vs N."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    print(f"{'N':>6} {'us/agent-step':>14}")
+    cost = []
+    for n in GROWTH_SIZES:
+        cost.append(1e6 / vectorised(n, seconds))
+        print(f'{n:>6} {cost[-1]:>14.1f}', flush=True)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.loglog(GROWTH_SIZES, cost, 'o-')
+    ax.set_xlabel('robots N')
+    ax.set_ylabel('cost per agent-step [us]')
+    ax.set_title('pose law + sensing + bicycle flow, one vectorised step')
+    ax.grid(True, which='both', alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    print(f'N = 10000 vs N = 64: {cost[-1] / cost[GROWTH_SIZES.index(64)]:.2f}x; '
+          f'N = 8 vs N = 64: {cost[0] / cost[GROWTH_SIZES.index(64)]:.2f}x; plot: {path}')
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument('--sizes', type=int, nargs='+', default=[8, 64, 512, 1000])
     p.add_argument('--seconds', type=float, default=8.0, help='time per measurement')
     p.add_argument('--memory-duration', type=float, default=60.0)
     p.add_argument('--skip-memory', action='store_true')
+    p.add_argument('--growth', metavar='FILE', help='only the cost growth, plotted to FILE')
     args = p.parse_args()
+    if args.growth:
+        return growth(args.growth, min(args.seconds, 4.0))
     print(f"{'N':>6} {'vectorised':>14} {'per-robot':>12} {'ratio':>7} {'us/agent-step':>14}")
     cost = {}
     for n in args.sizes:
