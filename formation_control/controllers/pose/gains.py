@@ -69,8 +69,8 @@ class PoseGains:
     stuck_speed: float = 0.1            # |V| below this for stuck_s: stuck
     stuck_s: float = 1.0
     stuck_alone_s: float = 3.0          # stuck this long: yield even to a higher id
-    creep_distance: float = 0.25        # moved less than this for creep_s + stuck_s: stuck,
-    creep_s: float = 3.0                # fast or not (a robot that rocks to and fro)
+    creep_distance: float = 0.25        # by an obstacle, moved less than this for
+    creep_s: float = 3.0                # creep_s + stuck_s: stuck, fast or not (rocking)
     stuck_min_distance: float = 0.3     # not stuck if this close to the mode's target
     near: float = 1.5                   # a neighbour this close counts for YIELD (bump_b)
     yield_chord: float = 3.0
