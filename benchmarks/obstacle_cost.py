@@ -78,7 +78,7 @@ def steps_per_second(loop, cfg, goals, seconds, first_step):
 
 
 def obstacle_share(loop, cfg, goals, first_step, steps):
-    """Return the obstacle code's share of ``steps`` map steps' time (own time, cProfile)."""
+    """Return the obstacle code's share of ``steps`` map steps' time (cProfile, callees in)."""
     profile = cProfile.Profile()
     profile.enable()
     for k in range(first_step, first_step + steps):
