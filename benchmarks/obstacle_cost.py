@@ -49,6 +49,7 @@ OBSTACLE_CODE = (('core/occupancy_map.py', None), ('core/route.py', None),
                  ('core/potentials.py', 'obstacle_barrier'),
                  ('controllers/pose/law.py', '_follow_routes'),
                  ('controllers/pose/law.py', '_plan_routes'),
+                 ('controllers/pose/law.py', '_route'),
                  ('controllers/pose/modes.py', '_arc_clear'),
                  ('controllers/pose/geometry.py', '_approach'),
                  ('controllers/pose/geometry.py', '_with_obstacle_points'))
@@ -78,7 +79,11 @@ def steps_per_second(loop, cfg, goals, seconds, first_step):
 
 
 def obstacle_share(loop, cfg, goals, first_step, steps):
-    """Return the obstacle code's share of ``steps`` map steps' time (cProfile, callees in)."""
+    """
+    Return the obstacle code's share of ``steps`` map steps' time (cProfile, callees in).
+
+    Returns (all of OBSTACLE_CODE, the obstacle barrier's force alone).
+    """
     profile = cProfile.Profile()
     profile.enable()
     for k in range(first_step, first_step + steps):
@@ -87,16 +92,16 @@ def obstacle_share(loop, cfg, goals, first_step, steps):
     stats = pstats.Stats(profile).stats
     total = sum(own for _, _, own, _, _ in stats.values())
 
-    def obstacle_only(func):
-        path, _, name = func
-        return any(path.endswith(f) and what in (None, name) for f, what in OBSTACLE_CODE)
-    # the time spent inside obstacle code, callees (numpy) included, counted where it is
-    # entered from the rest of the law
-    entered = sum(cumulative for func, (_, _, _, _, callers) in stats.items()
-                  if obstacle_only(func)
-                  for caller, (_, _, _, cumulative) in callers.items()
-                  if not obstacle_only(caller))
-    return entered / total
+    def entered(code):
+        def inside(func):
+            path, _, name = func
+            return any(path.endswith(f) and what in (None, name) for f, what in code)
+        # the time spent inside ``code``, callees (numpy) included, counted where it is
+        # entered from the rest of the law
+        return sum(cumulative for func, (_, _, _, _, callers) in stats.items() if inside(func)
+                   for caller, (_, _, _, cumulative) in callers.items() if not inside(caller))
+    return (entered(OBSTACLE_CODE) / total,
+            entered([('core/potentials.py', 'obstacle_force')]) / total)
 
 
 def compare(n, obstacles, seconds, blocks):
@@ -116,12 +121,14 @@ def compare(n, obstacles, seconds, blocks):
             rates[name].append(rate)
     bare, mapped = np.median(rates['no map']), np.median(rates['map'])
     routed = sum(r is not None for r in loops['map'].law.routes)
-    share = obstacle_share(loops['map'], cfg, goals, next_step['map'], 100)
+    share, barrier = obstacle_share(loops['map'], cfg, goals, next_step['map'], 100)
     print(f'N = {n:5d}: {bare:6.1f} steps/s without a map, {mapped:6.1f} with it: the map run '
           f'costs {100 * (bare / mapped - 1):5.1f} % more per step; first step '
           f"{first['no map']:.2f} s / {first['map']:.2f} s ({routed} robots routed)\n"
           f'          the obstacle code: {100 * share:.1f} % of a map step (100 steps profiled, '
-          f'callees included): it adds {100 * share / (1 - share):.1f} % to a step')
+          f'callees included): it adds {100 * share / (1 - share):.1f} % to a step\n'
+          f'          of which the obstacle barrier (its force): {100 * barrier:.1f} % of a step, '
+          f'adding {100 * barrier / (1 - share):.1f} %')
 
 
 def main():

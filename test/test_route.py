@@ -64,6 +64,25 @@ def test_a_straight_line_is_its_own_route_and_an_enclosed_goal_has_none():
     assert route.Router(room).route(inside, [2.0, 2.0], 0.3) is not None
 
 
+def test_segments_are_judged_at_every_sample_as_one_at_a_time_and_by_brute_force():
+    m = wall_map()
+    rng = np.random.default_rng(3)
+    starts = rng.uniform([0.0, 0.0], [10.0, 8.0], (300, 2))
+    ends = starts + rng.normal(0.0, 3.0, (300, 2))
+    ends[:3] = starts[:3]                                         # points, too
+    for clearance in (0.2, 0.7):
+        clear = route.segments_clear(m, starts, ends, clearance)
+        for a, b, ok in zip(starts, ends, clear):
+            count = max(2, int(np.ceil(np.hypot(*(b - a)) / (0.5 * RES))) + 1)
+            samples = a + np.linspace(0.0, 1.0, count)[:, None] * (b - a)
+            assert ok == np.all(m.clearance(samples) >= clearance)
+            assert ok == route.segment_clear(m, a, b, clearance)
+            # the samples (half a cell apart) miss at most a quarter cell between them
+            assert not ok or brute_clearance(samples, m).min() >= clearance - RES
+        assert 0.2 < clear.mean() < 0.95                           # both kinds are tried
+    assert route.segments_clear(m, starts[0], ends[:0], 0.2).shape == (0,)
+
+
 def test_project_and_point_at_walk_polylines_of_any_length():
     lines = route.pad([np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 3.0]]),
                        np.array([[1.0, 1.0], [1.0, -1.0]])])         # the short one padded

@@ -25,16 +25,53 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-CELL = 0.25       # m, the planning grid's cell, at least the map's resolution
+CELL = 0.25           # m, the planning grid's cell, at least the map's resolution
 STEPS = (1, 0), (0, 1), (1, 1), (1, -1)
+COARSE = 16           # a segment's samples looked up first, to rule it out
+
+
+def segments_clear(obstacles, starts, ends, clearance):
+    """
+    Return whether each segment starts[m] -> ends[m] keeps ``clearance`` [m]: (M,) bool.
+
+    Each is sampled at evenly spaced points (its ends included), at most half a map cell
+    apart. Every COARSE-th sample of all segments is looked up first: a segment that fails
+    at one of them fails, the others are looked up in full. ``starts`` and ``ends``: (M, 2),
+    or one of them (2,) for all.
+    """
+    segments = _segments(obstacles, starts, ends)
+    clear = _samples_clear(obstacles, segments, clearance, COARSE)
+    rest = np.flatnonzero(clear)
+    clear[rest] = _samples_clear(obstacles, [v[rest] for v in segments], clearance, 1)
+    return clear
+
+
+def _segments(obstacles, starts, ends):
+    """Return the segments' starts (M, 2), ends - starts (M, 2) and sample counts (M,)."""
+    ends = np.atleast_2d(np.asarray(ends, dtype=float))
+    starts = np.broadcast_to(np.asarray(starts, dtype=float), ends.shape)
+    delta = np.broadcast_to(ends, starts.shape) - starts
+    count = np.maximum(2, np.ceil(np.hypot(delta[:, 0], delta[:, 1])
+                                  / (0.5 * obstacles.resolution)).astype(int) + 1)
+    return starts, delta, count
+
+
+def _samples_clear(obstacles, segments, clearance, every):
+    """Return whether samples 0, every, 2 every, ... along each of _segments' keep it, (M,)."""
+    starts, delta, count = segments
+    taken = (count - 1) // every + 1
+    first = np.cumsum(taken) - taken
+    segment = np.repeat(np.arange(len(count)), taken)
+    k = every * (np.arange(segment.size) - first[segment])
+    f = k * (1.0 / (count - 1))[segment]                    # 0 ... 1 along each segment
+    f[k == count[segment] - 1] = 1.0
+    ok = obstacles.clearance(starts[segment] + f[:, None] * delta[segment]) >= clearance
+    return np.logical_and.reduceat(ok, first) if len(count) else np.zeros(0, dtype=bool)
 
 
 def segment_clear(obstacles, a, b, clearance):
-    """Return whether the segment a -> b keeps ``clearance`` [m] everywhere (sampled)."""
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    count = max(2, int(np.ceil(np.hypot(*(b - a)) / (0.5 * obstacles.resolution))) + 1)
-    points = a + np.linspace(0.0, 1.0, count)[:, None] * (b - a)
-    return bool(np.all(obstacles.clearance(points) >= clearance))
+    """Return whether the segment a -> b keeps ``clearance`` [m] everywhere (segments_clear)."""
+    return bool(segments_clear(obstacles, a, b, clearance)[0])
 
 
 class Router:
@@ -72,13 +109,28 @@ class Router:
                 weights.append(np.full(both.sum(), np.hypot(di, dj) * self.cell))
             graph = coo_matrix((np.concatenate(weights),
                                 (np.concatenate(rows), np.concatenate(cols))),
-                               shape=(free.size, free.size)).tocsr()
+                               shape=(free.size, free.size))
+            graph = (graph + graph.T).tocsr()            # both ways, once
             self._graphs[clearance] = (graph, np.flatnonzero(free))
         return self._graphs[clearance]
 
-    def _nearest_free(self, point, free_index):
-        centres = self.centres(free_index)
-        return free_index[np.argmin(np.sum((centres - point) ** 2, axis=1))]
+    def _nearest_free(self, point, clearance, free_index):
+        """Return the flat index of the free planning cell whose middle is nearest ``point``."""
+        # near the point's own cell first: a free cell nearer than (reach + 1/2) cells is
+        # nearer than any outside the window; ties go to the lowest index, as in a search of all
+        u = ((point - self.map.origin) / self.map.resolution - 0.5) / self.stride
+        i, j = np.round(u).astype(int)
+        for reach in (2, 8):
+            rows = np.arange(max(0, i - reach), min(self.shape[0], i + reach + 1))
+            cols = np.arange(max(0, j - reach), min(self.shape[1], j + reach + 1))
+            window = (rows[:, None] * self.shape[1] + cols[None, :]).ravel()
+            window = window[self.clearance.ravel()[window] >= clearance]
+            if window.size:
+                gap = np.sum((self.centres(window) - point) ** 2, axis=1)
+                best = np.argmin(gap)
+                if gap[best] < ((reach + 0.5) * self.cell) ** 2:
+                    return window[best]
+        return free_index[np.argmin(np.sum((self.centres(free_index) - point) ** 2, axis=1))]
 
     def route(self, start, end, clearance):
         """
@@ -94,8 +146,9 @@ class Router:
         graph, free_index = self._graph(clearance)
         if not free_index.size:
             return None
-        a, b = self._nearest_free(start, free_index), self._nearest_free(end, free_index)
-        dist, pred = dijkstra(graph, directed=False, indices=a, return_predecessors=True)
+        a = self._nearest_free(start, clearance, free_index)
+        b = self._nearest_free(end, clearance, free_index)
+        dist, pred = dijkstra(graph, indices=a, return_predecessors=True)
         if not np.isfinite(dist[b]):
             return None
         cells = [b]
@@ -106,11 +159,16 @@ class Router:
 
     def _shorten(self, path, clearance):
         """Keep, from each kept point, the farthest later point a clear segment reaches."""
-        kept, i = [], 0
-        while i < len(path) - 1:
-            j = len(path) - 1
-            while j > i + 1 and not segment_clear(self.map, path[i], path[j], clearance):
-                j -= 1
+        kept, i, last = [], 0, len(path) - 1
+        while i < last:
+            ends = np.arange(i + 2, last + 1)
+            segments = _segments(self.map, path[i], path[ends])
+            j = i + 1
+            # those clear at every COARSE-th sample, the farthest first, looked up in full
+            for m in np.flatnonzero(_samples_clear(self.map, segments, clearance, COARSE))[::-1]:
+                if _samples_clear(self.map, [v[m:m + 1] for v in segments], clearance, 1)[0]:
+                    j = ends[m]
+                    break
             kept.append(path[j])
             i = j
         return np.array(kept)

@@ -22,7 +22,7 @@ arrays (N,) over robots.
 import numpy as np
 
 from ...core.potentials import wrap_angle
-from ...core.route import segment_clear
+from ...core.route import segments_clear
 
 STAGE, DOCK, BACKUP, YIELD = 0, 1, 2, 3
 MODES = ('STAGE', 'DOCK', 'BACKUP', 'YIELD')
@@ -164,9 +164,9 @@ class ModeMachine:
     def _arc_clear(self, q, target, rows):
         """Return, for ``rows``, whether the chord to the yield target keeps enough clearance."""
         clear = np.zeros(len(q), dtype=bool)
-        for i in np.flatnonzero(rows):
-            clear[i] = segment_clear(self.obstacles, q[i, :2], target[i, :2],
-                                     self.clearances[-1])
+        if np.any(rows):
+            clear[rows] = segments_clear(self.obstacles, q[rows, :2], target[rows, :2],
+                                         self.clearances[-1])
         return clear
 
 
