@@ -83,6 +83,17 @@ def test_segments_are_judged_at_every_sample_as_one_at_a_time_and_by_brute_force
     assert route.segments_clear(m, starts[0], ends[:0], 0.2).shape == (0,)
 
 
+def test_the_clearance_changes_by_at_most_slope_per_metre_as_segments_clear_assumes():
+    m = wall_map()
+    rng = np.random.default_rng(4)
+    p = rng.uniform([-2.0, -2.0], [12.0, 10.0], (20000, 2))     # beyond the map's edges too
+    q = p + rng.normal(0.0, 0.1, p.shape)
+    change = np.abs(m.clearance(p) - m.clearance(q))
+    ratio = change / np.hypot(*(p - q).T)
+    assert ratio.max() <= route.SLOPE + 1e-9
+    assert ratio.max() > 0.9                       # pairs on the steepest slopes were tried
+
+
 def test_project_and_point_at_walk_polylines_of_any_length():
     lines = route.pad([np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 3.0]]),
                        np.array([[1.0, 1.0], [1.0, -1.0]])])         # the short one padded

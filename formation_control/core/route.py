@@ -27,22 +27,21 @@ from scipy.sparse.csgraph import dijkstra
 
 CELL = 0.25           # m, the planning grid's cell, at least the map's resolution
 STEPS = (1, 0), (0, 1), (1, 1), (1, -1)
-COARSE = 16           # a segment's samples looked up first, to rule it out
+COARSE = 16           # a segment's samples looked up first (_judge)
+SLOPE = np.sqrt(2.0)  # the clearance field's steepest slope: bilinear on a distance field
 
 
 def segments_clear(obstacles, starts, ends, clearance):
     """
     Return whether each segment starts[m] -> ends[m] keeps ``clearance`` [m]: (M,) bool.
 
-    Each is sampled at evenly spaced points (its ends included), at most half a map cell
-    apart. Every COARSE-th sample of all segments is looked up first: a segment that fails
-    at one of them fails, the others are looked up in full. ``starts`` and ``ends``: (M, 2),
-    or one of them (2,) for all.
+    Each is judged at evenly spaced samples (its ends included), at most half a map cell
+    apart; _judge rules on most from a few of them. ``starts`` and ``ends``: (M, 2), or
+    one of them (2,) for all.
     """
     segments = _segments(obstacles, starts, ends)
-    clear = _samples_clear(obstacles, segments, clearance, COARSE)
-    rest = np.flatnonzero(clear)
-    clear[rest] = _samples_clear(obstacles, [v[rest] for v in segments], clearance, 1)
+    clear, unsure = _judge(obstacles, segments, clearance)
+    clear[unsure] = _lowest(obstacles, [v[unsure] for v in segments], 1) >= clearance
     return clear
 
 
@@ -56,17 +55,35 @@ def _segments(obstacles, starts, ends):
     return starts, delta, count
 
 
-def _samples_clear(obstacles, segments, clearance, every):
-    """Return whether samples 0, every, 2 every, ... along each of _segments' keep it, (M,)."""
+def _judge(obstacles, segments, clearance):
+    """
+    Return (clear, unsure), (M,) bool each: what every COARSE-th sample and the end tell.
+
+    A segment fails if one of them lacks the clearance, and keeps it at every sample if
+    each of them has SLOPE * COARSE / 2 sample spacings more (the clearance changes by at
+    most SLOPE per m, and every sample is that near one of them); else it is unsure.
+    """
+    _, delta, count = segments
+    low = _lowest(obstacles, segments, COARSE)
+    spacing = np.hypot(delta[:, 0], delta[:, 1]) / (count - 1)
+    clear = low >= clearance + SLOPE * 0.5 * COARSE * spacing
+    return clear, ~clear & (low >= clearance)
+
+
+def _lowest(obstacles, segments, every):
+    """Return the least clearance (M,) of samples 0, every, 2 every, ... and the end of each."""
     starts, delta, count = segments
-    taken = (count - 1) // every + 1
+    if not len(count):
+        return np.zeros(0)
+    taken = (count - 2) // every + 2
     first = np.cumsum(taken) - taken
     segment = np.repeat(np.arange(len(count)), taken)
     k = every * (np.arange(segment.size) - first[segment])
+    k[first + taken - 1] = count - 1
     f = k * (1.0 / (count - 1))[segment]                    # 0 ... 1 along each segment
-    f[k == count[segment] - 1] = 1.0
-    ok = obstacles.clearance(starts[segment] + f[:, None] * delta[segment]) >= clearance
-    return np.logical_and.reduceat(ok, first) if len(count) else np.zeros(0, dtype=bool)
+    f[first + taken - 1] = 1.0
+    return np.minimum.reduceat(obstacles.clearance(starts[segment] + f[:, None]
+                                                   * delta[segment]), first)
 
 
 def segment_clear(obstacles, a, b, clearance):
@@ -93,7 +110,7 @@ class Router:
         return self.map.origin + step * self.map.resolution
 
     def _graph(self, clearance):
-        """Return the 8-connected graph of the free cells and their flat indices."""
+        """Return the 8-connected graph of the free cells, their flat indices and middles."""
         if clearance not in self._graphs:
             free = (self.clearance >= clearance).ravel()
             i, j = np.indices(self.shape).reshape(2, -1)
@@ -111,26 +128,9 @@ class Router:
                                 (np.concatenate(rows), np.concatenate(cols))),
                                shape=(free.size, free.size))
             graph = (graph + graph.T).tocsr()            # both ways, once
-            self._graphs[clearance] = (graph, np.flatnonzero(free))
+            index = np.flatnonzero(free)
+            self._graphs[clearance] = graph, index, self.centres(index)
         return self._graphs[clearance]
-
-    def _nearest_free(self, point, clearance, free_index):
-        """Return the flat index of the free planning cell whose middle is nearest ``point``."""
-        # near the point's own cell first: a free cell nearer than (reach + 1/2) cells is
-        # nearer than any outside the window; ties go to the lowest index, as in a search of all
-        u = ((point - self.map.origin) / self.map.resolution - 0.5) / self.stride
-        i, j = np.round(u).astype(int)
-        for reach in (2, 8):
-            rows = np.arange(max(0, i - reach), min(self.shape[0], i + reach + 1))
-            cols = np.arange(max(0, j - reach), min(self.shape[1], j + reach + 1))
-            window = (rows[:, None] * self.shape[1] + cols[None, :]).ravel()
-            window = window[self.clearance.ravel()[window] >= clearance]
-            if window.size:
-                gap = np.sum((self.centres(window) - point) ** 2, axis=1)
-                best = np.argmin(gap)
-                if gap[best] < ((reach + 0.5) * self.cell) ** 2:
-                    return window[best]
-        return free_index[np.argmin(np.sum((self.centres(free_index) - point) ** 2, axis=1))]
 
     def route(self, start, end, clearance):
         """
@@ -143,11 +143,10 @@ class Router:
         own = min(clearance, *self.map.clearance(np.array([start, end])))
         if segment_clear(self.map, start, end, own):
             return end[None, :]
-        graph, free_index = self._graph(clearance)
-        if not free_index.size:
+        graph, free, middles = self._graph(clearance)
+        if not free.size:
             return None
-        a = self._nearest_free(start, clearance, free_index)
-        b = self._nearest_free(end, clearance, free_index)
+        a, b = (free[np.argmin(np.sum((middles - p) ** 2, axis=1))] for p in (start, end))
         dist, pred = dijkstra(graph, indices=a, return_predecessors=True)
         if not np.isfinite(dist[b]):
             return None
@@ -163,10 +162,11 @@ class Router:
         while i < last:
             ends = np.arange(i + 2, last + 1)
             segments = _segments(self.map, path[i], path[ends])
+            clear, unsure = _judge(self.map, segments, clearance)
             j = i + 1
-            # those clear at every COARSE-th sample, the farthest first, looked up in full
-            for m in np.flatnonzero(_samples_clear(self.map, segments, clearance, COARSE))[::-1]:
-                if _samples_clear(self.map, [v[m:m + 1] for v in segments], clearance, 1)[0]:
+            for m in np.flatnonzero(clear | unsure)[::-1]:      # the farthest first
+                if clear[m] or _lowest(self.map, [v[m:m + 1] for v in segments],
+                                       1)[0] >= clearance:
                     j = ends[m]
                     break
             kept.append(path[j])
@@ -174,9 +174,13 @@ class Router:
         return np.array(kept)
 
 
-def pad(polylines):
-    """Return polylines (each (K_i, 2), K_i >= 2) as one array (N, K, 2), ends repeated."""
-    k = max(len(p) for p in polylines)
+def pad(polylines, k=None):
+    """
+    Return polylines (each (K_i, 2), K_i >= 2) as one array (N, K, 2), ends repeated.
+
+    K: the longest K_i unless given.
+    """
+    k = max(len(p) for p in polylines) if k is None else k
     out = np.empty((len(polylines), k, 2))
     for i, p in enumerate(polylines):
         out[i, :len(p)], out[i, len(p):] = p, p[-1]

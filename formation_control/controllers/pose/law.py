@@ -282,18 +282,20 @@ class PoseController(ModeMachine, Law):
         """Route the robots that (re-)entered STAGE; keep every route padded in route_array."""
         if self.router is None:
             self.router = Router(self.obstacles)
-        replanned = self.route_array is None
-        for i in np.flatnonzero(self.unrouted & (self.mode == STAGE)):
-            replanned = True
+        replanned = np.flatnonzero(self.unrouted & (self.mode == STAGE))
+        for i in replanned:
             polyline = self.routes[i] = self._route(q[i, :2], ctx.approach[i, :2])
             self.along[i] = 0.0
             self.unrouted[i] = False
             if polyline is not None:
                 first = np.arctan2(*(polyline[1] - polyline[0])[::-1])
                 self.route_sigma[i] = 1.0 if np.cos(first - q[i, 2]) >= 0.0 else -1.0
-        if replanned:
-            self.route_array = route.pad([np.zeros((2, 2)) if r is None else r
-                                          for r in self.routes])
+        lines = [np.zeros((2, 2)) if r is None else r for r in self.routes]
+        longest = max(len(line) for line in lines)
+        if self.route_array is None or self.route_array.shape[1] != longest:
+            self.route_array = route.pad(lines)
+        elif replanned.size:                     # the same padded length: the new rows only
+            self.route_array[replanned] = route.pad([lines[i] for i in replanned], longest)
 
     def _route(self, start, approach):
         """
