@@ -19,7 +19,7 @@ Head-on and antipodal pairs, and the bounds that hold by construction.
 """
 from formation_control.controllers import polar
 from formation_control.controllers.pose import gains, PoseController
-from formation_control.controllers.pose.modes import DOCK, MODES, STAGE, YIELD
+from formation_control.controllers.pose.modes import DOCK, free_direction, MODES, STAGE, YIELD
 from formation_control.core import formations, params, potentials
 from formation_control.core.dynamics import bicycle_flow
 from formation_control.core.metrics import goal_errors
@@ -143,6 +143,37 @@ def test_the_deadlock_breaker_fires_and_is_recorded():
     yields = [e for e in law.events if e[3] == MODES[YIELD]]
     assert yields and yields[0][1] == 1 and 1.0 < yields[0][0] < 5.0
     assert law.stats()['yields'] >= 1 and sim.summary()['yields'] >= 1
+
+
+def test_a_robot_on_a_neighbours_heading_line_yields_off_it_not_along_it():
+    q = np.zeros((4, 4))
+    # the neighbour at (-1, 0); heading 0: the robot stands on its line, ahead, just left
+    # of it; heading pi / 2: the robot is off its line; heading 0 exactly on it; heading pi,
+    # robot behind it (backing towards it), just right of the line
+    nbr_theta = [0.0, np.pi / 2, 0.0, np.pi]
+    q[:, 1] = [0.2, 0.0, 0.0, 0.2]
+    nbrs = Neighbours(np.tile([[-1.0, 0.0]], (4, 1, 1)), np.array(nbr_theta)[:, None],
+                      np.full((4, 1), np.inf), np.zeros((4, 1), dtype=int),
+                      np.ones((4, 1), dtype=bool), np.zeros((4, 1)))
+    free = free_direction(q, nbrs, nbrs, 1.5)
+    away = np.arctan2(q[1, 1], q[1, 0] + 1.0)
+    np.testing.assert_allclose(free, [np.pi / 2, away, np.pi / 2, np.pi / 2], atol=1e-12)
+
+
+def test_a_head_on_pair_passes():
+    """
+    Seed 278: robots 1 and 5 (goals across the centre) met head on at ~20 s.
+
+    Robot 5 yielded away from robot 1, i.e. along robot 1's way, and robot 1 followed it:
+    they met again at every yield, and were 8-11 m from their goals at 60 s. Stepping off
+    robot 1's line, robot 5 lets it pass.
+    """
+    sim = Simulation(params.validate({'seed': 278, 'duration': 40.0}))
+    for k in range(sim.steps + 1):
+        sim.step(k)
+    s = sim.summary()
+    assert any(e[1] == 5 and e[3] == MODES[YIELD] for e in sim.loop.law.events)
+    assert s['converged'] and s['collisions'] == 0, s
 
 
 def test_a_robot_that_rocks_to_and_fro_on_the_spot_counts_as_stuck():

@@ -27,6 +27,7 @@ from ...core.route import segments_clear
 STAGE, DOCK, BACKUP, YIELD = 0, 1, 2, 3
 MODES = ('STAGE', 'DOCK', 'BACKUP', 'YIELD')
 PROGRESS = 0.05     # m: a staging distance this much shorter counts as progress
+ON_LINE = np.radians(30.0)  # a robot within this of a neighbour's heading line is on it
 
 
 class ModeMachine:
@@ -77,7 +78,7 @@ class ModeMachine:
                  & (ctx.distance_to_target(self) > g.stuck_min_distance))
         give_way = stuck & (ctx.lower_near | (slow > g.stuck_alone_s)) & free
         if np.any(give_way):
-            self._yield(give_way, q, ctx.others, t)
+            self._yield(give_way, q, ctx, t)
 
     def _stuck_for(self, t, q, by_obstacle):
         """
@@ -132,21 +133,16 @@ class ModeMachine:
             self.totals['push_backs'] += int(push.sum())
             self.unrouted = self.unrouted | push
 
-    def _yield(self, mask, q, nbrs, t):
+    def _yield(self, mask, q, ctx, t):
         """
         Yield: target the end of a circular arc to the right of the free direction.
 
-        The free direction points away from the close neighbours (``nbrs``: pos, mask, with
-        the nearest obstacle point); the arc has a chord of 3 m at
-        -35 deg and a heading change of -70 deg, driven forwards or in reverse, whichever starts
-        closer to the free direction.
+        The free direction (free_direction) points away from the close neighbours and the
+        nearest obstacle point, and off the heading line of a close robot the yielding one
+        stands on; the arc has a chord of 3 m at -35 deg and a heading change of -70 deg,
+        driven forwards or in reverse, whichever starts closer to the free direction.
         """
-        d = nbrs.pos - q[:, None, :2]
-        dist = np.hypot(d[..., 0], d[..., 1])
-        close = nbrs.mask & (dist < self.g.near)
-        unit = np.where(close[..., None], d / np.maximum(dist, 1e-9)[..., None], 0.0)
-        away = -np.sum(unit, axis=1)
-        free_dir = np.arctan2(away[:, 1], away[:, 0])
+        free_dir = free_direction(q, ctx.others, ctx.nbrs, self.g.near)
         sig = np.where(np.cos(free_dir - q[:, 2]) >= 0.0, 1.0, -1.0)
         target = _arc_end(self.g, q, free_dir, sig, 1.0)
         if self.obstacles is not None:
@@ -168,6 +164,31 @@ class ModeMachine:
             clear[rows] = segments_clear(self.obstacles, q[rows, :2], target[rows, :2],
                                          self.clearances[-1])
         return clear
+
+
+def free_direction(q, others, nbrs, near):
+    """
+    Return the direction (N,) [rad] a yielding robot moves off to.
+
+    The sum of one unit vector per point of ``others`` (pos (N, K', 2), mask; the neighbours
+    ``nbrs`` first, then any obstacle point) within ``near``: away from it, except for a
+    neighbour on whose heading line (ahead or behind, within ON_LINE) the robot stands:
+    fleeing it would keep the robot on its way, so the robot steps off its line, square to
+    it, on the side it is on (to the neighbour's left when exactly on the line).
+    """
+    d = others.pos - q[:, None, :2]
+    dist = np.hypot(d[..., 0], d[..., 1])
+    close = others.mask & (dist < near)
+    push = np.where(close[..., None], -d / np.maximum(dist, 1e-9)[..., None], 0.0)
+    k = nbrs.pos.shape[1]
+    heading = np.stack([np.cos(nbrs.theta), np.sin(nbrs.theta)], axis=-1)
+    cross = heading[..., 0] * -d[:, :k, 1] + heading[..., 1] * d[:, :k, 0]  # my side of it
+    on_line = close[:, :k] & (np.abs(cross) < np.sin(ON_LINE) * dist[:, :k])
+    left = np.stack([-heading[..., 1], heading[..., 0]], axis=-1)
+    aside = np.where((cross >= 0.0)[..., None], left, -left)
+    push[:, :k] = np.where(on_line[..., None], aside, push[:, :k])
+    away = np.sum(push, axis=1)
+    return np.arctan2(away[:, 1], away[:, 0])
 
 
 def _arc_end(g, q, free_dir, sig, side):
