@@ -176,6 +176,25 @@ def test_a_head_on_pair_passes():
     assert s['converged'] and s['collisions'] == 0, s
 
 
+def test_a_lone_robot_stalled_far_from_its_staging_pose_takes_an_arc_and_arrives():
+    """
+    Seed 861: robot 5, no neighbour within R, crept at 1-3 cm/s from 10 to 50 s.
+
+    Its polar speed function sat at S ~ 0 5.6 m from the staging pose (heading error 64
+    deg), and nothing but a neighbour could make it yield; now a stall alone is a yield.
+    """
+    sim = Simulation(params.validate({'seed': 861, 'duration': 27.0}))
+    stalled_alone = []
+    for k in range(sim.steps + 1):
+        before = sim.loop.law.mode[5]
+        sim.step(k)
+        if before == STAGE and sim.loop.law.mode[5] == YIELD:
+            d = np.hypot(*(sim.loop.poses[:, :2] - sim.loop.poses[5, :2]).T)
+            stalled_alone.append(np.sort(d)[1] > sim.cfg.sensing_radius)
+    assert stalled_alone and all(stalled_alone)
+    assert sim.summary()['converged']
+
+
 def test_a_robot_that_rocks_to_and_fro_on_the_spot_counts_as_stuck():
     """
     The creep clock: fast at times but within creep_distance for creep_s: stuck all the same.

@@ -77,6 +77,11 @@ class ModeMachine:
         stuck = ((self.mode != YIELD) & (slow > g.stuck_s) & ctx.near
                  & (ctx.distance_to_target(self) > g.stuck_min_distance))
         give_way = stuck & (ctx.lower_near | (slow > g.stuck_alone_s)) & free
+        # alone and stalled far from the staging pose (the polar law's S ~ 0 off its target):
+        # an arc forwards gives it another start
+        stalled = ((self.mode == STAGE) & ~ctx.sensed & (slow > g.stuck_alone_s)
+                   & (ctx.e_stage > g.staging_near) & free)
+        give_way = give_way | stalled
         if np.any(give_way):
             self._yield(give_way, q, ctx, t)
 
@@ -174,7 +179,8 @@ def free_direction(q, others, nbrs, near):
     ``nbrs`` first, then any obstacle point) within ``near``: away from it, except for a
     neighbour on whose heading line (ahead or behind, within ON_LINE) the robot stands:
     fleeing it would keep the robot on its way, so the robot steps off its line, square to
-    it, on the side it is on (to the neighbour's left when exactly on the line).
+    it, on the side it is on (to the neighbour's left when exactly on the line). With
+    nothing within ``near``: the robot's heading.
     """
     d = others.pos - q[:, None, :2]
     dist = np.hypot(d[..., 0], d[..., 1])
@@ -188,7 +194,8 @@ def free_direction(q, others, nbrs, near):
     aside = np.where((cross >= 0.0)[..., None], left, -left)
     push[:, :k] = np.where(on_line[..., None], aside, push[:, :k])
     away = np.sum(push, axis=1)
-    return np.arctan2(away[:, 1], away[:, 0])
+    alone = ~np.any(close, axis=1)          # nothing close: on along the robot's heading
+    return np.where(alone, q[:, 2], np.arctan2(away[:, 1], away[:, 0]))
 
 
 def _arc_end(g, q, free_dir, sig, side):
