@@ -81,6 +81,9 @@ def test_segments_are_judged_at_every_sample_as_one_at_a_time_and_by_brute_force
             assert not ok or brute_clearance(samples, m).min() >= clearance - RES
         assert 0.2 < clear.mean() < 0.95                           # both kinds are tried
     assert route.segments_clear(m, starts[0], ends[:0], 0.2).shape == (0,)
+    # one end for many starts, as one start for many ends
+    np.testing.assert_array_equal(route.segments_clear(m, starts, ends[0], 0.2),
+                                  [route.segment_clear(m, a, ends[0], 0.2) for a in starts])
 
 
 def test_the_clearance_changes_by_at_most_slope_per_metre_as_segments_clear_assumes():

@@ -47,9 +47,9 @@ def segments_clear(obstacles, starts, ends, clearance):
 
 def _segments(obstacles, starts, ends):
     """Return the segments' starts (M, 2), ends - starts (M, 2) and sample counts (M,)."""
-    ends = np.atleast_2d(np.asarray(ends, dtype=float))
-    starts = np.broadcast_to(np.asarray(starts, dtype=float), ends.shape)
-    delta = np.broadcast_to(ends, starts.shape) - starts
+    starts, ends = (np.atleast_2d(v) for v in np.broadcast_arrays(
+        np.asarray(starts, dtype=float), np.asarray(ends, dtype=float)))
+    delta = ends - starts
     count = np.maximum(2, np.ceil(np.hypot(delta[:, 0], delta[:, 1])
                                   / (0.5 * obstacles.resolution)).astype(int) + 1)
     return starts, delta, count
