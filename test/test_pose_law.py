@@ -201,8 +201,8 @@ def test_a_robot_that_rocks_to_and_fro_on_the_spot_counts_as_stuck():
 
     A robot by an obstacle that rocks at |V| = 0.15 (above stuck_speed) round one point is
     stuck once creep_s + stuck_s have passed; one that drives off at that speed is not, nor
-    is one that rocks the same way with no obstacle near (among neighbours only the speed
-    clock decides); a new mode starts the clock again.
+    is one that rocks the same way without the creep clock (a law without a map: only the
+    speed clock decides); a new mode starts the clock again.
     """
     law = PoseController(params.validate({'num_robots': 3}), 3)
     g, period = law.g, law.cfg.period
@@ -238,6 +238,31 @@ def test_a_robot_rocking_at_a_pillars_barrier_edge_yields_and_arrives():
         sim.step(k)
     s = sim.summary()
     assert any(e[1] == 0 and e[3] == MODES[YIELD] for e in sim.loop.law.events)
+    assert s['converged'] and s['collisions'] == 0 and s['obstacle_contacts'] == 0, s
+
+
+def test_with_a_map_a_robot_out_of_every_obstacles_reach_that_rocks_yields_too():
+    """
+    Pillars seed 37: robots 0 and 6 jam 2-3 m from the north-east pillar, out of its reach.
+
+    With the creep clock for robots by an obstacle only, robot 6 rocked there with |V| above
+    stuck_speed at times and never yielded, and the team had not converged at 90 s; with the
+    clock for every robot of a law with a map it yields (clearance > near, the speed clock
+    not run out) and the team converges by 39 s.
+    """
+    sim = Simulation(params.validate({'seed': 37, 'duration': 39.0,
+                                      'map': 'config/maps/pillars.yaml'}))
+    law = sim.loop.law
+    crept_out_of_reach = []
+    for k in range(sim.steps + 1):
+        before, fast_at = law.mode.copy(), law.fast_at.copy()
+        t = sim.step(k)[0]
+        for i in np.flatnonzero((before != YIELD) & (law.mode == YIELD)):
+            clearance = law.obstacles.clearance(sim.loop.poses[i:i + 1, :2])[0]
+            if clearance > law.g.near and t - fast_at[i] < law.g.stuck_s:
+                crept_out_of_reach.append(int(i))
+    s = sim.summary()
+    assert crept_out_of_reach
     assert s['converged'] and s['collisions'] == 0 and s['obstacle_contacts'] == 0, s
 
 

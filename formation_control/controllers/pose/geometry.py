@@ -56,11 +56,9 @@ class SampleGeometry:
         self.lower_in_range = np.any(nbrs.mask & lower, axis=1)
         self.sensed = np.any(nbrs.mask, axis=1)
         self.others = nbrs
-        self.by_obstacle = np.zeros(len(q), dtype=bool)
         if law.obstacles is not None:     # an obstacle close by counts as a neighbour: YIELD
             clearance = law.obstacles.clearance(q[:, :2])
-            self.by_obstacle = clearance < self.g.near
-            self.near = self.near | self.by_obstacle
+            self.near = self.near | (clearance < self.g.near)
             self.others = _with_obstacle_points(nbrs, law.obstacles, q, clearance,
                                                 self.g.right_hand_radii[1])
 
