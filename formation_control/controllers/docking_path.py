@@ -24,10 +24,10 @@ the other robots' goals, else the bent path that keeps the most clearance
 (docs/controller.md, "docking path").
 """
 import numpy as np
-from scipy.spatial import cKDTree
 
 from ..core.chained_form import goal_frame
 from ..core.potentials import wrap_angle
+from ..core.proximity import nearest
 
 ARC_LENGTH = 3.0                 # m, L_arc
 CURVATURE = 0.3                  # 1/m, |k| of a bent path (at most half the steering limit's)
@@ -111,14 +111,14 @@ def choose_curvature(goals, sigma, known=None, max_curvature=CURVATURE, obstacle
     n = len(goals)
     ks = np.array([0.0, min(CURVATURE, max_curvature)])
     ks = np.append(ks, -ks[1])
-    tree = cKDTree(known) if len(known) else None
+    some = len(known) > 0
     samples = np.linspace(0.0, CHECKED_LENGTH, 21)
     share = np.full((n, len(ks)), np.inf)
     for c, kc in enumerate(ks):
-        if tree is not None:
+        if some:
             pts = np.stack([point(goals, np.full(n, kc), sigma, -sigma * d)[:, :2]
                             for d in samples], axis=1)            # (N, samples, 2)
-            share[:, c] = _clearance(tree, known, pts, goals[:, :2]) / CLEARANCE
+            share[:, c] = _clearance(known, pts, goals[:, :2]) / CLEARANCE
         if obstacles is not None:
             share[:, c] = np.minimum(share[:, c], obstacle_clearance(
                 goals, np.full(n, kc), sigma, obstacles, length) / wanted)
@@ -139,11 +139,11 @@ def obstacle_clearance(goals, k, sigma, obstacles, length):
     return obstacles.clearance(pts.reshape(-1, 2)).reshape(len(goals), -1).min(axis=1)
 
 
-def _clearance(tree, known, pts, own):
+def _clearance(known, pts, own):
     """Smallest distance from each robot's path samples to a known goal that is not its own."""
     n, m, _ = pts.shape
     k = min(2, len(known))
-    dist, idx = tree.query(pts.reshape(-1, 2), k=k)
+    dist, idx = nearest(pts.reshape(-1, 2), known, k)
     dist, idx = dist.reshape(n, m, k), idx.reshape(n, m, k)
     own_hit = np.all(np.isclose(known[idx], own[:, None, None, :], atol=1e-9), axis=-1)
     dist = np.where(own_hit, np.inf, dist)

@@ -16,9 +16,9 @@
 import math
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from .potentials import wrap_angle
+from .proximity import nearest_other, pairs_within
 from .reeds_shepp import shortest_length
 
 POSITION_TOL = 0.01        # m
@@ -40,15 +40,14 @@ def within_tolerance(pos_err, head_err_deg):
 
 def closest_pair(xy):
     """Return (i, j, distance) of the two closest of the points ``xy`` (N >= 2, 2)."""
-    d, k = cKDTree(xy).query(xy, k=2)
-    i = int(np.argmin(d[:, 1]))
-    return min(i, int(k[i, 1])), max(i, int(k[i, 1])), float(d[i, 1])
+    d, k = nearest_other(xy)
+    i = int(np.argmin(d))
+    return min(i, int(k[i])), max(i, int(k[i])), float(d[i])
 
 
 def nearest_distances(xy):
     """Each robot's distance to its nearest other robot."""
-    d, _ = cKDTree(xy).query(xy, k=2)
-    return d[:, 1]
+    return nearest_other(xy)[0]
 
 
 class Metrics:
@@ -99,7 +98,8 @@ class Metrics:
         nearest = float(nearest_distances(poses[:, :2]).min())
         self.min_separation = min(self.min_separation, nearest)
         if self.min_separation < COLLISION_DISTANCE:
-            self.collision_pairs.update(cKDTree(poses[:, :2]).query_pairs(COLLISION_DISTANCE))
+            self.collision_pairs.update(
+                map(tuple, pairs_within(poses[:, :2], COLLISION_DISTANCE).tolist()))
         if self.obstacles is not None:
             clearance = self.obstacles.clearance(poses[:, :2])
             self.min_obstacle_clearance = min(self.min_obstacle_clearance,

@@ -21,7 +21,8 @@ vectorised over robots; ``mask`` marks the real entries.
 from dataclasses import dataclass, fields
 
 import numpy as np
-from scipy.spatial import cKDTree
+
+from .proximity import pairs_within
 
 
 @dataclass
@@ -44,14 +45,14 @@ class Neighbours:
 
 def sense(poses, radius, goals=None):
     """
-    Neighbours of every robot within ``radius`` (spatial index, not all pairs).
+    Neighbours of every robot within ``radius`` (proximity.pairs_within).
 
     ``poses`` (N, >=3) rows (x, y, theta, ...); ``goals`` (N, >=2) or None, used
     for each pair's s_f.
     """
     poses = np.asarray(poses, dtype=float)
     n = len(poses)
-    pairs = cKDTree(poses[:, :2]).query_pairs(radius, output_type='ndarray')
+    pairs = pairs_within(poses[:, :2], radius)
     if len(pairs) == 0:
         return Neighbours.empty(n)
     i = np.concatenate([pairs[:, 0], pairs[:, 1]])

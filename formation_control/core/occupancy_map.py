@@ -33,7 +33,6 @@ import math
 import os
 
 import numpy as np
-from scipy import ndimage
 
 from .params import _read, ConfigError
 
@@ -81,6 +80,7 @@ class OccupancyMap:
         # D on a grid whose index (i, j) is column i, row from the bottom j
         grid = self.obstacle[::-1].T
         self.empty = not grid.any()
+        from scipy import ndimage     # only with a map: its import costs ~0.1 s
         self.field = ndimage.distance_transform_edt(~grid) * self.resolution
 
     @classmethod

@@ -22,8 +22,6 @@ from each waypoint, the farthest later point of the path that a straight segment
 with the clearance kept. Points are (x, y) in m, arrays (K, 2).
 """
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import dijkstra
 
 CELL = 0.25           # m, the planning grid's cell, at least the map's resolution
 STEPS = (1, 0), (0, 1), (1, 1), (1, -1)
@@ -112,6 +110,7 @@ class Router:
     def _graph(self, clearance):
         """Return the 8-connected graph of the free cells, their flat indices and middles."""
         if clearance not in self._graphs:
+            from scipy.sparse import coo_matrix     # only with a map: ~0.1 s to import
             free = (self.clearance >= clearance).ravel()
             i, j = np.indices(self.shape).reshape(2, -1)
             rows, cols, weights = [], [], []
@@ -147,6 +146,7 @@ class Router:
         if not free.size:
             return None
         a, b = (free[np.argmin(np.sum((middles - p) ** 2, axis=1))] for p in (start, end))
+        from scipy.sparse.csgraph import dijkstra
         dist, pred = dijkstra(graph, indices=a, return_predecessors=True)
         if not np.isfinite(dist[b]):
             return None
