@@ -243,12 +243,12 @@ def test_a_robot_rocking_at_a_pillars_barrier_edge_yields_and_arrives():
 
 def test_with_a_map_a_robot_out_of_every_obstacles_reach_that_rocks_yields_too():
     """
-    Pillars seed 37: robots 0 and 6 jam 2-3 m from the north-east pillar, out of its reach.
+    Pillars seed 37: robot 0 stood 2.3 m from the north-east pillar, out of its reach.
 
-    With the creep clock for robots by an obstacle only, robot 6 rocked there with |V| above
-    stuck_speed at times and never yielded, and the team had not converged at 90 s; with the
-    clock for every robot of a law with a map it yields (clearance > near, the speed clock
-    not run out) and the team converges by 39 s.
+    With the creep clock for robots by an obstacle only it rocked there with |V| above
+    stuck_speed at times, never switched mode, and the team had not converged at 90 s; with
+    the clock for every robot of a law with a map, robot 6 yields at 5 s while out of every
+    obstacle's reach and before its speed clock runs out, and the team converges by 39 s.
     """
     sim = Simulation(params.validate({'seed': 37, 'duration': 39.0,
                                       'map': 'config/maps/pillars.yaml'}))
