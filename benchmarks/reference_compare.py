@@ -26,7 +26,8 @@ reference first; the printed figure is the ratio reference / this (> 1: this is 
 
 The main job's layout (formation-launch, N = 8, one agent process per robot, 50 Hz) is
 measured by launch_bench.py's probe for each tree: CPU per agent process, the agents' rate
-and the p99 pose age.
+and the p99 pose age; then messaging_floor.py's CPU per process of the same traffic with
+no law and no plant, the least any agent process can cost.
 
 Figures only, no pass/fail: the targets (issue 15) and a recorded run are in
 docs/benchmarks.md.
@@ -127,6 +128,10 @@ def compare_agents(trees, duration, workdir):
           f"rate mean/min {ref['rate_mean']:.1f}/{ref['rate_min']:.1f} / "
           f"{this['rate_mean']:.1f}/{this['rate_min']:.1f} Hz; p99 pose age "
           f"{ref['age_p99_ms']:.1f} / {this['age_p99_ms']:.1f} ms", flush=True)
+    import messaging_floor
+    floor, _ = messaging_floor.measure(8, 50.0, duration)
+    print(f"{'  the messaging floor (no law, no plant)':42s} CPU per robot process {floor:.1f} % "
+          f"(1/3 of the reference's agent: {ref['agent_cpu_pct'] / 3:.1f} %)", flush=True)
 
 
 def folder(workdir, tree, name):
