@@ -156,8 +156,12 @@ def test_a_robot_on_a_neighbours_heading_line_yields_off_it_not_along_it():
                       np.full((4, 1), np.inf), np.zeros((4, 1), dtype=int),
                       np.ones((4, 1), dtype=bool), np.zeros((4, 1)))
     free = free_direction(q, nbrs, nbrs, 1.5)
-    away = np.arctan2(q[1, 1], q[1, 0] + 1.0)
-    np.testing.assert_allclose(free, [np.pi / 2, away, np.pi / 2, np.pi / 2], atol=1e-12)
+    # away from (-1, 0): the unit vector from it; on its line: half that, half square (+y)
+    away = q[:, :2] - [-1.0, 0.0]
+    away /= np.hypot(away[:, 0], away[:, 1])[:, None]
+    off_line = np.arctan2(away[:, 1] + 1.0, away[:, 0])
+    np.testing.assert_allclose(free, [off_line[0], np.arctan2(away[1, 1], away[1, 0]),
+                                      np.pi / 4, off_line[3]], atol=1e-12)
 
 
 def test_a_head_on_pair_passes():
@@ -166,9 +170,9 @@ def test_a_head_on_pair_passes():
 
     Robot 5 yielded away from robot 1, i.e. along robot 1's way, and robot 1 followed it:
     they met again at every yield, and were 8-11 m from their goals at 60 s. Stepping off
-    robot 1's line, robot 5 lets it pass.
+    robot 1's line, robot 5 lets it pass. (Seen with STAGE by the polar law.)
     """
-    sim = Simulation(params.validate({'seed': 278, 'duration': 40.0}))
+    sim = Simulation(params.validate({'seed': 278, 'duration': 40.0, 'stage_path': 'polar'}))
     for k in range(sim.steps + 1):
         sim.step(k)
     s = sim.summary()
@@ -182,8 +186,9 @@ def test_a_lone_robot_stalled_far_from_its_staging_pose_takes_an_arc_and_arrives
 
     Its polar speed function sat at S ~ 0 5.6 m from the staging pose (heading error 64
     deg), and nothing but a neighbour could make it yield; now a stall alone is a yield.
+    (The polar law of STAGE stalls so; along a planned path a lone robot does not.)
     """
-    sim = Simulation(params.validate({'seed': 861, 'duration': 27.0}))
+    sim = Simulation(params.validate({'seed': 861, 'duration': 27.0, 'stage_path': 'polar'}))
     stalled_alone = []
     for k in range(sim.steps + 1):
         before = sim.loop.law.mode[5]
@@ -248,9 +253,9 @@ def test_with_a_map_a_robot_out_of_every_obstacles_reach_that_rocks_yields_too()
     With the creep clock for robots by an obstacle only it rocked there with |V| above
     stuck_speed at times, never switched mode, and the team had not converged at 90 s; with
     the clock for every robot of a law with a map, robot 6 yields at 5 s while out of every
-    obstacle's reach and before its speed clock runs out, and the team converges by 39 s.
+    obstacle's reach and before its speed clock runs out, and the team converges by 44 s.
     """
-    sim = Simulation(params.validate({'seed': 37, 'duration': 39.0,
+    sim = Simulation(params.validate({'seed': 37, 'duration': 44.0,
                                       'map': 'config/maps/pillars.yaml'}))
     law = sim.loop.law
     crept_out_of_reach = []
@@ -319,8 +324,8 @@ def mode_potential(law, ctx, q):
 
 
 @pytest.mark.parametrize('over', [{'seed': 3}, {'seed': 0, 'map': 'config/maps/pillars.yaml'},
-                                  {'seed': 3, 'stage_path': 'reeds_shepp'}],
-                         ids=['paper', 'pillars', 'shortest car path'])
+                                  {'seed': 3, 'stage_path': 'polar'}],
+                         ids=['paper', 'pillars', 'polar stage'])
 def test_the_speed_function_is_the_derivative_of_the_mode_potential(monkeypatch, over):
     """
     S (M9) is dPhi_m/dt per unit speed in the driving frame, at every sample, in every mode.

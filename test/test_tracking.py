@@ -27,7 +27,7 @@ GOAL = np.array([0.0, 10.0, 0.0])
 
 def test_the_stretches_run_from_the_pose_to_the_goal_and_alternate_in_direction():
     pose = np.array([0.0, 0.0, -1.5])
-    stretches = tracking.plan(pose, GOAL, 0.0, -1.0, 3.0, RADIUS)
+    stretches = tracking.plan(pose, GOAL, 0.0, -1.0, 4.5, RADIUS)
     ends = [drive(seg[-1, :3], seg[-1, 3], seg[-1, 4]) for seg, _ in stretches]
     np.testing.assert_allclose(stretches[0][0][0, :3], pose, atol=1e-12)
     np.testing.assert_allclose(ends[-1], GOAL, atol=1e-9)
@@ -61,7 +61,7 @@ def test_the_frame_on_an_arc_and_on_a_line():
 
 
 def test_the_paper_scenario_converges_with_stage_along_the_shortest_car_path():
-    sim = Simulation(params.validate({'seed': 0, 'stage_path': 'reeds_shepp'}))
+    sim = Simulation(params.validate({'seed': 0}))
     for k in range(sim.steps + 1):
         sim.step(k)
     s = sim.summary()
@@ -71,7 +71,7 @@ def test_the_paper_scenario_converges_with_stage_along_the_shortest_car_path():
 
 def test_dock_starts_only_on_the_last_stretch_the_docking_path(monkeypatch):
     """A robot tracking its path enters DOCK only once no stretch follows the one it tracks."""
-    sim = Simulation(params.validate({'seed': 1, 'duration': 30, 'stage_path': 'reeds_shepp'}))
+    sim = Simulation(params.validate({'seed': 1, 'duration': 30}))
     law = sim.loop.law
     original, docked = law._enter, []
 
@@ -83,3 +83,50 @@ def test_dock_starts_only_on_the_last_stretch_the_docking_path(monkeypatch):
     for k in range(sim.steps + 1):
         sim.step(k)
     assert docked and all(docked)
+
+
+def test_a_robot_alone_drives_its_plan_through_the_cusps_without_planning_again():
+    """
+    Alone (no neighbour in range), each robot plans its path once and drives it cusp by cusp.
+
+    Each drives at most 1.25x its planned length (measured: 1.16x at most). Planning again
+    at every cusp, from where the robot stopped, gave a new wiggle each time: robots 0, 4 and
+    6 planned 12-13 times and drove 1.5x their plan. On average they drive at most 1.25x
+    their shortest car path (1.17x); without the steering readiness nu (M9) they left each
+    cusp one wheel-turn's run off their stretch and missed DOCK's funnel (1.36x).
+    """
+    cfg = params.validate({'seed': 0, 'duration': 20, 'sensing_radius': 0.01,
+                           'safety_filter': 'off'})
+    sim = Simulation(cfg)
+    law = sim.loop.law
+    start = sim.loop.poses.copy()
+    planned = [sum(tracking.length(segments) for segments, _ in
+                   tracking.plan(start[i, :3], sim.goals[i], law.k_dock[i], law.sigma[i],
+                                 law.g.join_distance, cfg.turning_radius))
+               for i in range(cfg.num_robots)]
+    plans, original = [], law._plan_stretches
+
+    def spy(i, q, ctx):
+        plans.append(i)
+        return original(i, q, ctx)
+    law._plan_stretches = spy
+    driven, last = np.zeros(cfg.num_robots), start[:, :2]
+    for k in range(sim.steps + 1):
+        sim.step(k)
+        driven += np.hypot(*(sim.loop.poses[:, :2] - last).T)
+        last = sim.loop.poses[:, :2].copy()
+    assert sim.summary()['converged']
+    assert sorted(plans) == list(range(cfg.num_robots))
+    assert np.all(driven <= 1.25 * np.array(planned)), driven / planned
+    shortest = shortest_length(start[:, :3], sim.goals, cfg.turning_radius)
+    assert np.mean(driven / shortest) <= 1.25, driven / shortest
+
+
+def test_on_a_path_the_speed_waits_for_the_wheels():
+    """The readiness nu (M9): 1 with the wheels at phi_d, to its floor linearly at phi_max."""
+    law = Simulation(params.validate({'seed': 0})).loop.law
+    phi_max = law.cfg.max_steering
+    phi = np.array([0.2, 0.2, 0.2, -0.5, 0.5])
+    phi_d = phi + np.array([0.0, 0.25, -0.5, 1.0, -2.0]) * phi_max
+    np.testing.assert_allclose(law._readiness(phi_d, phi),
+                               [1.0, 0.75, 0.5, law.g.ready_floor, law.g.ready_floor])

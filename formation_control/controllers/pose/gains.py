@@ -36,6 +36,9 @@ class PoseGains:
     staging_near: float = 1.5           # "near the staging pose"
     route_lookahead: float = 1.5        # a route's target runs this far ahead (M16)
     approach_distance: float = 3.0      # a route ends this far behind the staging pose
+    # STAGE's shortest car path joins the docking path this far behind the goal: a straight
+    # run for DOCK's line tracking (look-ahead 0.25 + 0.2 |V| m), which the car does not scale
+    join_distance: float = 2.0
     # the STAGE -> DOCK funnel, in docking path coordinates xi = sigma s, y, th_m
     funnel_far: float = 6.0             # -(funnel_far + 2 L_add) < xi
     funnel_near: float = 0.5            # xi < -funnel_near
@@ -83,6 +86,9 @@ class PoseGains:
     k_phi: float = 4.0                  # at most; T c k_phi < 1 caps it at low rates
     rho_growth: float = 1.05            # rho recovers x rho_growth per rho_sample of time
     rho_sample: float = 0.02
+    # on a path (DOCK, BACKUP, a tracked stretch) the speed shrinks while the wheels turn:
+    # nu = max(ready_floor, 1 - |phi_d - phi| / phi_max)
+    ready_floor: float = 0.05
     # the right-hand rule's weight: 1 within the first radius, 0 from the second (bump_b, R)
     right_hand_radii: tuple = (1.5, 2.0)
 

@@ -19,7 +19,8 @@ A hybrid law: a per-robot mode machine (STAGE, DOCK, BACKUP, YIELD; modes.py) ov
 common barrier beta_ij = h(s)/s^2. In every mode the speed comes from the speed lemma
 (M9), V = sigma c rho mu tanh(g S) with S = dPhi_m/dp . (cos th, sin th) + dPhi_m/dth
 tan(phi)/d, so V S <= 0 whatever the steering: inside a mode Phi_m cannot increase and the
-barrier keeps robots apart. The step limiter mu and the chatter damper rho only shrink |V|.
+barrier keeps robots apart. The step limiter mu, the chatter damper rho and, on a path, the
+steering readiness nu only shrink |V|.
 Each sample's geometry (targets, speed function, steering) is geometry.py's; the gains are
 gains.py's. With a map (math S4.5) the barrier has an obstacle term (M15) and STAGE follows a
 route round the obstacles (M16).
@@ -77,10 +78,11 @@ class PoseController(ModeMachine, Law):
         self.use_map(None)
         self.along, self.route_sigma = np.zeros(n), np.ones(n)
         # STAGE along the shortest car path (stage_path reeds_shepp, tracking.py): the
-        # stretch tracked (N, S, 5), its direction, how many follow it, how often re-planned
+        # stretch tracked (N, S, 5), its direction, how many follow it (stretches_left: the
+        # list of each robot's), how often it missed its plan
         self.tracking, self.track_dir = np.zeros(n, dtype=bool), np.ones(n)
         self.track_array, self.later = np.zeros((n, 1, 5)), np.zeros(n, dtype=int)
-        self.replans = np.zeros(n, dtype=int)
+        self.replans, self.stretches_left = np.zeros(n, dtype=int), [[] for _ in range(n)]
         # the clearances a route tries, widest first; the last is the least a path keeps
         self.clearances = (cfg.bump_b, cfg.bump_a, 0.5 * cfg.bump_a)
         self.reset(np.zeros((n, 4)), np.zeros((n, 3)))
@@ -204,7 +206,9 @@ class PoseController(ModeMachine, Law):
         self.rho = np.where(alternate, 0.5 * self.rho,
                             np.minimum(1.0, self.rho_growth * self.rho))
         v = self.rho * base
-        omega = self.cfg.gain_c * np.tanh(self.k_phi * (ctx.steering(v) - q[:, 3]))
+        phi_d = ctx.steering(v)
+        omega = self.cfg.gain_c * np.tanh(self.k_phi * (phi_d - q[:, 3]))
+        v = np.where(ctx.line, v * self._readiness(phi_d, q[:, 3]), v)
         v = v * self._step_limit(q, v, omega, s0, ctx)
         return np.column_stack([v, omega])
 
@@ -244,25 +248,29 @@ class PoseController(ModeMachine, Law):
         """
         Plan the shortest car path of the robots that (re-)entered STAGE; move on at its cusps.
 
-        At a stretch's end (within END_REACH, or past it), or pushed farther than OFF_PATH
-        from it, the robot plans again from where it is (at most MAX_REPLANS times per
-        STAGE; then, or at the path's end still in STAGE, the polar law takes over).
+        At a stretch's end (within END_REACH, or past it) the robot tracks the next stretch of
+        its plan. Pushed farther than OFF_PATH from its stretch, or at its plan's end still in
+        STAGE (it missed the DOCK funnel), it plans again from where it is, at most
+        MAX_REPLANS times per STAGE; after that the polar law takes over.
         """
         staging = self.mode == STAGE
         self.tracking &= staging
         fresh = self.unrouted & staging
         self.unrouted &= ~fresh
         self.replans[fresh] = 0
-        again = np.zeros(len(q), dtype=bool)
+        anew, move_on = fresh, np.zeros(len(q), dtype=bool)
         if np.any(self.tracking):
             s, y, _, _ = tracking.frame(self.track_array, q)
-            done = self.tracking & ~fresh & ((np.abs(s) < END_REACH) | (s * self.track_dir > 0.0)
-                                             | (np.abs(y) > OFF_PATH))
-            self.replans += done
+            off = np.abs(y) > OFF_PATH
+            done = self.tracking & ~fresh & ((np.abs(s) < END_REACH)
+                                             | (s * self.track_dir > 0.0) | off)
             self.tracking &= ~done
-            again = done & (self.replans <= MAX_REPLANS) & ((self.later > 0)
-                                                            | (np.abs(y) > OFF_PATH))
-        planned = {i: self._plan_stretches(i, q, ctx) for i in np.flatnonzero(fresh | again)}
+            move_on = done & ~off & (self.later > 0)
+            missed = done & ~move_on
+            self.replans += missed
+            anew = fresh | (missed & (self.replans <= MAX_REPLANS))
+        planned = {i: self._plan_stretches(i, q, ctx) for i in np.flatnonzero(anew)}
+        planned.update({i: self._next_stretch(i) for i in np.flatnonzero(move_on)})
         if planned:                       # the team's stretches padded once per sample
             self.track_array = tracking.pad([planned.get(j, self.track_array[j])
                                              for j in range(len(q))])
@@ -270,12 +278,17 @@ class PoseController(ModeMachine, Law):
     def _plan_stretches(self, i, q, ctx):
         """Plan robot i's stretches from its pose q[i] (tracking.plan); return the first."""
         stretches = tracking.plan(q[i, :3], ctx.goals[i], self.k_dock[i],
-                                  self.sigma[i], self.g.staging_distance + self.staging_extra[i],
+                                  self.sigma[i], self.g.join_distance + self.staging_extra[i],
                                   self.cfg.turning_radius)
         while len(stretches) > 1 and tracking.length(stretches[0][0]) < MIN_STRETCH:
             stretches = stretches[1:]         # a wiggle shorter than this is not driven
-        (first, self.track_dir[i]), self.later[i] = stretches[0], len(stretches) - 1
-        self.tracking[i] = True
+        self.stretches_left[i] = stretches
+        return self._next_stretch(i)
+
+    def _next_stretch(self, i):
+        """Take robot i's next planned stretch: track it; return its segments."""
+        first, self.track_dir[i] = self.stretches_left[i].pop(0)
+        self.later[i], self.tracking[i] = len(self.stretches_left[i]), True
         return first
 
     def _plan_routes(self, q, ctx):
@@ -319,6 +332,17 @@ class PoseController(ModeMachine, Law):
         v = u[:, 0]
         self.fast_at = np.where(np.abs(v) >= self.g.stuck_speed, t, self.fast_at)
         self.last_v = v
+
+    def _readiness(self, phi_d, phi):
+        """
+        Return nu of (M9) on a path: the speed shrinks while the wheels are far from phi_d.
+
+        nu = max(ready_floor, 1 - |phi_d - phi| / phi_max): at a cusp, or where the path's
+        curvature jumps, the car turns its wheels first, then drives, so it leaves the
+        cusp on its stretch instead of one wheel-turn's run off it.
+        """
+        lag = np.abs(phi_d - phi) / self.cfg.max_steering
+        return np.maximum(self.g.ready_floor, 1.0 - lag)
 
     def _step_limit(self, q, v, omega, s0, ctx):
         """

@@ -180,9 +180,10 @@ def free_direction(q, others, nbrs, near):
     The sum of one unit vector per point of ``others`` (pos (N, K', 2), mask; the neighbours
     ``nbrs`` first, then any obstacle point) within ``near``: away from it, except for a
     neighbour on whose heading line (ahead or behind, within ON_LINE) the robot stands:
-    fleeing it would keep the robot on its way, so the robot steps off its line, square to
-    it, on the side it is on (to the neighbour's left when exactly on the line). With
-    nothing within ``near``: the robot's heading.
+    fleeing it would keep the robot on its way, so the robot steps off its line, half square
+    to it, on the side it is on (to the neighbour's left when exactly on the line), and half
+    away from it (45 degrees off the line when on it). With nothing within ``near``: the
+    robot's heading.
     """
     d = others.pos - q[:, None, :2]
     dist = np.hypot(d[..., 0], d[..., 1])
@@ -193,8 +194,8 @@ def free_direction(q, others, nbrs, near):
     cross = heading[..., 0] * -d[:, :k, 1] + heading[..., 1] * d[:, :k, 0]  # my side of it
     on_line = close[:, :k] & (np.abs(cross) < np.sin(ON_LINE) * dist[:, :k])
     left = np.stack([-heading[..., 1], heading[..., 0]], axis=-1)
-    aside = np.where((cross >= 0.0)[..., None], left, -left)
-    push[:, :k] = np.where(on_line[..., None], aside, push[:, :k])
+    aside = np.where((cross >= 0.0)[..., None], left, -left) + push[:, :k]
+    push[:, :k] = np.where(on_line[..., None], aside / np.sqrt(2.0), push[:, :k])
     away = np.sum(push, axis=1)
     alone = ~np.any(close, axis=1)          # nothing close: on along the robot's heading
     return np.where(alone, q[:, 2], np.arctan2(away[:, 1], away[:, 0]))

@@ -15,13 +15,13 @@
 """
 STAGE along the shortest car path (`stage_path: reeds_shepp`; controller.md, math M18).
 
-A robot in STAGE plans the Reeds-Shepp path (M17) from its pose onto its docking path (at
-EXTRA before the staging pose) at a planning radius r_p = PLAN_FACTOR r, continued along the
-docking path to the goal, and cuts it at the cusps into stretches, each driven in one
+A robot in STAGE plans the Reeds-Shepp path (M17) from its pose onto its docking path, at
+the join distance behind the goal, at a planning radius r_p = PLAN_FACTOR r, continued along
+the docking path to the goal, and cuts it at the cusps into stretches, each driven in one
 direction; DOCK takes over in its funnel on the last stretch. It tracks one stretch at a
 time with the path potential of DOCK, lam_d s^2 / 2, s the signed arc length to the
 stretch's end along the car's heading, so the speed lemma (M9) holds as in DOCK; at a
-stretch's end it plans again from where it is.
+stretch's end it tracks the next one of its plan.
 
 A stretch is its segments, arcs and straight pieces, as rows (x0, y0, th0, k, u): the start
 pose, the curvature k = d th / du and the signed extent u along the car's heading (< 0
@@ -35,20 +35,19 @@ from ...core import reeds_shepp
 from ...core.potentials import wrap_angle
 
 PLAN_FACTOR = 1.5       # r_p / r: the rest of the steering range is for tracking
-EXTRA = 1.5             # m: the path joins the docking path this much before the staging pose
 SKIP = 1.0              # m: a path shorter than this to the join is a wiggle: not driven
 
 
-def plan(pose, goal, k_dock, sigma, staging_distance, turning_radius):
+def plan(pose, goal, k_dock, sigma, join, turning_radius):
     """
     Return the stretches from ``pose`` (3,) to ``goal`` (3,) along the docking path.
 
     A list of (segments (S, 5), direction +1 forwards / -1 in reverse): the Reeds-Shepp path
-    to the docking path's pose ``staging_distance`` + EXTRA back (curvature ``k_dock``,
-    direction ``sigma``; none where that path is shorter than SKIP), then the docking path
-    to the goal, joined to the last stretch where it runs the same way.
+    to the docking path's pose ``join`` [m] back (curvature ``k_dock``, direction ``sigma``;
+    none where that path is shorter than SKIP), then the docking path to the goal, joined to
+    the last stretch where it runs the same way.
     """
-    radius, back = PLAN_FACTOR * turning_radius, staging_distance + EXTRA
+    radius, back = PLAN_FACTOR * turning_radius, join
     dock = docking_path.segments(goal, k_dock, sigma, back)
     path = reeds_shepp.shortest_path(pose, dock[0, :3], radius)
     if sum(abs(length) for _, length in path) < SKIP:
