@@ -23,6 +23,7 @@ reference first; the printed figure is the ratio reference / this (> 1: this is 
 
     python benchmarks/reference_compare.py              # everything; ~12 min on 2 cores
     python benchmarks/reference_compare.py --quick      # shorter runs, no 60 s N = 1000 run
+    python benchmarks/reference_compare.py --agents-only     # the main job's layout only
 
 The main job's layout (formation-launch, N = 8, one agent process per robot, 50 Hz) is
 measured by launch_bench.py's probe for each tree: CPU per agent process, the agents' rate
@@ -152,6 +153,9 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     p.add_argument('--quick', action='store_true',
                    help='10 s runs, a 10-seed sweep, no 60 s N = 1000 memory run')
+    p.add_argument('--agents-only', action='store_true',
+                   help="only the main job's layout: CPU per agent process, rate, pose age, "
+                        'and the messaging floor')
     args = p.parse_args(argv)
     duration, seeds = ('10', '0:10') if args.quick else ('60', '0:100')
     big = ['--num-robots', '1000', '--init-radius', '11.2', '--formation-radius', '625']
@@ -161,6 +165,9 @@ def main(argv=None):
         export_reference(reference)
         trees = {'reference': reference, 'this': ROOT}
         print(f'reference {REFERENCE} / this checkout, side by side:', flush=True)
+        if args.agents_only:
+            compare_agents(trees, 20.0 if args.quick else 30.0, tmp)
+            return 0
         for command in ('sim', 'agent', 'launch'):
             compare(f'{command} --help', trees, command, ['--help'], tmp, timeout=10.0)
         compare(f'paper scenario, {duration} s, figures', trees, 'sim',
