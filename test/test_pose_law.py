@@ -204,30 +204,46 @@ def test_a_robot_that_rocks_to_and_fro_on_the_spot_counts_as_stuck():
     """
     The creep clock: fast at times but within creep_distance for creep_s: stuck all the same.
 
-    A robot by an obstacle that rocks at |V| = 0.15 (above stuck_speed) round one point is
-    stuck once creep_s + stuck_s have passed; one that drives off at that speed is not, nor
-    is one that rocks the same way without the creep clock (a law without a map: only the
-    speed clock decides); a new mode starts the clock again.
+    A robot that rocks at |V| = 0.15 (above stuck_speed) round one point is stuck once
+    creep_s + stuck_s have passed; one that drives off at that speed is not, nor is one
+    that swings wider than creep_distance; a new mode starts the clock again.
     """
     law = PoseController(params.validate({'num_robots': 3}), 3)
     g, period = law.g, law.cfg.period
     assert g.stuck_speed < 0.15 and 0.15 * period < g.creep_distance
     q = np.zeros((3, 4))
-    by_obstacle = np.array([True, True, False])
     law._start_clocks(0.0, q)
     stuck_for = []
     for k in range(1, int((g.creep_s + 2.0 * g.stuck_s) / period)):
         t = k * period
-        q[[0, 2], 0] = 0.05 * np.sin(2.0 * np.pi * t)   # to and fro by 5 cm, once per second
+        q[0, 0] = 0.05 * np.sin(2.0 * np.pi * t)      # to and fro by 5 cm, once per second
         q[1, 0] = 0.15 * t                              # away at 0.15 m/s
+        q[2, 0] = 1.2 * g.creep_distance * np.sin(2.0 * np.pi * t)    # wider than creeping
         law.applied(t, np.full((3, 2), 0.15))
-        stuck_for.append(law._stuck_for(t, q, by_obstacle))
+        stuck_for.append(law._stuck_for(t, q))
     stuck_for = np.array(stuck_for)
     assert stuck_for[-1, 0] > g.stuck_s and np.all(stuck_for[:, 1:] <= 0.0)
     first = np.argmax(stuck_for[:, 0] > g.stuck_s) * period + period
     assert first == pytest.approx(g.creep_s + g.stuck_s, abs=2 * period)
     law._enter(np.array([True, False, False]), YIELD, t)
-    assert law._stuck_for(t + period, q, by_obstacle)[0] < g.stuck_s
+    assert law._stuck_for(t + period, q)[0] < g.stuck_s
+
+
+def test_a_robot_with_priority_that_rocks_against_a_neighbour_yields_in_open_space():
+    """
+    Paper seed 205: robot 0 rocked against robot 3 from 5 s on, |V| above stuck_speed at times.
+
+    With the creep clock for robots by an obstacle only, robot 0 (the lowest id: nobody it
+    must give way to) never counted as stuck, robot 3 yielded four times, and the team
+    converged at 60.8 s; with the clock for every robot, robot 0 yields at 13.6 s and the
+    team converges by 28 s.
+    """
+    sim = Simulation(params.validate({'seed': 205, 'duration': 28.0}))
+    for k in range(sim.steps + 1):
+        sim.step(k)
+    s = sim.summary()
+    assert any(e[1] == 0 and e[3] == MODES[YIELD] for e in sim.loop.law.events)
+    assert s['converged'] and s['collisions'] == 0, s
 
 
 def test_a_robot_rocking_at_a_pillars_barrier_edge_yields_and_arrives():
@@ -252,7 +268,7 @@ def test_with_a_map_a_robot_out_of_every_obstacles_reach_that_rocks_yields_too()
 
     With the creep clock for robots by an obstacle only it rocked there with |V| above
     stuck_speed at times, never switched mode, and the team had not converged at 90 s; with
-    the clock for every robot of a law with a map, robot 6 yields at 5 s while out of every
+    the clock for every robot, robot 6 yields at 5 s while out of every
     obstacle's reach and before its speed clock runs out, and the team converges by 44 s.
     """
     sim = Simulation(params.validate({'seed': 37, 'duration': 44.0,

@@ -73,9 +73,7 @@ class ModeMachine:
         leave = (self.mode == YIELD) & (((in_yield >= g.yield_min_s) & ~ctx.lower_in_range)
                                         | (in_yield >= g.yield_max_s))
         self._enter(leave & free, STAGE, t)
-        # with a map every robot keeps the creep clock: a pillar jam's key robot can be out of
-        # the pillar's reach (controller.md, "Switches")
-        slow = self._stuck_for(t, q, np.full(len(q), self.obstacles is not None))
+        slow = self._stuck_for(t, q)
         stuck = ((self.mode != YIELD) & (slow > g.stuck_s) & ctx.near
                  & (ctx.distance_to_target(self) > g.stuck_min_distance))
         give_way = stuck & (ctx.lower_near | (slow > g.stuck_alone_s)) & free
@@ -87,21 +85,20 @@ class ModeMachine:
         if np.any(give_way):
             self._yield(give_way, q, ctx, t)
 
-    def _stuck_for(self, t, q, creep_clock):
+    def _stuck_for(self, t, q):
         """
         Return how long each robot has been stuck: slower than stuck_speed, or creeping.
 
-        Creeping, for a robot with ``creep_clock`` (N,) set (every robot of a law with a
-        map): within creep_distance of one point for more than creep_s in this mode (rocking
-        to and fro at a barrier's edge, S ~ 0, with |V| above stuck_speed at times). Without
-        a map the speed clock alone decides: in an open crowd a robot that waits while
-        others pass rocks too, and counting it as stuck changed the tallies both ways.
+        Creeping: within creep_distance of one point for more than creep_s in this mode
+        (rocking to and fro at a barrier's edge, S ~ 0, with |V| above stuck_speed at times),
+        for every robot: a pillar jam's key robot can be out of the pillar's reach, and a
+        robot tracking its path rocks so against a neighbour it has priority over
+        (controller.md, "Switches").
         """
         moved = np.hypot(*(q[:, :2] - self.anchor).T) > self.g.creep_distance
         self.anchor = np.where(moved[:, None], q[:, :2], self.anchor)
         self.moved_at = np.where(moved, t, self.moved_at)
-        creeping = np.where(creep_clock,
-                            t - np.maximum(self.moved_at, self.t_mode) - self.g.creep_s, -np.inf)
+        creeping = t - np.maximum(self.moved_at, self.t_mode) - self.g.creep_s
         return np.maximum(t - self.fast_at, creeping)
 
     def _enter(self, mask, mode, t):
