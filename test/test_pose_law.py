@@ -155,13 +155,15 @@ def test_a_robot_on_a_neighbours_heading_line_yields_off_it_not_along_it():
     nbrs = Neighbours(np.tile([[-1.0, 0.0]], (4, 1, 1)), np.array(nbr_theta)[:, None],
                       np.full((4, 1), np.inf), np.zeros((4, 1), dtype=int),
                       np.ones((4, 1), dtype=bool), np.zeros((4, 1)))
-    free = free_direction(q, nbrs, nbrs, 1.5)
-    # away from (-1, 0): the unit vector from it; on its line: half that, half square (+y)
-    away = q[:, :2] - [-1.0, 0.0]
+    away = q[:, :2] - [-1.0, 0.0]                  # the unit vectors from the neighbour
     away /= np.hypot(away[:, 0], away[:, 1])[:, None]
+    fleeing = np.arctan2(away[1, 1], away[1, 0])
+    np.testing.assert_allclose(free_direction(q, nbrs, nbrs, 1.5),
+                               [np.pi / 2, fleeing, np.pi / 2, np.pi / 2], atol=1e-12)
+    # STAGE along planned paths: on the line half square (+y), half away from it
     off_line = np.arctan2(away[:, 1] + 1.0, away[:, 0])
-    np.testing.assert_allclose(free, [off_line[0], np.arctan2(away[1, 1], away[1, 0]),
-                                      np.pi / 4, off_line[3]], atol=1e-12)
+    np.testing.assert_allclose(free_direction(q, nbrs, nbrs, 1.5, step_away=True),
+                               [off_line[0], fleeing, np.pi / 4, off_line[3]], atol=1e-12)
 
 
 def test_a_head_on_pair_passes():
@@ -206,7 +208,9 @@ def test_a_robot_that_rocks_to_and_fro_on_the_spot_counts_as_stuck():
 
     A robot that rocks at |V| = 0.15 (above stuck_speed) round one point is stuck once
     creep_s + stuck_s have passed; one that drives off at that speed is not, nor is one
-    that swings wider than creep_distance; a new mode starts the clock again.
+    that swings wider than creep_distance, nor the rocking one without the creep clock (the
+    polar STAGE without a map: the speed clock alone decides); a new mode starts the clock
+    again.
     """
     law = PoseController(params.validate({'num_robots': 3}), 3)
     g, period = law.g, law.cfg.period
@@ -220,25 +224,27 @@ def test_a_robot_that_rocks_to_and_fro_on_the_spot_counts_as_stuck():
         q[1, 0] = 0.15 * t                              # away at 0.15 m/s
         q[2, 0] = 1.2 * g.creep_distance * np.sin(2.0 * np.pi * t)    # wider than creeping
         law.applied(t, np.full((3, 2), 0.15))
-        stuck_for.append(law._stuck_for(t, q))
+        stuck_for.append(law._stuck_for(t, q, np.ones(3, dtype=bool)))
     stuck_for = np.array(stuck_for)
     assert stuck_for[-1, 0] > g.stuck_s and np.all(stuck_for[:, 1:] <= 0.0)
+    assert law._stuck_for(t, q, np.zeros(3, dtype=bool))[0] <= 0.0
     first = np.argmax(stuck_for[:, 0] > g.stuck_s) * period + period
     assert first == pytest.approx(g.creep_s + g.stuck_s, abs=2 * period)
     law._enter(np.array([True, False, False]), YIELD, t)
-    assert law._stuck_for(t + period, q)[0] < g.stuck_s
+    assert law._stuck_for(t + period, q, np.ones(3, dtype=bool))[0] < g.stuck_s
 
 
 def test_a_robot_with_priority_that_rocks_against_a_neighbour_yields_in_open_space():
     """
-    Paper seed 205: robot 0 rocked against robot 3 from 5 s on, |V| above stuck_speed at times.
+    Paper seed 205, STAGE along the shortest car path: robot 0 rocked against robot 3.
 
-    With the creep clock for robots by an obstacle only, robot 0 (the lowest id: nobody it
-    must give way to) never counted as stuck, robot 3 yielded four times, and the team
-    converged at 60.8 s; with the clock for every robot, robot 0 yields at 13.6 s and the
-    team converges by 28 s.
+    From 5 s on, with |V| above stuck_speed at times. With the creep clock for robots by an
+    obstacle only, robot 0 (the lowest id: nobody it must give way to) never counted as
+    stuck, robot 3 yielded four times, and the team converged at 60.8 s; with the clock for
+    every robot along planned paths, robot 0 yields at 13.6 s and the team converges by 28 s.
     """
-    sim = Simulation(params.validate({'seed': 205, 'duration': 28.0}))
+    sim = Simulation(params.validate({'seed': 205, 'duration': 28.0,
+                                      'stage_path': 'reeds_shepp'}))
     for k in range(sim.steps + 1):
         sim.step(k)
     s = sim.summary()
@@ -268,10 +274,10 @@ def test_with_a_map_a_robot_out_of_every_obstacles_reach_that_rocks_yields_too()
 
     With the creep clock for robots by an obstacle only it rocked there with |V| above
     stuck_speed at times, never switched mode, and the team had not converged at 90 s; with
-    the clock for every robot, robot 6 yields at 5 s while out of every
-    obstacle's reach and before its speed clock runs out, and the team converges by 44 s.
+    the clock for every robot of a law with a map, robot 6 yields at 5 s while out of every
+    obstacle's reach and before its speed clock runs out, and the team converges by 39 s.
     """
-    sim = Simulation(params.validate({'seed': 37, 'duration': 44.0,
+    sim = Simulation(params.validate({'seed': 37, 'duration': 39.0,
                                       'map': 'config/maps/pillars.yaml'}))
     law = sim.loop.law
     crept_out_of_reach = []
@@ -340,8 +346,8 @@ def mode_potential(law, ctx, q):
 
 
 @pytest.mark.parametrize('over', [{'seed': 3}, {'seed': 0, 'map': 'config/maps/pillars.yaml'},
-                                  {'seed': 3, 'stage_path': 'polar'}],
-                         ids=['paper', 'pillars', 'polar stage'])
+                                  {'seed': 3, 'stage_path': 'reeds_shepp'}],
+                         ids=['paper', 'pillars', 'shortest car path'])
 def test_the_speed_function_is_the_derivative_of_the_mode_potential(monkeypatch, over):
     """
     S (M9) is dPhi_m/dt per unit speed in the driving frame, at every sample, in every mode.

@@ -61,7 +61,7 @@ def test_the_frame_on_an_arc_and_on_a_line():
 
 
 def test_the_paper_scenario_converges_with_stage_along_the_shortest_car_path():
-    sim = Simulation(params.validate({'seed': 0}))
+    sim = Simulation(params.validate({'seed': 0, 'stage_path': 'reeds_shepp'}))
     for k in range(sim.steps + 1):
         sim.step(k)
     s = sim.summary()
@@ -71,7 +71,7 @@ def test_the_paper_scenario_converges_with_stage_along_the_shortest_car_path():
 
 def test_dock_starts_only_on_the_last_stretch_the_docking_path(monkeypatch):
     """A robot tracking its path enters DOCK only once no stretch follows the one it tracks."""
-    sim = Simulation(params.validate({'seed': 1, 'duration': 30}))
+    sim = Simulation(params.validate({'seed': 1, 'duration': 30, 'stage_path': 'reeds_shepp'}))
     law = sim.loop.law
     original, docked = law._enter, []
 
@@ -96,7 +96,7 @@ def test_a_robot_alone_drives_its_plan_through_the_cusps_without_planning_again(
     cusp one wheel-turn's run off their stretch and missed DOCK's funnel (1.36x).
     """
     cfg = params.validate({'seed': 0, 'duration': 20, 'sensing_radius': 0.01,
-                           'safety_filter': 'off'})
+                           'safety_filter': 'off', 'stage_path': 'reeds_shepp'})
     sim = Simulation(cfg)
     law = sim.loop.law
     start = sim.loop.poses.copy()
@@ -124,7 +124,7 @@ def test_a_robot_alone_drives_its_plan_through_the_cusps_without_planning_again(
 
 def test_on_a_path_the_speed_waits_for_the_wheels():
     """The readiness nu (M9): 1 with the wheels at phi_d, to its floor linearly at phi_max."""
-    law = Simulation(params.validate({'seed': 0})).loop.law
+    law = Simulation(params.validate({'stage_path': 'reeds_shepp'})).loop.law
     phi_max = law.cfg.max_steering
     phi = np.array([0.2, 0.2, 0.2, -0.5, 0.5])
     phi_d = phi + np.array([0.0, 0.25, -0.5, 1.0, -2.0]) * phi_max

@@ -55,6 +55,9 @@ class PoseController(ModeMachine, Law):
         super().__init__(cfg, n, ids)
         self.ids = np.arange(n) if ids is None else np.asarray(ids)
         self.g = for_car(cfg)
+        # STAGE along planned paths (stage_path reeds_shepp): the steering readiness nu on
+        # a path, the creep clock for every robot and the 45-degree step-off go with it
+        self.planned = cfg.stage_path == 'reeds_shepp'
         # H c k_phi < 1: no held steering update overshoots phi_d (|phi| < phi_max), late or not
         self.k_phi = min(self.g.k_phi, 0.8 / (cfg.hold_horizon * cfg.gain_c))
         # rho recovers by self.g.rho_growth per self.g.rho_sample of time, whatever the rate
@@ -196,7 +199,7 @@ class PoseController(ModeMachine, Law):
         ctx = SampleGeometry(self, q, goals, nbrs)
         if self.obstacles is not None:
             self._follow_routes(q, ctx)
-        elif self.cfg.stage_path == 'reeds_shepp':
+        elif self.planned:
             self._follow_stretches(q, ctx)
         self._transitions(t, q, goals, nbrs, ctx)
         ctx.targets(self)
@@ -208,7 +211,8 @@ class PoseController(ModeMachine, Law):
         v = self.rho * base
         phi_d = ctx.steering(v)
         omega = self.cfg.gain_c * np.tanh(self.k_phi * (phi_d - q[:, 3]))
-        v = np.where(ctx.line, v * self._readiness(phi_d, q[:, 3]), v)
+        if self.planned:
+            v = np.where(ctx.line, v * self._readiness(phi_d, q[:, 3]), v)
         v = v * self._step_limit(q, v, omega, s0, ctx)
         return np.column_stack([v, omega])
 
@@ -336,6 +340,8 @@ class PoseController(ModeMachine, Law):
     def _readiness(self, phi_d, phi):
         """
         Return nu of (M9) on a path: the speed shrinks while the wheels are far from phi_d.
+
+        With STAGE along planned paths (stage_path reeds_shepp) only.
 
         nu = max(ready_floor, 1 - |phi_d - phi| / phi_max): at a cusp, or where the path's
         curvature jumps, the car turns its wheels first, then drives, so it leaves the

@@ -73,7 +73,10 @@ class ModeMachine:
         leave = (self.mode == YIELD) & (((in_yield >= g.yield_min_s) & ~ctx.lower_in_range)
                                         | (in_yield >= g.yield_max_s))
         self._enter(leave & free, STAGE, t)
-        slow = self._stuck_for(t, q)
+        # the creep clock: with a map (a pillar jam's key robot can be out of the pillar's
+        # reach) and along planned paths (a tracking robot rocks against a neighbour it has
+        # priority over); controller.md, "Switches"
+        slow = self._stuck_for(t, q, np.full(len(q), self.obstacles is not None or self.planned))
         stuck = ((self.mode != YIELD) & (slow > g.stuck_s) & ctx.near
                  & (ctx.distance_to_target(self) > g.stuck_min_distance))
         give_way = stuck & (ctx.lower_near | (slow > g.stuck_alone_s)) & free
@@ -85,20 +88,21 @@ class ModeMachine:
         if np.any(give_way):
             self._yield(give_way, q, ctx, t)
 
-    def _stuck_for(self, t, q):
+    def _stuck_for(self, t, q, creep_clock):
         """
         Return how long each robot has been stuck: slower than stuck_speed, or creeping.
 
-        Creeping: within creep_distance of one point for more than creep_s in this mode
-        (rocking to and fro at a barrier's edge, S ~ 0, with |V| above stuck_speed at times),
-        for every robot: a pillar jam's key robot can be out of the pillar's reach, and a
-        robot tracking its path rocks so against a neighbour it has priority over
-        (controller.md, "Switches").
+        Creeping, for a robot with ``creep_clock`` (N,) set: within creep_distance of one
+        point for more than creep_s in this mode (rocking to and fro at a barrier's edge,
+        S ~ 0, with |V| above stuck_speed at times). Otherwise (the polar STAGE without a
+        map) the speed clock alone decides: in an open crowd a robot that waits while
+        others pass rocks too, and counting it as stuck changed the tallies both ways.
         """
         moved = np.hypot(*(q[:, :2] - self.anchor).T) > self.g.creep_distance
         self.anchor = np.where(moved[:, None], q[:, :2], self.anchor)
         self.moved_at = np.where(moved, t, self.moved_at)
-        creeping = t - np.maximum(self.moved_at, self.t_mode) - self.g.creep_s
+        creeping = np.where(creep_clock,
+                            t - np.maximum(self.moved_at, self.t_mode) - self.g.creep_s, -np.inf)
         return np.maximum(t - self.fast_at, creeping)
 
     def _enter(self, mask, mode, t):
@@ -146,7 +150,7 @@ class ModeMachine:
         stands on; the arc has a chord of 3 m at -35 deg and a heading change of -70 deg,
         driven forwards or in reverse, whichever starts closer to the free direction.
         """
-        free_dir = free_direction(q, ctx.others, ctx.nbrs, self.g.near)
+        free_dir = free_direction(q, ctx.others, ctx.nbrs, self.g.near, self.planned)
         sig = np.where(np.cos(free_dir - q[:, 2]) >= 0.0, 1.0, -1.0)
         target = _arc_end(self.g, q, free_dir, sig, 1.0)
         if self.obstacles is not None:
@@ -170,17 +174,17 @@ class ModeMachine:
         return clear
 
 
-def free_direction(q, others, nbrs, near):
+def free_direction(q, others, nbrs, near, step_away=False):
     """
     Return the direction (N,) [rad] a yielding robot moves off to.
 
     The sum of one unit vector per point of ``others`` (pos (N, K', 2), mask; the neighbours
     ``nbrs`` first, then any obstacle point) within ``near``: away from it, except for a
     neighbour on whose heading line (ahead or behind, within ON_LINE) the robot stands:
-    fleeing it would keep the robot on its way, so the robot steps off its line, half square
-    to it, on the side it is on (to the neighbour's left when exactly on the line), and half
-    away from it (45 degrees off the line when on it). With nothing within ``near``: the
-    robot's heading.
+    fleeing it would keep the robot on its way, so the robot steps off its line, square to
+    it, on the side it is on (to the neighbour's left when exactly on the line); with
+    ``step_away`` (STAGE along planned paths) half square and half away from it (45 degrees
+    off the line when on it). With nothing within ``near``: the robot's heading.
     """
     d = others.pos - q[:, None, :2]
     dist = np.hypot(d[..., 0], d[..., 1])
@@ -191,8 +195,10 @@ def free_direction(q, others, nbrs, near):
     cross = heading[..., 0] * -d[:, :k, 1] + heading[..., 1] * d[:, :k, 0]  # my side of it
     on_line = close[:, :k] & (np.abs(cross) < np.sin(ON_LINE) * dist[:, :k])
     left = np.stack([-heading[..., 1], heading[..., 0]], axis=-1)
-    aside = np.where((cross >= 0.0)[..., None], left, -left) + push[:, :k]
-    push[:, :k] = np.where(on_line[..., None], aside / np.sqrt(2.0), push[:, :k])
+    aside = np.where((cross >= 0.0)[..., None], left, -left)
+    if step_away:
+        aside = (aside + push[:, :k]) / np.sqrt(2.0)
+    push[:, :k] = np.where(on_line[..., None], aside, push[:, :k])
     away = np.sum(push, axis=1)
     alone = ~np.any(close, axis=1)          # nothing close: on along the robot's heading
     return np.where(alone, q[:, 2], np.arctan2(away[:, 1], away[:, 0]))
