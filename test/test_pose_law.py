@@ -87,20 +87,21 @@ def test_the_gains_follow_the_car_and_the_barrier():
 
 def test_a_short_car_with_a_narrow_barrier_converges_on_the_paper_scenario():
     """With the reference car's manoeuvre lengths this car and seed deadlock (9 of 10 seeds)."""
-    sim = Simulation(params.validate({**SHORT_CAR, 'seed': 1}))
-    for k in range(sim.steps + 1):
-        sim.step(k)
-    s = sim.summary()
+    s = simulate({**SHORT_CAR, 'seed': 1}).summary()
     assert s['converged'] and s['collisions'] == 0, s
 
 
-def pair(initial, goals, duration):
-    cfg = params.validate({'num_robots': 2, 'initial_poses': initial, 'formation': 'poses',
-                           'formation_poses': goals, 'duration': duration})
-    sim = Simulation(cfg)
+def simulate(values):
+    """Return the finished Simulation of the configuration ``values``."""
+    sim = Simulation(params.validate(values))
     for k in range(sim.steps + 1):
         sim.step(k)
     return sim
+
+
+def pair(initial, goals, duration):
+    return simulate({'num_robots': 2, 'initial_poses': initial, 'formation': 'poses',
+                     'formation_poses': goals, 'duration': duration})
 
 
 HEAD_ON = ([-3, 0, 0, 3, 0, np.pi], [3, 0, 0, -3, 0, np.pi])
@@ -174,9 +175,7 @@ def test_a_head_on_pair_passes():
     they met again at every yield, and were 8-11 m from their goals at 60 s. Stepping off
     robot 1's line, robot 5 lets it pass. (Seen with STAGE by the polar law.)
     """
-    sim = Simulation(params.validate({'seed': 278, 'duration': 40.0, 'stage_path': 'polar'}))
-    for k in range(sim.steps + 1):
-        sim.step(k)
+    sim = simulate({'seed': 278, 'duration': 40.0, 'stage_path': 'polar'})
     s = sim.summary()
     assert any(e[1] == 5 and e[3] == MODES[YIELD] for e in sim.loop.law.events)
     assert s['converged'] and s['collisions'] == 0, s
@@ -224,14 +223,14 @@ def test_a_robot_that_rocks_to_and_fro_on_the_spot_counts_as_stuck():
         q[1, 0] = 0.15 * t                              # away at 0.15 m/s
         q[2, 0] = 1.2 * g.creep_distance * np.sin(2.0 * np.pi * t)    # wider than creeping
         law.applied(t, np.full((3, 2), 0.15))
-        stuck_for.append(law._stuck_for(t, q, np.ones(3, dtype=bool)))
+        stuck_for.append(law._stuck_for(t, q, True))
     stuck_for = np.array(stuck_for)
     assert stuck_for[-1, 0] > g.stuck_s and np.all(stuck_for[:, 1:] <= 0.0)
-    assert law._stuck_for(t, q, np.zeros(3, dtype=bool))[0] <= 0.0
+    assert law._stuck_for(t, q, False)[0] <= 0.0
     first = np.argmax(stuck_for[:, 0] > g.stuck_s) * period + period
     assert first == pytest.approx(g.creep_s + g.stuck_s, abs=2 * period)
     law._enter(np.array([True, False, False]), YIELD, t)
-    assert law._stuck_for(t + period, q, np.ones(3, dtype=bool))[0] < g.stuck_s
+    assert law._stuck_for(t + period, q, True)[0] < g.stuck_s
 
 
 def test_a_robot_with_priority_that_rocks_against_a_neighbour_yields_in_open_space():
@@ -243,10 +242,7 @@ def test_a_robot_with_priority_that_rocks_against_a_neighbour_yields_in_open_spa
     stuck, robot 3 yielded four times, and the team converged at 60.8 s; with the clock for
     every robot along planned paths, robot 0 yields at 13.6 s and the team converges by 28 s.
     """
-    sim = Simulation(params.validate({'seed': 205, 'duration': 28.0,
-                                      'stage_path': 'reeds_shepp'}))
-    for k in range(sim.steps + 1):
-        sim.step(k)
+    sim = simulate({'seed': 205, 'duration': 28.0, 'stage_path': 'reeds_shepp'})
     s = sim.summary()
     assert any(e[1] == 0 and e[3] == MODES[YIELD] for e in sim.loop.law.events)
     assert s['converged'] and s['collisions'] == 0, s
@@ -259,10 +255,7 @@ def test_a_robot_rocking_at_a_pillars_barrier_edge_yields_and_arrives():
     The speed clock alone never ran out: it was still there at 90 s, never having switched
     mode; with the creep clock it yields and the team converges by 31 s.
     """
-    sim = Simulation(params.validate({'seed': 93, 'duration': 32.0,
-                                      'map': 'config/maps/pillars.yaml'}))
-    for k in range(sim.steps + 1):
-        sim.step(k)
+    sim = simulate({'seed': 93, 'duration': 32.0, 'map': 'config/maps/pillars.yaml'})
     s = sim.summary()
     assert any(e[1] == 0 and e[3] == MODES[YIELD] for e in sim.loop.law.events)
     assert s['converged'] and s['collisions'] == 0 and s['obstacle_contacts'] == 0, s
@@ -294,9 +287,7 @@ def test_with_a_map_a_robot_out_of_every_obstacles_reach_that_rocks_yields_too()
 
 
 def test_the_paper_scenario_converges_within_bounds():
-    sim = Simulation(params.validate({'seed': 0}))
-    for k in range(sim.steps + 1):
-        sim.step(k)
+    sim = simulate({'seed': 0})
     s = sim.summary()
     assert s['converged'] and s['collisions'] == 0
     assert s['max_position_error'] <= 0.01 and s['max_heading_error_deg'] <= 1.0
@@ -311,10 +302,7 @@ def test_the_paper_scenario_converges_at_10_hz(seed):
     Seeds that failed at 10 Hz while the chatter damper recovered per sample (x1.05 per 0.1 s
     instead of per 20 ms): a robot alone in STAGE crept with rho ~0.03 for 20 s.
     """
-    sim = Simulation(params.validate({'seed': seed, 'rate_hz': 10.0}))
-    for k in range(sim.steps + 1):
-        sim.step(k)
-    s = sim.summary()
+    s = simulate({'seed': seed, 'rate_hz': 10.0}).summary()
     assert s['converged'] and s['collisions'] == 0, s
 
 

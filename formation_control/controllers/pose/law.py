@@ -341,11 +341,10 @@ class PoseController(ModeMachine, Law):
         """
         Return nu of (M9) on a path: the speed shrinks while the wheels are far from phi_d.
 
-        With STAGE along planned paths (stage_path reeds_shepp) only.
-
         nu = max(ready_floor, 1 - |phi_d - phi| / phi_max): at a cusp, or where the path's
         curvature jumps, the car turns its wheels first, then drives, so it leaves the
-        cusp on its stretch instead of one wheel-turn's run off it.
+        cusp on its stretch instead of one wheel-turn's run off it. Used with STAGE along
+        planned paths (stage_path reeds_shepp) only.
         """
         lag = np.abs(phi_d - phi) / self.cfg.max_steering
         return np.maximum(self.g.ready_floor, 1.0 - lag)

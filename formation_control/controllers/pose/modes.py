@@ -76,7 +76,7 @@ class ModeMachine:
         # the creep clock: with a map (a pillar jam's key robot can be out of the pillar's
         # reach) and along planned paths (a tracking robot rocks against a neighbour it has
         # priority over); controller.md, "Switches"
-        slow = self._stuck_for(t, q, np.full(len(q), self.obstacles is not None or self.planned))
+        slow = self._stuck_for(t, q, self.obstacles is not None or self.planned)
         stuck = ((self.mode != YIELD) & (slow > g.stuck_s) & ctx.near
                  & (ctx.distance_to_target(self) > g.stuck_min_distance))
         give_way = stuck & (ctx.lower_near | (slow > g.stuck_alone_s)) & free
@@ -92,7 +92,7 @@ class ModeMachine:
         """
         Return how long each robot has been stuck: slower than stuck_speed, or creeping.
 
-        Creeping, for a robot with ``creep_clock`` (N,) set: within creep_distance of one
+        Creeping, with ``creep_clock`` (bool, for every robot): within creep_distance of one
         point for more than creep_s in this mode (rocking to and fro at a barrier's edge,
         S ~ 0, with |V| above stuck_speed at times). Otherwise (the polar STAGE without a
         map) the speed clock alone decides: in an open crowd a robot that waits while
@@ -101,9 +101,10 @@ class ModeMachine:
         moved = np.hypot(*(q[:, :2] - self.anchor).T) > self.g.creep_distance
         self.anchor = np.where(moved[:, None], q[:, :2], self.anchor)
         self.moved_at = np.where(moved, t, self.moved_at)
-        creeping = np.where(creep_clock,
-                            t - np.maximum(self.moved_at, self.t_mode) - self.g.creep_s, -np.inf)
-        return np.maximum(t - self.fast_at, creeping)
+        stuck = t - self.fast_at
+        if not creep_clock:
+            return stuck
+        return np.maximum(stuck, t - np.maximum(self.moved_at, self.t_mode) - self.g.creep_s)
 
     def _enter(self, mask, mode, t):
         if not np.any(mask):
