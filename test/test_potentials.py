@@ -77,6 +77,17 @@ def test_bump_is_one_inside_a_and_zero_beyond_b(s_in, s_out, p):
     assert pot.bump_derivative(s_in, A, B, p) == 0.0 == pot.bump_derivative(s_out, A, B, p)
 
 
+@pytest.mark.parametrize('p', [2, 3, 7])
+def test_bump_arrays_equal_the_polynomial_at_every_point_bit_for_bit(p):
+    """Arrays evaluate the polynomials in the band a..b only; elsewhere the exact values."""
+    s = np.concatenate([np.linspace(0.0, 2 * SB, 97), [SA, SB, np.nextafter(SA, 1.0)]])
+    for f in (pot.bump, pot.bump_derivative):
+        whole = np.array([f(x, A, B, p) for x in s])        # a scalar: the polynomial itself
+        part = f(s, A, B, p)
+        assert np.array_equal(part, whole) and np.array_equal(np.signbit(part),
+                                                              np.signbit(whole))
+
+
 @settings(max_examples=200)
 @given(st.floats(0.02, SB + 0.5), st.floats(1.2, 100.0), st.integers(2, 5))
 def test_collision_derivative_is_finite_difference(s, s_f, p):

@@ -34,10 +34,27 @@ def _t(s, a, b):
     return np.clip((np.asarray(s, dtype=float) - A) / (B - A), 0.0, 1.0), B - A
 
 
+def _in_band(t, polynomial, outside):
+    """
+    Return polynomial(t), evaluated only where 0 < t < 1; elsewhere ``outside(t)``.
+
+    At t = 0 and t = 1 the bump's polynomials take exact values (0 or 1, and -0.0 for the
+    derivative), so this is bit for bit the polynomial everywhere, at a fraction of the cost
+    on a padded (N, K) neighbour array whose entries mostly lie outside the band a..b.
+    """
+    if np.ndim(t) == 0:
+        return polynomial(t)
+    band = (t > 0.0) & (t < 1.0)
+    out = outside(t)
+    out[band] = polynomial(t[band])
+    return out
+
+
 def bump(s, a, b, p=2):
     """h(s) = 1 - I_t(p+1, p+1): 1 for distance <= a, 0 for >= b (eq. 6-7)."""
     t, _ = _t(s, a, b)
-    return 1.0 - _regularized_beta(t, p)
+    return 1.0 - _in_band(t, lambda x: _regularized_beta(x, p),
+                          lambda x: np.where(x >= 1.0, 1.0, 0.0))
 
 
 def _regularized_beta(t, p):
@@ -55,7 +72,9 @@ def _regularized_beta(t, p):
 def bump_derivative(s, a, b, p=2):
     """dh/ds = -t^p (1-t)^p / (B(p+1, p+1) (B - A)), 1/B(p+1, p+1) = (2p+1) C(2p, p) (eq. 6-7)."""
     t, width = _t(s, a, b)
-    return -(2 * p + 1) * math.comb(2 * p, p) * (t ** p) * (1.0 - t) ** p / width
+    scale = (2 * p + 1) * math.comb(2 * p, p)
+    return _in_band(t, lambda x: -scale * (x ** p) * (1.0 - x) ** p / width,
+                    lambda x: np.full(np.shape(x), -0.0))
 
 
 def collision(s, s_f, a, b, p=2):
@@ -92,7 +111,7 @@ def collision_force(p_i, nbrs, bump_params, s_goal=None):
     a, b, p = bump_params
     d = p_i[:, None, :] - nbrs.pos
     s = 0.5 * np.sum(d * d, axis=-1)
-    s = np.where(nbrs.mask, s, 1.0)
+    s = np.where(nbrs.mask, s, b * b)     # padding: beyond the barrier's reach b
     s_f = nbrs.s_goal if s_goal is None else s_goal
     bp = np.where(nbrs.mask, collision_derivative(s, s_f, a, b, p), 0.0)
     return np.sum(bp[..., None] * d, axis=1)
