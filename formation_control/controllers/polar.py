@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.potentials import bump, wrap_angle
+from ..core.potentials import bump, half_square, wrap_angle
 
 LAM, K, HH, EPS, K_R, DELTA = 0.25, 4.0, 20.0, 0.05, 2.0, 0.5
 
@@ -82,5 +82,5 @@ def right_hand(xy, th, others, radii):
     """
     d = others.pos - xy[:, None, :]
     b = wrap_angle(np.arctan2(d[..., 1], d[..., 0]) - th[:, None])
-    w = bump(0.5 * np.sum(d * d, axis=-1), *radii) * np.maximum(np.cos(b), 0.0) ** 2
+    w = bump(half_square(d), *radii) * np.maximum(np.cos(b), 0.0) ** 2
     return np.sum(np.where(others.mask, w * (np.sin(b) + DELTA), 0.0), axis=1)

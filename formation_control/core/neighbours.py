@@ -22,6 +22,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from .potentials import half_square
 from .proximity import pairs_within
 
 
@@ -57,12 +58,12 @@ def sense(poses, radius, goals=None):
         return Neighbours.empty(n)
     i = np.concatenate([pairs[:, 0], pairs[:, 1]])
     j = np.concatenate([pairs[:, 1], pairs[:, 0]])
-    order = np.lexsort((j, i))
+    order = np.argsort(i * n + j, kind='stable')     # by i, then j
     i, j = i[order], j[order]
     s_goal = None
     if goals is not None:
-        d = np.asarray(goals, dtype=float)[i, :2] - np.asarray(goals, dtype=float)[j, :2]
-        s_goal = 0.5 * np.sum(d * d, axis=1)
+        goals = np.asarray(goals, dtype=float)
+        s_goal = half_square(goals[i, :2] - goals[j, :2])
     return from_pairs(n, i, j, poses[j], s_goal)
 
 

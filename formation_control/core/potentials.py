@@ -29,32 +29,43 @@ def wrap_angle(a):
     return np.pi - np.mod(np.pi - a, 2.0 * np.pi)
 
 
-def _t(s, a, b):
-    A, B = 0.5 * a * a, 0.5 * b * b
-    return np.clip((np.asarray(s, dtype=float) - A) / (B - A), 0.0, 1.0), B - A
-
-
-def _in_band(t, polynomial, outside):
-    """
-    Return polynomial(t), evaluated only where 0 < t < 1; elsewhere ``outside(t)``.
-
-    At t = 0 and t = 1 the bump's polynomials take exact values (0 or 1, and -0.0 for the
-    derivative), so this is bit for bit the polynomial everywhere, at a fraction of the cost
-    on a padded (N, K) neighbour array whose entries mostly lie outside the band a..b.
-    """
-    if np.ndim(t) == 0:
-        return polynomial(t)
-    band = (t > 0.0) & (t < 1.0)
-    out = outside(t)
-    out[band] = polynomial(t[band])
-    return out
+def half_square(d):
+    """Return s = ||d||^2 / 2 of vectors d (..., 2), the pair argument of the potentials."""
+    return 0.5 * (d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1])
 
 
 def bump(s, a, b, p=2):
     """h(s) = 1 - I_t(p+1, p+1): 1 for distance <= a, 0 for >= b (eq. 6-7)."""
-    t, _ = _t(s, a, b)
-    return 1.0 - _in_band(t, lambda x: _regularized_beta(x, p),
-                          lambda x: np.where(x >= 1.0, 1.0, 0.0))
+    return bump_and_derivative(s, a, b, p)[0]
+
+
+def bump_derivative(s, a, b, p=2):
+    """dh/ds = -t^p (1-t)^p / (B(p+1, p+1) (B - A)), 1/B(p+1, p+1) = (2p+1) C(2p, p) (eq. 6-7)."""
+    return bump_and_derivative(s, a, b, p)[1]
+
+
+def bump_and_derivative(s, a, b, p=2):
+    """
+    Return h(s) and dh/ds, t = (s - A) / (B - A) clipped to [0, 1], A = a^2/2, B = b^2/2.
+
+    The polynomials are evaluated only inside the band, 0 < t < 1; at t = 0 and t = 1 they
+    take exact values (h 1 or 0, dh/ds -0.0), so arrays get bit for bit the polynomials'
+    values at a fraction of the cost: a padded (N, K) neighbour array's entries mostly lie
+    outside the band.
+    """
+    A, B = 0.5 * a * a, 0.5 * b * b
+    width = B - A
+    t = np.clip((np.asarray(s, dtype=float) - A) / width, 0.0, 1.0)
+    scale = (2 * p + 1) * math.comb(2 * p, p)
+
+    def polynomials(x):
+        return 1.0 - _regularized_beta(x, p), -scale * (x ** p) * (1.0 - x) ** p / width
+    if np.ndim(t) == 0:
+        return polynomials(t)
+    band = (t > 0.0) & (t < 1.0)
+    h, dh = np.where(t >= 1.0, 0.0, 1.0), np.full(t.shape, -0.0)
+    h[band], dh[band] = polynomials(t[band])
+    return h, dh
 
 
 def _regularized_beta(t, p):
@@ -69,14 +80,6 @@ def _regularized_beta(t, p):
     return sum(math.comb(n, j) * t ** j * u ** (n - j) for j in range(p + 1, n + 1))
 
 
-def bump_derivative(s, a, b, p=2):
-    """dh/ds = -t^p (1-t)^p / (B(p+1, p+1) (B - A)), 1/B(p+1, p+1) = (2p+1) C(2p, p) (eq. 6-7)."""
-    t, width = _t(s, a, b)
-    scale = (2 * p + 1) * math.comb(2 * p, p)
-    return _in_band(t, lambda x: -scale * (x ** p) * (1.0 - x) ** p / width,
-                    lambda x: np.full(np.shape(x), -0.0))
-
-
 def collision(s, s_f, a, b, p=2):
     """beta(s) = (1/s - 1/s_f)^2 h(s) (math S2.1, replaces eq. 5)."""
     g = 1.0 / s - 1.0 / s_f
@@ -86,7 +89,8 @@ def collision(s, s_f, a, b, p=2):
 def collision_derivative(s, s_f, a, b, p=2):
     """beta'(s) = h' (1/s - 1/s_f)^2 - 2 h (1/s - 1/s_f) / s^2 (math S2.1)."""
     g = 1.0 / s - 1.0 / s_f
-    return bump_derivative(s, a, b, p) * g * g - 2.0 * bump(s, a, b, p) * g / (s * s)
+    h, dh = bump_and_derivative(s, a, b, p)
+    return dh * g * g - 2.0 * h * g / (s * s)
 
 
 def goal_potential(q, q_f):
@@ -110,11 +114,10 @@ def collision_force(p_i, nbrs, bump_params, s_goal=None):
     """
     a, b, p = bump_params
     d = p_i[:, None, :] - nbrs.pos
-    s = 0.5 * np.sum(d * d, axis=-1)
-    s = np.where(nbrs.mask, s, b * b)     # padding: beyond the barrier's reach b
+    s = np.where(nbrs.mask, half_square(d), b * b)     # padding: beyond the barrier's reach b
     s_f = nbrs.s_goal if s_goal is None else s_goal
     bp = np.where(nbrs.mask, collision_derivative(s, s_f, a, b, p), 0.0)
-    return np.sum(bp[..., None] * d, axis=1)
+    return np.einsum('nk,nkc->nc', bp, d)
 
 
 def obstacle_barrier(p_i, obstacles, bump_params):
@@ -154,8 +157,7 @@ def total_potential(q, q_f, s_goal_matrix, bump_params, adjacency):
     ``adjacency`` (N, N) bool: j is sensed by i.
     """
     a, b, p = bump_params
-    d = q[:, None, :2] - q[None, :, :2]
-    s = 0.5 * np.sum(d * d, axis=-1)
+    s = half_square(q[:, None, :2] - q[None, :, :2])
     off = adjacency & ~np.eye(len(q), dtype=bool)
     s = np.where(off, s, 1.0)
     beta = np.where(off, collision(s, s_goal_matrix, a, b, p), 0.0)
