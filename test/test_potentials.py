@@ -80,7 +80,8 @@ def test_bump_is_one_inside_a_and_zero_beyond_b(s_in, s_out, p):
 @pytest.mark.parametrize('p', [2, 3, 7])
 def test_bump_arrays_equal_the_polynomial_at_every_point_bit_for_bit(p):
     """Arrays evaluate the polynomials in the band a..b only; elsewhere the exact values."""
-    s = np.concatenate([np.linspace(0.0, 2 * SB, 97), [SA, SB, np.nextafter(SA, 1.0)]])
+    s = np.concatenate([np.linspace(0.0, 2 * SB, 997), [SA, SB, np.nextafter(SA, 1.0)]])
+    assert s.size >= pot.BAND_MIN_SIZE        # the array path, not the whole-array one
     for f in (pot.bump, pot.bump_derivative):
         whole = np.array([f(x, A, B, p) for x in s])        # a scalar: the polynomial itself
         part = f(s, A, B, p)

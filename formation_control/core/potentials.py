@@ -22,6 +22,8 @@ import math
 
 import numpy as np
 
+BAND_MIN_SIZE = 256     # entries: from here on the polynomials are evaluated in the band only
+
 
 def wrap_angle(a):
     """Wrap angles to (-pi, pi] (math S1)."""
@@ -51,7 +53,8 @@ def bump_and_derivative(s, a, b, p=2):
     The polynomials are evaluated only inside the band, 0 < t < 1; at t = 0 and t = 1 they
     take exact values (h 1 or 0, dh/ds -0.0), so arrays get bit for bit the polynomials'
     values at a fraction of the cost: a padded (N, K) neighbour array's entries mostly lie
-    outside the band.
+    outside the band. Below BAND_MIN_SIZE entries the whole array is evaluated (the same
+    values, fewer numpy calls).
     """
     A, B = 0.5 * a * a, 0.5 * b * b
     width = B - A
@@ -60,7 +63,7 @@ def bump_and_derivative(s, a, b, p=2):
 
     def polynomials(x):
         return 1.0 - _regularized_beta(x, p), -scale * (x ** p) * (1.0 - x) ** p / width
-    if np.ndim(t) == 0:
+    if np.size(t) < BAND_MIN_SIZE:
         return polynomials(t)
     band = (t > 0.0) & (t < 1.0)
     h, dh = np.where(t >= 1.0, 0.0, 1.0), np.full(t.shape, -0.0)
