@@ -17,6 +17,7 @@
     safety_filter: auto       # auto | on | off (auto: on for the pose law)
     safety_margin: 0.12       # m, the filter keeps every pair at least this far apart
     hold_limit: 1.5           # control periods an input is held at most; then the car stops
+    hold_min_time: 0.06       # s, but at least this long: at 50 Hz 3 periods (late ticks)
     hold_jitter: 1.0          # simulator: holds drawn from 1 to this many periods (late ticks)
     rate_hz: 50.0             # control rate, input held between samples
     integration_step: 0.005   # s, largest integration sub-interval

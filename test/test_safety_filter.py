@@ -95,6 +95,24 @@ def test_a_late_tick_holds_the_input_for_h_then_stands_still():
     assert np.all(np.abs(late.steering) <= cfg.max_steering)
 
 
+@pytest.mark.parametrize('over, horizon', [
+    ({}, 0.06),                                     # 50 Hz: hold_min_time, 3 periods
+    ({'rate_hz': 10.0}, 0.15),                      # 10 Hz: hold_limit, 1.5 periods
+    ({'hold_min_time': 0.0}, 0.03),
+    ({'rate_hz': 20.0, 'hold_limit': 4.0}, 0.2),
+])
+def test_the_hold_horizon_is_hold_limit_periods_but_at_least_hold_min_time(over, horizon):
+    cfg = params.validate({'num_robots': 2, **over})
+    assert cfg.hold_horizon == pytest.approx(horizon, rel=1e-12)
+    u = np.array([[2.0, 2.0], [-1.0, -2.0]])
+    late, exact, short = (ControlLoop(cfg, [[0.0, 0.0, 0.0], [5.0, 5.0, 0.0]]) for _ in '123')
+    late.advance(u, 10.0)
+    exact.advance(u, horizon)
+    short.advance(u, 0.99 * horizon)
+    np.testing.assert_allclose(late.state, exact.state, rtol=0.0, atol=1e-12)
+    assert np.abs(late.state - short.state).max() > 1e-4       # it drove for all of H
+
+
 def test_the_pose_law_in_a_dense_crowd_at_5_hz_keeps_the_margin():
     over = {'num_robots': 24, 'init_radius': 0.8, 'formation_radius': 20.0, 'rate_hz': 5.0,
             'duration': 12.0, 'seed': 3}
@@ -111,6 +129,8 @@ def test_the_pose_law_in_a_dense_crowd_at_5_hz_keeps_the_margin():
 @pytest.mark.parametrize('over, needle', [
     ({'rate_hz': 1.0}, "'rate_hz' = 1 is invalid with the safety filter: allowed >= 3.19149 "),
     ({'safety_margin': 3.0}, "'safety_margin' = 3 is invalid with the safety filter"),
+    ({'hold_min_time': 0.5}, "'hold_min_time' = 0.5 is invalid with the safety filter: "
+     'allowed <= 0.47 s'),
     ({'model': 'chained', 'controller': 'chained', 'safety_filter': 'on'},
      "'safety_filter' = 'on' is invalid for model 'chained'"),
 ])

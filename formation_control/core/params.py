@@ -136,8 +136,12 @@ TABLE = (
           choices=SAFETY_FILTER),
     Param('safety_margin', 0.12, float, 'safety filter: no two robots come closer than this '
           '[m]', 0.0, 100.0),
-    Param('hold_limit', 1.5, float, 'an input is held at most this many control periods, '
-          'then the car stops until the next one (math S4.4)', 1.0, 10.0),
+    Param('hold_limit', 1.5, float, 'an input is held at most this many control periods '
+          '(but at least hold_min_time), then the car stops until the next one (math S4.4)',
+          1.0, 10.0),
+    Param('hold_min_time', 0.06, float, 'an input is held at least this long [s] before the '
+          'car stops, whatever the rate: a late tick is late by a time, not by a number of '
+          'periods (math S4.4)', 0.0, 1.0),
     Param('hold_jitter', 1.0, float, 'simulator: each input held a time drawn uniformly from '
           '1 to this many control periods (seeded by seed), as late ticks do; 1: every hold '
           'one period', 1.0, 100.0),
@@ -216,8 +220,8 @@ class Config:
 
     @property
     def hold_horizon(self):
-        """The longest time [s] one input is held: H = hold_limit T (math S4.4)."""
-        return self.hold_limit * self.period
+        """The longest time [s] one input is held: H = max(hold_limit T, hold_min_time) (S4.4)."""
+        return max(self.hold_limit * self.period, self.hold_min_time)
 
     @property
     def safety_on(self):
@@ -276,6 +280,12 @@ def _check_safety_filter(values):
         raise ConfigError(f"parameter 'safety_margin' = {cfg.safety_margin:g} is invalid with "
                           f'the safety filter: allowed < sensing_radius = '
                           f'{cfg.sensing_radius:g}')
+    if 2.0 * cfg.gain_c * cfg.hold_min_time > reach:
+        raise ConfigError(
+            f"parameter 'hold_min_time' = {cfg.hold_min_time:g} is invalid with the safety "
+            f'filter: allowed <= {reach / (2.0 * cfg.gain_c):.6g} s (a robot out of '
+            f'sensing_radius = {cfg.sensing_radius:g} m must not reach safety_margin = '
+            f'{cfg.safety_margin:g} m within one hold: R >= safety_margin + 2 gain_c H)')
     lowest = 2.0 * cfg.gain_c * cfg.hold_limit / reach
     if cfg.rate_hz < lowest:
         raise ConfigError(

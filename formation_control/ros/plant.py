@@ -75,16 +75,17 @@ class InternalPlant:
             if self.late_ticks == 1:
                 self.node.get_logger().warn(
                     f'control tick {dt * 1e3:.0f} ms after the last: the input ran out after '
-                    f'{limit * 1e3:.0f} ms (hold_limit) and the car stood still for the rest '
-                    '(later late ticks are counted, the count is logged at the end)')
+                    f'{limit * 1e3:.0f} ms (hold_limit, hold_min_time) and the car stood '
+                    'still for the rest (later late ticks are counted, the count is logged at '
+                    'the end)')
         return max(dt, 0.0)
 
     def close(self):
         """Say how many ticks came late, if any did: the process stops."""
         if self.late_ticks:
             self.node.get_logger().warn(
-                f'{self.late_ticks} control tick(s) came more than hold_limit = '
-                f'{self.cfg.hold_limit:g} periods after the last (longest '
+                f'{self.late_ticks} control tick(s) came more than the hold horizon '
+                f'{self.cfg.hold_horizon * 1e3:.0f} ms after the last (longest '
                 f'{self.longest_late * 1e3:.0f} ms)')
 
 
