@@ -15,10 +15,10 @@
 """
 The sample-time safety filter: no pair closer than a margin, at any rate (math S4.4).
 
-Symbols (math S4.4): m the margin ``safety_margin``, H = hold_limit T the longest hold, c the
-speed bound, kappa = tan(phi_max) / d the largest curvature, s_ij the distance to neighbour j,
-e_ij the unit vector from j to i, beta_ij the angle between robot i's direction of travel
-and e_ij, a_ij the age of j's pose (0 when every robot is sampled at once).
+Symbols (math S4.4): m the margin ``safety_margin``, H = max(hold_limit T, hold_min_time) the
+longest hold, c the speed bound, kappa = tan(phi_max) / d the largest curvature, s_ij the
+distance to neighbour j, e_ij the unit vector from j to i, beta_ij the angle between robot
+i's direction of travel and e_ij, a_ij the age of j's pose (0 when every robot is sampled at once).
 
     (M12)  w_ij = max(0, -cos(min(pi, beta_ij + c kappa H)))
     (M13)  |V_i| <= min_j (s_ij - m - c a_ij)^+ / (2 H w_ij)     (no bound where w_ij = 0)
