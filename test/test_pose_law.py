@@ -19,6 +19,7 @@ Head-on and antipodal pairs, and the bounds that hold by construction.
 """
 from formation_control.controllers import polar
 from formation_control.controllers.pose import gains, PoseController
+from formation_control.controllers.pose.geometry import steering_rate
 from formation_control.controllers.pose.modes import DOCK, free_direction, MODES, STAGE, YIELD
 from formation_control.core import formations, params, potentials
 from formation_control.core.dynamics import bicycle_flow
@@ -304,6 +305,28 @@ def test_the_paper_scenario_converges_at_10_hz(seed):
     """
     s = simulate({'seed': seed, 'rate_hz': 10.0}).summary()
     assert s['converged'] and s['collisions'] == 0, s
+
+
+@pytest.mark.parametrize('rate', [5.0, 10.0, 50.0])
+def test_a_held_steering_input_never_overshoots_phi_d(rate):
+    """|phi| < phi_max for any hold up to H: phi + omega t stays between phi and phi_d."""
+    cfg = params.validate({'rate_hz': rate})
+    horizon, limit = cfg.hold_horizon, cfg.max_steering
+    rng = np.random.default_rng(int(rate))
+    phi = rng.uniform(-limit, limit, 4000) * (1.0 - 1e-9)
+    phi_d = limit * np.tanh(rng.normal(0.0, 2.0, 4000))
+    omega = steering_rate(phi_d, phi, cfg.gain_c, gains.PoseGains.k_phi, horizon)
+    assert np.all(np.abs(omega) <= cfg.gain_c)
+    for t in np.linspace(0.0, horizon, 7):
+        held = phi + omega * t
+        assert np.all((held - phi) * (held - phi_d) <= 1e-15)      # between phi and phi_d
+        assert np.all(np.abs(held) < limit)
+    uncut = cfg.gain_c * np.tanh(gains.PoseGains.k_phi * (phi_d - phi))
+    if cfg.gain_c * gains.PoseGains.k_phi * horizon <= 1.0:
+        np.testing.assert_array_equal(omega, uncut)                # the cut never acts
+    else:
+        past = (phi + uncut * horizon - phi_d) * np.sign(phi_d - phi)
+        assert np.any(past > 1e-3)                                  # uncut, it would overshoot
 
 
 def test_the_chatter_damper_recovers_at_one_rate_per_second():

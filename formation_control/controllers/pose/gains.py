@@ -83,7 +83,7 @@ class PoseGains:
     yield_max_s: float = 8.0            # ... or after this
     max_switches: int = 30              # mode switches per robot
     # steering actuator and chatter damper
-    k_phi: float = 4.0                  # at most; T c k_phi < 1 caps it at low rates
+    k_phi: float = 4.0                  # |omega| is cut to |phi_d - phi| / H at low rates
     rho_growth: float = 1.05            # rho recovers x rho_growth per rho_sample of time
     rho_sample: float = 0.02
     # on a path (DOCK, BACKUP, a tracked stretch) the speed shrinks while the wheels turn:

@@ -162,6 +162,20 @@ class SampleGeometry:
         return phi_0 + width * np.tanh((np.arctan(cfg.wheelbase * kappa) - phi_0) / width)
 
 
+def steering_rate(phi_d, phi, c, k_phi, horizon):
+    """
+    Return the steering input omega (N,) towards phi_d (N,) from phi (N,) (S4.3).
+
+    omega = c tanh(k_phi (phi_d - phi)), its size cut to |phi_d - phi| / H (H =
+    ``horizon``, the longest hold): held for any t <= H, phi + omega t stays between phi
+    and phi_d, so |phi| < phi_max whenever |phi_d| < phi_max. The cut acts only where
+    c k_phi H > 1 (below ~12 Hz with the defaults).
+    """
+    error = phi_d - phi
+    reach = np.abs(error) / horizon
+    return np.clip(c * np.tanh(k_phi * error), -reach, reach)
+
+
 def _approach(law, goals, staging):
     """
     Return the docking path's point g.approach_distance behind the staging pose (N, 3).

@@ -29,7 +29,7 @@ import numpy as np
 
 from . import tracking
 from .gains import for_car
-from .geometry import SampleGeometry
+from .geometry import SampleGeometry, steering_rate
 from .modes import ModeMachine, STAGE
 from .. import docking_path
 from ..base import Law
@@ -58,8 +58,6 @@ class PoseController(ModeMachine, Law):
         # STAGE along planned paths (stage_path reeds_shepp): the steering readiness nu on
         # a path, the creep clock for every robot and the 45-degree step-off go with it
         self.planned = cfg.stage_path == 'reeds_shepp'
-        # H c k_phi < 1: no held steering update overshoots phi_d (|phi| < phi_max), late or not
-        self.k_phi = min(self.g.k_phi, 0.8 / (cfg.hold_horizon * cfg.gain_c))
         # rho recovers by self.g.rho_growth per self.g.rho_sample of time, whatever the rate
         self.rho_growth = self.g.rho_growth ** (cfg.period / self.g.rho_sample)
         self.totals = {'mode_switches': 0, 'yields': 0, 'backups': 0, 'push_backs': 0,
@@ -210,7 +208,8 @@ class PoseController(ModeMachine, Law):
                             np.minimum(1.0, self.rho_growth * self.rho))
         v = self.rho * base
         phi_d = ctx.steering(v)
-        omega = self.cfg.gain_c * np.tanh(self.k_phi * (phi_d - q[:, 3]))
+        omega = steering_rate(phi_d, q[:, 3], self.cfg.gain_c, self.g.k_phi,
+                              self.cfg.hold_horizon)
         if self.planned:
             v = np.where(ctx.line, v * self._readiness(phi_d, q[:, 3]), v)
         v = v * self._step_limit(q, v, omega, s0, ctx)
