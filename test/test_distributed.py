@@ -84,9 +84,11 @@ def test_paper_scenario_converges_as_distributed_nodes(paper_run):
     assert 'at goal 8/8' in text and 'converged True' in text
     header = (out / 'distances.csv').read_text().splitlines()[0].split(',')
     assert header[0] == 't' and len(header) == 1 + 28
-    # the records span the run; how many rows a loaded machine's ticks give is not asserted
+    # the records span the run; how many rows a loaded machine's ticks give is not asserted,
+    # nor how late its last tick comes (a starved supervisor wrote its last row 1.4 s early)
     t = np.loadtxt(out / 'goal_errors.csv', delimiter=',', skiprows=1, usecols=0, ndmin=1)
-    assert t[0] < 1.0 and t[-1] > 40 - 1.0 and np.all(np.diff(t) > 0.0)
+    assert t[0] < 1.0 and t[-1] > summary['t_conv'] and t[-1] > 40 - 5.0
+    assert np.all(np.diff(t) > 0.0)
 
 
 def test_bag_is_readable_and_matches_the_simulator(paper_run):

@@ -330,8 +330,8 @@ def test_a_killed_supervisor_loses_no_record_and_a_new_one_records_anew(tmp_path
         assert len(rows) > 20 and all(len(r.split(',')) == 5 for r in rows)
 
         def arrived():
-            m = probe.messages('/robot_0/pose')[-1][1]
-            return np.hypot(m.x - 4.0, m.y) < 0.05
+            heard = probe.messages('/robot_0/pose')
+            return bool(heard) and np.hypot(heard[-1][1].x - 4.0, heard[-1][1].y) < 0.05
         assert probe.wait_for(arrived, 40), 'robot 0 stopped when the supervisor died'
         again = subprocess.Popen(sup_args, env=ros_env, stdout=subprocess.DEVNULL,
                                  stderr=subprocess.DEVNULL)
