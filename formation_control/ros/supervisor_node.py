@@ -153,6 +153,7 @@ class SupervisorNode(Node):
         self.create_timer(1.0 / own['record_rate_hz'], self.sample)
         self.create_timer(1.0, self.report)
         self.watched_at = None       # when watch last ran, to tell our own stall from theirs
+        self.resumed_at = None       # when the last stall of our own ended
         self.create_timer(own['lost_after'] / 5, self.watch)
         self.create_timer(0.2, self.publish_markers)
         self.get_logger().info(f'{n} robots, formation {self.cfg.formation}, recording to '
@@ -306,17 +307,22 @@ class SupervisorNode(Node):
 
         A watch that comes late by more than half of lost_after judges no one: the supervisor
         itself was stalled (a loaded machine), and the poses it has not yet taken in from the
-        queue are no sign of a silent robot.
+        queue are no sign of a silent robot. Silence is then counted from the stall's end:
+        the executor may run this timer again before it takes in the queued poses.
         """
         now = self.get_clock().now()
         last, self.watched_at = self.watched_at, now
         if last is not None and (now - last).nanoseconds * 1e-9 > self.own['lost_after'] / 2:
+            self.resumed_at = now
             return
         before = set(self.lost)
         for i, r in enumerate(self.robots):
             if r.heard_at is None:
                 continue
-            silent = (now - r.heard_at).nanoseconds * 1e-9 > self.own['lost_after']
+            since = r.heard_at          # a lost robot is back only when heard again
+            if i not in self.lost and self.resumed_at is not None and self.resumed_at > since:
+                since = self.resumed_at
+            silent = (now - since).nanoseconds * 1e-9 > self.own['lost_after']
             if silent and i not in self.lost:
                 self.get_logger().error(f'robot {i} lost: not heard from for '
                                         f"{self.own['lost_after']:g} s")
