@@ -84,33 +84,24 @@ def test_a_stale_pose_widens_by_what_the_neighbour_can_have_driven():
     np.testing.assert_allclose(speed_bound(*args), 0.0)
 
 
-def test_a_late_tick_holds_the_input_for_h_then_stands_still():
-    cfg = params.validate({'num_robots': 2, 'rate_hz': 10.0})
-    loop = ControlLoop(cfg, [[0.0, 0.0, 0.0], [5.0, 5.0, 0.0]])
-    u = np.array([[2.0, 2.0], [-1.0, -2.0]])
-    late, on_time = ControlLoop(cfg, loop.poses), ControlLoop(cfg, loop.poses)
-    late.advance(u, 10 * cfg.period)
-    on_time.advance(u, cfg.hold_horizon)
-    np.testing.assert_array_equal(late.state, on_time.state)
-    assert np.all(np.abs(late.steering) <= cfg.max_steering)
-
-
 @pytest.mark.parametrize('over, horizon', [
     ({}, 0.06),                                     # 50 Hz: hold_min_time, 3 periods
     ({'rate_hz': 10.0}, 0.15),                      # 10 Hz: hold_limit, 1.5 periods
     ({'hold_min_time': 0.0}, 0.03),
     ({'rate_hz': 20.0, 'hold_limit': 4.0}, 0.2),
 ])
-def test_the_hold_horizon_is_hold_limit_periods_but_at_least_hold_min_time(over, horizon):
+def test_a_late_tick_holds_the_input_for_h_then_stands_still(over, horizon):
+    """H = max(hold_limit T, hold_min_time): the car drives all of H, then stands."""
     cfg = params.validate({'num_robots': 2, **over})
     assert cfg.hold_horizon == pytest.approx(horizon, rel=1e-12)
     u = np.array([[2.0, 2.0], [-1.0, -2.0]])
-    late, exact, short = (ControlLoop(cfg, [[0.0, 0.0, 0.0], [5.0, 5.0, 0.0]]) for _ in '123')
-    late.advance(u, 10.0)
-    exact.advance(u, horizon)
-    short.advance(u, 0.99 * horizon)
-    np.testing.assert_allclose(late.state, exact.state, rtol=0.0, atol=1e-12)
+    late, on_time, short = (ControlLoop(cfg, [[0.0, 0.0, 0.0], [5.0, 5.0, 0.0]]) for _ in '123')
+    late.advance(u, 10 * cfg.period)
+    on_time.advance(u, cfg.hold_horizon)
+    short.advance(u, 0.99 * cfg.hold_horizon)
+    np.testing.assert_array_equal(late.state, on_time.state)
     assert np.abs(late.state - short.state).max() > 1e-4       # it drove for all of H
+    assert np.all(np.abs(late.steering) <= cfg.max_steering)
 
 
 def test_the_pose_law_in_a_dense_crowd_at_5_hz_keeps_the_margin():
