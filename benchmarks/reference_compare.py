@@ -24,6 +24,7 @@ reference first; the printed figure is the ratio reference / this (> 1: this is 
     python benchmarks/reference_compare.py              # everything; ~12 min on 2 cores
     python benchmarks/reference_compare.py --quick      # shorter runs, no 60 s N = 1000 run
     python benchmarks/reference_compare.py --agents-only     # the main job's layout only
+    python benchmarks/reference_compare.py --sweep-only      # the 100-seed sweep only
 
 The main job's layout (formation-launch, N = 8, one agent process per robot, 50 Hz) is
 measured by launch_bench.py's probe for each tree: CPU per agent process, the agents' rate
@@ -149,6 +150,15 @@ def same_tallies(workdir, name):
     return rows['reference'] == rows['this']
 
 
+def compare_sweeps(trees, seeds, duration, workdir):
+    """Run the seed sweep in each tree; print the pair and whether they tally alike."""
+    name = f'sweep {seeds}, --jobs 2'
+    compare(name, trees, 'sim', ['--controller', 'pose', '--seeds', seeds, '--jobs', '2',
+                                 '--no-figures', '--duration', duration], workdir)
+    print(f'the sweeps agree seed by seed (converged, collisions): '
+          f'{same_tallies(workdir, name)}', flush=True)
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     p.add_argument('--quick', action='store_true',
@@ -156,6 +166,8 @@ def main(argv=None):
     p.add_argument('--agents-only', action='store_true',
                    help="only the main job's layout: CPU per agent process, rate, pose age, "
                         'and the messaging floor')
+    p.add_argument('--sweep-only', action='store_true',
+                   help='only the seed sweep and whether both trees tally it alike')
     args = p.parse_args(argv)
     duration, seeds = ('10', '0:10') if args.quick else ('60', '0:100')
     big = ['--num-robots', '1000', '--init-radius', '11.2', '--formation-radius', '625']
@@ -168,6 +180,9 @@ def main(argv=None):
         if args.agents_only:
             compare_agents(trees, 20.0 if args.quick else 30.0, tmp)
             return 0
+        if args.sweep_only:
+            compare_sweeps(trees, seeds, duration, tmp)
+            return 0
         for command in ('sim', 'agent', 'launch'):
             compare(f'{command} --help', trees, command, ['--help'], tmp, timeout=10.0)
         compare(f'paper scenario, {duration} s, figures', trees, 'sim',
@@ -176,11 +191,7 @@ def main(argv=None):
         if not args.quick:
             compare('N = 1000, 60 s (peak memory)', trees, 'sim',
                     [*big, '--duration', '60', '--no-figures'], tmp)
-        name = f'sweep {seeds}, --jobs 2'
-        compare(name, trees, 'sim', ['--controller', 'pose', '--seeds', seeds, '--jobs', '2',
-                                     '--no-figures', '--duration', duration], tmp)
-        print(f'the sweeps agree seed by seed (converged, collisions): '
-              f'{same_tallies(tmp, name)}')
+        compare_sweeps(trees, seeds, duration, tmp)
         compare_agents(trees, 20.0 if args.quick else 30.0, tmp)
     return 0
 

@@ -81,6 +81,6 @@ def test_two_robots_at_one_position_hold_still_instead_of_a_non_finite_input(con
     assert np.all(np.isfinite(u))
     np.testing.assert_array_equal(loop.nonfinite, [True, True, False])
     np.testing.assert_array_equal(u[:2], 0.0)
-    assert np.any(u[2] != 0.0) and loop.nonfinite_count == 2
+    assert np.any(u[2] != 0.0) and loop.nonfinite_count.sum() == 2
     loop.advance(u)
     assert np.all(np.isfinite(loop.state))

@@ -19,7 +19,7 @@ from formation_control.controllers.safety_filter import SafetyFilter
 from formation_control.core import params
 from formation_control.core.dynamics import bicycle_flow
 from formation_control.core.intruder import Path
-from formation_control.core.neighbours import sense_with_intruders
+from formation_control.core.neighbours import sense
 from formation_control.sim import simulator
 import numpy as np
 import pytest
@@ -46,7 +46,7 @@ def test_a_bad_path_is_refused_naming_the_parameter(value):
 def test_every_robot_senses_the_intruder_within_r_and_it_senses_nothing():
     poses = np.array([[0.0, 0.0, 0.0], [5.0, 0.0, 0.0]])
     goals = np.array([[1.0, 0.0], [6.0, 0.0]])
-    nb = sense_with_intruders(poses, 2.0, goals, np.array([[1.0, 1.0, 0.0]]))
+    nb = sense(poses, 2.0, goals, np.array([[1.0, 1.0, 0.0]]))
     assert nb.pos.shape[0] == 2
     assert nb.ids[0][nb.mask[0]].tolist() == [2] and not nb.mask[1].any()
     assert np.isinf(nb.s_goal[0][nb.mask[0]]).all()
@@ -59,8 +59,7 @@ def test_the_filter_leaves_the_intruder_the_whole_gap_it_may_advance_on():
     By at most the gap beyond m and c H: twice the share of a cooperative neighbour.
     """
     q = np.array([[0.0, 0.0, 0.0, 0.0], [9.0, 9.0, 0.0, 0.0]])
-    nb = sense_with_intruders(q, SLOW.sensing_radius, np.zeros((2, 2)),
-                              np.array([[1.2, 0.0, np.pi]]))
+    nb = sense(q, SLOW.sensing_radius, np.zeros((2, 2)), np.array([[1.2, 0.0, np.pi]]))
     u = SafetyFilter(SLOW)(q, np.array([[2.0, 0.0], [0.0, 0.0]]), nb)
     gap = 1.2 - SLOW.safety_margin - SLOW.gain_c * SLOW.hold_horizon
     assert u[0, 0] == pytest.approx(gap / SLOW.hold_horizon)

@@ -75,7 +75,7 @@ def test_a_law_blind_to_the_map_is_held_at_the_obstacles():
     sim.loop.set_goals(sim.goals)
     for k in range(sim.steps):
         sim.step(k)
-    assert sim.metrics.min_obstacle_clearance > 0.1 and not sim.metrics.obstacle_contacts
+    assert sim.metrics.min_obstacle_clearance[0] > 0.1 and not sim.metrics.obstacle_contacts[0]
     assert np.hypot(*(sim.loop.poses[:, :2] - sim.goals[:, :2]).T).max() > 1.0
 
 

@@ -132,6 +132,19 @@ def test_two_neighbours_of_a_dense_polygon_dock_along_arcs():
     assert s['converged'] and s['collisions'] == 0, s
 
 
+def test_in_a_batch_a_robot_plans_round_its_own_teams_goals_only():
+    """Two teams of two (team=2): team 1's goal on robot 0's docking line does not bend it."""
+    cfg = params.validate({'num_robots': 2})
+    goals = np.array([[0.0, 0.0, 0.0], [0.0, 9.0, 0.0], [-2.0, 0.3, 0.0], [0.0, 9.0, 0.0]])
+    q = np.array([[-8.0, 0.0, 0.0, 0.0], [-8.0, 9.0, 0.0, 0.0],
+                  [-8.0, 5.0, 0.0, 0.0], [-8.0, 9.0, 0.0, 0.0]])
+    teams = PoseController(cfg, 4, ids=[0, 1, 0, 1], team=2)
+    teams.reset(q, goals)
+    one_team = PoseController(cfg, 4)
+    one_team.reset(q, goals)
+    assert teams.k_dock[0] == 0.0 and one_team.k_dock[0] != 0.0
+
+
 def test_the_deadlock_breaker_fires_and_is_recorded():
     """
     The deadlock breaker fires and is recorded.

@@ -68,3 +68,16 @@ def test_the_large_sets_take_the_tree_and_agree(monkeypatch, points):
 def test_no_points_no_pairs():
     assert proximity.pairs_within(np.zeros((0, 2)), 1.0).shape == (0, 2)
     assert proximity.pairs_within(np.zeros((1, 2)), 1.0).shape == (0, 2)
+
+
+@pytest.mark.parametrize('size', [1, 8, 30])
+def test_team_pairs_are_each_teams_own_pairs(size):
+    """Five teams of ``size`` overlapping in one disc: the pairs within each team only."""
+    xy = np.random.default_rng(size).uniform(-2.0, 2.0, (5, size, 2))
+    found = proximity.team_pairs_within(xy, 1.0)
+    assert found.shape[1] == 3
+    for team in range(5):
+        own = found[found[:, 0] == team, 1:]
+        alone = proximity.pairs_within(xy[team], 1.0)
+        assert sorted(map(tuple, own.tolist())) == sorted(map(tuple, alone.tolist()))
+    assert len(found) == sum(len(proximity.pairs_within(t, 1.0)) for t in xy)

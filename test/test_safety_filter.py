@@ -112,9 +112,9 @@ def test_the_pose_law_in_a_dense_crowd_at_5_hz_keeps_the_margin():
     for sim in (guarded, bare):
         for k in range(sim.steps):
             sim.step(k)
-    assert guarded.loop.safety_cuts > 0
-    assert guarded.metrics.min_separation >= guarded.cfg.safety_margin
-    assert bare.metrics.min_separation < 0.1        # the same crowd collides without it
+    assert guarded.loop.safety_cuts() > 0
+    assert guarded.metrics.min_separation[0] >= guarded.cfg.safety_margin
+    assert bare.metrics.min_separation[0] < 0.1        # the same crowd collides without it
 
 
 @pytest.mark.parametrize('over, needle', [
@@ -151,6 +151,6 @@ def test_a_car_driving_into_a_wall_at_5_hz_stops_a_margin_short(tmp_path):
         u = loop.safety(loop.state, u, Neighbours.empty(2))
         loop.advance(u)
         closest = min(closest, obstacles.clearance(loop.poses[:, :2]).min())
-    assert loop.safety.cuts > 0
+    assert np.sum(loop.safety.cuts) > 0
     assert closest >= cfg.safety_margin
     assert loop.poses[:, 0].max() > 3.0 - 0.5          # it got close, then stopped

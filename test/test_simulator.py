@@ -15,17 +15,19 @@
 """The simulator and `formation-sim`: outputs, determinism, batch, and bad input."""
 import csv
 import json
+import pathlib
 import shutil
 import subprocess
 
 from formation_control.core import params
 from formation_control.core.metrics import Metrics
 from formation_control.sim import cli, simulator
-from formation_control.sim.recording import read_trajectory
+from formation_control.sim.recording import read_trajectory, TRAJECTORY_COLUMNS, TrajectoryWriter
 import numpy as np
 import pytest
 
 EXE = shutil.which('formation-sim')
+ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
 def sim(*args, cwd=None):
@@ -199,3 +201,63 @@ def test_a_jittered_run_keeps_the_bounds_and_records_its_holds():
     s = sim.summary()
     assert s['hold_jitter'] == 5.0 and s['collisions'] == 0
     assert sim.steps < 10.0 * sim.cfg.rate_hz / 2                # about a third of the samples
+
+
+PILLARS = str(ROOT / 'config' / 'maps' / 'pillars.yaml')
+
+
+@pytest.mark.parametrize('over, seeds', [
+    ({'duration': 12.0}, [0, 3, 603]),
+    ({'duration': 8.0, 'stage_path': 'reeds_shepp'}, [1, 2]),
+    ({'duration': 8.0, 'intruder': [-10.0, 0.0, 0.0, 1.0]}, [0, 4]),
+    ({'duration': 8.0, 'map': PILLARS, 'num_robots': 4}, [0, 1]),
+    ({'duration': 2.0, 'num_robots': 32, 'formation_radius': 20.0, 'init_radius': 2.0}, [0, 1]),
+], ids=['paper', 'shortest car path', 'intruder', 'map', 'teams of 32 (k-d tree)'])
+def test_a_batch_drives_each_seed_exactly_as_it_runs_alone(tmp_path, over, seeds):
+    """Teams stepped together (Simulation with seeds) never sense each other: bit for bit."""
+    cfg = params.validate(over)
+    together = [tmp_path / f'batch_{s}' for s in seeds]
+    for folder in together:
+        folder.mkdir()
+    summaries = simulator.run_seeds(cfg, seeds, [str(f) for f in together], plots=False)
+    for seed, folder, summary in zip(seeds, together, summaries):
+        (tmp_path / f'alone_{seed}').mkdir()
+        alone = simulator.run(params.validate({**over, 'seed': seed}),
+                              str(tmp_path / f'alone_{seed}'), plots=False)
+        assert (folder / 'trajectory.csv').read_bytes() == \
+            (tmp_path / f'alone_{seed}' / 'trajectory.csv').read_bytes()
+        timing = {'wall_time_s', 'real_time_factor', 'batch'}
+        assert {k: summary[k] for k in alone if k not in timing} == \
+            {k: alone[k] for k in alone if k not in timing}
+        assert summary['batch'] == len(seeds) and alone['batch'] == 1
+
+
+def test_a_batch_of_jittered_runs_is_refused_naming_the_parameter():
+    with pytest.raises(params.ConfigError, match='hold_jitter'):
+        simulator.Simulation(params.validate({'hold_jitter': 3.0}), seeds=[0, 1])
+
+
+@pytest.mark.parametrize('count, jobs, most', [(100, 2, 32), (1000, 2, 32), (7, 3, 32),
+                                               (5, 2, 1), (1, 1, 32), (65, 2, 16)])
+def test_a_sweep_splits_into_equal_batches_the_processes_share_evenly(count, jobs, most):
+    seeds = list(range(10, 10 + count))
+    groups = cli.chunks(seeds, jobs, most)
+    assert [s for g in groups for s in g] == seeds          # every seed once, in order
+    sizes = [len(g) for g in groups]
+    assert max(sizes) <= most and all(n == sizes[0] for n in sizes[:-1])   # the last: fewer
+    assert len(groups) % jobs == 0 or sizes == [1] * count   # as many per process
+    assert len(groups) <= jobs * -(-count // (jobs * most))          # no more than needed
+
+
+def test_the_trajectory_rows_are_numpys_text_format(tmp_path):
+    """The writer's rows are np.savetxt's of the same columns and formats, byte for byte."""
+    rng = np.random.default_rng(3)
+    poses, phi, u = rng.normal(0.0, 30.0, (5, 3)), rng.normal(size=5), rng.normal(size=(5, 2))
+    poses[0, 1], u[2, 0] = -0.0, 1e-12
+    with TrajectoryWriter(tmp_path / 'a.csv') as writer:
+        writer.write(12.34567, poses, phi, u)
+    block = np.column_stack([np.full(5, 12.34567), np.arange(5), poses, phi, u])
+    with open(tmp_path / 'b.csv', 'w', newline='') as fh:
+        fh.write(','.join(TRAJECTORY_COLUMNS) + '\n')
+        np.savetxt(fh, block, fmt=['%.4f', '%d'] + ['%.9f'] * 6, delimiter=',')
+    assert (tmp_path / 'a.csv').read_bytes() == (tmp_path / 'b.csv').read_bytes()

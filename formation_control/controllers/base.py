@@ -28,9 +28,12 @@ class Law:
     obstacles = None        # an OccupancyMap (use_map), or None
     unreachable = {}        # {robot id: why} for goals it cannot reach; reset rebinds it
 
-    def __init__(self, cfg, n, ids=None):
+    def __init__(self, cfg, n, ids=None, team=None):
         self.cfg = cfg
         self.events = []
+        # independent teams of `team` consecutive robots (a batch of seeded runs, sim.batch):
+        # each knows only its own team's goals
+        self.team = n if team is None else team
 
     def reset(self, states, goals, known_goals=None, rows=None):
         """
@@ -54,5 +57,6 @@ class Law:
         """Return a line on robot i's current plan, for a log; empty for a law without one."""
         return ''
 
-    def stats(self):
+    def stats(self, rows=slice(None)):
+        """Return the law's counts over the run, summed over ``rows`` (default all robots)."""
         return {}

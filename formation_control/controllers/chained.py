@@ -31,13 +31,13 @@ class ChainedController(Law):
 
     name = 'chained'
 
-    def __init__(self, cfg, n, ids=None):
-        super().__init__(cfg, n, ids)
-        self.clamped = 0
+    def __init__(self, cfg, n, ids=None, team=None):
+        super().__init__(cfg, n, ids, team)
+        self.clamped = np.zeros(n, dtype=int)         # inputs clamped, per robot
 
     def reset(self, states, goals, known_goals=None, rows=None):
         if rows is None:
-            self.clamped = 0
+            self.clamped = np.zeros_like(self.clamped)
 
     def __call__(self, t, x, goals, nbrs):
         cfg = self.cfg
@@ -60,8 +60,8 @@ class ChainedController(Law):
         om[:, 3] += force[:, 1]
         u = car_inputs(q, goals, chained_law(om, z, cfg.gain_c), cfg.wheelbase)
         bounded = np.clip(u, -cfg.gain_c, cfg.gain_c)  # V blows up as |th~| -> pi/2: clamp, count
-        self.clamped += int(np.count_nonzero(bounded != u))
+        self.clamped += np.count_nonzero(bounded != u, axis=1)
         return bounded
 
-    def stats(self):
-        return {'clamped_inputs': self.clamped}
+    def stats(self, rows=slice(None)):
+        return {'clamped_inputs': int(self.clamped[rows].sum())}

@@ -72,7 +72,11 @@ def speed_bound(q, v, nbrs, margin, horizon, turn, c, team=np.inf):
 
 
 class SafetyFilter:
-    """(M13) and (M14) with a configuration's m, H, c and map; ``cuts`` counts speeds cut."""
+    """
+    (M13) and (M14) with a configuration's m, H, c and map.
+
+    ``cuts`` counts the speeds cut: 0 before the first cut, then one count per robot (N,).
+    """
 
     def __init__(self, cfg, obstacles=None):
         self.margin, self.horizon, self.c = cfg.safety_margin, cfg.hold_horizon, cfg.gain_c
@@ -92,6 +96,6 @@ class SafetyFilter:
         cut = np.abs(v) > bound
         if not np.any(cut):
             return u
-        self.cuts += int(cut.sum())
+        self.cuts = self.cuts + cut
         return np.column_stack([np.where(cut, np.sign(v) * np.where(cut, bound, 0.0), v),
                                 u[:, 1]])

@@ -18,7 +18,7 @@ import math
 import numpy as np
 
 from .potentials import wrap_angle
-from .proximity import nearest_other, pairs_within
+from .proximity import nearest_other, pairs_within, team_nearest_other
 from .reeds_shepp import shortest_length
 
 POSITION_TOL = 0.01        # m
@@ -57,22 +57,31 @@ class Metrics:
     With ``obstacles`` (an OccupancyMap) also the least clearance to them, and the robots
     that came within COLLISION_DISTANCE of one (contacts). With ``car`` (turning radius r [m],
     top speed c [m/s]) also how near the shortest each robot drove (path_efficiency, M17).
+    ``team`` (default all robots): the robots are independent teams of this many consecutive
+    rows (a batch of seeded runs), each measured on its own: the measures are one per team,
+    arrays (B,) and lists of B sets of robot indices within the team; summary(b) is team b's.
     """
 
-    def __init__(self, goals, obstacles=None, car=None):
+    def __init__(self, goals, obstacles=None, car=None, team=None):
         self.goals = np.asarray(goals, dtype=float)
+        self.team = len(self.goals) if team is None else team
+        teams = len(self.goals) // self.team
         self.obstacles = obstacles
         self.car = car
         self.start = self.last = self.driven = None      # the odometer, from the goals' set
-        self.min_obstacle_clearance = math.inf
-        self.obstacle_contacts = set()
-        self.min_intruder_distance = None      # None: no intruder seen
-        self.intruder_contacts = set()
-        self.since = None           # first sample of the current all-converged stretch
-        self.min_separation = math.inf
-        self.collision_pairs = set()
-        self.max_abs = {'v': 0.0, 'omega': 0.0, 'phi': 0.0}
+        self.min_obstacle_clearance = np.full(teams, math.inf)
+        self.obstacle_contacts = [set() for _ in range(teams)]
+        self.min_intruder_distance = np.full(teams, np.nan)     # NaN: no intruder seen
+        self.intruder_contacts = [set() for _ in range(teams)]
+        self.since = np.full(teams, np.nan)     # start of the all-converged stretch, or NaN
+        self.min_separation = np.full(teams, math.inf)
+        self.collision_pairs = [set() for _ in range(teams)]
+        self.max_abs = {key: np.zeros(teams) for key in ('v', 'omega', 'phi')}
         self.final = None
+
+    def _per_team(self, values):
+        """Return robot ``values`` (N, ...) as (B, team, ...)."""
+        return values.reshape((len(self.since), -1) + values.shape[1:])
 
     def update(self, t, poses, phi, u, intruders=()):
         """One sample: the poses at t, the steering and inputs applied, intruders (K, 3)."""
@@ -84,31 +93,37 @@ class Metrics:
     def observe_intruders(self, poses, intruders):
         """Take the robots' distances to the intruders (K, >=2); contacts: closer than 0.1 m."""
         d = np.hypot(*(poses[:, None, :2] - np.asarray(intruders)[None, :, :2]).transpose(2, 0, 1))
-        nearest = float(d.min())
-        self.min_intruder_distance = (nearest if self.min_intruder_distance is None
-                                      else min(self.min_intruder_distance, nearest))
-        self.intruder_contacts.update(np.flatnonzero(d.min(axis=1) < COLLISION_DISTANCE).tolist())
+        nearest = self._per_team(d.min(axis=1))
+        self.min_intruder_distance = np.fmin(self.min_intruder_distance, nearest.min(axis=1))
+        for b in np.flatnonzero(nearest.min(axis=1) < COLLISION_DISTANCE):
+            self.intruder_contacts[b].update(
+                np.flatnonzero(nearest[b] < COLLISION_DISTANCE).tolist())
 
     def observe(self, t, poses):
         self._odometer(poses)
         pos, head = goal_errors(poses, self.goals)
         self.final = (pos, head)
-        inside = np.all(within_tolerance(pos, head))
-        self.since = (self.since if self.since is not None else t) if inside else None
-        nearest = float(nearest_distances(poses[:, :2]).min())
-        self.min_separation = min(self.min_separation, nearest)
-        if self.min_separation < COLLISION_DISTANCE:
-            self.collision_pairs.update(
-                map(tuple, pairs_within(poses[:, :2], COLLISION_DISTANCE).tolist()))
+        inside = self._per_team(within_tolerance(pos, head)).all(axis=1)
+        self.since = np.where(inside, np.where(np.isnan(self.since), t, self.since), np.nan)
+        xy = self._per_team(poses[:, :2])
+        self.min_separation = np.minimum(self.min_separation,
+                                         team_nearest_other(xy).min(axis=1))
+        for b in np.flatnonzero(self.min_separation < COLLISION_DISTANCE):
+            self.collision_pairs[b].update(
+                map(tuple, pairs_within(xy[b], COLLISION_DISTANCE).tolist()))
         if self.obstacles is not None:
-            clearance = self.obstacles.clearance(poses[:, :2])
-            self.min_obstacle_clearance = min(self.min_obstacle_clearance,
-                                              float(clearance.min()))
-            self.obstacle_contacts.update(np.flatnonzero(clearance < COLLISION_DISTANCE).tolist())
+            clearance = self._per_team(self.obstacles.clearance(poses[:, :2]))
+            self.min_obstacle_clearance = np.minimum(self.min_obstacle_clearance,
+                                                     clearance.min(axis=1))
+            for b in np.flatnonzero(clearance.min(axis=1) < COLLISION_DISTANCE):
+                self.obstacle_contacts[b].update(
+                    np.flatnonzero(clearance[b] < COLLISION_DISTANCE).tolist())
 
     def bound(self, phi, u):
+        """Take the largest |V|, |omega| and |phi| of each team (or of a few of its robots)."""
         for key, arr in (('v', u[..., 0]), ('omega', u[..., 1]), ('phi', phi)):
-            self.max_abs[key] = max(self.max_abs[key], float(np.max(np.abs(arr))))
+            largest = np.abs(np.asarray(arr, dtype=float)).reshape(len(self.since), -1)
+            self.max_abs[key] = np.maximum(self.max_abs[key], largest.max(axis=1))
 
     def _odometer(self, poses):
         """Add each robot's distance since the last sample (a chord per sample interval)."""
@@ -121,12 +136,12 @@ class Metrics:
     def set_goals(self, goals):
         """Measure convergence and path efficiency afresh against a new formation."""
         self.goals = np.asarray(goals, dtype=float)
-        self.since = None
+        self.since = np.full_like(self.since, np.nan)
         self.start = self.last = self.driven = None
 
-    def path_efficiency(self):
+    def path_efficiency(self, b=0):
         """
-        Each robot's distance driven over its shortest car path, start to goal (M17).
+        Team b's distances driven over their shortest car paths, start to goal (M17).
 
         The Reeds-Shepp length at the car's turning radius; with it the lower bound on t_conv,
         the longest of those lengths at the top speed. None without ``car`` or a sample.
@@ -134,35 +149,38 @@ class Metrics:
         if self.car is None or self.start is None:
             return None, None
         radius, speed = self.car
-        shortest = shortest_length(self.start, self.goals, radius)
-        ratio = self.driven / np.maximum(shortest, 1e-9)
+        rows = slice(b * self.team, (b + 1) * self.team)
+        shortest = shortest_length(self.start[rows], self.goals[rows], radius)
+        ratio = self.driven[rows] / np.maximum(shortest, 1e-9)
         # a robot that starts on its goal has no shortest path to compare with
         ratio = ratio[shortest > 0.01]
         return ratio, float(shortest.max()) / speed
 
-    def summary(self):
+    def summary(self, b=0):
         """
-        converged: every robot within tolerance at the last sample and since t_conv.
+        Return team b's measures; before the first sample they are None.
 
-        Before the first sample the measures are None.
+        converged: every robot within tolerance at the last sample and since t_conv.
         """
         seen = self.final is not None
-        ratio, lower_bound = self.path_efficiency()
+        ratio, lower_bound = self.path_efficiency(b)
+        pos, head = ((self._per_team(e)[b] for e in self.final) if seen else (None, None))
+        since, intruder = self.since[b], self.min_intruder_distance[b]
         return {
-            'converged': self.since is not None,
-            't_conv': self.since,
-            'min_separation': self.min_separation if seen else None,
-            'collisions': len(self.collision_pairs),
-            'max_position_error': float(self.final[0].max()) if seen else None,
-            'max_heading_error_deg': float(self.final[1].max()) if seen else None,
-            'max_abs_v': self.max_abs['v'],
-            'max_abs_omega': self.max_abs['omega'],
-            'max_abs_phi': self.max_abs['phi'],
+            'converged': not np.isnan(since),
+            't_conv': None if np.isnan(since) else float(since),
+            'min_separation': float(self.min_separation[b]) if seen else None,
+            'collisions': len(self.collision_pairs[b]),
+            'max_position_error': float(pos.max()) if seen else None,
+            'max_heading_error_deg': float(head.max()) if seen else None,
+            'max_abs_v': float(self.max_abs['v'][b]),
+            'max_abs_omega': float(self.max_abs['omega'][b]),
+            'max_abs_phi': float(self.max_abs['phi'][b]),
             'min_obstacle_clearance': (None if self.obstacles is None or not seen
-                                       else self.min_obstacle_clearance),
-            'obstacle_contacts': len(self.obstacle_contacts),
-            'min_intruder_distance': self.min_intruder_distance,
-            'intruder_contacts': len(self.intruder_contacts),
+                                       else float(self.min_obstacle_clearance[b])),
+            'obstacle_contacts': len(self.obstacle_contacts[b]),
+            'min_intruder_distance': None if np.isnan(intruder) else float(intruder),
+            'intruder_contacts': len(self.intruder_contacts[b]),
             'path_efficiency': (None if ratio is None or not len(ratio) else
                                 {'mean': float(ratio.mean()), 'max': float(ratio.max())}),
             't_conv_lower_bound': lower_bound,

@@ -18,12 +18,12 @@ The sensing model: each robot sees only the robots within its sensing radius R.
 Neighbour sets are padded to a common width K so that the controllers stay
 vectorised over robots; ``mask`` marks the real entries.
 """
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 
 from .potentials import half_square
-from .proximity import pairs_within
+from .proximity import team_pairs_within
 
 
 @dataclass
@@ -44,42 +44,45 @@ class Neighbours:
                    np.zeros((n, k)))
 
 
-def sense(poses, radius, goals=None):
+def sense(poses, radius, goals=None, intruders=(), team=None):
     """
-    Neighbours of every robot within ``radius`` (proximity.pairs_within).
+    Neighbours of every robot within ``radius`` (proximity.team_pairs_within).
 
-    ``poses`` (N, >=3) rows (x, y, theta, ...); ``goals`` (N, >=2) or None, used
-    for each pair's s_f.
+    ``poses`` (N, >=3) rows (x, y, theta, ...); ``goals`` (N, >=2) or None, used for each
+    pair's s_f. ``intruders`` (J, >=3): poses that are sensed but sense nothing; intruder k
+    has id ``team`` + k and no known goal (s_f = inf). ``team`` (default N): the robots are
+    N / team independent teams of consecutive rows (a batch of seeded runs), each sensing
+    only its own robots, with ids 0..team - 1 within it.
     """
     poses = np.asarray(poses, dtype=float)
     n = len(poses)
-    pairs = pairs_within(poses[:, :2], radius)
-    if len(pairs) == 0:
+    team = n if team is None else team
+    if n == 0:
+        return Neighbours.empty(0)
+    everyone = poses[:, :3].reshape(-1, team, 3)
+    if len(intruders):
+        extra = np.asarray(intruders, dtype=float)[:, :3]
+        everyone = np.concatenate([everyone, np.broadcast_to(extra, (len(everyone),) +
+                                                             extra.shape)], axis=1)
+    m = everyone.shape[1]
+    found = team_pairs_within(everyone[:, :, :2], radius)
+    if len(found) == 0:
         return Neighbours.empty(n)
-    i = np.concatenate([pairs[:, 0], pairs[:, 1]])
-    j = np.concatenate([pairs[:, 1], pairs[:, 0]])
-    order = np.argsort(i * n + j, kind='stable')     # by i, then j
-    i, j = i[order], j[order]
+    b = np.concatenate([found[:, 0], found[:, 0]])
+    a = np.concatenate([found[:, 1], found[:, 2]])           # a senses c
+    c = np.concatenate([found[:, 2], found[:, 1]])
+    order = np.argsort((b * m + a) * m + c, kind='stable')   # by robot, then by the sensed
+    b, a, c = b[order], a[order], c[order]
+    keep = a < team                                          # an intruder senses nothing
+    b, a, c = b[keep], a[keep], c[keep]
+    i, j = b * team + a, b * team + c
     s_goal = None
     if goals is not None:
         goals = np.asarray(goals, dtype=float)
-        s_goal = half_square(goals[i, :2] - goals[j, :2])
-    return from_pairs(n, i, j, poses[j], s_goal)
-
-
-def sense_with_intruders(poses, radius, goals, intruders):
-    """
-    Neighbours of N robots within ``radius``, among them intruders (K, 3) that sense nothing.
-
-    Intruder k has id N + k and no known goal (s_f = inf). ``goals`` (N, >=2).
-    """
-    n = len(poses)
-    if not len(intruders):
-        return sense(poses, radius, goals)
-    everyone = np.vstack([np.asarray(poses, dtype=float)[:, :3], intruders])
-    unknown = np.full((len(intruders), 2), np.inf)
-    nb = sense(everyone, radius, np.vstack([np.asarray(goals, dtype=float)[:, :2], unknown]))
-    return Neighbours(*(getattr(nb, f.name)[:n] for f in fields(Neighbours)))
+        robot = c < team
+        s_goal = np.full(len(i), np.inf)
+        s_goal[robot] = half_square(goals[i[robot], :2] - goals[j[robot], :2])
+    return from_pairs(n, i, c, everyone[b, c], s_goal)
 
 
 def from_pairs(n, i, ids, poses, s_goal=None, age=None):

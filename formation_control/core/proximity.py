@@ -41,6 +41,24 @@ def pairs_within(xy, radius):
     return np.column_stack([i[close], j[close]])
 
 
+def team_pairs_within(xy, radius):
+    """
+    Return every pair within ``radius`` inside each team of ``xy`` (B, M, 2).
+
+    As rows (team, i, j), i < j (P, 3): the pairs pairs_within finds in each team, the
+    teams of up to ALL_PAIRS_MAX_N points compared all at once.
+    """
+    xy = np.asarray(xy, dtype=float)
+    teams, m = xy.shape[:2]
+    if m > ALL_PAIRS_MAX_N:
+        found = [pairs_within(team, radius) for team in xy]
+        return np.vstack([np.zeros((0, 3), dtype=int)] + [
+            np.column_stack([np.full(len(pairs), b), pairs]) for b, pairs in enumerate(found)])
+    i, j = _all_pairs(m)
+    team, pair = np.nonzero(_distance(xy[:, i], xy[:, j]) <= radius)
+    return np.column_stack([team, i[pair], j[pair]])
+
+
 def nearest_other(xy):
     """Return each row's distance (N,) to the nearest other row of ``xy`` (N >= 2, 2), and it."""
     xy = np.asarray(xy, dtype=float)
@@ -53,6 +71,21 @@ def nearest_other(xy):
     np.fill_diagonal(d, np.inf)
     k = np.argmin(d, axis=1)
     return d[np.arange(n), k], k
+
+
+def team_nearest_other(xy):
+    """
+    Return each point's distance to the nearest other point of its team, (B, M).
+
+    ``xy`` (B, M, 2): B teams of M points (M >= 2, or inf); nearest_other's answer per team,
+    the teams of up to ALL_PAIRS_MAX_N points compared all at once.
+    """
+    xy = np.asarray(xy, dtype=float)
+    if xy.shape[1] > ALL_PAIRS_MAX_N:
+        return np.array([nearest_other(team)[0] for team in xy])
+    d = _distance(xy[:, :, None, :], xy[:, None, :, :])
+    d[:, np.arange(xy.shape[1]), np.arange(xy.shape[1])] = np.inf
+    return d.min(axis=2)
 
 
 def nearest(points, sites, k):

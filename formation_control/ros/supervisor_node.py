@@ -295,8 +295,9 @@ class SupervisorNode(Node):
         pos, head = self.metrics.final if self.metrics.final else (np.array([]), np.array([]))
         return {'t': self.run_time(), 'started': self.t0 is not None,
                 'converged_robots': int(within_tolerance(pos, head).sum()),
-                'num_robots': len(self.robots), 'min_separation': self.metrics.min_separation,
-                'collisions': len(self.metrics.collision_pairs), 'lost': sorted(self.lost),
+                'num_robots': len(self.robots),
+                'min_separation': float(self.metrics.min_separation[0]),
+                'collisions': len(self.metrics.collision_pairs[0]), 'lost': sorted(self.lost),
                 'lost_events': self.lost_events,
                 'duplicate_ids': sorted(self.duplicates), 'finished': self.finished,
                 'poses': [r.pose for r in self.robots]}

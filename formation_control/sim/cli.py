@@ -72,23 +72,45 @@ def overrides(args):
     return {n: getattr(args, n) for n in names if getattr(args, n) is not None}
 
 
-def _one(job):
+BATCH_MAX = 32      # runs stepped together at most (simulator.Simulation): ~6x a lone run's pace
+
+
+def _chunk(job):
     from . import simulator
-    cfg, out_dir, plots = job
-    os.makedirs(out_dir, exist_ok=True)
-    return simulator.run(cfg, out_dir, plots=plots)
+    cfg, seeds, out_dirs, plots = job
+    for out_dir in out_dirs:
+        os.makedirs(out_dir, exist_ok=True)
+    return simulator.run_seeds(cfg, seeds, out_dirs, plots=plots)
+
+
+def chunks(seeds, jobs, batch_max=BATCH_MAX):
+    """
+    Split ``seeds`` into batches for ``jobs`` processes: each process as many, equal sizes.
+
+    At most ``batch_max`` seeds a batch (1: each seed alone).
+    """
+    count = jobs * -(-len(seeds) // (jobs * batch_max))
+    size = -(-len(seeds) // count)
+    return [seeds[k:k + size] for k in range(0, len(seeds), size)]
 
 
 def batch(cfg, seeds, out, jobs, plots):
-    """Every seed into out/seed_K, a row each in out/seeds.csv; returns the summaries."""
-    work = [(params.validate({'seed': s}, cfg), os.path.join(out, f'seed_{s}'), plots)
-            for s in seeds]
+    """
+    Every seed into out/seed_K, a row each in out/seeds.csv; returns the summaries.
+
+    The seeds run in batches (simulator.run_seeds; one seed each with jittered holds, whose
+    sample times differ by seed); each batch's rows are written as it ends.
+    """
+    jobs = max(1, jobs)
+    groups = chunks(list(seeds), jobs, BATCH_MAX if cfg.hold_jitter == 1.0 else 1)
+    work = [(cfg, group, [os.path.join(out, f'seed_{s}') for s in group], plots)
+            for group in groups]
     rows = []
     with open(os.path.join(out, 'seeds.csv'), 'w', newline='', encoding='utf-8') as fh:
         w = csv.DictWriter(fh, SUMMARY_COLUMNS, extrasaction='ignore')
         w.writeheader()
-        with ProcessPoolExecutor(max(1, jobs)) as pool:
-            for s in pool.map(_one, work):
+        with ProcessPoolExecutor(jobs) as pool:
+            for s in (s for done in pool.map(_chunk, work) for s in done):
                 efficiency = s['path_efficiency'] or {}
                 w.writerow({**s, 'path_efficiency_mean': efficiency.get('mean'),
                             'path_efficiency_max': efficiency.get('max')})

@@ -33,20 +33,22 @@ class ControlLoop:
     N robots (those of one agent process, or all in the simulator) under one law.
 
     ``obstacles``: an OccupancyMap the safety filter keeps the robots clear of, or None.
+    ``team``: the robots form independent teams of this many consecutive rows (default all;
+    a batch of seeded runs, sim.batch).
     """
 
-    def __init__(self, cfg, initial_poses, goals=None, ids=None, obstacles=None):
+    def __init__(self, cfg, initial_poses, goals=None, ids=None, obstacles=None, team=None):
         self.cfg = cfg
         self.model = models.make(cfg)
         self.state = self.model.initial(initial_poses)
-        self.law = controllers.make(cfg, len(self.state), ids, obstacles)
+        self.law = controllers.make(cfg, len(self.state), ids, obstacles, team)
         self.safety = SafetyFilter(cfg, obstacles) if cfg.safety_on else None
         # an external car steers only while it moves (math S1.1): it creeps the way it drove
         self.direction = np.ones(len(self.state)) if cfg.plant == 'external' else None
         self.goals = None
         self.has_goal = np.zeros(len(self.state), dtype=bool)
         self.nonfinite = np.zeros(len(self.state), dtype=bool)
-        self.nonfinite_count = 0
+        self.nonfinite_count = np.zeros(len(self.state), dtype=int)
         if goals is not None:
             self.set_goals(goals)
 
@@ -104,9 +106,9 @@ class ControlLoop:
         A robot whose input is not finite (two robots at one position, s = 0, or two equal
         goals, s_f = 0, make the potentials' gradient NaN) holds still instead: no
         non-finite value leaves the loop. ``nonfinite`` marks those robots at this sample;
-        ``nonfinite_count`` counts them over the run. A car behind a twist (plant: external)
-        that must steer at rest creeps (twist.creep). Then the safety filter, if on, cuts
-        the speeds (M13), and the law hears what is applied.
+        ``nonfinite_count`` counts each robot's over the run. A car behind a twist (plant:
+        external) that must steer at rest creeps (twist.creep). Then the safety filter, if
+        on, cuts the speeds (M13), and the law hears what is applied.
         """
         if self.goals is None:
             return np.zeros((len(self.state), 2))
@@ -114,7 +116,7 @@ class ControlLoop:
             u = self.law(t, self.state, self.goals, nbrs)
         u = np.where(self.has_goal[:, None], u, 0.0)
         self.nonfinite = ~np.all(np.isfinite(u), axis=1)
-        self.nonfinite_count += int(self.nonfinite.sum())
+        self.nonfinite_count += self.nonfinite
         u = np.where(self.nonfinite[:, None], 0.0, u)
         if self.direction is not None:
             parked = within_tolerance(*goal_errors(self.poses, self.goals))
@@ -126,10 +128,10 @@ class ControlLoop:
         self.law.applied(t, u)
         return u
 
-    @property
-    def safety_cuts(self):
-        """How many robot-samples the safety filter cut, 0 without one."""
-        return 0 if self.safety is None else self.safety.cuts
+    def safety_cuts(self, rows=slice(None)):
+        """How many samples the safety filter cut the speed of ``rows``, 0 without one."""
+        cuts = 0 if self.safety is None else self.safety.cuts
+        return int(np.broadcast_to(cuts, len(self.state))[rows].sum())
 
     def advance(self, u, period=None):
         """

@@ -20,6 +20,10 @@ import numpy as np
 TRAJECTORY_COLUMNS = ('t', 'robot', 'x', 'y', 'theta', 'phi', 'v', 'omega')
 
 
+# one trajectory row: t, robot, then x, y, theta, phi, v, omega
+ROW_FORMAT = '%.4f,%d,' + ','.join(['%.9f'] * 6) + '\n'
+
+
 class TrajectoryWriter:
     """Writes one row per robot per control step, flushed per step."""
 
@@ -28,9 +32,12 @@ class TrajectoryWriter:
         self.fh.write(','.join(TRAJECTORY_COLUMNS) + '\n')
 
     def write(self, t, poses, phi, u):
+        """Write the rows of one step: poses (N, 3), phi (N,), u (N, 2) at time t."""
         n = len(poses)
-        block = np.column_stack([np.full(n, t), np.arange(n), poses, phi, u])
-        np.savetxt(self.fh, block, fmt=['%.4f', '%d'] + ['%.9f'] * 6, delimiter=',')
+        block = np.empty((n, len(TRAJECTORY_COLUMNS)))
+        block[:, 0], block[:, 1] = t, np.arange(n)
+        block[:, 2:5], block[:, 5], block[:, 6:] = poses[:, :3], phi, u
+        self.fh.write((ROW_FORMAT * n) % tuple(block.ravel().tolist()))
         self.fh.flush()
 
     def close(self):

@@ -23,30 +23,43 @@ import numpy as np
 from .recording import History, TrajectoryWriter
 from ..core import formations, intruder, occupancy_map, params, scenario
 from ..core.metrics import Metrics, within_tolerance
-from ..core.neighbours import sense_with_intruders
+from ..core.neighbours import sense
 from ..sim.control_loop import ControlLoop
 
 
 class Simulation:
     """
-    One seeded run of the configured scenario, stepped at the control rate.
+    Seeded runs of the configured scenario, stepped together at the control rate.
 
-    Sample k at ``times[k]``: k T, or with ``hold_jitter`` J > 1 each hold drawn uniformly
-    from [T, J T] (a stream of its own, seeded by seed), as a loaded machine's late ticks.
+    One run (``seeds`` None: cfg.seed), or a batch: one team per seed, every team's robots
+    in one vectorised loop (law, safety filter, plant), each team sensing only its own
+    robots, so that each team drives the run its seed alone gives, bit for bit
+    (test_simulator.py), at a fraction of the cost per run. Team b's robots are the rows
+    ``rows[b]``. Sample k at ``times[k]``: k T, or with ``hold_jitter`` J > 1 each hold
+    drawn uniformly from [T, J T] (a stream of its own, seeded by seed), as a loaded
+    machine's late ticks; a batch needs the same times for every seed, so no jitter.
     """
 
-    def __init__(self, cfg):
-        self.cfg = cfg
-        self.goals = formations.make(cfg)
+    def __init__(self, cfg, seeds=None):
+        self.cfgs = [cfg] if seeds is None else [params.validate({'seed': s}, cfg) for s in seeds]
+        if len(self.cfgs) > 1 and cfg.hold_jitter != 1.0:
+            raise params.ConfigError('a batch of seeded runs needs hold_jitter 1 (each seed '
+                                     f'draws its own sample times), not {cfg.hold_jitter:g}')
+        self.cfg, team = cfg, cfg.num_robots
+        self.rows = [slice(b * team, (b + 1) * team) for b in range(len(self.cfgs))]
+        self.goals = np.vstack([formations.make(c) for c in self.cfgs])
         self.obstacles = occupancy_map.of_config(cfg)
-        self.loop = ControlLoop(cfg, scenario.from_config(cfg), obstacles=self.obstacles)
+        starts = np.vstack([scenario.from_config(c) for c in self.cfgs])
+        self.loop = ControlLoop(cfg, starts, ids=np.tile(np.arange(team), len(self.cfgs)),
+                                obstacles=self.obstacles, team=team)
         unreachable = self.loop.set_goals(self.goals)
         if unreachable:
             robot, why = next(iter(unreachable.items()))
             raise params.ConfigError(f"map file {cfg.map}: robot {robot}'s {why}")
         self.times, self.holds = sample_times(cfg)
         self.steps = len(self.times) - 1
-        self.metrics = Metrics(self.goals, self.obstacles, (cfg.turning_radius, cfg.gain_c))
+        car = (cfg.turning_radius, cfg.gain_c)
+        self.metrics = Metrics(self.goals, self.obstacles, car, team)
         self.intruder = intruder.Path.of(cfg.intruder) if cfg.intruder else None
 
     def intruders(self, t):
@@ -55,24 +68,25 @@ class Simulation:
 
     def step(self, k):
         """Sample k: sense, compute the input, record, then hold it to the next sample."""
-        loop, t = self.loop, self.times[k]
+        loop, t, cfg = self.loop, self.times[k], self.cfg
         poses, others = loop.poses, self.intruders(t)
-        u = loop.control(t, sense_with_intruders(poses, self.cfg.sensing_radius, self.goals,
-                                                 others))
+        u = loop.control(t, sense(poses, cfg.sensing_radius, self.goals, others,
+                                  cfg.num_robots))
         phi = loop.steering
         self.metrics.update(t, poses, phi, u, others)
         loop.advance(u, self.holds[k])
         return t, poses, phi, u
 
-    def summary(self):
-        cfg = self.cfg
-        return {**self.metrics.summary(), 'controller': cfg.controller, 'model': cfg.model,
+    def summary(self, b=0):
+        """Return team b's summary: the measures, the settings, the law's counts."""
+        cfg, rows, loop = self.cfgs[b], self.rows[b], self.loop
+        return {**self.metrics.summary(b), 'controller': cfg.controller, 'model': cfg.model,
                 'seed': cfg.seed, 'num_robots': cfg.num_robots, 'duration': cfg.duration,
                 'rate_hz': cfg.rate_hz, 'hold_jitter': cfg.hold_jitter,
-                'nonfinite_inputs': self.loop.nonfinite_count,
-                'safety_filter': cfg.safety_on, 'safety_cuts': self.loop.safety_cuts,
-                'map': cfg.map or None,
-                **self.loop.law.stats()}
+                'nonfinite_inputs': int(loop.nonfinite_count[rows].sum()),
+                'safety_filter': cfg.safety_on, 'safety_cuts': loop.safety_cuts(rows),
+                'map': cfg.map or None, 'batch': len(self.cfgs),
+                **loop.law.stats(rows)}
 
 
 def sample_times(cfg):
@@ -98,42 +112,65 @@ def run(cfg, out_dir=None, progress=False, plots=True, animate=False):
 
     ``animate``: also an animation of the run (run.mp4 or run.gif, animation.py).
     """
-    sim = Simulation(cfg)
-    writer = TrajectoryWriter(os.path.join(out_dir, 'trajectory.csv')) if out_dir else None
-    history = History(sim.steps + 1)
+    return run_seeds(cfg, None, [out_dir], progress, plots, animate)[0]
+
+
+def run_seeds(cfg, seeds, out_dirs, progress=False, plots=True, animate=False):
+    """
+    Run the ``seeds`` (None: cfg.seed alone) as one batch (Simulation); return the summaries.
+
+    Each run's records go to its folder of ``out_dirs`` (one per run; None: no records), as
+    run writes them; wall_time_s is the batch's.
+    """
+    sim = Simulation(cfg, seeds)
+    writers = [TrajectoryWriter(os.path.join(d, 'trajectory.csv')) if d else None
+               for d in out_dirs]
+    histories = [History(sim.steps + 1) for _ in out_dirs]
     start = time.perf_counter()
     try:
         for k in range(sim.steps + 1):
             t, poses, phi, u = sim.step(k)
-            history.add(t, poses)
-            if writer:
-                writer.write(t, poses, phi, u)
+            for rows, history, writer in zip(sim.rows, histories, writers):
+                history.add(t, poses[rows])
+                if writer:
+                    writer.write(t, poses[rows], phi[rows], u[rows])
             if progress and k % max(1, sim.steps // 10) == 0:
                 _progress(t, cfg.duration, sim.metrics)
     finally:
-        if writer:
-            writer.close()
-    summary = sim.summary()
-    summary['wall_time_s'] = time.perf_counter() - start
-    summary['real_time_factor'] = cfg.duration / max(summary['wall_time_s'], 1e-9)
-    if out_dir:
-        with open(os.path.join(out_dir, 'summary.json'), 'w', encoding='utf-8') as fh:
-            json.dump(summary, fh, indent=2)
-        t, poses = history.arrays()
-        intruders = (np.array([sim.intruders(tk) for tk in t]) if sim.intruder else None)
-        title = f'{cfg.controller}, N = {cfg.num_robots}, seed {cfg.seed}'
-        if plots:
-            from . import figures  # matplotlib: imported only where figures are drawn
-            figures.write_all(out_dir, t, poses, sim.goals, title, sim.obstacles, intruders,
-                              cfg.safety_margin)
-        if animate:
-            from .animation import animate as movie
-            movie(out_dir, t, poses, sim.goals, sim.obstacles, intruders, title)
-    return summary
+        for writer in writers:
+            if writer:
+                writer.close()
+    wall = time.perf_counter() - start
+    summaries = []
+    for b, (out_dir, history) in enumerate(zip(out_dirs, histories)):
+        summary = {**sim.summary(b), 'wall_time_s': wall,
+                   'real_time_factor': cfg.duration / max(wall, 1e-9)}
+        if out_dir:
+            _write_records(sim, b, out_dir, summary, history, plots, animate)
+        summaries.append(summary)
+    return summaries
+
+
+def _write_records(sim, b, out_dir, summary, history, plots, animate):
+    """Write run b's summary.json and, if asked, its figures and animation."""
+    with open(os.path.join(out_dir, 'summary.json'), 'w', encoding='utf-8') as fh:
+        json.dump(summary, fh, indent=2)
+    t, poses = history.arrays()
+    intruders = (np.array([sim.intruders(tk) for tk in t]) if sim.intruder else None)
+    cfg, goals = sim.cfgs[b], sim.goals[sim.rows[b]]
+    title = f'{cfg.controller}, N = {cfg.num_robots}, seed {cfg.seed}'
+    if plots:
+        from . import figures  # matplotlib: imported only where figures are drawn
+        figures.write_all(out_dir, t, poses, goals, title, sim.obstacles, intruders,
+                          cfg.safety_margin)
+    if animate:
+        from .animation import animate as movie
+        movie(out_dir, t, poses, goals, sim.obstacles, intruders, title)
 
 
 def _progress(t, duration, metrics):
-    pos, head = metrics.final
+    """Print the first run's progress: robots at their goals, least separation so far."""
+    pos, head = (e[:metrics.team] for e in metrics.final)
     done = int(within_tolerance(pos, head).sum())
     print(f'  t = {t:6.1f} / {duration:g} s   at goal {done}/{len(pos)}   '
-          f'min separation {metrics.min_separation:.3f} m', file=sys.stderr, flush=True)
+          f'min separation {metrics.min_separation[0]:.3f} m', file=sys.stderr, flush=True)

@@ -51,8 +51,8 @@ class PoseController(ModeMachine, Law):
 
     name = 'pose'
 
-    def __init__(self, cfg, n, ids=None):
-        super().__init__(cfg, n, ids)
+    def __init__(self, cfg, n, ids=None, team=None):
+        super().__init__(cfg, n, ids, team)
         self.ids = np.arange(n) if ids is None else np.asarray(ids)
         self.g = for_car(cfg)
         # STAGE along planned paths (stage_path reeds_shepp): the steering readiness nu on
@@ -60,8 +60,9 @@ class PoseController(ModeMachine, Law):
         self.planned = cfg.stage_path == 'reeds_shepp'
         # rho recovers by self.g.rho_growth per self.g.rho_sample of time, whatever the rate
         self.rho_growth = self.g.rho_growth ** (cfg.period / self.g.rho_sample)
-        self.totals = {'mode_switches': 0, 'yields': 0, 'backups': 0, 'push_backs': 0,
-                       'limited_steps': 0}
+        # counts per robot over the run (stats)
+        self.totals = {key: np.zeros(n, dtype=int) for key in
+                       ('mode_switches', 'yields', 'backups', 'push_backs', 'limited_steps')}
         # per-robot state (N,): the mode machine's, and the timers of modes.ModeMachine
         self.mode, self.switches = np.full(n, STAGE), np.zeros(n, dtype=int)
         self.staging_extra, self.push_backs = np.zeros(n), np.zeros(n, dtype=int)
@@ -120,9 +121,10 @@ class PoseController(ModeMachine, Law):
         k_max = 0.5 * np.tan(self.cfg.max_steering) / self.cfg.wheelbase
 
         def choose(sigma):
-            return docking_path.choose_curvature(
-                goals, sigma, known_goals, k_max, self.obstacles,
+            return np.concatenate([docking_path.choose_curvature(
+                goals[team], sigma[team], known_goals, k_max, self.obstacles,
                 self.g.staging_distance + self.g.approach_distance, self.cfg.obstacle_bump[1])
+                for team in self._teams()])
         self.k_dock = choose(self.sigma)
         if self.obstacles is not None:
             # a docking path into an obstacle's reach: dock from the other side if that is clear
@@ -133,6 +135,10 @@ class PoseController(ModeMachine, Law):
                                     >= self.clearances[-1])
                 self.sigma = np.where(better, -self.sigma, self.sigma)
                 self.k_dock = np.where(better, k_other, self.k_dock)
+
+    def _teams(self):
+        """Return each team's rows, a slice each."""
+        return [slice(start, start + self.team) for start in range(0, len(self.mode), self.team)]
 
     def use_map(self, obstacles):
         """Take a (new) map: every STAGE robot routes anew; replan redoes the docking paths."""
@@ -364,7 +370,7 @@ class PoseController(ModeMachine, Law):
         cross = s0 * s1 < 0.0
         if not np.any(cross):
             return np.ones(len(q))
-        self.totals['limited_steps'] += int(cross.sum())
+        self.totals['limited_steps'] += cross
         lo, hi, s_lo, s_hi = np.zeros(len(q)), np.ones(len(q)), s0, s1
         m = hi
         for _ in range(2):
@@ -375,5 +381,5 @@ class PoseController(ModeMachine, Law):
             hi, s_hi = np.where(keep_lo, hi, m), np.where(keep_lo, s_hi, sm)
         return np.where(cross, m, 1.0)
 
-    def stats(self):
-        return dict(self.totals)
+    def stats(self, rows=slice(None)):
+        return {key: int(count[rows].sum()) for key, count in self.totals.items()}

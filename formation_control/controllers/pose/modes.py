@@ -52,7 +52,7 @@ class ModeMachine:
         on_goal = (ctx.e_goal < g.dock_position_tol) & (np.abs(ctx.dth) < g.dock_heading_tol)
         cusp = (self.mode == DOCK) & at_rest & (np.abs(ctx.s) < g.along_tol) & ~on_goal & free
         self.backups += cusp
-        self.totals['backups'] += int(cusp.sum())
+        self.totals['backups'] += cusp
         # a 1.5 m backup corrects only a small offset: a larger one is staged again
         small = ((np.abs(ctx.y) <= g.backup_max_offset)
                  & (np.abs(ctx.dth_path) <= g.backup_max_turn))
@@ -114,7 +114,7 @@ class ModeMachine:
         self.mode = np.where(mask, mode, self.mode)
         self.t_mode = np.where(mask, t, self.t_mode)
         self.switches += mask
-        self.totals['mode_switches'] += int(mask.sum())
+        self.totals['mode_switches'] += mask
         if mode == STAGE:
             self.unrouted = self.unrouted | mask
             self.backups = np.where(mask, 0, self.backups)
@@ -139,7 +139,7 @@ class ModeMachine:
             self.push_backs += push
             self.best_stage = np.where(push, np.inf, self.best_stage)
             self.best_at = np.where(push, t, self.best_at)
-            self.totals['push_backs'] += int(push.sum())
+            self.totals['push_backs'] += push
             self.unrouted = self.unrouted | push
 
     def _yield(self, mask, q, ctx, t):
@@ -163,7 +163,7 @@ class ModeMachine:
             mask = mask & (right | left)
         self.yield_target = np.where(mask[:, None], target, self.yield_target)
         self.yield_sigma = np.where(mask, sig, self.yield_sigma)
-        self.totals['yields'] += int(mask.sum())
+        self.totals['yields'] += mask
         self._enter(mask, YIELD, t)
 
     def _arc_clear(self, q, target, rows):
