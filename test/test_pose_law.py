@@ -19,6 +19,7 @@ Head-on and antipodal pairs, and the bounds that hold by construction.
 """
 from formation_control.controllers import polar
 from formation_control.controllers.pose import gains, PoseController
+from formation_control.controllers.pose import law as law_module
 from formation_control.controllers.pose.geometry import steering_rate
 from formation_control.controllers.pose.modes import DOCK, free_direction, MODES, STAGE, YIELD
 from formation_control.core import formations, params, potentials
@@ -405,3 +406,41 @@ def test_the_speed_function_is_the_derivative_of_the_mode_potential(monkeypatch,
         sim.step(k)
     assert worst[0] < 1e-6
     assert {STAGE, DOCK} <= seen and len(seen) >= 3, seen
+
+
+def test_after_a_late_tick_the_step_limiter_predicts_over_the_longer_hold(monkeypatch):
+    """
+    The step limiter's horizon: T while ticks come every T, the late hold (at most H) after one.
+
+    With STAGE along planned paths, at 50 Hz (H = 3 T): a tick 4 T late makes the limiter
+    predict over H, then over less and less as the even ticks come again, and over T once
+    the late hold is a second old. With the polar STAGE it stays T.
+    """
+    polar_law = PoseController(params.validate({'stage_path': 'polar'}), 1)
+    polar_law._observe_hold(0.0)
+    polar_law._observe_hold(0.1)
+    assert polar_law._prediction_horizon() == polar_law.cfg.period
+    cfg = params.validate({'stage_path': 'reeds_shepp'})
+    law = PoseController(cfg, 1)
+    periods = []
+    original = law_module.bicycle_flow
+
+    def recording(q, u, period, *args):
+        periods.append(period)
+        return original(q, u, period, *args)
+    monkeypatch.setattr(law_module, 'bicycle_flow', recording)
+    q, goal = np.array([[-6.0, 0.0, 0.0, 0.0]]), np.array([[0.0, 0.0, 0.0]])
+    law.reset(q, goal)
+
+    def tick(t):
+        periods.clear()
+        law(t, q, goal, Neighbours.empty(1))
+        return law._prediction_horizon()
+    assert all(tick(k * cfg.period) == cfg.period for k in range(200))    # to ulps: T
+    assert set(periods) == {cfg.period}
+    late = 203 * cfg.period
+    assert tick(late) == cfg.hold_horizon and set(periods) == {cfg.hold_horizon}
+    after = [tick(late + k * cfg.period) for k in range(1, 151)]          # 3 s of even ticks
+    assert all(cfg.period < h <= cfg.hold_horizon for h in after[:25])    # the first 0.5 s
+    assert after[24] < cfg.hold_horizon                  # 4 T exp(-0.5 s / 1 s) < H = 3 T
+    assert np.all(np.diff(after) <= 0.0) and after[-1] == cfg.period

@@ -86,6 +86,9 @@ class PoseGains:
     k_phi: float = 4.0                  # |omega| is cut to |phi_d - phi| / H at low rates
     rho_growth: float = 1.05            # rho recovers x rho_growth per rho_sample of time
     rho_sample: float = 0.02
+    # the step limiter predicts over the longest recent hold (clipped to [T, H]), a hold
+    # of dt counting for exp(-age / hold_memory) of its length
+    hold_memory: float = 1.0            # s
     # on a path (DOCK, BACKUP, a tracked stretch) the speed shrinks while the wheels turn:
     # nu = max(ready_floor, 1 - |phi_d - phi| / phi_max)
     ready_floor: float = 0.05

@@ -56,7 +56,8 @@ class PoseController(ModeMachine, Law):
         self.ids = np.arange(n) if ids is None else np.asarray(ids)
         self.g = for_car(cfg)
         # STAGE along planned paths (stage_path reeds_shepp): the steering readiness nu on
-        # a path, the creep clock for every robot and the 45-degree step-off go with it
+        # a path, the creep clock for every robot, the 45-degree step-off and the step
+        # limiter's recent-hold horizon (M9a) go with it
         self.planned = cfg.stage_path == 'reeds_shepp'
         # rho recovers by self.g.rho_growth per self.g.rho_sample of time, whatever the rate
         self.rho_growth = self.g.rho_growth ** (cfg.period / self.g.rho_sample)
@@ -68,6 +69,7 @@ class PoseController(ModeMachine, Law):
         self.staging_extra, self.push_backs = np.zeros(n), np.zeros(n, dtype=int)
         self.backups = np.zeros(n, dtype=int)
         self.rho, self.last_v = np.ones(n), np.zeros(n)          # chatter damper
+        self.last_t, self.recent_hold = None, cfg.period           # the step limiter's
         self.sigma, self.yield_sigma = np.ones(n), np.ones(n)    # drive directions
         self.yield_target = np.zeros((n, 3))
         self.t_mode, self.fast_at, self.lower_at = np.zeros(n), np.zeros(n), np.zeros(n)
@@ -200,6 +202,7 @@ class PoseController(ModeMachine, Law):
     def __call__(self, t, q, goals, nbrs):
         if np.any(self.unclocked):
             self._start_clocks(t, q)
+        self._observe_hold(t)
         ctx = SampleGeometry(self, q, goals, nbrs)
         if self.obstacles is not None:
             self._follow_routes(q, ctx)
@@ -354,17 +357,44 @@ class PoseController(ModeMachine, Law):
         lag = np.abs(phi_d - phi) / self.cfg.max_steering
         return np.maximum(self.g.ready_floor, 1.0 - lag)
 
+    def _observe_hold(self, t):
+        """
+        Take the time since the last sample into the longest recent hold (M9a).
+
+        recent = max(dt, recent exp(-dt / hold_memory)): a late tick on a loaded machine
+        makes the step limiter predict over longer holds for about hold_memory seconds.
+        """
+        dt = self.cfg.period if self.last_t is None else max(0.0, t - self.last_t)
+        self.last_t = t
+        self.recent_hold = max(dt, self.recent_hold * np.exp(-dt / self.g.hold_memory))
+
+    def _prediction_horizon(self):
+        """
+        Return the hold the step limiter predicts over (M9a): the longest recent, in [T, H].
+
+        T itself while the holds are T (to rounding: t_k - t_(k-1) differs from T by ulps),
+        and always T with the polar STAGE: there the longer horizon cost a four-robot team
+        three of 100 seeds under late ticks (docs/controller.md, session 14).
+        """
+        cfg = self.cfg
+        if not self.planned or self.recent_hold <= cfg.period * (1.0 + 1e-6):
+            return cfg.period
+        return min(self.recent_hold, cfg.hold_horizon)
+
     def _step_limit(self, q, v, omega, s0, ctx):
         """
         Return the step limiter mu.
 
-        Where S would change sign within one hold interval, |V| is cut to the crossing (two
-        secant steps, neighbours frozen).
+        Where S would change sign within the hold the input may act for (the longest
+        recent hold, _prediction_horizon), |V| is cut to the crossing (two secant steps,
+        neighbours frozen).
         """
+        horizon = self._prediction_horizon()
+
         def s_at(m):
             u = np.column_stack([m * v, omega])
             cfg = self.cfg
-            return ctx.speed_function(bicycle_flow(q, u, cfg.period, cfg.integration_step,
+            return ctx.speed_function(bicycle_flow(q, u, horizon, cfg.integration_step,
                                                    cfg.wheelbase, cfg.max_steering))
         s1 = s_at(np.ones(len(q)))
         cross = s0 * s1 < 0.0
