@@ -72,7 +72,9 @@ def overrides(args):
     return {n: getattr(args, n) for n in names if getattr(args, n) is not None}
 
 
-BATCH_MAX = 32      # runs stepped together at most (simulator.Simulation): ~6x a lone run's pace
+# runs stepped together at most (simulator.Simulation), and robots in one batch: past ~64
+# robots the cost per robot no longer falls, while each run's figure history takes memory
+BATCH_MAX, BATCH_ROBOTS = 32, 512
 
 
 def _chunk(job):
@@ -98,11 +100,13 @@ def batch(cfg, seeds, out, jobs, plots):
     """
     Every seed into out/seed_K, a row each in out/seeds.csv; returns the summaries.
 
-    The seeds run in batches (simulator.run_seeds; one seed each with jittered holds, whose
-    sample times differ by seed); each batch's rows are written as it ends.
+    The seeds run in batches (simulator.run_seeds) of at most BATCH_MAX seeds and
+    BATCH_ROBOTS robots, one seed each with jittered holds (their sample times differ by
+    seed); each batch's rows are written as it ends.
     """
     jobs = max(1, jobs)
-    groups = chunks(list(seeds), jobs, BATCH_MAX if cfg.hold_jitter == 1.0 else 1)
+    most = min(BATCH_MAX, max(1, BATCH_ROBOTS // cfg.num_robots))
+    groups = chunks(list(seeds), jobs, most if cfg.hold_jitter == 1.0 else 1)
     work = [(cfg, group, [os.path.join(out, f'seed_{s}') for s in group], plots)
             for group in groups]
     rows = []
