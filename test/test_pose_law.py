@@ -416,9 +416,11 @@ def test_after_a_late_tick_the_step_limiter_predicts_over_the_longer_hold(monkey
     predict over H, then over less and less as the even ticks come again, and over T once
     the late hold is a second old. With the polar STAGE it stays T.
     """
+    q, goal = np.array([[-6.0, 0.0, 0.0, 0.0]]), np.array([[0.0, 0.0, 0.0]])
     polar_law = PoseController(params.validate({'stage_path': 'polar'}), 1)
-    polar_law._observe_hold(0.0)
-    polar_law._observe_hold(0.1)
+    polar_law.reset(q, goal)
+    for t in (0.0, 0.02, 0.12):                                       # a tick 5 T late
+        polar_law(t, q, goal, Neighbours.empty(1))
     assert polar_law._prediction_horizon() == polar_law.cfg.period
     cfg = params.validate({'stage_path': 'reeds_shepp'})
     law = PoseController(cfg, 1)
@@ -429,7 +431,6 @@ def test_after_a_late_tick_the_step_limiter_predicts_over_the_longer_hold(monkey
         periods.append(period)
         return original(q, u, period, *args)
     monkeypatch.setattr(law_module, 'bicycle_flow', recording)
-    q, goal = np.array([[-6.0, 0.0, 0.0, 0.0]]), np.array([[0.0, 0.0, 0.0]])
     law.reset(q, goal)
 
     def tick(t):

@@ -31,7 +31,8 @@ class Law:
     def __init__(self, cfg, n, ids=None, team=None):
         self.cfg = cfg
         self.events = []
-        # independent teams of `team` consecutive robots (a batch of seeded runs, sim.batch):
+        # independent teams of `team` consecutive robots (a batch of seeded runs,
+        # simulator.Simulation):
         # each knows only its own team's goals
         self.team = n if team is None else team
 

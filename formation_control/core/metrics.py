@@ -149,9 +149,10 @@ class Metrics:
         if self.car is None or self.start is None:
             return None, None
         radius, speed = self.car
-        rows = slice(b * self.team, (b + 1) * self.team)
-        shortest = shortest_length(self.start[rows], self.goals[rows], radius)
-        ratio = self.driven[rows] / np.maximum(shortest, 1e-9)
+        start, goals, driven = (self._per_team(a)[b]
+                                for a in (self.start, self.goals, self.driven))
+        shortest = shortest_length(start, goals, radius)
+        ratio = driven / np.maximum(shortest, 1e-9)
         # a robot that starts on its goal has no shortest path to compare with
         ratio = ratio[shortest > 0.01]
         return ratio, float(shortest.max()) / speed

@@ -34,7 +34,7 @@ class ControlLoop:
 
     ``obstacles``: an OccupancyMap the safety filter keeps the robots clear of, or None.
     ``team``: the robots form independent teams of this many consecutive rows (default all;
-    a batch of seeded runs, sim.batch).
+    a batch of seeded runs, simulator.Simulation).
     """
 
     def __init__(self, cfg, initial_poses, goals=None, ids=None, obstacles=None, team=None):

@@ -202,7 +202,8 @@ class PoseController(ModeMachine, Law):
     def __call__(self, t, q, goals, nbrs):
         if np.any(self.unclocked):
             self._start_clocks(t, q)
-        self._observe_hold(t)
+        if self.planned:
+            self._observe_hold(t)
         ctx = SampleGeometry(self, q, goals, nbrs)
         if self.obstacles is not None:
             self._follow_routes(q, ctx)
@@ -373,11 +374,12 @@ class PoseController(ModeMachine, Law):
         Return the hold the step limiter predicts over (M9a): the longest recent, in [T, H].
 
         T itself while the holds are T (to rounding: t_k - t_(k-1) differs from T by ulps),
-        and always T with the polar STAGE: there the longer horizon cost a four-robot team
-        three of 100 seeds under late ticks (docs/controller.md, session 14).
+        and always T with the polar STAGE, which observes no holds (__call__): there the
+        longer horizon cost a four-robot team three of 100 seeds under late ticks
+        (docs/controller.md, session 14).
         """
         cfg = self.cfg
-        if not self.planned or self.recent_hold <= cfg.period * (1.0 + 1e-6):
+        if self.recent_hold <= cfg.period * (1.0 + 1e-6):
             return cfg.period
         return min(self.recent_hold, cfg.hold_horizon)
 
