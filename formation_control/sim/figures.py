@@ -21,6 +21,7 @@ Arrays: ``t`` (T,) sample times, ``poses`` (T, N, 3) the robots', ``goals`` (N, 
 import matplotlib
 
 matplotlib.use('Agg')
+from matplotlib.collections import LineCollection  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -35,6 +36,22 @@ def draw_map(ax, obstacles):
                   interpolation='nearest', zorder=0)
 
 
+def lines(ax, x, y, colours=None, lw=1.0):
+    """
+    Draw the curves (x[:, i], y[:, i]) as one LineCollection; x, y (T, M) or x (T,).
+
+    One artist for all M curves, as fast for a thousand robots as for eight; ``colours``
+    (M, 4), default the axes' colour cycle, as ax.plot would give them.
+    """
+    x = np.broadcast_to(np.asarray(x, dtype=float).reshape(len(y), -1), np.shape(y))
+    if colours is None:
+        cycle = plt.rcParams['axes.prop_cycle'].by_key()['color']
+        colours = [cycle[i % len(cycle)] for i in range(y.shape[1])]
+    ax.add_collection(LineCollection(np.stack([x.T, np.asarray(y).T], axis=-1),
+                                     colors=colours, linewidths=lw))
+    ax.autoscale_view()
+
+
 def trajectories(ax, poses, goals, obstacles=None, intruders=None):
     """Fig. 2: paths from the start (o) to the goal poses (arrows), over the map's obstacles."""
     n = poses.shape[1]
@@ -44,9 +61,8 @@ def trajectories(ax, poses, goals, obstacles=None, intruders=None):
             ax.plot(intruders[:, k, 0], intruders[:, k, 1], 'r--', lw=1,
                     label='intruder' if k == 0 else None)
     colours = plt.cm.viridis(np.linspace(0, 1, n))
-    for i in range(n):
-        ax.plot(poses[:, i, 0], poses[:, i, 1], color=colours[i], lw=1)
-        ax.plot(*poses[0, i, :2], 'o', color=colours[i], ms=3)
+    lines(ax, poses[:, :, 0], poses[:, :, 1], colours)
+    ax.scatter(poses[0, :, 0], poses[0, :, 1], s=9, color=colours, zorder=2)
     ax.quiver(goals[:, 0], goals[:, 1], np.cos(goals[:, 2]), np.sin(goals[:, 2]),
               color='k', scale=25, width=0.004, label='goal pose')
     ax.quiver(poses[-1, :, 0], poses[-1, :, 1], np.cos(poses[-1, :, 2]), np.sin(poses[-1, :, 2]),
@@ -64,10 +80,10 @@ def inter_robot(ax, t, poses):
     n = xy.shape[1]
     if n <= PAIRWISE_LIMIT:
         i, j = np.triu_indices(n, 1)
-        ax.plot(t, np.linalg.norm(xy[:, i] - xy[:, j], axis=-1), lw=0.7)
+        lines(ax, t, np.linalg.norm(xy[:, i] - xy[:, j], axis=-1), lw=0.7)
         ax.set_title('Inter-robot distances (Fig. 3)')
     else:
-        ax.plot(t, np.array([nearest_distances(p) for p in xy]), lw=0.5)
+        lines(ax, t, np.array([nearest_distances(p) for p in xy]), lw=0.5)
         ax.set_title('Nearest-neighbour distance of each robot (Fig. 3)')
     ax.axhline(COLLISION_DISTANCE, color='r', ls='--', lw=1, label='collision (0.1 m)')
     ax.set_xlabel('t [s]')
@@ -77,7 +93,7 @@ def inter_robot(ax, t, poses):
 
 def goal_distance(ax, t, poses, goals):
     """Fig. 4: each robot's distance to its goal over time."""
-    ax.plot(t, np.linalg.norm(poses[:, :, :2] - goals[None, :, :2], axis=-1), lw=0.8)
+    lines(ax, t, np.linalg.norm(poses[:, :, :2] - goals[None, :, :2], axis=-1), lw=0.8)
     ax.set_xlabel('t [s]')
     ax.set_ylabel('distance to goal [m]')
     ax.set_title('Distances to the goals (Fig. 4)')
@@ -87,7 +103,7 @@ def obstacle_clearance(ax, t, poses, obstacles, margin):
     """Each robot's distance to the nearest obstacle over time (with a map)."""
     n = poses.shape[1]
     clearance = obstacles.clearance(poses[:, :, :2].reshape(-1, 2)).reshape(len(t), n)
-    ax.plot(t, clearance, lw=0.8)
+    lines(ax, t, clearance, lw=0.8)
     ax.axhline(COLLISION_DISTANCE, color='r', ls='--', lw=1, label='contact (0.1 m)')
     ax.axhline(margin, color='orange', ls=':', lw=1, label=f'safety margin ({margin:g} m)')
     ax.set_xlabel('t [s]')
