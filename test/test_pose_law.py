@@ -250,14 +250,17 @@ def test_a_robot_that_rocks_to_and_fro_on_the_spot_counts_as_stuck():
 
 def test_a_robot_with_priority_that_rocks_against_a_neighbour_yields_in_open_space():
     """
-    Paper seed 205, STAGE along the shortest car path: robot 0 rocked against robot 3.
+    N = 16 at 10 Hz, seed 28, STAGE along the shortest car path: robot 0 rocks by 5 s.
 
-    From 5 s on, with |V| above stuck_speed at times. With the creep clock for robots by an
-    obstacle only, robot 0 (the lowest id: nobody it must give way to) never counted as
-    stuck, robot 3 yielded four times, and the team converged at 60.8 s; with the clock for
-    every robot along planned paths, robot 0 yields at 13.6 s and the team converges by 28 s.
+    Robot 0 has the lowest id, so no neighbour is one it must give way to, and |V| is
+    above stuck_speed at times. With the creep clock for robots by an obstacle only it never
+    counts as stuck and the team converges at 21.4 s; with the clock for every robot along
+    planned paths, robot 0 yields at 6.8 s and the team converges at 18.0 s. (Paper seed
+    205, this test's first case, rocked so until the tracked stretches' own gain lam_t.)
     """
-    sim = simulate({'seed': 205, 'duration': 28.0, 'stage_path': 'reeds_shepp'})
+    sim = simulate({'seed': 28, 'duration': 19.0, 'stage_path': 'reeds_shepp',
+                    'num_robots': 16, 'formation_radius': 10.0, 'init_radius': 1.41421356,
+                    'rate_hz': 10.0})
     s = sim.summary()
     assert any(e[1] == 0 and e[3] == MODES[YIELD] for e in sim.loop.law.events)
     assert s['converged'] and s['collisions'] == 0, s
@@ -354,14 +357,15 @@ def mode_potential(law, ctx, q):
     """
     Phi_m of each robot: its mode's goal potential plus its barrier, neighbours frozen (M9).
 
-    Polar modes: lam e^2/2 + (alpha^2 + hh vth^2)/2 toward the mode's target; DOCK, BACKUP
-    (and STAGE along a stretch of the shortest car path): lam_d (s - x*)^2/2 along the path;
-    plus sum_j h/s_ij^2 and the obstacle term.
+    Polar modes: lam e^2/2 + (alpha^2 + hh vth^2)/2 toward the mode's target; DOCK, BACKUP:
+    lam_d (s - x*)^2/2 along the path, STAGE along a stretch of the shortest car path
+    lam_t s^2/2 (M18); plus sum_j h/s_ij^2 and the obstacle term.
     """
     g = polar.polar(q, ctx.polar_target, ctx.polar_sigma)
     to_target = 0.5 * (polar.LAM * g.e ** 2 + g.alpha ** 2 + polar.HH * g.vth ** 2)
     along = ctx.path_frame(q)[0]
-    to_line = 0.5 * law.g.lam_dock * (along - ctx.x_star) ** 2
+    lam = np.where(ctx.tracked, law.g.lam_track, law.g.lam_dock)
+    to_line = 0.5 * lam * (along - ctx.x_star) ** 2
     d = q[:, None, :2] - ctx.nbrs.pos
     s = np.where(ctx.nbrs.mask, 0.5 * np.sum(d * d, axis=-1), 1.0)
     pairs = np.where(ctx.nbrs.mask, potentials.collision(s, np.inf, *law.cfg.bump), 0.0)

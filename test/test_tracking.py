@@ -60,12 +60,22 @@ def test_the_frame_on_an_arc_and_on_a_line():
     assert s[0] == pytest.approx(1.0)
 
 
-def test_the_paper_scenario_converges_with_stage_along_the_shortest_car_path():
-    sim = Simulation(params.validate({'seed': 0, 'stage_path': 'reeds_shepp'}))
+def test_the_paper_scenario_drives_near_its_shortest_car_paths():
+    """
+    Paper seed 0 along planned paths: within 2x its t_conv bound, 1.3x its shortest paths.
+
+    Measured: t_conv 11.4 s (1.85x the bound), path efficiency 1.23. With the tracked
+    stretches' gain lam_t as DOCK's lam_d (M18) the start crowd traded places along the
+    barrier first: 18.5 s (3.0x), 1.41.
+    """
+    sim = Simulation(params.validate({'seed': 0, 'duration': 13.0,
+                                      'stage_path': 'reeds_shepp'}))
     for k in range(sim.steps + 1):
         sim.step(k)
     s = sim.summary()
     assert s['converged'] and s['collisions'] == 0, s
+    assert s['t_conv'] <= 2.0 * s['t_conv_lower_bound'], s
+    assert s['path_efficiency']['mean'] <= 1.3, s
     assert s['max_abs_phi'] < sim.cfg.max_steering
 
 

@@ -47,6 +47,10 @@ class PoseGains:
     funnel_turn_per_m: float = np.radians(7.0)
     # DOCK and BACKUP: the path potential lam_d (s - s*)^2 / 2 and its tracking
     lam_dock: float = 0.5               # lam_d
+    # a tracked stretch's path potential lam_t s^2 / 2 (M18): its pull, lam_t |s|, outweighs
+    # the barrier's push (~16 / d^5 within bump_a) from ~0.4 m of a neighbour on (d = 0.44 m
+    # at |s| = 10 m): a start crowd drives its paths instead of trading places
+    lam_track: float = 100.0            # lam_t
     kappa_max: float = 0.58             # 1/m
     lane_shift: float = 1.5             # m per unit right-hand weight of neighbours ahead
     off_path: float = 1.0               # |y| > max(off_path, off_path_slope |xi|): pushed off

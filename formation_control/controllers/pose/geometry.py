@@ -110,10 +110,12 @@ class SampleGeometry:
 
         def on_line():
             along, lateral, dth, k = self.line_frame if current else self.path_frame(q)
-            # d/dt of lam_d (s - x*)^2 / 2 per unit speed: s' = cos(dth) / (1 - k y) (Frenet);
+            # d/dt of lam (s - x*)^2 / 2 per unit speed: s' = cos(dth) / (1 - k y) (Frenet);
             # exact wherever DOCK runs (|y| < 1 m, |k| <= 0.3 1/m: 1 - k y >= 0.7) and on a
-            # tracked stretch (|y| < 1 m, |k| <= 1 / r_p = 0.41 1/m: 1 - k y >= 0.59)
-            return (self.g.lam_dock * (along - self.x_star) * np.cos(dth)
+            # tracked stretch (|y| < 1 m, |k| <= 1 / r_p = 0.41 1/m: 1 - k y >= 0.59);
+            # lam = lam_d in DOCK and BACKUP, lam_t on a stretch (M18)
+            lam = np.where(self.tracked, self.g.lam_track, self.g.lam_dock)
+            return (lam * (along - self.x_star) * np.cos(dth)
                     / np.maximum(1.0 - k * lateral, 0.1)
                     + force[:, 0] * np.cos(q[:, 2]) + force[:, 1] * np.sin(q[:, 2]))
 
