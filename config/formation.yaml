@@ -4,7 +4,7 @@
   ros__parameters:
     num_robots: 8
     controller: pose          # paper | chained | pose
-    stage_path: polar         # pose law, no map: polar | reeds_shepp (STAGE along the shortest car path)
+    stage_path: reeds_shepp   # pose law, no map: reeds_shepp (STAGE along the shortest car path) | polar
     model: car                # car | chained (chained agents: simulator only)
     chain_states: 4
     gain_c: 2.0               # |V|, |omega| <= c

@@ -121,8 +121,9 @@ TABLE = (
     Param('model', 'car', str, 'robot model: car (eq. 23) or n-state chained system (eq. 9)',
           choices=('car', 'chained')),
     Param('chain_states', 4, int, 'states n of a chained-system agent (eq. 9)', 3, 32),
-    Param('stage_path', 'polar', str, 'pose law, no map: how STAGE drives onto the docking '
-          'path: polar (the polar law, M10) or reeds_shepp (tracking the shortest car path, M18)',
+    Param('stage_path', 'reeds_shepp', str, 'pose law, no map: how STAGE drives onto the '
+          'docking path: reeds_shepp (tracking the shortest car path, M18) or polar (the polar '
+          'law, M10)',
           choices=STAGE_PATHS),
     Param('gain_c', 2.0, float, 'input bound c: |V|, |omega| <= c (math S3)', 0.0, 100.0, True),
     Param('bump_p', 2, int, 'smoothness p of the bump function h (eq. 6-7)', 2, 20),

@@ -47,8 +47,8 @@ def parser():
     p.add_argument('--formation-radius', type=float, help='polygon radius R_f [m]')
     p.add_argument('--init-radius', type=float, help='initial disc radius [m]')
     p.add_argument('--stage-path', choices=params.STAGE_PATHS,
-                   help='pose law: STAGE by the polar law (default) or along the shortest car '
-                        'path (reeds_shepp)')
+                   help='pose law: STAGE along the shortest car path (reeds_shepp, default) '
+                        'or by the polar law (polar)')
     p.add_argument('--safety-filter', choices=params.SAFETY_FILTER,
                    help='sample-time safety filter (default auto: on for the pose law)')
     p.add_argument('--map', help='nav2 map YAML of static obstacles (e.g. config/maps/'

@@ -55,10 +55,6 @@ class PoseController(ModeMachine, Law):
         super().__init__(cfg, n, ids, team)
         self.ids = np.arange(n) if ids is None else np.asarray(ids)
         self.g = for_car(cfg)
-        # STAGE along planned paths (stage_path reeds_shepp): the steering readiness nu on
-        # a path, the creep clock for every robot, the 45-degree step-off and the step
-        # limiter's recent-hold horizon (M9a) go with it
-        self.planned = cfg.stage_path == 'reeds_shepp'
         # rho recovers by self.g.rho_growth per self.g.rho_sample of time, whatever the rate
         self.rho_growth = self.g.rho_growth ** (cfg.period / self.g.rho_sample)
         # counts per robot over the run (stats)
@@ -137,6 +133,18 @@ class PoseController(ModeMachine, Law):
                                     >= self.clearances[-1])
                 self.sigma = np.where(better, -self.sigma, self.sigma)
                 self.k_dock = np.where(better, k_other, self.k_dock)
+
+    @property
+    def planned(self):
+        """
+        Whether STAGE drives along planned paths: stage_path reeds_shepp, and no map.
+
+        The steering readiness nu on a path, the creep clock for every robot, the 45-degree
+        step-off and the step limiter's recent-hold horizon (M9a) go with it. With a map
+        STAGE follows a route round the obstacles (M16) by the polar law, whatever
+        stage_path says, and the map may come later (use_map: an agent's map topic).
+        """
+        return self.cfg.stage_path == 'reeds_shepp' and self.obstacles is None
 
     def _teams(self):
         """Return each team's rows, a slice each."""
