@@ -20,7 +20,8 @@ reader can check by hand.
 """
 from formation_control.core import params
 from formation_control.core.metrics import Metrics
-from formation_control.core.reeds_shepp import drive, shortest_length, shortest_path
+from formation_control.core.reeds_shepp import (drive, shortest_length, shortest_path,
+                                                shortest_paths)
 from formation_control.sim.simulator import Simulation
 import numpy as np
 from ompl import base as ob
@@ -107,6 +108,16 @@ def test_the_shortest_path_drives_from_the_start_onto_the_goal_at_its_length():
         assert abs(np.angle(np.exp(1j * (pose[2] - goal[2])))) < 1e-9
         assert sum(abs(length) for _, length in path) == pytest.approx(
             shortest_length(start, goal, RADIUS)[0], abs=1e-9)
+
+
+def test_the_paths_of_many_pairs_at_once_are_each_pairs_own_exactly():
+    """One vectorised pass (the law plans a team's paths so) gives every pair's own path."""
+    rng = np.random.default_rng(12)
+    starts = np.column_stack([rng.uniform(-3, 3, (200, 2)), rng.uniform(-np.pi, np.pi, 200)])
+    goals = np.column_stack([rng.uniform(-6, 6, (200, 2)), rng.uniform(-np.pi, np.pi, 200)])
+    together = shortest_paths(starts, goals, RADIUS)
+    assert together == [shortest_path(a, b, RADIUS) for a, b in zip(starts, goals)]
+    assert len({len(path) for path in together}) > 1      # words of different lengths
 
 
 def test_drive_on_an_arc_and_a_line():

@@ -116,9 +116,9 @@ def test_a_robot_alone_drives_its_plan_through_the_cusps_without_planning_again(
                for i in range(cfg.num_robots)]
     plans, original = [], law._plan_stretches
 
-    def spy(i, q, ctx):
-        plans.append(i)
-        return original(i, q, ctx)
+    def spy(rows, q, ctx):
+        plans.extend(rows)
+        return original(rows, q, ctx)
     law._plan_stretches = spy
     driven, last = np.zeros(cfg.num_robots), start[:, :2]
     for k in range(sim.steps + 1):

@@ -45,10 +45,23 @@ def shortest_path(start, goal, radius):
     A list of (turn, length): turn +1 an arc to the left, -1 to the right, 0 straight;
     length [m] signed, > 0 forwards, < 0 in reverse; zero-length segments left out.
     """
+    return shortest_paths(start, goal, radius)[0]
+
+
+def shortest_paths(start, goal, radius):
+    """
+    Return the shortest Reeds-Shepp path of each start (N, 3) to its goal (N, 3): N lists.
+
+    Each as shortest_path gives it, all computed in one vectorised pass (the same values:
+    numpy's elementwise results do not depend on the array's length).
+    """
     lengths, words = _candidates(start, goal, radius)
-    turns, segments = words[int(np.argmin(lengths[:, 0]))]
-    return [(turn, radius * float(seg[0])) for turn, seg in zip(turns, segments)
-            if abs(seg[0]) > TOL]
+    paths = []
+    for i, best in enumerate(np.argmin(lengths, axis=0)):
+        turns, segments = words[best]
+        paths.append([(turn, radius * float(seg[i])) for turn, seg in zip(turns, segments)
+                      if abs(seg[i]) > TOL])
+    return paths
 
 
 def drive(pose, curvature, s):

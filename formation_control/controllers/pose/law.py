@@ -290,21 +290,27 @@ class PoseController(ModeMachine, Law):
             missed = done & ~move_on
             self.replans += missed
             anew = fresh | (missed & (self.replans <= MAX_REPLANS))
-        planned = {i: self._plan_stretches(i, q, ctx) for i in np.flatnonzero(anew)}
+        fresh_rows = np.flatnonzero(anew)
+        planned = dict(zip(fresh_rows, self._plan_stretches(fresh_rows, q, ctx)))
         planned.update({i: self._next_stretch(i) for i in np.flatnonzero(move_on)})
         if planned:                       # the team's stretches padded once per sample
             self.track_array = tracking.pad([planned.get(j, self.track_array[j])
                                              for j in range(len(q))])
 
-    def _plan_stretches(self, i, q, ctx):
-        """Plan robot i's stretches from its pose q[i] (tracking.plan); return the first."""
-        stretches = tracking.plan(q[i, :3], ctx.goals[i], self.k_dock[i],
-                                  self.sigma[i], self.g.join_distance + self.staging_extra[i],
-                                  self.cfg.turning_radius)
-        while len(stretches) > 1 and tracking.length(stretches[0][0]) < MIN_STRETCH:
-            stretches = stretches[1:]         # a wiggle shorter than this is not driven
-        self.stretches_left[i] = stretches
-        return self._next_stretch(i)
+    def _plan_stretches(self, rows, q, ctx):
+        """Plan the stretches of robots ``rows`` from their poses (tracking.plans); their first."""
+        if not len(rows):
+            return []
+        plans = tracking.plans(q[rows, :3], ctx.goals[rows], self.k_dock[rows], self.sigma[rows],
+                               self.g.join_distance + self.staging_extra[rows],
+                               self.cfg.turning_radius)
+        firsts = []
+        for i, stretches in zip(rows, plans):
+            while len(stretches) > 1 and tracking.length(stretches[0][0]) < MIN_STRETCH:
+                stretches = stretches[1:]         # a wiggle shorter than this is not driven
+            self.stretches_left[i] = stretches
+            firsts.append(self._next_stretch(i))
+        return firsts
 
     def _next_stretch(self, i):
         """Take robot i's next planned stretch: track it; return its segments."""

@@ -47,9 +47,26 @@ def plan(pose, goal, k_dock, sigma, join, turning_radius):
     none where that path is shorter than SKIP), then the docking path to the goal, joined to
     the last stretch where it runs the same way.
     """
-    radius, back = PLAN_FACTOR * turning_radius, join
-    dock = docking_path.segments(goal, k_dock, sigma, back)
-    path = reeds_shepp.shortest_path(pose, dock[0, :3], radius)
+    return plans(np.atleast_2d(pose), np.atleast_2d(goal), [k_dock], [sigma], [join],
+                 turning_radius)[0]
+
+
+def plans(poses, goals, k_dock, sigma, join, turning_radius):
+    """
+    Return the stretches of each robot (plan), its shortest car paths found in one pass.
+
+    ``poses``, ``goals`` (M, 3); ``k_dock``, ``sigma``, ``join`` (M,) each robot's.
+    """
+    radius = PLAN_FACTOR * turning_radius
+    docks = [docking_path.segments(g, k, d, back) for g, k, d, back in zip(goals, k_dock, sigma,
+                                                                           join)]
+    joins = np.array([dock[0, :3] for dock in docks])
+    paths = reeds_shepp.shortest_paths(np.asarray(poses, dtype=float)[:, :3], joins, radius)
+    return [_stretches(pose, path, dock, radius) for pose, path, dock in zip(poses, paths, docks)]
+
+
+def _stretches(pose, path, dock, radius):
+    """Cut the path (turn, length) from ``pose`` and then the docking path ``dock`` at cusps."""
     if sum(abs(length) for _, length in path) < SKIP:
         path = []                 # at the docking path already: along it from here
     rows, start = [], np.asarray(pose, dtype=float)[:3]
