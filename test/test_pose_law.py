@@ -22,7 +22,7 @@ from formation_control.controllers.pose import gains, PoseController
 from formation_control.controllers.pose import law as law_module
 from formation_control.controllers.pose.geometry import steering_rate
 from formation_control.controllers.pose.modes import DOCK, free_direction, MODES, STAGE, YIELD
-from formation_control.core import formations, params, potentials
+from formation_control.core import formations, occupancy_map, params, potentials
 from formation_control.core.dynamics import bicycle_flow
 from formation_control.core.metrics import goal_errors
 from formation_control.core.neighbours import Neighbours
@@ -457,3 +457,6 @@ def test_after_a_late_tick_the_step_limiter_predicts_over_the_longer_hold(monkey
     assert all(cfg.period < h <= cfg.hold_horizon for h in after[:25])    # the first 0.5 s
     assert after[24] < cfg.hold_horizon                  # 4 T exp(-0.5 s / 1 s) < H = 3 T
     assert np.all(np.diff(after) <= 0.0) and after[-1] == cfg.period
+    tick(late + 151 * cfg.period + 0.08)                  # late again, then a map arrives
+    law.use_map(occupancy_map.OccupancyMap.load('config/maps/pillars.yaml'))
+    assert law._prediction_horizon() == cfg.period       # STAGE follows routes: polar

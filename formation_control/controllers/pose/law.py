@@ -388,12 +388,13 @@ class PoseController(ModeMachine, Law):
         Return the hold the step limiter predicts over (M9a): the longest recent, in [T, H].
 
         T itself while the holds are T (to rounding: t_k - t_(k-1) differs from T by ulps),
-        and always T with the polar STAGE, which observes no holds (__call__): there the
-        longer horizon cost a four-robot team three of 100 seeds under late ticks
-        (docs/controller.md, session 14).
+        and always T unless STAGE is along planned paths (the polar STAGE, with or without a
+        map; __call__ observes no holds then, and a map that arrives after a late tick must
+        not keep its hold): there the longer horizon cost a four-robot team three of 100
+        seeds under late ticks (docs/controller.md, session 14).
         """
         cfg = self.cfg
-        if self.recent_hold <= cfg.period * (1.0 + 1e-6):
+        if not self.planned or self.recent_hold <= cfg.period * (1.0 + 1e-6):
             return cfg.period
         return min(self.recent_hold, cfg.hold_horizon)
 
