@@ -103,13 +103,41 @@ def test_formation_sim_refuses_it_with_one_line_and_exit_2(tmp_path):
     assert not out.exists()
 
 
-@pytest.mark.ros
-def test_an_agent_that_starts_late_takes_the_map_from_its_topic_and_drives_round_it(ros_env):
-    """/map is latched: an agent started after it was published still gets it."""
+def wall_map():
+    """Return a 0.2 m x 4 m wall across x = 4 m (y from -2 to 2 m) in a 12 m x 8 m map."""
     x = -2.0 + (np.arange(240) + 0.5) * 0.05
     y = 4.0 - (np.arange(160) + 0.5) * 0.05                      # rows from the top
     gx, gy = np.meshgrid(x, y)
-    wall = OccupancyMap((np.abs(gx - 4.0) <= 0.1) & (np.abs(gy) <= 2.0), 0.05, (-2.0, -4.0))
+    return OccupancyMap((np.abs(gx - 4.0) <= 0.1) & (np.abs(gy) <= 2.0), 0.05, (-2.0, -4.0))
+
+
+def test_a_map_that_comes_after_the_goal_drops_the_shortest_path_through_the_wall():
+    """
+    A map that arrives half a second along the shortest car path, straight at the wall.
+
+    An agent can hear its map topic after its goal. STAGE drops the path and routes round
+    the wall; kept, the path held the car 0.5 m from the wall for good (the agent test
+    below, on a machine where the map came 0.45 s after the goal).
+    """
+    cfg = params.validate({'num_robots': 2, 'initial_poses': [0.0, 0.0, 0.0, -1.5, -3.5, 0.0],
+                           'formation': 'poses',      # robot 1 starts on its goal, far off
+                           'formation_poses': [8.0, 0.0, 0.0, -1.5, -3.5, 0.0],
+                           'duration': 30.0})
+    sim = simulator.Simulation(cfg)
+    for k in range(25):
+        sim.step(k)
+    assert sim.loop.law.tracking[0]
+    sim.loop.set_obstacles(wall_map())
+    for k in range(25, sim.steps + 1):
+        sim.step(k)
+    assert sim.loop.poses[0, 0] > 5.0, sim.loop.poses
+    assert sim.summary()['converged'] and sim.summary()['collisions'] == 0
+
+
+@pytest.mark.ros
+def test_an_agent_that_starts_late_takes_the_map_from_its_topic_and_drives_round_it(ros_env):
+    """/map is latched: an agent started after it was published still gets it."""
+    wall = wall_map()
     probe = Probe(ros_env)
     try:
         probe.publisher('/map', OccupancyGrid, latched=True).publish(map_message(wall, Time()))

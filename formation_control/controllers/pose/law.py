@@ -77,10 +77,11 @@ class PoseController(ModeMachine, Law):
         self.unreachable = {}
         self.use_map(None)
         self.along, self.route_sigma = np.zeros(n), np.ones(n)
-        # STAGE along the shortest car path (stage_path reeds_shepp, tracking.py): the
-        # stretch tracked (N, S, 5), its direction, how many follow it (stretches_left: the
-        # list of each robot's), how often it missed its plan
-        self.tracking, self.track_dir = np.zeros(n, dtype=bool), np.ones(n)
+        # STAGE along the shortest car path (stage_path reeds_shepp, tracking.py): whether
+        # a robot tracks a stretch (set by use_map), the stretch (N, S, 5), its direction,
+        # how many follow it (stretches_left: the list of each robot's), how often it missed
+        # its plan
+        self.track_dir = np.ones(n)
         self.track_array, self.later = np.zeros((n, 1, 5)), np.zeros(n, dtype=int)
         self.replans, self.stretches_left = np.zeros(n, dtype=int), [[] for _ in range(n)]
         # the clearances a route tries, widest first; the last is the least a path keeps
@@ -151,11 +152,17 @@ class PoseController(ModeMachine, Law):
         return [slice(start, start + self.team) for start in range(0, len(self.mode), self.team)]
 
     def use_map(self, obstacles):
-        """Take a (new) map: every STAGE robot routes anew; replan redoes the docking paths."""
+        """
+        Take a (new) map: every STAGE robot routes anew; replan redoes the docking paths.
+
+        A stretch of a shortest car path planned before the map came is dropped: it may run
+        through an obstacle, and STAGE follows routes from now on.
+        """
         self.obstacles, self.router = obstacles, None
         # each robot's polyline (K_i, 2) or None, and all of them padded (N, K, 2)
         self.routes, self.route_array = [None] * len(self.mode), None
         self.unrouted = np.ones(len(self.mode), dtype=bool)
+        self.tracking = np.zeros(len(self.mode), dtype=bool)
 
     def _path_clearance(self, goals, k, sigma, extra=0.0):
         return docking_path.obstacle_clearance(goals, k, sigma, self.obstacles,
