@@ -26,6 +26,9 @@ reference first; the printed figure is the ratio reference / this (> 1: this is 
     python benchmarks/reference_compare.py --agents-only     # the main job's layout only
     python benchmarks/reference_compare.py --sweep-only      # the 100-seed sweep only
 
+After each single run, the same command in this tree with the law at zero cost
+(law_floor.py): the most any faster law, a compiled kernel included, can gain.
+
 The main job's layout (formation-launch, N = 8, one agent process per robot, 50 Hz) is
 measured by launch_bench.py's probe for each tree: CPU per agent process, the agents' rate
 and the p99 pose age; then messaging_floor.py's CPU per process of the same traffic with
@@ -53,7 +56,8 @@ ENTRY = {'reference': {'sim': ('formation_control.sim_cli', 'main'),
                        'launch': ('formation_control.launcher', 'main')},
          'this': {'sim': ('formation_control.sim.cli', 'main'),
                   'agent': ('formation_control.ros.cli', 'agent'),
-                  'launch': ('formation_control.ros.launcher', 'main')}}
+                  'launch': ('formation_control.ros.launcher', 'main')},
+         'floor': {'sim': ('law_floor', 'main')}}
 # runs the entry point, then prints the process's peak resident memory [KiB] on stderr
 WRAPPER = ('import importlib, resource, sys\n'
            'module, function = sys.argv[1:3]\n'
@@ -108,9 +112,26 @@ def compare(name, trees, command, args, workdir, timeout=None):
         print(f'{name:42s} ' + '   '.join('running after %g s' % timeout if r is None
                                           else f'{r[0]:.2f} s' for r in (ref, this)),
               flush=True)
-        return
+        return got
     print(f'{name:42s} {ref[0]:8.2f} s {this[0]:8.2f} s   x{ref[0] / this[0]:5.2f}   '
           f'peak {ref[1]:6.0f} / {this[1]:6.0f} MiB', flush=True)
+    return got
+
+
+def compare_with_floor(name, trees, args, workdir):
+    """
+    Run the pair, then this tree with a law at zero cost (law_floor.py).
+
+    Print the floor and the ratio a law of no cost would give against the reference: the
+    most a faster law (a compiled kernel) can reach for this command.
+    """
+    ref = compare(name, trees, 'sim', args, workdir)['reference']
+    out = folder(workdir, 'floor', name)
+    out.mkdir()
+    path = os.pathsep.join([str(trees['this']), os.path.dirname(os.path.abspath(__file__))])
+    floor = timed('floor', path, 'sim', [*args, '--out', str(out)], out, None)
+    print(f"{'  the same, the law at zero cost (floor)':42s} {'':10s} {floor[0]:8.2f} s   "
+          f'x{ref[0] / floor[0]:5.2f}   (the most any law can reach)', flush=True)
 
 
 def compare_agents(trees, duration, workdir):
@@ -185,9 +206,9 @@ def main(argv=None):
             return 0
         for command in ('sim', 'agent', 'launch'):
             compare(f'{command} --help', trees, command, ['--help'], tmp, timeout=10.0)
-        compare(f'paper scenario, {duration} s, figures', trees, 'sim',
-                ['--controller', 'pose', '--seed', '1', '--duration', duration], tmp)
-        compare('N = 1000, 10 s', trees, 'sim', [*big, '--duration', '10'], tmp)
+        compare_with_floor(f'paper scenario, {duration} s, figures', trees,
+                           ['--controller', 'pose', '--seed', '1', '--duration', duration], tmp)
+        compare_with_floor('N = 1000, 10 s', trees, [*big, '--duration', '10'], tmp)
         if not args.quick:
             compare('N = 1000, 60 s (peak memory)', trees, 'sim',
                     [*big, '--duration', '60', '--no-figures'], tmp)
