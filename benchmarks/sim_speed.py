@@ -24,7 +24,9 @@ scenario's real-time factor and the peak memory at N = 1000.
 
 ``--growth FILE``: the vectorised loop's cost per agent-step from N = 8 to N = 10,000
 (starts in a disc of radius sqrt(N/8), so the neighbour count per robot stays near the
-paper's), printed and plotted on log axes; nothing else is measured.
+paper's), each size over its first 100 control steps (``--growth-steps``: the same phase
+of the run for every N, the first step's plans included), printed and plotted on log
+axes; nothing else is measured.
 
 Figures only, no pass/fail: the targets are in docs/benchmarks.md.
 """
@@ -52,12 +54,18 @@ def team(n, seed=0):
     return cfg, scenario.from_config(cfg), formations.make(cfg)
 
 
-def vectorised(n, seconds):
-    """Run the simulator's loop: one vectorised law call and one cKDTree query per step."""
+def vectorised(n, seconds=math.inf, max_steps=None):
+    """
+    Run the simulator's loop: one vectorised law call and one cKDTree query per step.
+
+    For ``seconds`` of wall time or ``max_steps`` control steps from the start, whichever
+    ends first; return agent-steps per second.
+    """
     cfg, start, goals = team(n)
     loop = ControlLoop(cfg, start, goals)
+    max_steps = math.inf if max_steps is None else max_steps
     steps, t0 = 0, time.perf_counter()
-    while time.perf_counter() - t0 < seconds:
+    while time.perf_counter() - t0 < seconds and steps < max_steps:
         u = loop.control(steps * cfg.period, sense(loop.poses, cfg.sensing_radius, goals))
         loop.advance(u)
         steps += 1
@@ -117,15 +125,21 @@ def peak_memory_mb(n, duration):
 GROWTH_SIZES = (8, 16, 32, 64, 128, 256, 512, 1000, 2000, 5000, 10000)
 
 
-def growth(path, seconds):
-    """Print and plot (to ``path``) the cost per agent-step of the vectorised loop vs N."""
+def growth(path, steps):
+    """
+    Print and plot (to ``path``) the cost per agent-step of the vectorised loop vs N.
+
+    Each size over its first ``steps`` control steps, the same stretch of simulated time
+    (and so the same phase of the run: every robot plans its path in the first step) for
+    every N.
+    """
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
     print(f"{'N':>6} {'us/agent-step':>14}")
     cost = []
     for n in GROWTH_SIZES:
-        cost.append(1e6 / vectorised(n, seconds))
+        cost.append(1e6 / vectorised(n, max_steps=steps))
         print(f'{n:>6} {cost[-1]:>14.1f}', flush=True)
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.loglog(GROWTH_SIZES, cost, 'o-')
@@ -146,9 +160,11 @@ def main():
     p.add_argument('--memory-duration', type=float, default=60.0)
     p.add_argument('--skip-memory', action='store_true')
     p.add_argument('--growth', metavar='FILE', help='only the cost growth, plotted to FILE')
+    p.add_argument('--growth-steps', type=int, default=100,
+                   help='control steps per size of --growth (default 100: 2 s at 50 Hz)')
     args = p.parse_args()
     if args.growth:
-        return growth(args.growth, min(args.seconds, 4.0))
+        return growth(args.growth, args.growth_steps)
     print(f"{'N':>6} {'vectorised':>14} {'per-robot':>12} {'ratio':>7} {'us/agent-step':>14}")
     cost = {}
     for n in args.sizes:
