@@ -22,7 +22,7 @@ interpreter and libraries and differ only in formation_control. Each pair runs b
 reference first; the printed figure is the ratio reference / this (> 1: this is faster).
 
     python benchmarks/reference_compare.py              # everything; ~12 min on 2 cores
-    python benchmarks/reference_compare.py --quick      # shorter runs, no 60 s N = 1000 run
+    python benchmarks/reference_compare.py --quick      # 10 s paper run, 10 seeds, ~4 min
     python benchmarks/reference_compare.py --agents-only     # the main job's layout only
     python benchmarks/reference_compare.py --sweep-only      # the 100-seed sweep only
 
@@ -171,11 +171,16 @@ def same_tallies(workdir, name):
     return rows['reference'] == rows['this']
 
 
-def compare_sweeps(trees, seeds, duration, workdir):
-    """Run the seed sweep in each tree; print the pair and whether they tally alike."""
-    name = f'sweep {seeds}, --jobs 2'
+def compare_sweeps(trees, seeds, workdir):
+    """
+    Run the seed sweep in each tree; print the pair and whether they tally alike.
+
+    60 s runs, --quick too: the tallies compare which seeds converge, and after 10 s the
+    two laws have converged different seeds.
+    """
+    name = f'sweep {seeds}, --jobs 2, 60 s'
     compare(name, trees, 'sim', ['--controller', 'pose', '--seeds', seeds, '--jobs', '2',
-                                 '--no-figures', '--duration', duration], workdir)
+                                 '--no-figures', '--duration', '60'], workdir)
     print(f'the sweeps agree seed by seed (converged, collisions): '
           f'{same_tallies(workdir, name)}', flush=True)
 
@@ -183,7 +188,7 @@ def compare_sweeps(trees, seeds, duration, workdir):
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     p.add_argument('--quick', action='store_true',
-                   help='10 s runs, a 10-seed sweep, no 60 s N = 1000 memory run')
+                   help='a 10 s paper run, a 10-seed sweep, no 60 s N = 1000 memory run')
     p.add_argument('--agents-only', action='store_true',
                    help="only the main job's layout: CPU per agent process, rate, pose age, "
                         'and the messaging floor')
@@ -202,7 +207,7 @@ def main(argv=None):
             compare_agents(trees, 20.0 if args.quick else 30.0, tmp)
             return 0
         if args.sweep_only:
-            compare_sweeps(trees, seeds, duration, tmp)
+            compare_sweeps(trees, seeds, tmp)
             return 0
         for command in ('sim', 'agent', 'launch'):
             compare(f'{command} --help', trees, command, ['--help'], tmp, timeout=10.0)
@@ -212,7 +217,7 @@ def main(argv=None):
         if not args.quick:
             compare('N = 1000, 60 s (peak memory)', trees, 'sim',
                     [*big, '--duration', '60', '--no-figures'], tmp)
-        compare_sweeps(trees, seeds, duration, tmp)
+        compare_sweeps(trees, seeds, tmp)
         compare_agents(trees, 20.0 if args.quick else 30.0, tmp)
     return 0
 
