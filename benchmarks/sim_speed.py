@@ -54,7 +54,7 @@ def team(n, seed=0):
     return cfg, scenario.from_config(cfg), formations.make(cfg)
 
 
-def vectorised(n, seconds=math.inf, max_steps=None):
+def vectorised(n, seconds=math.inf, max_steps=math.inf):
     """
     Run the simulator's loop: one vectorised law call and one cKDTree query per step.
 
@@ -63,7 +63,6 @@ def vectorised(n, seconds=math.inf, max_steps=None):
     """
     cfg, start, goals = team(n)
     loop = ControlLoop(cfg, start, goals)
-    max_steps = math.inf if max_steps is None else max_steps
     steps, t0 = 0, time.perf_counter()
     while time.perf_counter() - t0 < seconds and steps < max_steps:
         u = loop.control(steps * cfg.period, sense(loop.poses, cfg.sensing_radius, goals))
