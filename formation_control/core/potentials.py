@@ -62,7 +62,8 @@ def bump_and_derivative(s, a, b, p=2):
     scale = (2 * p + 1) * math.comb(2 * p, p)
 
     def polynomials(x):
-        return 1.0 - _regularized_beta(x, p), -scale * (x ** p) * (1.0 - x) ** p / width
+        return (1.0 - _regularized_beta(x, p),
+                -scale * _power(x, p) * _power(1.0 - x, p) / width)
     if np.size(t) < BAND_MIN_SIZE:
         return polynomials(t)
     band = (t > 0.0) & (t < 1.0)
@@ -80,7 +81,21 @@ def _regularized_beta(t, p):
     """
     n = 2 * p + 1
     u = 1.0 - t
-    return sum(math.comb(n, j) * t ** j * u ** (n - j) for j in range(p + 1, n + 1))
+    return sum(math.comb(n, j) * _power(t, j) * _power(u, n - j) for j in range(p + 1, n + 1))
+
+
+def _power(x, k):
+    """
+    x^k for an integer k >= 0 as a product of k factors x (1.0 for k = 0).
+
+    Not ``x ** k``: on CPUs with AVX-512 numpy's pow for arrays is a SIMD one that differs in
+    the last bit from the scalar pow at ~5 % of the points; IEEE products are the same for a
+    scalar, any array and any CPU (test_potentials.py: arrays equal scalars bit for bit).
+    """
+    result = 1.0
+    for _ in range(k):
+        result = result * x
+    return result
 
 
 def collision(s, s_f, a, b, p=2):
