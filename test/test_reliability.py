@@ -246,7 +246,15 @@ def test_a_killed_agent_is_reported_lost_and_the_launcher_fails(tmp_path, ros_en
     assert 'robot 1 lost' in text and 'agent_1 was lost' in text
     summary = json.loads((out / 'summary.json').read_text())
     assert summary['lost_robots'] == [1] and summary['collisions'] == 0
-    assert [e[1:] for e in summary['lost_events']] == [[1, 'lost']]
+    events = summary['lost_events']
+    assert [e[2] for e in events if e[1] == 1] == ['lost']
+    # The survivors may fall silent for a while and come back: after a kill -9, Fast DDS's
+    # shared-memory transport can hold their writes to the dead process's port until its
+    # health check gives up (eProsima/Fast-DDS#5469); seen once in a full suite, robots 0
+    # and 2 silent then back three times within 3.5 s. Each must be back at the end.
+    for survivor in (0, 2):
+        kinds = [e[2] for e in events if e[1] == survivor]
+        assert kinds == ['lost', 'back'] * (len(kinds) // 2), events
 
 
 def test_a_stalled_supervisor_does_not_report_robots_lost(tmp_path, ros_env):
