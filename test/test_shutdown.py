@@ -114,7 +114,10 @@ def test_a_signal_to_the_process_group_of_a_launch_files_nodes_loses_no_record(
         for p in procs:
             if p.poll() is None:
                 p.kill()
-    assert [p.returncode for p in procs] == [0, 0, 0], outputs
+    for argv, p, text in zip(commands, procs, outputs):
+        if p.returncode != 0:       # pytest prints the captured output whole, stacks included
+            print(f'--- {argv[0]} {argv[3]} exited {p.returncode}:', text, sep='\n')
+    assert [p.returncode for p in procs] == [0, 0, 0]
     assert run_folder.check(out, outputs) == [], outputs
     assert 'stopped by SIGINT' in outputs[0].strip().splitlines()[-1]    # the verdict last
 
