@@ -227,6 +227,21 @@ def agent_pid(domain, robot_id):
     return pid_of(domain, f'robot_id:={robot_id}')
 
 
+def assert_silent_and_back(events, robots):
+    """
+    Each of ``robots`` was heard throughout or fell silent and came back, maybe repeatedly.
+
+    After a kill -9 the survivors may fall silent for a while: Fast DDS's shared-memory
+    transport can hold their writes to the dead process's port until its health check gives
+    up (eProsima/Fast-DDS#5469). Seen in full suites on a slower machine: 0.5 s after the
+    kill every robot silent at once, then the survivors lost and back up to three times in
+    3.5 s; the supervisor's own stall guard had not fired.
+    """
+    for robot in robots:
+        kinds = [e[2] for e in events if e[1] == robot]
+        assert kinds == ['lost', 'back'] * (len(kinds) // 2), (robot, events)
+
+
 def test_a_killed_agent_is_reported_lost_and_the_launcher_fails(tmp_path, ros_env):
     out = tmp_path / 'run'
     proc = launch(ros_env, out, '--num-robots', '3', '--duration', '12')
@@ -248,13 +263,7 @@ def test_a_killed_agent_is_reported_lost_and_the_launcher_fails(tmp_path, ros_en
     assert summary['lost_robots'] == [1] and summary['collisions'] == 0
     events = summary['lost_events']
     assert [e[2] for e in events if e[1] == 1] == ['lost']
-    # The survivors may fall silent for a while and come back: after a kill -9, Fast DDS's
-    # shared-memory transport can hold their writes to the dead process's port until its
-    # health check gives up (eProsima/Fast-DDS#5469); seen once in a full suite, robots 0
-    # and 2 silent then back three times within 3.5 s. Each must be back at the end.
-    for survivor in (0, 2):
-        kinds = [e[2] for e in events if e[1] == survivor]
-        assert kinds == ['lost', 'back'] * (len(kinds) // 2), events
+    assert_silent_and_back(events, [0, 2])
 
 
 def test_a_stalled_supervisor_does_not_report_robots_lost(tmp_path, ros_env):
@@ -294,7 +303,7 @@ def test_with_restart_a_killed_agent_rejoins_and_the_team_converges(tmp_path, ro
     assert summary['lost_robots'] == []                      # back by the end
     # on record if the restart took longer than lost_after (0.5 s), as it may or may not
     events = summary['lost_events']
-    assert [e[1:] for e in events] in ([], [[2, 'lost'], [2, 'back']]), events
+    assert_silent_and_back(events, [0, 1, 2])
     assert all(4.0 < e[0] for e in events)
 
 
