@@ -62,8 +62,8 @@ def bump_and_derivative(s, a, b, p=2):
     scale = (2 * p + 1) * math.comb(2 * p, p)
 
     def polynomials(x):
-        return (1.0 - _regularized_beta(x, p),
-                -scale * _power(x, p) * _power(1.0 - x, p) / width)
+        tp, up = _powers(x, 2 * p + 1), _powers(1.0 - x, p)
+        return 1.0 - _regularized_beta(tp, up, p), -scale * tp[p] * up[p] / width
     if np.size(t) < BAND_MIN_SIZE:
         return polynomials(t)
     band = (t > 0.0) & (t < 1.0)
@@ -72,30 +72,30 @@ def bump_and_derivative(s, a, b, p=2):
     return h, dh
 
 
-def _regularized_beta(t, p):
+def _regularized_beta(tp, up, p):
     """
     I_t(p+1, p+1) for an integer p: a polynomial, the binomial tail (M2).
 
     I_t(p+1, p+1) = sum_{j=p+1}^{2p+1} C(2p+1, j) t^j (1-t)^(2p+1-j), the chance of at least
-    p+1 successes in 2p+1 trials of chance t.
+    p+1 successes in 2p+1 trials of chance t; ``tp`` and ``up`` are the powers of t and 1 - t
+    (:func:`_powers`, up to 2p+1 and p).
     """
     n = 2 * p + 1
-    u = 1.0 - t
-    return sum(math.comb(n, j) * _power(t, j) * _power(u, n - j) for j in range(p + 1, n + 1))
+    return sum(math.comb(n, j) * tp[j] * up[n - j] for j in range(p + 1, n + 1))
 
 
-def _power(x, k):
+def _powers(x, k):
     """
-    x^k for an integer k >= 0 as a product of k factors x (1.0 for k = 0).
+    [x^0, x^1, ..., x^k] for an integer k >= 0, each the one before times x (x^0 = 1.0).
 
-    Not ``x ** k``: on CPUs with AVX-512 numpy's pow for arrays is a SIMD one that differs in
+    Not ``x ** j``: on CPUs with AVX-512 numpy's pow for arrays is a SIMD one that differs in
     the last bit from the scalar pow at ~5 % of the points; IEEE products are the same for a
     scalar, any array and any CPU (test_potentials.py: arrays equal scalars bit for bit).
     """
-    result = 1.0
+    powers = [1.0]
     for _ in range(k):
-        result = result * x
-    return result
+        powers.append(powers[-1] * x)
+    return powers
 
 
 def collision(s, s_f, a, b, p=2):
