@@ -27,3 +27,14 @@ SOURCES = [ROOT / p for p in ('formation_control', 'test', 'benchmarks', 'launch
 FLAKE8 = ['--extend-ignore=B902,C816,D100,D101,D102,D103,D104,D105,D106,D107,D203,D212,D404,'
           'I202', '--import-order-style=google', '--max-line-length=99']
 PEP257_IGNORE = 'D100,D101,D102,D103,D104,D105,D106,D107,D203,D212,D404'
+
+
+def python_files(sources):
+    """Yield the .py files of ``sources`` (files or folders), hidden and dunder folders skipped."""
+    for source in sources:
+        if source.is_file():
+            yield source
+            continue
+        yield from sorted(f for f in source.rglob('*.py')
+                          if not any(part.startswith(('.', '_'))
+                                     for part in f.relative_to(source).parent.parts))

@@ -12,7 +12,11 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Every source file carries a copyright notice and the Apache-2.0 header (ament_copyright)."""
+"""
+Every source file carries a copyright notice and the Apache-2.0 header (ament_copyright).
+
+ament_copyright runs on the package root, as `colcon test` and a user do.
+"""
 import re
 
 from lint_settings import ROOT, SOURCES
@@ -20,6 +24,9 @@ import pytest
 
 NOTICE = re.compile(r'^# Copyright (\d{4}) \S.*$', re.M)
 LICENSE_LINE = '# Licensed under the Apache License, Version 2.0 (the "License");'
+# ament_copyright on the package root wants a CONTRIBUTING.md beside LICENSE, naming the
+# license's clause on contributions
+CONTRIBUTING_CLAUSE = '5. Submission of Contributions.'
 
 
 def source_files():
@@ -42,5 +49,6 @@ def test_copyright():
                 missing.append(str(path.relative_to(ROOT)))
         assert missing == [], f'no copyright notice / license header: {missing}'
         assert 'Apache License' in (ROOT / 'LICENSE').read_text()
+        assert CONTRIBUTING_CLAUSE in ' '.join((ROOT / 'CONTRIBUTING.md').read_text().split())
         return
-    assert main(argv=[str(p) for p in SOURCES]) == 0, 'Found errors'
+    assert main(argv=[str(ROOT)]) == 0, 'Found errors'

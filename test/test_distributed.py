@@ -18,9 +18,9 @@ The distributed system through `formation-launch`: real processes, topic level.
 Each test runs in its own ROS_DOMAIN_ID on loopback-only discovery.
 """
 import json
-import shutil
 import subprocess
 
+import executables
 from formation_control.core import params
 from formation_control.sim import simulator
 import numpy as np
@@ -33,13 +33,10 @@ import yaml
 
 pytestmark = pytest.mark.ros     # real ROS 2 processes
 
-EXE = shutil.which('formation-launch')
-
 
 def launch(env, out, *args, timeout=240):
-    assert EXE, 'formation-launch is not on PATH: install the package (pip install .)'
-    return subprocess.Popen([EXE, '--out', str(out), *args], env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
+    return subprocess.Popen([executables.command('formation-launch'), '--out', str(out), *args],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
 
 def finish(proc, timeout=240):

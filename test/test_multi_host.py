@@ -25,6 +25,7 @@ import os
 import subprocess
 import time
 
+import executables
 import netns
 import pytest
 
@@ -63,9 +64,9 @@ def start_team(net, envs, tmp_path, duration):
     procs = {}
     for name, args in HOSTS.items():
         extra = ['--duration', str(duration)] if name == 'sup' else []
-        procs[name] = net.start(name, ['formation-launch', *args, *extra, '--out',
-                                       str(tmp_path / name)], envs[name],
-                                tmp_path / f'{name}.log')
+        argv = [executables.command('formation-launch'), *args, *extra, '--out',
+                str(tmp_path / name)]
+        procs[name] = net.start(name, argv, envs[name], tmp_path / f'{name}.log')
     return procs
 
 

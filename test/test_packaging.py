@@ -27,6 +27,7 @@ import sys
 import types
 import xml.etree.ElementTree as ET
 
+import executables
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -106,7 +107,7 @@ def test_help_loads_no_heavy_library(module, function):
                                      'formation-launch'])
 def test_every_executable_answers_help_without_starting_anything(tmp_path, ros_env, command):
     """--help prints the usage and exits 0; no node is started and no file is made."""
-    r = subprocess.run([shutil.which(command), '--help'], cwd=tmp_path, env=ros_env,
+    r = subprocess.run([executables.command(command), '--help'], cwd=tmp_path, env=ros_env,
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stderr
     assert r.stdout.startswith(f'usage: {command}')
@@ -273,7 +274,7 @@ def test_a_bad_pose_file_for_an_agent_group_is_one_line(tmp_path, ros_env, conte
     path = tmp_path / 'poses.json'
     if content is not None:
         path.write_text(content)
-    r = subprocess.run([shutil.which('formation-agent-group'), '--robots', '0:2', '--poses',
+    r = subprocess.run([executables.command('formation-agent-group'), '--robots', '0:2', '--poses',
                         str(path)], env=ros_env, capture_output=True, text=True, timeout=60)
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()

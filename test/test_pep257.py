@@ -12,12 +12,30 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The docstrings pass ament_pep257: its own where installed, else pydocstyle likewise."""
-import subprocess
-import sys
+"""
+The docstrings pass ament_pep257: its own where installed, else pydocstyle likewise.
 
-from lint_settings import PEP257_IGNORE, ROOT, SOURCES
+ament_pep257 calls pydocstyle's ``check`` per file with the codes it selects and no property
+decorators, so a ``@property`` docstring is held to D401 (imperative mood) too; the
+fallback calls ``check`` the same way.
+"""
+from lint_settings import PEP257_IGNORE, python_files, SOURCES
 import pytest
+
+
+def pydocstyle_errors(files):
+    """Return pydocstyle's errors in ``files`` as ament_pep257 finds them: path:line code."""
+    from pydocstyle.checker import check
+    return [f'{e.filename}:{e.line} {e.code} {e.short_desc}'
+            for e in check([str(f) for f in files], ignore=PEP257_IGNORE.split(','))
+            if hasattr(e, 'code')]
+
+
+def test_the_fallback_holds_properties_to_the_imperative_mood(tmp_path):
+    source = tmp_path / 'sample.py'
+    source.write_text('class A:\n    """A."""\n\n    @property\n    def x(self):\n'
+                      '        """The x coordinate."""\n        return 1\n')
+    assert [e.split()[1] for e in pydocstyle_errors([source])] == ['D401']
 
 
 @pytest.mark.linter
@@ -26,9 +44,7 @@ def test_pep257():
     try:
         from ament_pep257.main import main
     except ImportError:
-        r = subprocess.run([sys.executable, '-m', 'pydocstyle', f'--ignore={PEP257_IGNORE}',
-                            '--match=.*\\.py', '--match-dir=[^\\._].*', *map(str, SOURCES)],
-                           cwd=ROOT, capture_output=True, text=True)
-        assert r.returncode == 0, r.stdout + r.stderr
+        errors = pydocstyle_errors(python_files(SOURCES))
+        assert errors == [], '\n'.join(errors)
         return
     assert main(argv=[str(p) for p in SOURCES]) == 0, 'Found code style errors / warnings'

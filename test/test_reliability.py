@@ -15,12 +15,12 @@
 """Bad input, faults and shutdown, with real processes (each test in its own ROS domain)."""
 import json
 import os
-import shutil
 import signal
 import subprocess
 import sys
 import time
 
+import executables
 from geometry_msgs.msg import Pose2D
 import numpy as np
 import pytest
@@ -29,7 +29,7 @@ import yaml
 
 pytestmark = pytest.mark.ros     # real ROS 2 processes
 
-LAUNCH = shutil.which('formation-launch')
+LAUNCH = executables.find('formation-launch')
 
 
 @pytest.fixture

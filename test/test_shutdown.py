@@ -22,18 +22,18 @@ supervisor killed outright. benchmarks/stop_signals.py runs the same with 20 + 2
 import json
 import os
 import random
-import shutil
 import signal
 import subprocess
 import time
 
+import executables
 import pytest
 from ros_harness import processes_in_domain
 import run_folder
 
 pytestmark = pytest.mark.ros     # real ROS 2 processes
 
-LAUNCH = shutil.which('formation-launch')
+LAUNCH = executables.find('formation-launch')
 
 
 def launch_in_own_group(out, env):
@@ -101,7 +101,7 @@ def test_a_signal_to_the_process_group_of_a_launch_files_nodes_loses_no_record(
     try:
         for argv in commands:
             procs.append(subprocess.Popen(
-                [shutil.which(argv[0]), *argv[1:]], env=ros_env, stdout=subprocess.PIPE,
+                [executables.command(argv[0]), *argv[1:]], env=ros_env, stdout=subprocess.PIPE,
                 stderr=subprocess.STDOUT, text=True,
                 process_group=procs[0].pid if procs else 0))
         deadline = time.monotonic() + 60

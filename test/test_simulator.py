@@ -16,9 +16,9 @@
 import csv
 import json
 import pathlib
-import shutil
 import subprocess
 
+import executables
 from formation_control.core import params
 from formation_control.core.metrics import Metrics
 from formation_control.sim import cli, simulator
@@ -26,13 +26,12 @@ from formation_control.sim.recording import read_trajectory, TRAJECTORY_COLUMNS,
 import numpy as np
 import pytest
 
-EXE = shutil.which('formation-sim')
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
 def sim(*args, cwd=None):
-    assert EXE, 'formation-sim is not on PATH: install the package (pip install .)'
-    return subprocess.run([EXE, *args], capture_output=True, text=True, timeout=300, cwd=cwd)
+    return subprocess.run([executables.command('formation-sim'), *args], capture_output=True,
+                          text=True, timeout=300, cwd=cwd)
 
 
 @pytest.fixture(scope='module')

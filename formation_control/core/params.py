@@ -207,12 +207,12 @@ class Config:
 
     @property
     def obstacle_bump(self):
-        """The obstacle barrier's (a, b, p) (M15): h = 1 below bump_a / 2, 0 above bump_a."""
+        """Return the obstacle barrier's (a, b, p) (M15): h = 1 below a / 2, 0 above a = bump_a."""
         return 0.5 * self.bump_a, self.bump_a, self.bump_p
 
     @property
     def turning_radius(self):
-        """The car's least turning radius r = d / tan(phi_max) [m]."""
+        """Return the car's least turning radius r = d / tan(phi_max) [m]."""
         return self.wheelbase / math.tan(self.max_steering)
 
     @property
@@ -221,7 +221,7 @@ class Config:
 
     @property
     def hold_horizon(self):
-        """The longest time [s] one input is held: H = max(hold_limit T, hold_min_time) (S4.4)."""
+        """Return the longest hold [s] of an input: H = max(hold_limit T, hold_min_time) (S4.4)."""
         return max(self.hold_limit * self.period, self.hold_min_time)
 
     @property
