@@ -34,6 +34,8 @@
   <test_depend>python3-mcap-ros2-support-pip</test_depend>
   <!-- the independent reference of core/reeds_shepp.py -->
   <test_depend>python3-ompl-pip</test_depend>
+  <!-- the pep257 test's fallback where ament_pep257 is absent -->
+  <test_depend>python3-pydocstyle</test_depend>
   <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>

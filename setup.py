@@ -33,13 +33,13 @@ COMMANDS = {
     'formation-world': 'ros.cli:world',
     'formation-intruder': 'ros.cli:intruder',
 }
-ROS_EXECUTABLES = {'agent': 'ros.cli:agent', 'agent_group': 'ros.cli:agent_group',
-                   'supervisor': 'ros.cli:supervisor', 'world': 'ros.cli:world',
-                   'intruder': 'ros.cli:intruder'}
+ROS_EXECUTABLES = ('agent', 'agent_group', 'supervisor', 'world', 'intruder')
 # A pip build (wheel or editable) puts only the formation-* names on PATH; colcon's
-# `setup.py install/develop` also installs the short names `ros2 run` expects.
+# `setup.py install/develop` also installs the short names `ros2 run` expects, as the
+# scripts in bin/: they enter formation_control.ros.cli at once, with none of the
+# importlib.metadata look-up of a generated console-script wrapper before it (a Ctrl-C
+# there would be a traceback, not a clean stop).
 PIP_BUILD = any(cmd in sys.argv for cmd in ('bdist_wheel', 'editable_wheel', 'dist_info'))
-EXECUTABLES = COMMANDS if PIP_BUILD else {**COMMANDS, **ROS_EXECUTABLES}
 
 setup(
     name=PACKAGE,
@@ -68,7 +68,8 @@ setup(
     maintainer_email='formation-control@example.com',
     description='Multi-robot formation control with bounded potential-function laws (ROS 2 Jazzy)',
     license='Apache-2.0',
+    scripts=[] if PIP_BUILD else [f'bin/{name}' for name in ROS_EXECUTABLES],
     entry_points={'console_scripts': [
-        f'{name} = {PACKAGE}.{target}' for name, target in EXECUTABLES.items()
+        f'{name} = {PACKAGE}.{target}' for name, target in COMMANDS.items()
     ]},
 )

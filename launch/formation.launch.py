@@ -20,9 +20,10 @@ agents_per_process:=K, agent groups of K nodes per process; with plant:=external
 world node, which simulates the cars and owns /clock), every node reading the
 package's config/formation.yaml (or config:=FILE). The processes are those formation-launch
 starts (formation_control.ros.team_layout). The launch ends when the supervisor ends (its
-verdict is the last line of its log and in summary.json): the agents then get SIGINT and
-exit cleanly. Set ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and a private ROS_DOMAIN_ID in
-the shell first (formation-launch does this for you).
+verdict is in its log and in summary.json): the agents then get SIGINT and exit cleanly,
+and `ros2 launch` exits with status 1 if the run failed (the supervisor's exit status).
+Set ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and a private ROS_DOMAIN_ID in the shell first
+(formation-launch does this for you).
 """
 import os
 
@@ -126,10 +127,27 @@ def team(context):
                                        'initial_pose': [float(v) for v in poses[i]]}]))
     if arg['supervisor'] == 'false':
         return nodes
-    ended = RegisterEventHandler(OnProcessExit(
-        target_action=supervisor,
-        on_exit=[EmitEvent(event=Shutdown(reason='the supervisor ended the run'))]))
+    ended = RegisterEventHandler(OnProcessExit(target_action=supervisor,
+                                               on_exit=end_with_the_supervisor))
     return nodes + [ended]
+
+
+class RunFailed(RuntimeError):
+    """The supervisor's verdict was a failure: launch reports it and exits with status 1."""
+
+
+def end_with_the_supervisor(event, context):
+    """
+    End the launch with the supervisor, and with its verdict.
+
+    Exit status 0 (the run passed, or was stopped on request): a clean shutdown. Any other:
+    an exception, which launch logs ("Caught exception in launch ...") before it shuts down
+    and makes `ros2 launch` exit with status 1, the one way a launch file has to fail it.
+    """
+    if event.returncode != 0:
+        raise RunFailed(f'the run failed: the supervisor exited with status {event.returncode} '
+                        '(its verdict is in its log and in summary.json)')
+    return [EmitEvent(event=Shutdown(reason='the supervisor ended the run'))]
 
 
 def generate_launch_description():

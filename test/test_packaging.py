@@ -32,7 +32,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE_FILES = ('package.xml', 'setup.py', 'setup.cfg', 'resource', 'formation_control',
-                 'config', 'launch', 'README.md')
+                 'bin', 'config', 'launch', 'README.md')
 
 
 def test_package_xml_is_format_3_ament_python():
@@ -54,8 +54,9 @@ ROSDEP_KEY = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy',
               'rosbags': 'python3-rosbags-pip', 'hypothesis': 'python3-hypothesis',
               'pytest': 'python3-pytest', 'mcap': 'python3-mcap-pip',
               'mcap_ros2': 'python3-mcap-ros2-support-pip', 'PIL': 'python3-pil',
-              'ompl': 'python3-ompl-pip'}
-OWN_MODULES = {'formation_control', 'ros_harness', 'run_folder', 'lint_settings', 'netns'}
+              'ompl': 'python3-ompl-pip', 'pydocstyle': 'python3-pydocstyle'}
+OWN_MODULES = {'formation_control', 'ros_harness', 'run_folder', 'lint_settings', 'netns',
+               'executables'}
 
 
 def imported_modules(folders):
@@ -145,6 +146,36 @@ def test_colcon_installs_executables_launch_config_and_marker(colcon_install):
     assert (share / 'formation_control' / 'config' / 'formation.yaml').exists()
 
 
+def imports_after_start_up(argv, env):
+    """Return the modules ``argv`` (a Python program) imports beyond Python's own start-up."""
+    def imported(cmd):
+        r = subprocess.run([sys.executable, '-X', 'importtime', *cmd], env=env,
+                           capture_output=True, text=True, timeout=60)
+        return [line.split('|')[-1].strip() for line in r.stderr.splitlines()
+                if line.startswith('import time:') and not line.endswith('package')]
+    own = set(imported(['-c', 'pass']))
+    return [m for m in imported(argv) if m not in own]
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize('exe', ['agent', 'agent_group', 'supervisor', 'world', 'intruder'])
+def test_installed_executables_enter_the_package_first(colcon_install, ros_env, exe):
+    """
+    lib/formation_control/<exe> imports formation_control before anything else.
+
+    A generated console-script wrapper first looks its entry point up (importlib.metadata),
+    a window in which a Ctrl-C is a KeyboardInterrupt traceback; the package's first module,
+    ros.cli, makes any stop from then on a clean one.
+    """
+    site = next((colcon_install / 'lib').glob('python3*/site-packages'))
+    env = {**ros_env, 'PYTHONPATH': f"{site}{os.pathsep}{ros_env.get('PYTHONPATH', '')}"}
+    imported = imports_after_start_up(
+        [str(colcon_install / 'lib' / 'formation_control' / exe), '--help'], env)
+    # importtime lists a module once its own imports are done: signal, then stop_request
+    assert imported[:4] == ['formation_control', 'formation_control.ros', 'signal',
+                            'formation_control.ros.stop_request'], imported[:8]
+
+
 @pytest.mark.ros
 @pytest.mark.parametrize('exe, args, needle', [
     ('agent', ['--ros-args', '-p', 'robot_id:=8'], 'robot_id'),
@@ -231,9 +262,26 @@ def test_launch_file_describes_every_argument_and_ends_with_the_supervisor(monke
     handlers = [a.args[0] for a in actions if a.args and hasattr(a.args[0], 'kwargs')
                 and 'target_action' in a.args[0].kwargs]
     assert len(handlers) == 1 and handlers[0].kwargs['target_action'] is nodes[0]
-    (emit,) = handlers[0].kwargs['on_exit']
-    assert 'reason' in emit.kwargs['event'].kwargs            # a Shutdown of the whole launch
     assert nodes[0].kwargs['parameters'][2] == {'out_dir': ''}    # the supervisor's default
+
+
+@pytest.mark.parametrize('status', [1, 2, -9])
+def test_a_failed_run_fails_the_launch(monkeypatch, status):
+    """
+    The supervisor's exit status decides the launch's.
+
+    0: a Shutdown of the whole launch; anything else: an exception, which launch's loop turns
+    into its return code 1 (launch.LaunchService.run_async), so `ros2 launch` exits 1.
+    """
+    _, actions = launch_nodes(monkeypatch, num_robots='3')
+    (handler,) = [a.args[0] for a in actions if a.args and hasattr(a.args[0], 'kwargs')
+                  and 'target_action' in a.args[0].kwargs]
+    on_exit = handler.kwargs['on_exit']
+    (emit,) = on_exit(types.SimpleNamespace(returncode=0), {})
+    assert 'reason' in emit.kwargs['event'].kwargs            # a Shutdown of the whole launch
+    with pytest.raises(RuntimeError, match=f'the run failed: the supervisor exited with status '
+                                           f'{status}'):
+        on_exit(types.SimpleNamespace(returncode=status), {})
 
 
 def test_launch_file_starts_part_of_a_team(monkeypatch):

@@ -24,6 +24,7 @@ import os
 import random
 import signal
 import subprocess
+import sys
 import time
 
 import executables
@@ -92,11 +93,7 @@ def test_a_signal_to_the_process_group_of_a_launch_files_nodes_loses_no_record(
     executables, one process group): SIGINT to the group mid-run.
     """
     out = tmp_path / 'run'
-    common = ['-p', 'num_robots:=2', '-p', 'duration:=60.0']
-    commands = [['formation-supervisor', '--ros-args', '-r', '__node:=supervisor', *common,
-                 '-p', f'out_dir:={out}']]
-    commands += [['formation-agent', '--ros-args', '-r', f'__ns:=/robot_{i}', *common,
-                  '-p', f'robot_id:={i}'] for i in range(2)]
+    commands = node_commands(out, 2, 60.0)
     procs = []
     try:
         for argv in commands:
@@ -119,7 +116,98 @@ def test_a_signal_to_the_process_group_of_a_launch_files_nodes_loses_no_record(
             print(f'--- {argv[0]} {argv[3]} exited {p.returncode}:', text, sep='\n')
     assert [p.returncode for p in procs] == [0, 0, 0]
     assert run_folder.check(out, outputs) == [], outputs
-    assert 'stopped by SIGINT' in outputs[0].strip().splitlines()[-1]    # the verdict last
+    assert_verdict_then_figures(outputs[0], 'stopped by SIGINT')
+
+
+def assert_verdict_then_figures(log, end):
+    """Check the supervisor's log: the verdict (it begins with ``end``), then the figures."""
+    lines = log.strip().splitlines()
+    verdicts = [k for k, line in enumerate(lines) if f']: {end}: converged ' in line]
+    assert len(verdicts) == 1, log
+    assert 'drawing the figures into' in lines[verdicts[0] + 1], log
+    assert 'figures written in' in lines[-1], log
+
+
+def node_commands(out, n, duration):
+    """Return the supervisor's and ``n`` agents' command lines, as `ros2 launch` has them."""
+    common = ['-p', f'num_robots:={n}', '-p', f'duration:={duration}']
+    commands = [['formation-supervisor', '--ros-args', '-r', '__node:=supervisor', *common,
+                 '-p', f'out_dir:={out}']]
+    return commands + [['formation-agent', '--ros-args', '-r', f'__ns:=/robot_{i}', *common,
+                        '-p', f'robot_id:={i}'] for i in range(n)]
+
+
+def test_the_supervisor_exits_with_its_verdict_before_it_draws(tmp_path, ros_env):
+    """
+    A run too short to converge: the supervisor says so, then draws, then exits 1.
+
+    What `ros2 launch` passes on as its own exit status (launch/formation.launch.py).
+    """
+    out = tmp_path / 'run'
+    procs = [subprocess.Popen([executables.command(argv[0]), *argv[1:]], env=ros_env,
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+             for argv in node_commands(out, 2, 2.0)]
+    try:
+        text, _ = procs[0].communicate(timeout=120)
+    finally:
+        for p in procs:
+            p.send_signal(signal.SIGINT)
+        for p in procs:
+            p.communicate(timeout=60)
+    assert procs[0].returncode == 1, text
+    assert_verdict_then_figures(text, 'completed')
+    assert not json.loads((out / 'summary.json').read_text())['converged']
+    assert (out / 'fig2_trajectories.png').exists()
+
+
+# Runs an entry point of formation_control.ros.cli with a SIGINT sent to itself as it begins
+# to import the module named first on its command line.
+STOP_WHILE_IMPORTING = """
+import os, signal, sys
+
+
+class StopAt:
+    def __init__(self, name):
+        self.name = name
+
+    def find_spec(self, fullname, path=None, target=None):
+        if fullname == self.name:
+            sys.meta_path.remove(self)
+            print('SIGINT while importing', fullname, file=sys.stderr, flush=True)
+            os.kill(os.getpid(), signal.SIGINT)
+
+
+sys.meta_path.insert(0, StopAt(sys.argv.pop(1)))
+entry = sys.argv.pop(1)
+cli = __import__('formation_control.ros.cli', fromlist=[entry])
+sys.exit(getattr(cli, entry)())
+"""
+
+
+@pytest.mark.parametrize('module', ['argparse', 'numpy', 'rclpy'])
+@pytest.mark.parametrize('entry, args', [
+    ('supervisor', []), ('agent', ['-p', 'robot_id:=1']), ('agent_group', [])])
+def test_a_stop_while_a_node_starts_is_clean(tmp_path, ros_env, module, entry, args):
+    """
+    A Ctrl-C while an executable still imports (argparse, numpy, rclpy) is a clean stop.
+
+    No traceback and exit status 0; the supervisor still leaves its run folder:
+    summary.json (started: false) and a readable bag.
+    """
+    out = tmp_path / 'run'
+    argv = ['--robots', '0:2'] if entry == 'agent_group' else []
+    argv += ['--ros-args', '-p', 'num_robots:=2', *args, '-p', f'out_dir:={out}']
+    if entry != 'supervisor':
+        argv = argv[:-2]
+    r = subprocess.run([sys.executable, '-c', STOP_WHILE_IMPORTING, module, entry, *argv],
+                       env=ros_env, capture_output=True, text=True, timeout=120)
+    text = r.stdout + r.stderr
+    assert f'SIGINT while importing {module}' in text       # the stop came at that import
+    assert r.returncode == 0 and 'Traceback' not in text, text
+    if entry == 'supervisor':
+        summary = json.loads((out / 'summary.json').read_text())
+        assert summary['started'] is False and summary['end'] == 'stopped by SIGINT'
+        run_folder.bag_messages(out / 'bag')
 
 
 def test_a_killed_supervisor_leaves_the_launcher_to_complete_its_records(tmp_path, ros_env):

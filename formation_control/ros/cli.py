@@ -19,13 +19,21 @@ Argument errors as one line, and the ROS nodes' ``--help``, answered before any 
 (no node, no file, no rclpy import). The console scripts ``formation-agent`` / ``agent``
 and ``formation-supervisor`` / ``supervisor`` enter here; the node itself is imported only
 to run it.
-"""
-import argparse
-import importlib
-import sys
 
+The stop handler goes in before anything else this module does: from its first statement
+on, a Ctrl-C or SIGTERM is a request the process ends on cleanly (records written, exit 0),
+whatever it is doing (importing numpy or rclpy, building its nodes). Only Python's own
+start-up and the package's two empty ``__init__`` modules come before it.
+"""
 from .stop_request import STOP
-from ..command_line import OneLineParser
+
+STOP.install()
+
+import argparse  # noqa: E402, I100
+import importlib  # noqa: E402
+import sys  # noqa: E402
+
+from ..command_line import OneLineParser  # noqa: E402
 
 ROS_ARGS = '--ros-args'
 ROS_EPILOG = """ROS arguments (after --ros-args), as for any ROS 2 node:
@@ -94,8 +102,7 @@ def _node_main(program, usage, module, argv):
     argv = sys.argv[1:] if argv is None else argv
     own, ros = split_ros_args(argv)
     node_parser(program, usage).parse_args(own)        # --help exits here
-    STOP.install()
-    importlib.import_module(f'formation_control.ros.{module}').main([program, *ros])
+    return importlib.import_module(f'formation_control.ros.{module}').main([program, *ros])
 
 
 def agent_group(argv=None):
@@ -108,27 +115,26 @@ def agent_group(argv=None):
     p.add_argument('--poses', help='JSON file {id: [x, y, theta]} of initial poses '
                                    "(default: the seeded scenario's)")
     args = p.parse_args(own)
-    STOP.install()
     try:
         robots = parse_range('--robots', args.robots)
         poses = read_pose_file(args.poses) if args.poses else {}
     except ConfigError as exc:
         p.exit(2, f'{p.prog}: error: {exc}\n')
     group = importlib.import_module('formation_control.ros.agent_group')
-    group.main(robots, poses, [p.prog, *ros])
+    return group.main(robots, poses, [p.prog, *ros])
 
 
 def agent(argv=None):
-    _node_main('formation-agent', AGENT_USAGE, 'agent_node', argv)
+    return _node_main('formation-agent', AGENT_USAGE, 'agent_node', argv)
 
 
 def supervisor(argv=None):
-    _node_main('formation-supervisor', SUPERVISOR_USAGE, 'supervisor_node', argv)
+    return _node_main('formation-supervisor', SUPERVISOR_USAGE, 'supervisor_node', argv)
 
 
 def world(argv=None):
-    _node_main('formation-world', WORLD_USAGE, 'world_node', argv)
+    return _node_main('formation-world', WORLD_USAGE, 'world_node', argv)
 
 
 def intruder(argv=None):
-    _node_main('formation-intruder', INTRUDER_USAGE, 'intruder_node', argv)
+    return _node_main('formation-intruder', INTRUDER_USAGE, 'intruder_node', argv)

@@ -261,6 +261,12 @@ def _already_stopping(signum, frame):
           'the records', file=sys.stderr, flush=True)
 
 
+def supervisor_finished(status, folder):
+    """Tell whether the supervisor ended its run: status 0, or 1 (a failed run) and its summary."""
+    summary = read_json(os.path.join(folder, 'summary.json')) or {}
+    return status == 0 or (status == 1 and summary.get('written_by') == 'supervisor')
+
+
 def supervise(team, folder, cfg, params_file, units, restart, slowdown=1.0):
     """
     Wait for the supervisor to finish (without one here: for a stop, or every agent gone).
@@ -277,7 +283,8 @@ def supervise(team, folder, cfg, params_file, units, restart, slowdown=1.0):
     while True:
         dead = team.dead()
         if 'supervisor' in dead:
-            return ('finished' if dead['supervisor'] == 0 else 'supervisor failed'), lost
+            return ('finished' if supervisor_finished(dead['supervisor'], folder)
+                    else 'supervisor failed'), lost
         if 'world' in dead:
             return f"world failed (exit status {dead['world']})", lost
         if not here and len(lost) == len(units):
@@ -430,7 +437,7 @@ def complete_records(folder, cfg):
 
 
 def report(reason, lost, folder, wall):
-    from .run_summary import verdict
+    from .run_summary import passed, verdict
     summary = read_json(os.path.join(folder, 'summary.json'))
     for name in lost:
         print(f'formation-launch: {name} was lost; see {folder}/logs/{name}.log', file=sys.stderr)
@@ -440,10 +447,7 @@ def report(reason, lost, folder, wall):
     print(f'formation-launch: {reason} after {wall:.1f} s wall: {verdict(summary)}; {folder}')
     if reason.startswith('stop requested'):
         return 0
-    ok = not lost and reason == 'finished' and summary['converged'] and \
-        summary['collisions'] == 0 and not summary.get('obstacle_contacts') and \
-        not summary.get('intruder_contacts')
-    return 0 if ok else 1
+    return 0 if not lost and reason == 'finished' and passed(summary) else 1
 
 
 if __name__ == '__main__':

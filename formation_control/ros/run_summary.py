@@ -52,6 +52,22 @@ def verdict(summary):
             f'{gaps}')
 
 
+def passed(summary):
+    """Whether the run succeeded: converged, no collision, no contact, no robot lost at the end."""
+    return bool(summary['converged']) and summary['collisions'] == 0 and \
+        not summary.get('obstacle_contacts') and not summary.get('intruder_contacts') and \
+        not summary.get('lost_robots')
+
+
+def exit_status(summary):
+    """
+    Return the supervisor's exit status for the run of ``summary``.
+
+    0 for a run that passed, or one stopped on request (by a signal); 1 otherwise.
+    """
+    return 0 if summary['end'].startswith('stopped by') or passed(summary) else 1
+
+
 def _table(path):
     """(header, rows (T, C)) of a CSV the supervisor wrote; a torn last line is dropped."""
     with open(path, newline='', encoding='utf-8') as fh:

@@ -28,6 +28,7 @@ formation_radius, formation_spacing, formation_poses), e.g. with
 import json
 import math
 import os
+import threading
 import time
 
 from geometry_msgs.msg import Pose2D
@@ -41,9 +42,10 @@ from std_msgs.msg import Float64MultiArray, String
 from visualization_msgs.msg import MarkerArray
 
 from . import ros_params
+from .liveness import Liveness
 from .markers import obstacle_marker, team_markers
 from .run_records import RunRecords
-from .run_summary import verdict
+from .run_summary import exit_status, verdict
 from .spinning import run
 from .wire import (drive_qos, GOAL, GOAL_QOS, intruder_topic, MAP, map_message, MAP_QOS,
                    MARKERS, ODOM, odometry_pose, POSE, pose_is_finite, POSE_QOS,
@@ -53,6 +55,7 @@ from ..core import formations, occupancy_map, params
 from ..core.metrics import goal_errors, Metrics, within_tolerance
 from ..sim.recording import History
 
+FIGURES_PROGRESS = 5.0     # s between the lines that say the figures are still being drawn
 FORMATION_PARAMS = ('formation', 'formation_radius', 'formation_spacing', 'formation_poses')
 SUPERVISOR_TABLE = (
     params.Param('out_dir', '', str, "folder for the run's records (an existing run is never "
@@ -87,12 +90,11 @@ def formation_overrides(changed):
 class Robot:
     """The supervisor's view of one robot."""
 
-    __slots__ = ('pose', 'telemetry', 'heard_at')
+    __slots__ = ('pose', 'telemetry')
 
     def __init__(self):
         self.pose = None
         self.telemetry = None
-        self.heard_at = None
 
 
 class SupervisorNode(Node):
@@ -146,14 +148,13 @@ class SupervisorNode(Node):
         self.add_post_set_parameters_callback(self.apply_formation)
         self.t0 = None               # when the goals first went out
         self.created = self.get_clock().now()
-        self.lost = set()
+        self.liveness = Liveness(n, own['lost_after'])
         self.lost_events = []        # [t, robot, 'lost' | 'back'], t from the start [s]
         self.duplicates = set()
         self.finished = False
+        self.exit_status = 0         # set with the verdict (run_summary.exit_status)
         self.create_timer(1.0 / own['record_rate_hz'], self.sample)
         self.create_timer(1.0, self.report)
-        self.watched_at = None       # when watch last ran, to tell our own stall from theirs
-        self.resumed_at = None       # when the last stall of our own ended
         self.create_timer(own['lost_after'] / 5, self.watch)
         self.create_timer(0.2, self.publish_markers)
         self.get_logger().info(f'{n} robots, formation {self.cfg.formation}, recording to '
@@ -172,6 +173,9 @@ class SupervisorNode(Node):
     def now_ns(self):
         return self.get_clock().now().nanoseconds
 
+    def seconds(self):
+        return self.now_ns() * 1e-9
+
     def record(self, topic, msg):
         self.records.bag_write(topic, serialize_message(msg), self.now_ns())
 
@@ -182,6 +186,12 @@ class SupervisorNode(Node):
                          theta=float(self.goals[i, 2]))
             pub.publish(msg)
             self.record(robot_topic(i, GOAL), msg)
+
+    def begin(self, t0):
+        """Start the run at ``t0``: the goals go out, and silence counts from then."""
+        self.t0 = t0
+        self.liveness.start(self.seconds())
+        self.publish_goals()
 
     def check_formation(self, changed):
         """Reject a formation that cannot be built, naming the parameter."""
@@ -208,9 +218,8 @@ class SupervisorNode(Node):
         self.record(robot_topic(i, POSE), msg)
         if not pose_is_finite(msg):
             return
-        robot = self.robots[i]
-        robot.pose = (msg.x, msg.y, msg.theta)
-        robot.heard_at = self.get_clock().now()
+        self.robots[i].pose = (msg.x, msg.y, msg.theta)
+        self.liveness.heard(i, self.seconds())
 
     def on_intruder(self, k, msg):
         self.record(intruder_topic(k), msg)
@@ -248,8 +257,7 @@ class SupervisorNode(Node):
         if self.finished:
             return
         if self.t0 is None:
-            self.t0 = Time(nanoseconds=int(stamp), clock_type=self.get_clock().clock_type)
-            self.publish_goals()
+            self.begin(Time(nanoseconds=int(stamp), clock_type=self.get_clock().clock_type))
             return
         steps = round((stamp - self.t0.nanoseconds) * 1e-9 * self.cfg.rate_hz)
         if math.floor(steps / self.steps_per_record + 1e-9) > \
@@ -269,8 +277,7 @@ class SupervisorNode(Node):
             if self.ready() or self.elapsed(self.created) > self.own['start_timeout']:
                 if not self.ready():
                     self.get_logger().warn('not every agent hears every other; starting anyway')
-                self.t0 = self.get_clock().now()
-                self.publish_goals()
+                self.begin(self.get_clock().now())
             return
         if any(r.pose is None for r in self.robots):
             return
@@ -297,43 +304,23 @@ class SupervisorNode(Node):
                 'converged_robots': int(within_tolerance(pos, head).sum()),
                 'num_robots': len(self.robots),
                 'min_separation': float(self.metrics.min_separation[0]),
-                'collisions': len(self.metrics.collision_pairs[0]), 'lost': sorted(self.lost),
+                'collisions': len(self.metrics.collision_pairs[0]),
+                'lost': sorted(self.liveness.lost),
                 'lost_events': self.lost_events,
                 'duplicate_ids': sorted(self.duplicates), 'finished': self.finished,
                 'poses': [r.pose for r in self.robots]}
 
     def watch(self):
-        """
-        Report a robot not heard from for lost_after seconds as lost, and again as back.
-
-        A watch that comes late by more than half of lost_after judges no one: the supervisor
-        itself was stalled (a loaded machine), and the poses it has not yet taken in from the
-        queue are no sign of a silent robot. Silence is then counted from the stall's end:
-        the executor may run this timer again before it takes in the queued poses.
-        """
-        now = self.get_clock().now()
-        last, self.watched_at = self.watched_at, now
-        if last is not None and (now - last).nanoseconds * 1e-9 > self.own['lost_after'] / 2:
-            self.resumed_at = now
-            return
-        before = set(self.lost)
-        for i, r in enumerate(self.robots):
-            if r.heard_at is None:
-                continue
-            since = r.heard_at          # a lost robot is back only when heard again
-            if i not in self.lost and self.resumed_at is not None and self.resumed_at > since:
-                since = self.resumed_at
-            silent = (now - since).nanoseconds * 1e-9 > self.own['lost_after']
-            if silent and i not in self.lost:
+        """Report robots gone silent for lost_after seconds, and back (liveness.Liveness)."""
+        changes = self.liveness.watch(self.seconds())
+        for i, change in changes:
+            if change == 'lost':
                 self.get_logger().error(f'robot {i} lost: not heard from for '
                                         f"{self.own['lost_after']:g} s")
-                self.lost.add(i)
-                self.lost_events.append([self.run_time(), i, 'lost'])
-            elif not silent and i in self.lost:
+            else:
                 self.get_logger().info(f'robot {i} heard again')
-                self.lost.discard(i)
-                self.lost_events.append([self.run_time(), i, 'back'])
-        if self.lost != before:
+            self.lost_events.append([self.run_time(), i, change])
+        if changes:
             self.records.write_status(self.status())
 
     def report(self):
@@ -368,7 +355,7 @@ class SupervisorNode(Node):
         cfg = self.cfg
         return {**self.metrics.summary(), 'controller': cfg.controller, 'seed': cfg.seed,
                 'num_robots': cfg.num_robots, 'duration': cfg.duration,
-                'lost_robots': sorted(self.lost), 'lost_events': self.lost_events,
+                'lost_robots': sorted(self.liveness.lost), 'lost_events': self.lost_events,
                 'duplicate_ids': sorted(self.duplicates),
                 'formation': cfg.formation, 'started': self.t0 is not None,
                 't_end': self.run_time(), 'end': end, 'map': cfg.map or None,
@@ -376,9 +363,10 @@ class SupervisorNode(Node):
 
     def finish(self, end):
         """
-        Write the verdict, close the bag, draw the figures; ``end``: why the run ended.
+        End the run (``end``: why): the verdict first, then the figures.
 
-        The verdict goes to summary.json first, and last to the log.
+        summary.json, status.json and the bag are complete and the verdict is logged before
+        any figure is drawn; the exit status carries the verdict (run_summary.exit_status).
         """
         if self.finished:
             return
@@ -387,14 +375,38 @@ class SupervisorNode(Node):
         self.records.write_summary(summary)
         self.records.write_status(self.status())
         self.records.close()
+        self.exit_status = exit_status(summary)
+        self.get_logger().info(f'{end}: {verdict(summary)}; {self.records.folder}')
         t, poses = self.history.arrays()
         if len(t):
+            self.draw_figures(summary, t, poses)
+
+    def draw_figures(self, summary, t, poses):
+        """Draw the figures (sim.figures) in a thread, and say every 5 s that it still does."""
+        intruders = self.intruder_history.arrays()[1] if self.intruders else None
+        title = f"distributed, {summary['controller']}, N = {summary['num_robots']}"
+        log = self.get_logger()
+        log.info(f'drawing the figures into {self.records.folder}')
+        failed = []
+
+        def draw():
             from ..sim import figures  # matplotlib: imported only where figures are drawn
-            intruders = self.intruder_history.arrays()[1] if self.intruders else None
-            figures.write_all(self.records.folder, t, poses, self.goals,
-                              f"distributed, {summary['controller']}, N = {summary['num_robots']}",
-                              self.obstacles, intruders, self.cfg.safety_margin)
-        self.get_logger().info(f'{end}: {verdict(summary)}; {self.records.folder}')
+            try:
+                figures.write_all(self.records.folder, t, poses, self.goals, title,
+                                  self.obstacles, intruders, self.cfg.safety_margin)
+            except (OSError, ValueError) as exc:
+                failed.append(exc)
+        started = time.monotonic()
+        worker = threading.Thread(target=draw, name='figures', daemon=True)
+        worker.start()
+        worker.join(FIGURES_PROGRESS)
+        while worker.is_alive():
+            log.info(f'still drawing the figures ({time.monotonic() - started:.0f} s)')
+            worker.join(FIGURES_PROGRESS)
+        if failed:
+            log.error(f'figures not drawn: {failed[0]}')
+        else:
+            log.info(f'figures written in {time.monotonic() - started:.1f} s')
 
 
 def main(args=None):
@@ -406,8 +418,10 @@ def main(args=None):
 
     run('formation-supervisor', make, args, done=lambda: nodes[0].finished,
         at_exit=lambda reason: nodes[0].finish(f'stopped by {reason}'))
+    return nodes[0].exit_status
 
 
 if __name__ == '__main__':
+    import sys
     from .cli import supervisor
-    supervisor()
+    sys.exit(supervisor())

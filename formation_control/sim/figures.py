@@ -18,6 +18,8 @@ The paper's three figures (section 5) from a run's pose history, and what a map 
 Arrays: ``t`` (T,) sample times, ``poses`` (T, N, 3) the robots', ``goals`` (N, 3),
 ``intruders`` (T, K, 3) or None, ``obstacles`` an OccupancyMap or None.
 """
+import os
+
 import matplotlib
 
 matplotlib.use('Agg')
@@ -133,7 +135,8 @@ def write_all(out_dir, t, poses, goals, title='', obstacles=None, intruders=None
             fig.suptitle(title, fontsize=9)
         fig.tight_layout()
         path = f'{out_dir}/{name}'
-        fig.savefig(path)
+        fig.savefig(f'{path}.part', format='png')    # whole or not at all, at any stop
+        os.replace(f'{path}.part', path)
         plt.close(fig)
         paths.append(path)
     return paths
