@@ -22,6 +22,7 @@ the supervisor alone; each run folder checked as test_shutdown.py checks it
 whole CSV rows).
 
     python benchmarks/stop_signals.py --runs 20 --seed 0        # 20 SIGINT + 20 SIGTERM + ...
+    python benchmarks/stop_signals.py --min-delay 0 --max-delay 2   # stops while starting
 
 Prints one line per run and a table of the tallies (docs/reliability.md).
 """
@@ -111,8 +112,11 @@ def main():
     p.add_argument('--seed', type=int, default=0, help='seed of the signal moments')
     p.add_argument('--robots', type=int, default=4)
     p.add_argument('--duration', type=float, default=30.0)
-    p.add_argument('--max-delay', type=float, default=20.0,
-                   help='signals come uniformly in 0.2 .. this many seconds after the start')
+    p.add_argument('--min-delay', type=float, default=0.2,
+                   help='signals come uniformly in this .. --max-delay seconds after the start '
+                        "(formation-launch: after its first line; the nodes: after the last "
+                        'one was spawned)')
+    p.add_argument('--max-delay', type=float, default=20.0)
     args = p.parse_args()
     rng = random.Random(args.seed)
     cases = [('formation-launch', launcher_run, signal.SIGINT),
@@ -124,7 +128,7 @@ def main():
     work = Path(tempfile.mkdtemp(prefix='stop_signals_'))
     for k in range(args.runs):
         for path, run, sig in cases:
-            delay = rng.uniform(0.2, args.max_delay)
+            delay = rng.uniform(args.min_delay, args.max_delay)
             env = private_domain_env()
             out = work / f'{path.split()[0]}_{sig.name}_{k}'
             status, text, problems = run(out, env, sig, delay, args.robots, args.duration)

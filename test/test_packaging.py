@@ -194,6 +194,19 @@ def test_installed_executables_run_as_ros2_run_would(colcon_install, ros_env, ex
     assert len(lines) == 1 and needle in lines[0], r.stderr
 
 
+@pytest.mark.ros
+@pytest.mark.parametrize('override, needle', [
+    ('formation_poses:=[1,2,3]', 'ROS reads [1, 2, 3] as integers, write [1.0, 2.0, 3.0]'),
+    ('duration:=60', 'ROS reads 60 as an integer, write 60.0')])
+def test_an_integer_for_a_double_says_how_to_write_it(tmp_path, ros_env, override, needle):
+    r = subprocess.run([executables.command('formation-supervisor'), '--ros-args', '-p',
+                        override, '-p', f'out_dir:={tmp_path}'], env=ros_env,
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0], r.stderr
+
+
 def _stand_in_launch_modules():
     """Minimal stand-ins for launch / launch_ros (not on PyPI) that record what is built."""
     class Action:

@@ -51,7 +51,8 @@ def declare(node, table, dynamic=()):
         except ParameterException as exc:
             given = _override(node, p.name)
             raise params.ConfigError(f"parameter '{p.name}' = {given!r} is invalid: allowed "
-                                     f'{p.allowed()} ({type(exc).__name__})') from None
+                                     f'{p.allowed()}{_decimal_hint(p, given)} '
+                                     f'({type(exc).__name__})') from None
         if value is None:
             value = _empty_double_array(node, p.name, desc)
         values[p.name] = list(value) if p.kind is list else value
@@ -70,6 +71,23 @@ def _empty_double_array(node, name, desc):
     node._declare_parameter_common([Parameter(name, Parameter.Type.DOUBLE_ARRAY, [])],
                                    {name: desc})
     return []
+
+
+def _decimal_hint(p, given):
+    """
+    Say how to write a double where ROS read an integer.
+
+    ROS types a value by its spelling: 60 is an integer and [1, 2] an integer array, which a
+    double or double-array parameter refuses.
+    """
+    if p.kind is list and isinstance(given, (list, tuple)) and given and \
+            all(isinstance(v, int) and not isinstance(v, bool) for v in given):
+        return (', written with decimal points: ROS reads '
+                f"[{', '.join(map(str, given))}] as integers, write "
+                f"[{', '.join(f'{v:.1f}' for v in given)}]")
+    if p.kind is float and isinstance(given, int) and not isinstance(given, bool):
+        return f', written with a decimal point: ROS reads {given} as an integer, write {given:.1f}'
+    return ''
 
 
 def _override(node, name):
