@@ -114,7 +114,7 @@ def main():
     p.add_argument('--duration', type=float, default=30.0)
     p.add_argument('--min-delay', type=float, default=0.2,
                    help='signals come uniformly in this .. --max-delay seconds after the start '
-                        "(formation-launch: after its first line; the nodes: after the last "
+                        '(formation-launch: after its first line; the nodes: after the last '
                         'one was spawned)')
     p.add_argument('--max-delay', type=float, default=20.0)
     args = p.parse_args()

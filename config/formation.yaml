@@ -1,40 +1,167 @@
-# formation_control parameters: the paper's 8-robot scenario (math S5).
-# Read by every node (ros2 run ... --ros-args --params-file), the launcher and formation-sim.
+# formation_control parameters, every one with its default: the paper's 8-robot scenario
+# (docs/math.md S5). Written by scripts/parameter_file.py from the parameter tables; edit
+# the tables, not this file. Use: ros2 run formation_control <node> --ros-args
+# --params-file config/formation.yaml; formation-sim and formation-launch --config read the
+# /** section.
+
+# the team: every node, formation-sim and formation-launch
 /**:
   ros__parameters:
+    # number of robots in the team; allowed an integer >= 2 and <= 10000
     num_robots: 8
-    controller: pose          # paper | chained | pose
-    stage_path: reeds_shepp   # pose law, no map: reeds_shepp (STAGE along the shortest car path) | polar
-    model: car                # car | chained (chained agents: simulator only)
+    # control law (math S4); allowed one of paper, chained, pose
+    controller: pose
+    # robot model: car (eq. 23) or n-state chained system (eq. 9); allowed one of car, chained
+    model: car
+    # states n of a chained-system agent (eq. 9); allowed an integer >= 3 and <= 32
     chain_states: 4
-    gain_c: 2.0               # |V|, |omega| <= c
+    # pose law, no map: how STAGE drives onto the docking path: reeds_shepp (tracking the
+    #   shortest car path, M18) or polar (the polar law, M10); allowed one of polar, reeds_shepp
+    stage_path: reeds_shepp
+    # input bound c: |V|, |omega| <= c (math S3); allowed a number > 0.0 and <= 100.0
+    gain_c: 2.0
+    # smoothness p of the bump function h (eq. 6-7); allowed an integer >= 2 and <= 20
     bump_p: 2
-    bump_a: 1.0               # m
-    bump_b: 1.5               # m
-    sensing_radius: 2.0       # m
-    wheelbase: 1.0            # m
-    max_steering: 0.55        # rad
-    safety_filter: auto       # auto | on | off (auto: on for the pose law)
-    safety_margin: 0.12       # m, the filter keeps every pair at least this far apart
-    hold_limit: 1.5           # control periods an input is held at most; then the car stops
-    hold_min_time: 0.06       # s, but at least this long: at 50 Hz 3 periods (late ticks)
-    hold_jitter: 1.0          # simulator: holds drawn from 1 to this many periods (late ticks)
-    rate_hz: 50.0             # control rate, input held between samples
-    integration_step: 0.005   # s, largest integration sub-interval
-    formation: polygon        # polygon | line | grid | poses
-    formation_radius: 10.0    # m
-    formation_spacing: 3.0    # m
-    # formation_poses: [x0, y0, th0, x1, y1, th1, ...]  # goals for formation: poses
-    # initial_poses: [x0, y0, th0, ...]  # start poses; none: the seeded scenario
-    init_radius: 1.0          # m
-    init_min_separation: 0.2  # m
+    # bump inner radius a [m]: h = 1 below; allowed a number > 0.0 and <= 100.0
+    bump_a: 1.0
+    # bump outer radius b [m]: h = 0 above; allowed a number > 0.0 and <= 100.0
+    bump_b: 1.5
+    # sensing radius R [m]; allowed a number > 0.0 and <= 10000.0
+    sensing_radius: 2.0
+    # wheelbase d [m]; allowed a number > 0.0 and <= 100.0
+    wheelbase: 1.0
+    # steering limit phi_max [rad] (pose law); allowed a number > 0.0 and <= 1.5
+    max_steering: 0.55
+    # sample-time safety filter (math S4.4): auto = on for the pose law, off for paper and
+    #   chained (their equations kept exactly); allowed one of auto, on, off
+    safety_filter: auto
+    # safety filter: no two robots come closer than this [m]; allowed a number >= 0.0 and <=
+    #   100.0
+    safety_margin: 0.12
+    # an input is held at most this many control periods (but at least hold_min_time), then the
+    #   car stops until the next one (math S4.4); allowed a number >= 1.0 and <= 10.0
+    hold_limit: 1.5
+    # an input is held at least this long [s] before the car stops, whatever the rate: a late
+    #   tick is late by a time, not by a number of periods (math S4.4); allowed a number >= 0.0
+    #   and <= 1.0
+    hold_min_time: 0.06
+    # simulator: each input held a time drawn uniformly from 1 to this many control periods
+    #   (seeded by seed), as late ticks do; 1: every hold one period; allowed a number >= 1.0 and
+    #   <= 100.0
+    hold_jitter: 1.0
+    # control rate [Hz]: input held between samples; allowed a number > 0.0 and <= 1000.0
+    rate_hz: 50.0
+    # largest integration sub-interval [s]; allowed a number > 0.0 and <= 0.01
+    integration_step: 0.005
+    # goal formation; allowed one of polygon, line, grid, poses
+    formation: polygon
+    # polygon radius R_f [m]; allowed a number > 0.0 and <= 100000.0
+    formation_radius: 10.0
+    # line and grid spacing [m]; allowed a number > 0.0 and <= 10000.0
+    formation_spacing: 3.0
+    # goal poses, flattened [x0, y0, th0, x1, ...]; allowed a list of finite numbers
+    # formation_poses: [...]    (default: empty; leave out, or give values)
+    # start poses, flattened [x0, y0, th0, ...]; empty: the seeded scenario (S5); allowed a list
+    #   of finite numbers
+    # initial_poses: [...]    (default: empty; leave out, or give values)
+    # initial positions uniform in a disc of this radius [m]; allowed a number > 0.0 and <=
+    #   100000.0
+    init_radius: 1.0
+    # initial pairwise separation [m]; allowed a number >= 0.0 and <= 100.0
+    init_min_separation: 0.2
+    # random seed of the initial poses; allowed an integer >= 0 and <= 4294967295
     seed: 0
-    duration: 60.0            # s
-    plant: internal           # agent: internal (its own bicycle) | external (odom in, cmd_vel out)
-    lockstep: false           # external plant: deterministic steps with formation-world
-    odom_blend: 1.0           # external plant: share of each new odometry in the estimate
-    odom_timeout: 0.5         # s, agent, external plant: silent odometry stops the robot
-    map: ''                   # nav2 map YAML of static obstacles (e.g. config/maps/pillars.yaml)
-    peer_timeout: 10.0        # s, agent: a silent neighbour is kept as an obstacle this long
-    debug_drop_fraction: 0.0  # agent, test harness: fraction of neighbour poses dropped
-    debug_delay: 0.0          # s, agent, test harness: delay added to neighbour poses
+    # run length [s]; allowed a number > 0.0 and <= 1000000.0
+    duration: 60.0
+    # agent: the robot it drives: internal (its own bicycle) or external (odometry in on odom, a
+    #   TwistStamped out on cmd_vel; math S1.1); allowed one of internal, external
+    plant: internal
+    # external plant: the world steps only once every robot sent its command for the step, agents
+    #   step on the world's odometry: a deterministic run (math S1.1); allowed true or false
+    lockstep: false
+    # agent, external plant: the share of each new odometry in the pose estimate (1: odometry as
+    #   it is; lower filters its noise, math S1.1); allowed a number > 0.0 and <= 1.0
+    odom_blend: 1.0
+    # agent, external plant: odometry silent this long [s] stops the robot (zero velocity) until
+    #   it returns; allowed a number > 0.0 and <= 60.0
+    odom_timeout: 0.5
+    # nav2 map YAML of static obstacles (config/maps/); empty: none. The safety filter keeps
+    #   every robot safety_margin from them (math S4.4); allowed a string
+    map: ''
+    # a robot that ignores the team: [x0, y0, heading, speed] (a straight line) or [..,
+    #   turn_radius] (a circle, + to the left) [m, rad, m/s]; empty: none (simulator; formation-
+    #   intruder takes the same); allowed a list of finite numbers
+    # intruder: [...]    (default: empty; leave out, or give values)
+    # agent: how many /intruder_<k>/pose topics it senses like neighbours that never yield;
+    #   allowed an integer >= 0 and <= 16
+    intruders: 0
+    # agent: a neighbour silent this long [s] is forgotten; until then its last pose is kept as
+    #   an obstacle; allowed a number > 0.0 and <= 3600.0
+    peer_timeout: 10.0
+    # agent, test harness: fraction of neighbour pose messages dropped; allowed a number >= 0.0
+    #   and <= 1.0
+    debug_drop_fraction: 0.0
+    # agent, test harness: delay [s] added to every neighbour pose message; allowed a number >=
+    #   0.0 and <= 10.0
+    debug_delay: 0.0
+
+# each agent node (/robot_<i>/agent), alone or in an agent group: its own parameters, at their
+# defaults (uncomment to set one for every such node; the section then overrides -p and the launch
+# file)
+# /**/agent:
+#   ros__parameters:
+#     # this robot's id i (topics /robot_<i>/...); allowed an integer >= 0 and <= 4095
+#     robot_id: 0
+#     # [x, y, theta] at start; empty: robot_id's pose in the seeded scenario (S5); allowed a list
+#     #   of finite numbers
+#     # initial_pose: [...]    (default: empty; leave out, or give values)
+
+# the supervisor node: its own parameters, at their defaults (uncomment to set one for every such
+# node; the section then overrides -p and the launch file)
+# /**/supervisor:
+#   ros__parameters:
+#     # folder for the run's records (an existing run is never overwritten: DIR.2, ...); empty:
+#     #   $ROS_HOME/formation_control/run_<date>_<time>, ROS_HOME ~/.ros; allowed a string
+#     out_dir: ''
+#     # sampling rate of distances.csv, goal_errors.csv; allowed a number > 0.0 and <= 1000.0
+#     record_rate_hz: 20.0
+#     # seconds to wait for every agent to hear every other before the goals go out; allowed a
+#     #   number >= 0.0 and <= 3600.0
+#     start_timeout: 30.0
+#     # a robot not heard from this long [s] is lost (checked every lost_after / 5); allowed a
+#     #   number > 0.0 and <= 3600.0
+#     lost_after: 0.5
+
+# the world node (plant:=external): its own parameters, at their defaults (uncomment to set one for
+# every such node; the section then overrides -p and the launch file)
+# /**/world:
+#   ros__parameters:
+#     # own the time: step on wall time and publish /clock (agents: use_sim_time:=true); allowed
+#     #   true or false
+#     publish_clock: false
+#     # with publish_clock: simulated seconds per wall second; allowed a number > 0.0 and <= 1000.0
+#     realtime_factor: 1.0
+#     # JSON {"<id>": [x, y, theta], ...} of the cars' start poses; empty: the seeded scenario
+#     #   (math S5); allowed a string
+#     initial_poses_file: ''
+#     # a command applies this long [s] after it arrives; allowed a number >= 0.0 and <= 10.0
+#     command_latency: 0.0
+#     # a car whose newest command is older than this [s] stops; allowed a number > 0.0 and <= 60.0
+#     command_timeout: 0.5
+#     # standard deviation [m] of the noise on the odometry's x and y; allowed a number >= 0.0 and
+#     #   <= 10.0
+#     odom_noise_position: 0.0
+#     # standard deviation [rad] of the noise on the odometry's yaw; allowed a number >= 0.0 and <=
+#     #   3.2
+#     odom_noise_yaw: 0.0
+#     # seed of the odometry noise; allowed an integer >= 0 and <= 2147483647
+#     noise_seed: 0
+
+# the intruder node (/intruder_0/intruder): its own parameters, at their defaults (uncomment to set
+# one for every such node; the section then overrides -p and the launch file)
+# /**/intruder:
+#   ros__parameters:
+#     # pose publishing rate [Hz]; allowed a number > 0.0 and <= 1000.0
+#     rate_hz: 50.0
+#     # true: its time starts with robot 0's goal (the run); false: at once; allowed true or false
+#     start_on_goal: true

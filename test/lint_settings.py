@@ -23,7 +23,8 @@ colcon workspace) and these otherwise.
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-SOURCES = [ROOT / p for p in ('formation_control', 'test', 'benchmarks', 'launch', 'setup.py')]
+SOURCES = [ROOT / p for p in ('formation_control', 'test', 'benchmarks', 'launch', 'scripts',
+                              'setup.py')]
 FLAKE8 = ['--extend-ignore=B902,C816,D100,D101,D102,D103,D104,D105,D106,D107,D203,D212,D404,'
           'I202', '--import-order-style=google', '--max-line-length=99']
 PEP257_IGNORE = 'D100,D101,D102,D103,D104,D105,D106,D107,D203,D212,D404'

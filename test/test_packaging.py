@@ -21,6 +21,7 @@ installed executables run. The launch file builds N + 1 nodes.
 import ast
 import os
 from pathlib import Path
+import re
 import shutil
 import subprocess
 import sys
@@ -29,6 +30,7 @@ import xml.etree.ElementTree as ET
 
 import executables
 import pytest
+import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE_FILES = ('package.xml', 'setup.py', 'setup.cfg', 'resource', 'formation_control',
@@ -205,6 +207,28 @@ def test_an_integer_for_a_double_says_how_to_write_it(tmp_path, ros_env, overrid
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0], r.stderr
+
+
+def test_the_parameter_file_is_the_tables():
+    """config/formation.yaml is what scripts/parameter_file.py writes from the tables."""
+    r = subprocess.run([sys.executable, str(ROOT / 'scripts' / 'parameter_file.py'), '--check'],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+
+
+def test_the_parameter_file_names_every_parameter_of_every_node():
+    """Each node's every declared parameter, with its range; the team's as values."""
+    from formation_control.core import params
+    from formation_control.ros import agent_node, intruder_node, supervisor_node
+    from formation_control.sim import world
+    text = (ROOT / 'config' / 'formation.yaml').read_text()
+    tables = (params.TABLE, agent_node.AGENT_TABLE, supervisor_node.SUPERVISOR_TABLE,
+              world.WORLD_TABLE, intruder_node.INTRUDER_TABLE)
+    for p in (p for table in tables for p in table):
+        assert re.search(rf'^[# ]*{p.name}: ', text, re.M), p.name
+    values = yaml.safe_load(text)['/**']['ros__parameters']
+    assert values == {p.name: p.default for p in params.TABLE if p.kind is not list or p.default}
+    assert 'allowed an integer >= 2 and <= 10000' in text       # num_robots' range
 
 
 def _stand_in_launch_modules():

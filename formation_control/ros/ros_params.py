@@ -86,7 +86,8 @@ def _decimal_hint(p, given):
                 f"[{', '.join(map(str, given))}] as integers, write "
                 f"[{', '.join(f'{v:.1f}' for v in given)}]")
     if p.kind is float and isinstance(given, int) and not isinstance(given, bool):
-        return f', written with a decimal point: ROS reads {given} as an integer, write {given:.1f}'
+        return (f', written with a decimal point: ROS reads {given} as an integer, write '
+                f'{given:.1f}')
     return ''
 
 
