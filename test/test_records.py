@@ -54,6 +54,17 @@ def test_a_bag_killed_before_its_first_part_closed_is_still_a_bag(tmp_path):
     assert not (tmp_path / 'bag.parts').exists()
 
 
+def test_a_bag_killed_while_its_first_part_opened_is_an_empty_bag(tmp_path):
+    """Killed inside the writer's open: part 0 an empty file and no metadata; still a bag."""
+    part = tmp_path / 'bag.parts' / 'part_00000'
+    part.mkdir(parents=True)
+    (part / 'part_00000.mcap').write_bytes(b'')
+    assert recover_bag(str(tmp_path / 'bag'))
+    messages, meta = run_folder.bag_messages(tmp_path / 'bag')
+    assert messages == {} and meta['message_count'] == 0 and meta['ros_distro'] == 'jazzy'
+    assert not (tmp_path / 'bag.parts').exists()
+
+
 def test_the_summary_rebuilt_from_the_csvs_agrees_with_the_supervisors_metrics(tmp_path):
     """
     The summary rebuilt from the CSVs agrees with the supervisor's Metrics.

@@ -78,9 +78,23 @@ class BagRecorder:
 
 
 def merge(parts_dir, path):
-    """One bag at ``path`` from the complete parts in ``parts_dir``, which is then removed."""
+    """
+    One bag at ``path`` from the complete parts in ``parts_dir``, which is then removed.
+
+    No complete part (a recorder killed within its first part): an empty bag.
+    """
     parts = [Path(parts_dir, p) for p in sorted(os.listdir(parts_dir))
              if Path(parts_dir, p, 'metadata.yaml').exists()]
+    if not parts:
+        _writer(path, {})[0].close()
+    else:
+        _copy(parts, path)
+    _set_distro(path)
+    shutil.rmtree(parts_dir)
+
+
+def _copy(parts, path):
+    """Write every message of the bags ``parts`` into one new bag at ``path``."""
     with AnyReader(parts) as reader:
         topics = {c.topic: (c.msgtype, c.ext.offered_qos_profiles) for c in reader.connections}
         writer, connections = _writer(path, topics)
@@ -89,8 +103,6 @@ def merge(parts_dir, path):
                 writer.write(connections[conn.topic], t_ns, raw)
         finally:
             writer.close()
-    _set_distro(path)
-    shutil.rmtree(parts_dir)
 
 
 def _set_distro(path):
