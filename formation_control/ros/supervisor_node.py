@@ -365,8 +365,9 @@ class SupervisorNode(Node):
         """
         End the run (``end``: why): the verdict first, then the figures.
 
-        summary.json, status.json and the bag are complete and the verdict is logged before
-        any figure is drawn; the exit status carries the verdict (run_summary.exit_status).
+        summary.json and status.json are written and the verdict logged before the bag's
+        parts are merged and any figure is drawn; the exit status carries the verdict
+        (run_summary.exit_status).
         """
         if self.finished:
             return
@@ -374,9 +375,9 @@ class SupervisorNode(Node):
         summary = self.summary(end)
         self.records.write_summary(summary)
         self.records.write_status(self.status())
-        self.records.close()
         self.exit_status = exit_status(summary)
         self.get_logger().info(f'{end}: {verdict(summary)}; {self.records.folder}')
+        self.records.close()         # the bag's parts merged: a second or more for long runs
         t, poses = self.history.arrays()
         if len(t):
             self.draw_figures(summary, t, poses)
