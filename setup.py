@@ -57,7 +57,8 @@ setup(
     extras_require={
         # ROS 2 Jazzy from PyPI wheels, where there is no system ROS (a colcon workspace has it)
         'ros': ['ros-jazzy-rclpy[fastrtps]', 'ros-jazzy-geometry-msgs', 'ros-jazzy-std-msgs',
-                'ros-jazzy-nav-msgs', 'ros-jazzy-rosgraph-msgs', 'ros-jazzy-visualization-msgs'],
+                'ros-jazzy-nav-msgs', 'ros-jazzy-rosgraph-msgs', 'ros-jazzy-visualization-msgs',
+                'ros-jazzy-diagnostic-msgs'],
         'test': ['pytest', 'hypothesis', 'colcon-common-extensions', 'ros-jazzy-ament-package',
                  'mcap', 'mcap-ros2-support', 'ompl', 'flake8', 'flake8-builtins',
                  'flake8-comprehensions', 'flake8-docstrings', 'flake8-import-order',

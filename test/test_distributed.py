@@ -103,6 +103,23 @@ def test_bag_is_readable_and_matches_the_simulator(paper_run):
     assert np.abs(dth).max() < np.radians(2)
 
 
+def test_every_agent_and_the_supervisor_report_on_diagnostics(paper_run):
+    """Each robot's and the supervisor's DiagnosticStatus, recorded in the bag, at ~1 Hz."""
+    out, _, _ = paper_run
+    with AnyReader([out / 'bag']) as reader:
+        conns = [c for c in reader.connections if c.topic == '/diagnostics']
+        statuses = [s for c, _, raw in reader.messages(connections=conns)
+                    for s in reader.deserialize(raw, c.msgtype).status]
+    names = {s.name: s for s in statuses}
+    assert set(names) == {f'formation_control: robot_{i}' for i in range(8)} | {
+        'formation_control: supervisor'}
+    assert all(names[f'formation_control: robot_{i}'].hardware_id == f'/robot_{i}'
+               for i in range(8))
+    counts = {n: sum(s.name == n for s in statuses) for n in names}
+    assert min(counts.values()) >= 20              # a 40 s run, once a second (any load)
+    assert all(s.level in (b'\x00', b'\x01') for s in statuses)      # OK or WARN, no ERROR
+
+
 def write_config(path, values):
     path.write_text(yaml.safe_dump({'/**': {'ros__parameters': values}}))
     return path

@@ -16,8 +16,10 @@
 import subprocess
 import sys
 
+from diagnostic_msgs.msg import DiagnosticArray
 from formation_control.core.twist import quaternion_from_yaw
-from formation_control.ros.wire import DRIVE_QOS
+from formation_control.ros import health
+from formation_control.ros.wire import DIAGNOSTICS, DIAGNOSTICS_QOS, DRIVE_QOS
 from geometry_msgs.msg import Pose2D, TwistStamped
 from nav_msgs.msg import Odometry
 import numpy as np
@@ -115,3 +117,34 @@ def test_the_world_node_on_its_clock_drives_an_external_agent_to_its_goal(ros_en
     assert len(commands) > 100 and any(c.linear.x for c in commands)
     assert all(abs(c.linear.x) <= 2.0 for c in commands)
     assert all(abs(c.angular.z) <= abs(c.linear.x) * np.tan(0.55) + 1e-12 for c in commands)
+
+
+def levels(probe, name):
+    """Return the levels [(level, message)] heard on /diagnostics for status ``name``."""
+    return [(s.level[0] if isinstance(s.level, bytes) else s.level, s.message)
+            for _, m in probe.messages(DIAGNOSTICS) for s in m.status if s.name == name]
+
+
+def test_an_agent_without_odometry_reports_an_error_on_diagnostics(ros_env, probe):
+    """No odometry at all: ERROR ('no odometry within odom_timeout'); with it: not ERROR."""
+    probe.record(DIAGNOSTICS, DiagnosticArray, DIAGNOSTICS_QOS)
+    odom = probe.node.create_publisher(Odometry, '/robot_0/odom', DRIVE_QOS)
+    proc = agent(ros_env, 0, 2, [0.0, 0.0, 0.0], plant='external')
+    name = 'formation_control: robot_0'
+    try:
+        assert probe.wait_for(lambda: levels(probe, name), 30), 'no /diagnostics'
+        level, message = levels(probe, name)[0]
+        assert level == health.ERROR and 'no odometry within odom_timeout' in message
+        (status,) = [s for _, m in probe.messages(DIAGNOSTICS) for s in m.status][:1]
+        assert status.hardware_id == '/robot_0'
+        assert {v.key for v in status.values} >= {'control rate [Hz]', 'odometry age [s]',
+                                                  'peers heard', 'mode', 'safety filter cuts'}
+        heard = len(levels(probe, name))
+
+        def fed():
+            odom.publish(odometry(0.0, 0.0, 0.0))
+            return len(levels(probe, name)) > heard + 1
+        assert probe.wait_for(fed, 30)
+        assert levels(probe, name)[-1][0] != health.ERROR
+    finally:
+        stop(proc)

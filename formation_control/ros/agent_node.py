@@ -26,13 +26,15 @@ sensing) is local_team's, shared with the agent group.
 """
 import math
 
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Pose2D
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 
 from . import local_team, ros_params
 from .spinning import run
-from .wire import POSE, POSE_QOS, robot_namespace, telemetry_qos, TELEMETRY_TOPIC
+from .wire import (diagnostic_array, DIAGNOSTICS, DIAGNOSTICS_QOS, POSE, POSE_QOS,
+                   robot_namespace, telemetry_qos, TELEMETRY_TOPIC)
 from ..core import params, scenario
 
 AGENT_TABLE = (
@@ -67,6 +69,7 @@ class AgentNode(Node):
         self.pose_pub = self.create_publisher(Pose2D, self.topic(POSE), POSE_QOS)
         self.telemetry_pub = self.create_publisher(Float64MultiArray, self.topic(TELEMETRY_TOPIC),
                                                    telemetry_qos(self.cfg))
+        self.health_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
 
     def topic(self, name):
         """Return the robot's own topic ``name``, under its namespace (/robot_<i>/ if none)."""
@@ -82,6 +85,12 @@ class AgentNode(Node):
 
     def publish_pose(self, pose):
         self.pose_pub.publish(Pose2D(x=float(pose[0]), y=float(pose[1]), theta=float(pose[2])))
+
+    def publish_health(self, level, message, values, stamp):
+        """Publish the robot's DiagnosticStatus (health.py) on /diagnostics."""
+        self.health_pub.publish(diagnostic_array(stamp, [
+            (level, f'formation_control: robot_{self.robot_id}', message,
+             robot_namespace(self.robot_id), values)]))
 
     def publish_telemetry(self, values):
         """``values`` in the order of wire.TELEMETRY."""

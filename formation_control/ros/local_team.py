@@ -30,10 +30,11 @@ import numpy as np
 from rclpy.clock import ClockType
 from rclpy.time import Time
 
-from . import plant
-from .wire import (BAD_POSE, drive_qos, GOAL, GOAL_QOS, intruder_topic, MAP,
+from . import health, plant
+from .wire import (BAD_POSE, DIAGNOSTICS_PERIOD, drive_qos, GOAL, GOAL_QOS, intruder_topic, MAP,
                    map_from_message, MAP_QOS, ODOM, odometry_pose, POSE, pose_is_finite,
                    POSE_QOS, robot_topic)
+from ..controllers.pose.modes import MODES
 from ..core import occupancy_map, params
 from ..core.peer_table import NEVER, PeerTable
 from ..sim.control_loop import ControlLoop
@@ -87,6 +88,13 @@ class TableFeed:
 
 def _values(msg):
     return f'({msg.x}, {msg.y}, {msg.theta})'
+
+
+def _mode_name(mode, k, has_goal):
+    """Return robot ``k``'s mode for its health report: the law's, 'no goal' or 'n/a'."""
+    if not has_goal:
+        return 'no goal'
+    return 'n/a' if mode is None else MODES[mode[k]]
 
 
 def start(clock_node, agents):
@@ -150,6 +158,9 @@ class LocalTeam:
             self.plant.listeners.append(self.step_if_complete)
         else:
             clock_node.create_timer(self.cfg.period, self.tick)
+        self.ticks = health.TickWindow(self.cfg.period)
+        self.sensed, self.heard = None, np.zeros(len(agents), dtype=int)
+        clock_node.create_timer(DIAGNOSTICS_PERIOD, self.report_health)
         for agent in agents:
             x, y, th = agent.initial_pose
             agent.get_logger().info(
@@ -233,6 +244,7 @@ class LocalTeam:
         """
         now = self.node.get_clock().now() if now is None else now
         now_ns = now.nanoseconds
+        self.ticks.tick(now_ns * 1e-9)
         current = self.plant.sample(now)
         for k in np.flatnonzero(self.goal_due & self.plant.ever):
             self.goal_due[k] = False
@@ -247,6 +259,7 @@ class LocalTeam:
         t = 0.0 if self.t0 is None else (now - self.t0).nanoseconds * 1e-9
         nbrs, heard = self.table.neighbours(self.ids, poses[:, :2], now_ns,
                                             self.cfg.sensing_radius, self.reach)
+        self.sensed, self.heard = nbrs, heard
         if self.replan_due:
             self.loop.set_known_goals(self.table.known_goals())
             self._log_plans()
@@ -263,6 +276,24 @@ class LocalTeam:
                 float(heard[k]), sent, float(-1 if mode is None else mode[k]),
                 float(self.yields[k])])
         self.plant.command(u, now)
+
+    def report_health(self):
+        """Publish each robot's health on /diagnostics (levels and values: health.py)."""
+        now = self.node.get_clock().now()
+        rate, late = self.ticks.close(now.nanoseconds * 1e-9)
+        ages = self.plant.odometry_age(now)
+        mode = self.loop.law.mode
+        for k, agent in enumerate(self.agents):
+            odom = None if ages is None else float(ages[k])
+            sensed = [] if self.sensed is None else \
+                self.sensed.age[k][self.sensed.mask[k]].tolist()
+            level, message = health.agent_level(rate, self.cfg.rate_hz, late, odom,
+                                                self.cfg.odom_timeout,
+                                                bool(self.loop.nonfinite[k]))
+            values = health.agent_values(
+                rate, late, self.ticks.late_total, odom, sensed, int(self.heard[k]),
+                _mode_name(mode, k, self.loop.has_goal[k]), self.loop.safety_cuts(k))
+            agent.publish_health(level, message, values, now.to_msg())
 
     def _log_nonfinite(self):
         """Say when a robot's input turns non-finite (it then holds still), once a stretch."""

@@ -80,6 +80,10 @@ class InternalPlant:
                     'the end)')
         return max(dt, 0.0)
 
+    def odometry_age(self, now):
+        """None: the agent integrates its own car; there is no odometry to wait for."""
+        return None
+
     def close(self):
         """Say how many ticks came late, if any did: the process stops."""
         if self.late_ticks:
@@ -140,6 +144,17 @@ class ExternalPlant:
         if self.cfg.lockstep:
             return self.heard_at == now.nanoseconds
         return time.monotonic() - self.heard_wall <= self.cfg.odom_timeout
+
+    def odometry_age(self, now):
+        """
+        Return each robot's odometry age [s], (K,), inf before the first.
+
+        On wall time (as ``current``); in lockstep, from its stamp to ``now`` (a Time).
+        """
+        if self.cfg.lockstep:
+            return np.where(self.heard_at == NEVER, np.inf,
+                            (now.nanoseconds - self.heard_at) * 1e-9)
+        return time.monotonic() - self.heard_wall
 
     def watchdog(self):
         """Command zero to a robot whose odometry went silent, between ticks too."""

@@ -31,6 +31,7 @@ import os
 import threading
 import time
 
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Pose2D
 from nav_msgs.msg import OccupancyGrid, Odometry
 import numpy as np
@@ -41,13 +42,14 @@ from rclpy.time import Time
 from std_msgs.msg import Float64MultiArray, String
 from visualization_msgs.msg import MarkerArray
 
-from . import ros_params
+from . import health, ros_params
 from .liveness import Liveness
 from .markers import obstacle_marker, team_markers
 from .run_records import RunRecords
 from .run_summary import exit_status, verdict
 from .spinning import run
-from .wire import (drive_qos, GOAL, GOAL_QOS, intruder_topic, MAP, map_message, MAP_QOS,
+from .wire import (diagnostic_array, DIAGNOSTICS, DIAGNOSTICS_PERIOD, DIAGNOSTICS_QOS,
+                   drive_qos, GOAL, GOAL_QOS, intruder_topic, MAP, map_message, MAP_QOS,
                    MARKERS, ODOM, odometry_pose, POSE, pose_is_finite, POSE_QOS,
                    recorded_topics, robot_topic, STATUS, TELEMETRY, telemetry_is_valid,
                    telemetry_qos, TELEMETRY_TOPIC, VIEW_QOS)
@@ -144,6 +146,9 @@ class SupervisorNode(Node):
         self.marker_pub = self.create_publisher(MarkerArray, MARKERS, VIEW_QOS)
         self.markers_sent = 0
         self.status_pub = self.create_publisher(String, STATUS, VIEW_QOS)
+        self.health_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
+        self.create_subscription(DiagnosticArray, DIAGNOSTICS,       # every node's, recorded
+                                 lambda m: self.record(DIAGNOSTICS, m), DIAGNOSTICS_QOS)
         self.add_on_set_parameters_callback(self.check_formation)
         self.add_post_set_parameters_callback(self.apply_formation)
         self.t0 = None               # when the goals first went out
@@ -154,7 +159,7 @@ class SupervisorNode(Node):
         self.finished = False
         self.exit_status = 0         # set with the verdict (run_summary.exit_status)
         self.create_timer(1.0 / own['record_rate_hz'], self.sample)
-        self.create_timer(1.0, self.report)
+        self.create_timer(DIAGNOSTICS_PERIOD, self.report)      # status, log, /diagnostics
         self.create_timer(own['lost_after'] / 5, self.watch)
         self.create_timer(0.2, self.publish_markers)
         self.get_logger().info(f'{n} robots, formation {self.cfg.formation}, recording to '
@@ -334,11 +339,25 @@ class SupervisorNode(Node):
         msg = String(data=json.dumps(status))
         self.status_pub.publish(msg)
         self.record(STATUS, msg)
+        self.report_health(status)
         if self.t0 is not None:
             self.get_logger().info(
                 f"progress t = {status['t']:.1f} s, at goal {status['converged_robots']}/"
                 f"{status['num_robots']}, min separation {status['min_separation']:.3f} m, "
                 f"collisions {status['collisions']}, lost {status['lost']}")
+
+    def report_health(self, status):
+        """Publish the run's health on /diagnostics (levels: health.supervisor_level)."""
+        level, message = health.supervisor_level(status, self.elapsed(self.created),
+                                                 self.own['start_timeout'])
+        values = [('started', str(status['started'])), ('t [s]', f"{status['t']:.2f}"),
+                  ('at goal', f"{status['converged_robots']}/{status['num_robots']}"),
+                  ('min separation [m]', f"{status['min_separation']:.3f}"),
+                  ('collisions', str(status['collisions'])), ('lost', str(status['lost'])),
+                  ('finished', str(status['finished']))]
+        self.health_pub.publish(diagnostic_array(self.get_clock().now().to_msg(), [
+            (level, 'formation_control: supervisor', message,
+             self.get_fully_qualified_name(), values)]))
 
     def publish_markers(self):
         poses = [r.pose for r in self.robots]

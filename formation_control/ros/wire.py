@@ -21,9 +21,12 @@ passes. Every robot's topics live under its namespace /robot_<i>: ``pose`` and
 an external robot's ``odom`` (in) and ``cmd_vel`` (out, TwistStamped).
 The supervisor also publishes ``/formation/markers`` and ``/formation/status``, and with a
 map ``/map`` (nav_msgs/OccupancyGrid, latched, frame ``map``), which every agent takes in.
+Every agent and the supervisor report their health on ``/diagnostics`` once a second
+(diagnostic_msgs/DiagnosticArray, as ROS diagnostic tools read it; levels: health.py).
 """
 import math
 
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point, Pose
 from nav_msgs.msg import MapMetaData, OccupancyGrid
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -40,6 +43,8 @@ MARKERS = '/formation/markers'
 STATUS = '/formation/status'
 MAP = '/map'
 MAP_FRAME = 'map'
+DIAGNOSTICS = '/diagnostics'      # global by ROS convention, as diagnostic_updater's
+DIAGNOSTICS_PERIOD = 1.0          # s between two reports of a node
 
 # Poses, telemetry: a stream where only the newest sample matters (like sensor data):
 # best effort, keep the last 5, volatile. Every pose publisher and subscriber uses it.
@@ -83,6 +88,10 @@ def telemetry_qos(cfg):
 VIEW_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                       reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.VOLATILE)
+
+DIAGNOSTICS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                             reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.VOLATILE)
 
 # std_msgs/Float64MultiArray on /robot_<i>/telemetry, in this order
 TELEMETRY = ('t', 'x', 'y', 'theta', 'phi', 'v', 'omega', 'peers_heard', 'send_time', 'mode',
@@ -159,6 +168,21 @@ def map_from_message(msg):
                                   (p.x, p.y))
 
 
+def diagnostic_array(stamp, statuses):
+    """
+    Return a DiagnosticArray of ``statuses``: (level, name, message, hardware_id, values).
+
+    ``level`` health.OK / WARN / ERROR; ``values`` [(key, value)], each value as text.
+    """
+    msg = DiagnosticArray()
+    msg.header.stamp = stamp
+    msg.status = [DiagnosticStatus(level=bytes([level]), name=name, message=message,
+                                   hardware_id=hardware_id,
+                                   values=[KeyValue(key=k, value=str(v)) for k, v in values])
+                  for level, name, message, hardware_id, values in statuses]
+    return msg
+
+
 def recorded_topics(n, intruders=0):
     """[(topic, message type, QoS)] of what the supervisor records in the bag."""
     pose, telemetry = 'geometry_msgs/msg/Pose2D', 'std_msgs/msg/Float64MultiArray'
@@ -168,4 +192,5 @@ def recorded_topics(n, intruders=0):
     robots += [(intruder_topic(k), pose, POSE_QOS) for k in range(intruders)]
     return robots + [(MARKERS, 'visualization_msgs/msg/MarkerArray', VIEW_QOS),
                      (STATUS, 'std_msgs/msg/String', VIEW_QOS),
-                     (MAP, 'nav_msgs/msg/OccupancyGrid', MAP_QOS)]
+                     (MAP, 'nav_msgs/msg/OccupancyGrid', MAP_QOS),
+                     (DIAGNOSTICS, 'diagnostic_msgs/msg/DiagnosticArray', DIAGNOSTICS_QOS)]
