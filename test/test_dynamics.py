@@ -17,6 +17,8 @@ Robot models and their flow under a held input, and the chained-form transformat
 
 The bicycle's closed form + quadrature, RK4 (math S1, S4.2).
 """
+import math
+
 from formation_control.core import dynamics
 from formation_control.core.chained_form import car_inputs, goal_frame, to_chained
 from hypothesis import given, settings
@@ -119,3 +121,20 @@ def test_goal_frame_at_the_paper_goals():
     assert (xt[0], yt[0], tht[0]) == pytest.approx((-3.0, 0.0, 0.0))
     np.testing.assert_allclose(to_chained(np.array([[10.0, 0.0, np.pi / 2, 0.0]]), goal, D), 0,
                                atol=1e-12)
+
+
+def test_the_car_model_steers_against_the_teams_max_steering():
+    """The simulated car (models.make) stops its steering at max_steering, both ways."""
+    from formation_control.core import models, params
+    cfg = params.validate({'max_steering': 0.4})
+    car = models.make(cfg)
+    q = car.initial([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    u = np.array([[1.0, 2.0], [1.0, -2.0]])             # omega would take phi to +-4 rad
+    for _ in range(100):
+        q = car.advance(q, u, 0.02, cfg.integration_step)
+    np.testing.assert_allclose(car.steering(q), [0.4, -0.4])
+    # then it turns at the rate of the least turning radius: V tan(0.4) / d
+    later = car.advance(q, u, 0.5, cfg.integration_step)
+    turned = np.angle(np.exp(1j * (car.pose(later)[:, 2] - car.pose(q)[:, 2])))
+    np.testing.assert_allclose(turned, [0.5 * math.tan(0.4) / cfg.wheelbase,
+                                        -0.5 * math.tan(0.4) / cfg.wheelbase])

@@ -1,0 +1,75 @@
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The run's measures (core.metrics) against plain loops that share no code with them.
+
+Collisions are counted, separations are the closest pair's distance, and the summary of a
+simulated run agrees with its trajectory.csv read back with the csv module alone.
+"""
+import csv
+import itertools
+import json
+import math
+
+from formation_control.core.metrics import COLLISION_DISTANCE, Metrics
+import numpy as np
+import pytest
+
+GOALS = np.array([[0.0, 0.0, 0.0], [5.0, 0.0, 0.0], [0.0, 5.0, 0.0]])
+
+
+def closest_pair_by_loops(points):
+    return min(math.dist(p, q) for p, q in itertools.combinations(points, 2))
+
+
+@pytest.mark.parametrize('gap, collisions', [(0.05, 1), (COLLISION_DISTANCE - 1e-9, 1),
+                                             (COLLISION_DISTANCE + 1e-9, 0), (0.5, 0)])
+def test_two_robots_closer_than_the_collision_distance_are_a_collision(gap, collisions):
+    metrics = Metrics(GOALS)
+    poses = np.array([[1.0, 1.0, 0.0], [1.0 + gap, 1.0, 0.0], [4.0, 4.0, 0.0]])
+    metrics.observe(0.0, poses)
+    metrics.observe(0.1, poses + [0.0, 3.0, 0.0])      # further samples keep the count
+    summary = metrics.summary()
+    assert summary['collisions'] == collisions
+    assert summary['min_separation'] == pytest.approx(gap)
+
+
+def test_the_smallest_separation_over_a_run_is_the_closest_pair_ever(tmp_path):
+    rng = np.random.default_rng(4)
+    metrics = Metrics(GOALS)
+    runs = [np.column_stack([rng.uniform(-2, 2, (3, 2)), np.zeros(3)]) for _ in range(50)]
+    for k, poses in enumerate(runs):
+        metrics.observe(0.02 * k, poses)
+    want = min(closest_pair_by_loops(p[:, :2].tolist()) for p in runs)
+    assert metrics.summary()['min_separation'] == pytest.approx(want, rel=1e-12)
+
+
+def test_a_simulated_runs_summary_agrees_with_its_trajectory_read_back(tmp_path):
+    """formation-sim's summary.json against trajectory.csv, read with csv and loops alone."""
+    from formation_control.core import params
+    from formation_control.sim import simulator
+    cfg = params.validate({'num_robots': 4, 'seed': 2, 'duration': 20.0})
+    simulator.run(cfg, str(tmp_path), plots=False)
+    summary = json.loads((tmp_path / 'summary.json').read_text())
+    samples = {}
+    with open(tmp_path / 'trajectory.csv', newline='') as fh:
+        for row in csv.DictReader(fh):
+            samples.setdefault(row['t'], []).append((float(row['x']), float(row['y'])))
+    closest = min(closest_pair_by_loops(points) for points in samples.values())
+    assert summary['min_separation'] == pytest.approx(closest, rel=1e-9)
+    near = {frozenset(pair) for points in samples.values()
+            for pair in itertools.combinations(range(len(points)), 2)
+            if math.dist(points[min(pair)], points[max(pair)]) < COLLISION_DISTANCE}
+    assert summary['collisions'] == len(near)
