@@ -33,7 +33,7 @@ from rclpy.time import Time
 from . import health, plant
 from .wire import (BAD_POSE, DIAGNOSTICS_PERIOD, drive_qos, GOAL, GOAL_QOS, intruder_topic, MAP,
                    map_from_message, MAP_QOS, ODOM, odometry_pose, POSE, pose_is_finite,
-                   POSE_QOS, robot_topic)
+                   POSE_QOS, robot_topic, telemetry_values)
 from ..controllers.pose.modes import MODES
 from ..core import occupancy_map, params
 from ..core.peer_table import NEVER, PeerTable
@@ -271,10 +271,11 @@ class LocalTeam:
         phi = self.loop.steering
         sent = time.time()
         for k in np.flatnonzero(current):
-            self.agents[k].publish_telemetry([
-                t, *map(float, poses[k]), float(phi[k]), float(u[k, 0]), float(u[k, 1]),
-                float(heard[k]), sent, float(-1 if mode is None else mode[k]),
-                float(self.yields[k])])
+            x, y, theta = poses[k]
+            self.agents[k].publish_telemetry(telemetry_values({
+                't': t, 'x': x, 'y': y, 'theta': theta, 'phi': phi[k], 'v': u[k, 0],
+                'omega': u[k, 1], 'peers_heard': heard[k], 'send_time': sent,
+                'mode': -1 if mode is None else mode[k], 'yields': self.yields[k]}))
         self.plant.command(u, now)
 
     def report_health(self):

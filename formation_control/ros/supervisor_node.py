@@ -273,7 +273,8 @@ class SupervisorNode(Node):
     def ready(self):
         """Every agent heard, and every agent hears all the others."""
         n = len(self.robots)
-        return all(r.telemetry is not None and r.telemetry[7] >= n - 1 for r in self.robots)
+        heard = TELEMETRY.index('peers_heard')
+        return all(r.telemetry is not None and r.telemetry[heard] >= n - 1 for r in self.robots)
 
     def sample(self):
         if self.finished or self.cfg.lockstep:      # lockstep: sampled on the steps

@@ -97,6 +97,15 @@ DIAGNOSTICS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
 TELEMETRY = ('t', 'x', 'y', 'theta', 'phi', 'v', 'omega', 'peers_heard', 'send_time', 'mode',
              'yields')
 
+
+def telemetry_values(fields):
+    """Return ``fields`` ({name: number} for every name of TELEMETRY) in TELEMETRY's order."""
+    missing = set(TELEMETRY) ^ set(fields)
+    if missing:
+        raise KeyError(f'telemetry fields {sorted(missing)} are missing or unknown')
+    return [float(fields[name]) for name in TELEMETRY]
+
+
 POSE_LIMIT = 1e6   # m, rad: a pose or goal with a larger |value| is rejected
 BAD_POSE = f'not finite or |value| > {POSE_LIMIT:g}'
 
