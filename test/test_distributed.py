@@ -133,7 +133,7 @@ def test_two_agents_head_on_pass_each_other(tmp_path, ros_env):
     close to 0.37 m, where the barrier's push balances the tracked stretch's pull (lam_t,
     math M18), and pass; the speed lemma alone bounds them at 0.17 m (the barrier cannot
     exceed the starting lam_t s^2 / 2), the safety filter at its margin (0.12 m). With
-    DOCK's gain on the stretches (before session 15) they kept 0.6 m.
+    DOCK's gain lam_d on the stretches instead they keep 0.6 m.
     """
     cfg = write_config(tmp_path / 'head_on.yaml', {
         'num_robots': 2, 'initial_poses': [-0.3, 0.0, 0.0, 0.3, 0.0, float(np.pi)],

@@ -119,7 +119,7 @@ def test_two_robots_both_reach_their_goals_without_collision(initial, goals, clo
     Antipodal, each one's shortest car path runs through the other: the pair closes until
     the barrier's push balances the tracked stretch's pull (lam_t, math M18); the speed
     lemma alone bounds it at 0.17 m (the barrier cannot exceed the starting lam_t s^2 / 2).
-    With DOCK's gain on the stretches (before session 15) they kept their 0.6 m.
+    With DOCK's gain lam_d on the stretches instead they keep their 0.6 m.
     """
     s = pair(initial, goals, 90).summary()
     assert s['converged'], s

@@ -94,6 +94,14 @@ def test_simulator_is_deterministic_for_a_seed(tmp_path):
     assert c['min_separation'] != a['min_separation']
 
 
+def test_a_batch_with_animate_animates_each_seed(tmp_path):
+    r = sim('--seeds', '0:2', '--num-robots', '2', '--duration', '1', '--no-figures',
+            '--animate', '--jobs', '1', '--out', str(tmp_path))
+    assert r.returncode == 0, r.stderr
+    for seed in (0, 1):
+        assert len(list((tmp_path / f'seed_{seed}').glob('run.*'))) == 1
+
+
 def test_batch_writes_seeds_csv_and_tally(tmp_path):
     r = sim('--controller', 'paper', '--seeds', '0:3', '--duration', '5', '--no-figures',
             '--out', str(tmp_path))

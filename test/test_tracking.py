@@ -14,7 +14,7 @@
 
 """STAGE along the shortest car path (M18): its stretches, their frame, the law with it."""
 from formation_control.controllers.pose import tracking
-from formation_control.controllers.pose.modes import DOCK
+from formation_control.controllers.pose.modes import DOCK, MODES
 from formation_control.core import params
 from formation_control.core.reeds_shepp import drive, shortest_length
 from formation_control.sim.simulator import Simulation
@@ -79,19 +79,21 @@ def test_the_paper_scenario_drives_near_its_shortest_car_paths():
     assert s['max_abs_phi'] < sim.cfg.max_steering
 
 
-def test_dock_starts_only_on_the_last_stretch_the_docking_path(monkeypatch):
-    """A robot tracking its path enters DOCK only once no stretch follows the one it tracks."""
+def test_dock_starts_only_on_the_last_stretch_the_docking_path():
+    """
+    A robot tracking its path enters DOCK only once no stretch follows the one it tracks.
+
+    Read after each step from the law's mode-switch events and its tracking state.
+    """
     sim = Simulation(params.validate({'seed': 1, 'duration': 30, 'stage_path': 'reeds_shepp'}))
     law = sim.loop.law
-    original, docked = law._enter, []
-
-    def spy(mask, mode, t):
-        if mode == DOCK and np.any(mask):
-            docked.append(np.all(~law.tracking[mask] | (law.later[mask] == 0)))
-        original(mask, mode, t)
-    monkeypatch.setattr(law, '_enter', spy)
+    docked = []
     for k in range(sim.steps + 1):
         sim.step(k)
+        for _, rid, _, new in law.events:
+            if new == MODES[DOCK]:
+                docked.append(not law.tracking[rid] or law.later[rid] == 0)
+        law.events.clear()
     assert docked and all(docked)
 
 

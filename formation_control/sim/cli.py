@@ -61,7 +61,8 @@ def parser():
     p.add_argument('--jobs', type=int, default=1, help='parallel processes for a batch')
     p.add_argument('--no-figures', action='store_true', help='skip the PNG figures')
     p.add_argument('--animate', action='store_true',
-                   help='also an animation of the run: run.mp4 (ffmpeg present) or run.gif')
+                   help='also an animation of the run (with --seeds: of each seed, in its '
+                        'folder): run.mp4 (ffmpeg present) or run.gif')
     return p
 
 
@@ -79,10 +80,10 @@ BATCH_MAX, BATCH_ROBOTS = 32, 512
 
 def _chunk(job):
     from . import simulator
-    cfg, seeds, out_dirs, plots = job
+    cfg, seeds, out_dirs, plots, animate = job
     for out_dir in out_dirs:
         os.makedirs(out_dir, exist_ok=True)
-    return simulator.run_seeds(cfg, seeds, out_dirs, plots=plots)
+    return simulator.run_seeds(cfg, seeds, out_dirs, plots=plots, animate=animate)
 
 
 def chunks(seeds, jobs, batch_max=BATCH_MAX):
@@ -96,9 +97,11 @@ def chunks(seeds, jobs, batch_max=BATCH_MAX):
     return [seeds[k:k + size] for k in range(0, len(seeds), size)]
 
 
-def batch(cfg, seeds, out, jobs, plots):
+def batch(cfg, seeds, out, jobs, plots, animate=False):
     """
     Every seed into out/seed_K, a row each in out/seeds.csv; returns the summaries.
+
+    ``animate``: each seed's animation in its folder too.
 
     The seeds run in batches (simulator.run_seeds) of at most BATCH_MAX seeds and
     BATCH_ROBOTS robots, one seed each with jittered holds (their sample times differ by
@@ -107,7 +110,7 @@ def batch(cfg, seeds, out, jobs, plots):
     jobs = max(1, jobs)
     most = min(BATCH_MAX, max(1, BATCH_ROBOTS // cfg.num_robots))
     groups = chunks(list(seeds), jobs, most if cfg.hold_jitter == 1.0 else 1)
-    work = [(cfg, group, [os.path.join(out, f'seed_{s}') for s in group], plots)
+    work = [(cfg, group, [os.path.join(out, f'seed_{s}') for s in group], plots, animate)
             for group in groups]
     rows = []
     with open(os.path.join(out, 'seeds.csv'), 'w', newline='', encoding='utf-8') as fh:
@@ -171,7 +174,7 @@ def main(argv=None):
             rows = [simulator.run(cfg, args.out, progress=True, plots=not args.no_figures,
                                   animate=args.animate)]
         else:
-            rows = batch(cfg, seeds, args.out, args.jobs, not args.no_figures)
+            rows = batch(cfg, seeds, args.out, args.jobs, not args.no_figures, args.animate)
     except params.ConfigError as exc:
         print(f'formation-sim: error: {exc}', file=sys.stderr)
         return 2
