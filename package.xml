@@ -35,6 +35,8 @@
   <test_depend>python3-mcap-ros2-support-pip</test_depend>
   <!-- the independent reference of core/reeds_shepp.py -->
   <test_depend>python3-ompl-pip</test_depend>
+  <!-- the independent reference of core/footprint.py -->
+  <test_depend>python3-shapely</test_depend>
   <!-- the pep257 test's fallback where ament_pep257 is absent -->
   <test_depend>python3-pydocstyle</test_depend>
   <test_depend>ament_copyright</test_depend>

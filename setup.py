@@ -60,7 +60,7 @@ setup(
                 'ros-jazzy-nav-msgs', 'ros-jazzy-rosgraph-msgs', 'ros-jazzy-visualization-msgs',
                 'ros-jazzy-diagnostic-msgs'],
         'test': ['pytest', 'hypothesis', 'colcon-common-extensions', 'ros-jazzy-ament-package',
-                 'mcap', 'mcap-ros2-support', 'ompl', 'flake8', 'flake8-builtins',
+                 'mcap', 'mcap-ros2-support', 'ompl', 'shapely', 'flake8', 'flake8-builtins',
                  'flake8-comprehensions', 'flake8-docstrings', 'flake8-import-order',
                  'flake8-quotes', 'pydocstyle'],
     },

@@ -56,7 +56,8 @@ ROSDEP_KEY = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy',
               'rosbags': 'python3-rosbags-pip', 'hypothesis': 'python3-hypothesis',
               'pytest': 'python3-pytest', 'mcap': 'python3-mcap-pip',
               'mcap_ros2': 'python3-mcap-ros2-support-pip', 'PIL': 'python3-pil',
-              'ompl': 'python3-ompl-pip', 'pydocstyle': 'python3-pydocstyle'}
+              'ompl': 'python3-ompl-pip', 'pydocstyle': 'python3-pydocstyle',
+              'shapely': 'python3-shapely'}
 OWN_MODULES = {'formation_control', 'ros_harness', 'run_folder', 'lint_settings', 'netns',
                'executables'}
 
