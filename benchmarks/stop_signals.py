@@ -31,6 +31,7 @@ import json
 import os
 from pathlib import Path
 import random
+import shlex
 import shutil
 import signal
 import subprocess
@@ -43,9 +44,11 @@ import run_folder  # noqa: E402, I100
 from ros_harness import processes_in_domain  # noqa: E402, I100
 
 from formation_control.ros.ros_env import private_domain_env  # noqa: E402, I100
+from formation_control.ros.team_layout import START_PREFIX  # noqa: E402
 
 LAUNCH = shutil.which('formation-launch')
 EXIT_TIMEOUT = 180.0     # s a run gets from the signal to its exit
+LAUNCH_GRACE = 5.0       # s launch waits before it escalates (SIGINT -> SIGTERM -> SIGKILL)
 
 
 def launcher_run(out, env, sig, delay, robots, duration):
@@ -82,8 +85,9 @@ def nodes_run(out, env, sig, delay, robots, duration):
     """
     Run the supervisor and ``robots`` agents as the launch file starts them, and stop them.
 
-    The installed node executables, in one process group; ``sig`` to the group after
-    ``delay`` s.
+    The installed node executables through the launch file's prefix (SIGINT and SIGTERM
+    ignored until each node's handler is in), in one process group; ``sig`` to the group
+    after ``delay`` s.
     """
     common = ['-p', f'num_robots:={robots}', '-p', f'duration:={float(duration)}']
     commands = [['formation-supervisor', '--ros-args', *common, '-p', f'out_dir:={out}']]
@@ -91,18 +95,40 @@ def nodes_run(out, env, sig, delay, robots, duration):
                   '-p', f'robot_id:={i}'] for i in range(robots)]
     procs = []
     for argv in commands:
-        procs.append(subprocess.Popen([shutil.which(argv[0]), *argv[1:]], env=env,
+        procs.append(subprocess.Popen([*shlex.split(START_PREFIX), shutil.which(argv[0]),
+                                       *argv[1:]], env=env,
                                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                       text=True, process_group=procs[0].pid if procs else 0))
     time.sleep(delay)
     os.killpg(procs[0].pid, sig)
+    escalated = escalate_as_launch_does(procs)
     try:
         texts = [p.communicate(timeout=EXIT_TIMEOUT)[0] for p in procs]
     except subprocess.TimeoutExpired:
         os.killpg(procs[0].pid, signal.SIGKILL)
         return -1, '', [f'no exit within {EXIT_TIMEOUT:g} s of the signal']
     status = max(abs(p.returncode) for p in procs)
-    return status, texts[0], run_folder.check(out, texts)
+    problems = run_folder.check(out, texts)
+    return status, texts[0], problems + [f'needed {s}' for s in escalated if s == 'SIGKILL']
+
+
+def escalate_as_launch_does(procs):
+    """
+    Send SIGTERM to the processes still running 5 s after the first signal, SIGKILL 5 s later.
+
+    launch's own steps (sigterm_timeout, sigkill_timeout); return the signals it sent.
+    """
+    sent = []
+    for follow_up in (signal.SIGTERM, signal.SIGKILL):
+        deadline = time.monotonic() + LAUNCH_GRACE
+        while any(p.poll() is None for p in procs) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        alive = [p for p in procs if p.poll() is None]
+        for p in alive:
+            p.send_signal(follow_up)
+        if alive:
+            sent.append(follow_up.name)
+    return sent
 
 
 def main():

@@ -29,7 +29,8 @@ import os
 
 from ament_index_python.packages import get_package_share_directory
 from formation_control.core import params, scenario
-from formation_control.ros.team_layout import agent_units, robot_subset, scenario_overrides
+from formation_control.ros.team_layout import (agent_units, robot_subset, scenario_overrides,
+                                               START_PREFIX)
 from formation_control.ros.wire import intruder_namespace, robot_namespace
 from launch import LaunchDescription
 from launch.actions import (DeclareLaunchArgument, EmitEvent, OpaqueFunction,
@@ -96,18 +97,18 @@ def team(context):
         raise params.ConfigError(f"launch argument supervisor:={arg['supervisor']} is invalid: "
                                  'allowed true, false, only')
     supervisor = Node(package='formation_control', executable='supervisor', name='supervisor',
-                      output='screen',
+                      output='screen', prefix=START_PREFIX,
                       parameters=[config, overrides, {'out_dir': arg['out_dir']}])
     nodes = [] if arg['supervisor'] == 'false' else [supervisor]
     if external and nodes:    # the world goes with the supervisor
         nodes.append(Node(package='formation_control', executable='world', name='world',
-                          output='screen',
+                          output='screen', prefix=START_PREFIX,
                           parameters=[config, overrides,
                                       {'publish_clock': True,
                                        'realtime_factor': float(arg['realtime_factor'])}]))
     if cfg.intruder and nodes:      # the intruder too
         nodes.append(Node(package='formation_control', executable='intruder', name='intruder',
-                          namespace=intruder_namespace(0), output='screen',
+                          namespace=intruder_namespace(0), output='screen', prefix=START_PREFIX,
                           parameters=[config, overrides]))
     poses = scenario.from_config(cfg)
     robots = robot_subset('robots', arg['robots'], cfg.num_robots)
@@ -116,12 +117,13 @@ def team(context):
     for ids in units.values():
         if len(ids) > 1:      # robots A..B-1 in one process, each at its seeded start
             nodes.append(Node(package='formation_control', executable='agent_group',
-                              output='screen', arguments=['--robots', f'{ids[0]}:{ids[-1] + 1}'],
+                              output='screen', prefix=START_PREFIX,
+                              arguments=['--robots', f'{ids[0]}:{ids[-1] + 1}'],
                               parameters=[config, overrides]))
             continue
         i = ids[0]
         nodes.append(Node(package='formation_control', executable='agent', name='agent',
-                          namespace=robot_namespace(i), output='screen',
+                          namespace=robot_namespace(i), output='screen', prefix=START_PREFIX,
                           parameters=[config, overrides,
                                       {'robot_id': i,
                                        'initial_pose': [float(v) for v in poses[i]]}]))

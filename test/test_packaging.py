@@ -22,6 +22,7 @@ import ast
 import os
 from pathlib import Path
 import re
+import shlex
 import shutil
 import subprocess
 import sys
@@ -301,6 +302,20 @@ def test_launch_file_describes_every_argument_and_ends_with_the_supervisor(monke
                 and 'target_action' in a.args[0].kwargs]
     assert len(handlers) == 1 and handlers[0].kwargs['target_action'] is nodes[0]
     assert nodes[0].kwargs['parameters'][2] == {'out_dir': ''}    # the supervisor's default
+
+
+def test_the_launch_file_starts_every_node_with_the_stop_signals_ignored(monkeypatch):
+    """Every node (supervisor, world, intruder, agents, groups) through START_PREFIX."""
+    from formation_control.ros.team_layout import START_PREFIX
+    for args in ({'num_robots': '3'}, {'num_robots': '4', 'agents_per_process': '2',
+                                       'plant': 'external', 'intruder': '-10,0,0,1'}):
+        nodes, _ = launch_nodes(monkeypatch, **args)
+        assert nodes and all(n.kwargs['prefix'] == START_PREFIX for n in nodes)
+    r = subprocess.run([*shlex.split(START_PREFIX), sys.executable, '-c',
+                        'import signal; print(signal.getsignal(signal.SIGINT) is signal.SIG_IGN,'
+                        ' signal.getsignal(signal.SIGTERM) is signal.SIG_IGN)'],
+                       capture_output=True, text=True, timeout=60)
+    assert r.stdout.split() == ['True', 'True'], r.stderr
 
 
 @pytest.mark.parametrize('status', [1, 2, -9])

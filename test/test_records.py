@@ -23,6 +23,7 @@ import json
 from formation_control.core import params
 from formation_control.core.metrics import goal_errors, Metrics
 from formation_control.ros.bag_recorder import BagRecorder, recover_bag
+from formation_control.ros.launcher import complete_records
 from formation_control.ros.run_summary import from_csvs
 import numpy as np
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability
@@ -63,6 +64,17 @@ def test_a_bag_killed_while_its_first_part_opened_is_an_empty_bag(tmp_path):
     messages, meta = run_folder.bag_messages(tmp_path / 'bag')
     assert messages == {} and meta['message_count'] == 0 and meta['ros_distro'] == 'jazzy'
     assert not (tmp_path / 'bag.parts').exists()
+
+
+def test_a_supervisor_killed_before_it_recorded_anything_leaves_a_run_folder(tmp_path):
+    """formation-launch completes an empty folder: an empty bag, a summary of no sample."""
+    complete_records(str(tmp_path), params.validate({'num_robots': 3}))
+    messages, meta = run_folder.bag_messages(tmp_path / 'bag')
+    assert messages == {} and meta['message_count'] == 0
+    summary = json.loads((tmp_path / 'summary.json').read_text())
+    assert summary['started'] is False and summary['converged'] is False
+    assert summary['collisions'] == 0 and summary['min_separation'] is None
+    assert summary['written_by'].startswith('formation-launch')
 
 
 def test_the_summary_rebuilt_from_the_csvs_agrees_with_the_supervisors_metrics(tmp_path):

@@ -22,12 +22,14 @@ supervisor killed outright. benchmarks/stop_signals.py runs the same with 20 + 2
 import json
 import os
 import random
+import shlex
 import signal
 import subprocess
 import sys
 import time
 
 import executables
+from formation_control.ros.team_layout import START_PREFIX
 import pytest
 from ros_harness import processes_in_domain
 import run_folder
@@ -208,6 +210,49 @@ def test_a_stop_while_a_node_starts_is_clean(tmp_path, ros_env, module, entry, a
         summary = json.loads((out / 'summary.json').read_text())
         assert summary['started'] is False and summary['end'] == 'stopped by SIGINT'
         run_folder.bag_messages(out / 'bag')
+
+
+def ignores_sigint(pid):
+    """Whether process ``pid`` ignores SIGINT (its SigIgn mask in /proc), False once gone."""
+    try:
+        with open(f'/proc/{pid}/status', encoding='ascii') as fh:
+            mask = next(line for line in fh if line.startswith('SigIgn:')).split()[1]
+    except (OSError, StopIteration):
+        return False
+    return bool(int(mask, 16) & (1 << (signal.SIGINT - 1)))
+
+
+def test_the_launch_files_prefix_drops_a_ctrl_c_in_pythons_start_up(tmp_path, ros_env):
+    """
+    A node started as the launch file starts it drops an early SIGINT; SIGTERM stops it.
+
+    Through team_layout.START_PREFIX: a SIGINT that comes before the node's handler is in
+    is dropped, with no traceback; launch's SIGTERM then stops it cleanly.
+
+    The SIGINT goes the moment the shell's trap is in, while Python is still starting.
+    """
+    out = tmp_path / 'run'
+    argv = [*shlex.split(START_PREFIX), executables.command('formation-supervisor'),
+            '--ros-args', '-p', 'num_robots:=2', '-p', f'out_dir:={out}']
+    proc = subprocess.Popen(argv, env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+    try:
+        deadline = time.monotonic() + 10
+        while not ignores_sigint(proc.pid) and time.monotonic() < deadline:
+            time.sleep(0.001)
+        proc.send_signal(signal.SIGINT)
+        deadline = time.monotonic() + 60
+        while not (out / 'status.json').exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert proc.poll() is None                      # the SIGINT was dropped
+        proc.send_signal(signal.SIGTERM)                # launch's next step
+        text, _ = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0 and 'Traceback' not in text, text
+    summary = json.loads((out / 'summary.json').read_text())
+    assert summary['end'] == 'stopped by SIGTERM' and summary['started'] is False
 
 
 def test_a_killed_supervisor_leaves_the_launcher_to_complete_its_records(tmp_path, ros_env):

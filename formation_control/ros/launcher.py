@@ -419,16 +419,21 @@ def complete_records(folder, cfg):
     """
     Finish what a supervisor that died left undone, and say so.
 
-    The bag from its complete 2 s parts, summary.json from the CSVs (marked as such).
+    The bag from its complete 2 s parts, summary.json from the CSVs (marked as such); a
+    supervisor that died before it recorded anything leaves an empty bag and a summary of
+    no sample (``started`` false).
     """
     from .bag_recorder import recover_bag
     from .run_records import write_json
     from .run_summary import from_csvs
-    if recover_bag(os.path.join(folder, 'bag')):
+    bag = os.path.join(folder, 'bag')
+    if not os.path.exists(bag):
+        os.makedirs(bag + '.parts', exist_ok=True)
+    if recover_bag(bag):
         print(f'formation-launch: {folder}/bag rebuilt from its complete parts',
               file=sys.stderr)
     path = os.path.join(folder, 'summary.json')
-    if os.path.exists(path) or not os.path.exists(os.path.join(folder, 'distances.csv')):
+    if os.path.exists(path):
         return
     summary = from_csvs(folder, cfg, read_json(os.path.join(folder, 'status.json')))
     write_json(path, summary)

@@ -68,15 +68,21 @@ def exit_status(summary):
     return 0 if summary['end'].startswith('stopped by') or passed(summary) else 1
 
 
-def _table(path):
-    """(header, rows (T, C)) of a CSV the supervisor wrote; a torn last line is dropped."""
+def _table(path, width):
+    """
+    Return the rows (T, C) of a CSV the supervisor wrote; a torn last line is dropped.
+
+    A file it never wrote: no row, (0, ``width``).
+    """
+    if not os.path.exists(path):
+        return np.zeros((0, width))
     with open(path, newline='', encoding='utf-8') as fh:
         lines = list(csv.reader(fh))
-    header, rows = lines[0], [r for r in lines[1:] if len(r) == len(lines[0])]
+    rows = [r for r in lines[1:] if len(r) == width]
     try:
-        return header, np.array(rows, dtype=float).reshape(-1, len(header))
+        return np.array(rows, dtype=float).reshape(-1, width)
     except ValueError:          # a last row cut inside a number
-        return header, np.array(rows[:-1], dtype=float).reshape(-1, len(header))
+        return np.array(rows[:-1], dtype=float).reshape(-1, width)
 
 
 def from_csvs(folder, cfg, status):
@@ -86,9 +92,9 @@ def from_csvs(folder, cfg, status):
     From distances.csv and goal_errors.csv; the input bounds, known only from telemetry, are
     None. ``status``: the last status.json, or None.
     """
-    _, dist = _table(os.path.join(folder, 'distances.csv'))
-    _, err = _table(os.path.join(folder, 'goal_errors.csv'))
     n = cfg.num_robots
+    dist = _table(os.path.join(folder, 'distances.csv'), 1 + n * (n - 1) // 2)
+    err = _table(os.path.join(folder, 'goal_errors.csv'), 1 + 2 * n)
     t = err[:, 0]
     inside = within_tolerance(err[:, 1:1 + n], err[:, 1 + n:])
     outside = np.flatnonzero(~inside.all(axis=1))

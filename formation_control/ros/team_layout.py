@@ -21,6 +21,13 @@ start the same processes.
 from ..core import params
 
 # the scenario options both take, as (option / launch argument name, parameter name)
+# The launch file starts every node through this prefix: SIGINT and SIGTERM ignored until the
+# node's own handler is in (ros/cli.py, stop_request.py). An ignored signal stays ignored
+# across exec and Python leaves it so: a Ctrl-C during Python's own start-up is dropped
+# instead of a KeyboardInterrupt traceback, and launch's SIGTERM 5 s later stops the node
+# cleanly. (formation-launch blocks the signals instead: a stop during start-up is delivered
+# once the handler is in.) Left: the shell's own start, until its trap.
+START_PREFIX = 'sh -c \'trap "" INT TERM; exec "$0" "$@"\''
 SCENARIO_OPTIONS = ('num_robots', 'seed', 'duration', 'controller', 'rate_hz', 'plant',
                     'lockstep', 'map', 'intruder', 'intruders')
 
