@@ -32,6 +32,16 @@
     wheelbase: 1.0
     # steering limit phi_max [rad] (pose law); allowed a number > 0.0 and <= 1.5
     max_steering: 0.55
+    # the robot's body as nav2's footprint string "[[x0, y0], [x1, y1], ...]" in base_link (the
+    #   rear axle's centre, x forward) [m]; empty: a disc of robot_radius, or a point
+    #   (docs/math.md, Bodies); allowed a string
+    footprint: ''
+    # the robot's body as a disc about base_link [m] (nav2's robot_radius), without a footprint;
+    #   0: a point; allowed a number >= 0.0 and <= 100.0
+    robot_radius: 0.0
+    # the measures count two bodies closer than this [m] as a collision, a body this close to an
+    #   obstacle as a contact; allowed a number >= 0.0 and <= 10.0
+    collision_distance: 0.1
     # sample-time safety filter (math S4.4): auto = on for the pose law, off for paper and
     #   chained (their equations kept exactly); allowed one of auto, on, off
     safety_filter: auto

@@ -54,16 +54,22 @@ class Metrics:
     """
     Convergence, separation, collisions and input bounds over a run.
 
-    With ``obstacles`` (an OccupancyMap) also the least clearance to them, and the robots
-    that came within COLLISION_DISTANCE of one (contacts). With ``car`` (turning radius r [m],
+    Separations are the gaps between the robots' bodies (``body``, a footprint.Body; None:
+    points, the axles' distances, M19); a collision is a pair closer than
+    ``collision_distance``. With ``obstacles`` (an OccupancyMap) also the least clearance
+    of the axles to them, and the robots that came within ``collision_distance`` of one
+    (contacts). With ``car`` (turning radius r [m],
     top speed c [m/s]) also how near the shortest each robot drove (path_efficiency, M17).
     ``team`` (default all robots): the robots are independent teams of this many consecutive
     rows (a batch of seeded runs), each measured on its own: the measures are one per team,
     arrays (B,) and lists of B sets of robot indices within the team; summary(b) is team b's.
     """
 
-    def __init__(self, goals, obstacles=None, car=None, team=None):
+    def __init__(self, goals, obstacles=None, car=None, team=None, body=None,
+                 collision_distance=COLLISION_DISTANCE):
         self.goals = np.asarray(goals, dtype=float)
+        self.body = None if body is None or body.is_point else body
+        self.collision_distance = collision_distance
         self.team = len(self.goals) if team is None else team
         teams = len(self.goals) // self.team
         self.obstacles = obstacles
@@ -95,9 +101,9 @@ class Metrics:
         d = np.hypot(*(poses[:, None, :2] - np.asarray(intruders)[None, :, :2]).transpose(2, 0, 1))
         nearest = self._per_team(d.min(axis=1))
         self.min_intruder_distance = np.fmin(self.min_intruder_distance, nearest.min(axis=1))
-        for b in np.flatnonzero(nearest.min(axis=1) < COLLISION_DISTANCE):
+        for b in np.flatnonzero(nearest.min(axis=1) < self.collision_distance):
             self.intruder_contacts[b].update(
-                np.flatnonzero(nearest[b] < COLLISION_DISTANCE).tolist())
+                np.flatnonzero(nearest[b] < self.collision_distance).tolist())
 
     def observe(self, t, poses):
         self._odometer(poses)
@@ -105,19 +111,41 @@ class Metrics:
         self.final = (pos, head)
         inside = self._per_team(within_tolerance(pos, head)).all(axis=1)
         self.since = np.where(inside, np.where(np.isnan(self.since), t, self.since), np.nan)
-        xy = self._per_team(poses[:, :2])
-        self.min_separation = np.minimum(self.min_separation,
-                                         team_nearest_other(xy).min(axis=1))
-        for b in np.flatnonzero(self.min_separation < COLLISION_DISTANCE):
-            self.collision_pairs[b].update(
-                map(tuple, pairs_within(xy[b], COLLISION_DISTANCE).tolist()))
+        if self.body is None:
+            self._observe_points(self._per_team(poses[:, :2]))
+        else:
+            self._observe_bodies(self._per_team(poses[:, :3]))
         if self.obstacles is not None:
             clearance = self._per_team(self.obstacles.clearance(poses[:, :2]))
             self.min_obstacle_clearance = np.minimum(self.min_obstacle_clearance,
                                                      clearance.min(axis=1))
-            for b in np.flatnonzero(clearance.min(axis=1) < COLLISION_DISTANCE):
+            for b in np.flatnonzero(clearance.min(axis=1) < self.collision_distance):
                 self.obstacle_contacts[b].update(
-                    np.flatnonzero(clearance[b] < COLLISION_DISTANCE).tolist())
+                    np.flatnonzero(clearance[b] < self.collision_distance).tolist())
+
+    def _observe_points(self, xy):
+        """Separations and collisions of point robots, ``xy`` (B, team, 2)."""
+        self.min_separation = np.minimum(self.min_separation,
+                                         team_nearest_other(xy).min(axis=1))
+        for b in np.flatnonzero(self.min_separation < self.collision_distance):
+            self.collision_pairs[b].update(
+                map(tuple, pairs_within(xy[b], self.collision_distance).tolist()))
+
+    def _observe_bodies(self, q):
+        """
+        Separations and collisions of bodies at ``q`` (B, team, 3): the gaps (M19).
+
+        Only pairs whose axles are within d_min + 4 rho + collision_distance can hold the
+        least gap or a collision (d_min the closest axles, rho the body's reach).
+        """
+        reach = self.body.reach
+        for b, team in enumerate(q):
+            near = team_nearest_other(team[None, :, :2]).min()
+            pairs = pairs_within(team[:, :2], near + 4.0 * reach + self.collision_distance)
+            gaps = self.body.gaps(team[pairs[:, 0]], team[pairs[:, 1]])
+            self.min_separation[b] = min(self.min_separation[b], float(gaps.min()))
+            hit = pairs[gaps < self.collision_distance]
+            self.collision_pairs[b].update(map(tuple, hit.tolist()))
 
     def bound(self, phi, u):
         """Take the largest |V|, |omega| and |phi| of each team (or of a few of its robots)."""

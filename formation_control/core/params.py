@@ -132,6 +132,13 @@ TABLE = (
     Param('sensing_radius', 2.0, float, 'sensing radius R [m]', 0.0, 1e4, True),
     Param('wheelbase', 1.0, float, 'wheelbase d [m]', 0.0, 100.0, True),
     Param('max_steering', 0.55, float, 'steering limit phi_max [rad] (pose law)', 0.0, 1.5, True),
+    Param('footprint', '', str, "the robot's body as nav2's footprint string "
+          '"[[x0, y0], [x1, y1], ...]" in base_link (the rear axle\'s centre, x forward) [m]; '
+          'empty: a disc of robot_radius, or a point (docs/math.md, Bodies)'),
+    Param('robot_radius', 0.0, float, "the robot's body as a disc about base_link [m] "
+          "(nav2's robot_radius), without a footprint; 0: a point", 0.0, 100.0),
+    Param('collision_distance', 0.1, float, 'the measures count two bodies closer than this [m] '
+          'as a collision, a body this close to an obstacle as a contact', 0.0, 10.0),
     Param('safety_filter', 'auto', str, 'sample-time safety filter (math S4.4): auto = on for '
           'the pose law, off for paper and chained (their equations kept exactly)',
           choices=SAFETY_FILTER),
@@ -216,6 +223,12 @@ class Config:
         return self.wheelbase / math.tan(self.max_steering)
 
     @property
+    def body(self):
+        """Return the robot's body, a footprint.Body of parameters footprint, robot_radius."""
+        from .footprint import Body      # footprint imports this module's ConfigError
+        return Body.of(self.footprint, self.robot_radius)
+
+    @property
     def period(self):
         return 1.0 / self.rate_hz
 
@@ -246,6 +259,7 @@ def validate(overrides=None, base=None):
         raise ConfigError(f"parameter 'controller' = {values['controller']!r} is invalid for "
                           "model 'chained': allowed chained")
     _check_safety_filter(values)
+    Config(values).body                     # a bad footprint, or two bodies: refused here
     if values['lockstep'] and values['plant'] != 'external':
         raise ConfigError("parameter 'lockstep' = True is invalid with plant "
                           f"{values['plant']!r}: allowed with plant 'external'")

@@ -15,7 +15,6 @@
 """Seeded initial poses of the paper's scenario (math S5)."""
 import numpy as np
 
-from .metrics import closest_pair, COLLISION_DISTANCE
 from .params import ConfigError
 
 MAX_TRIES = 100_000
@@ -48,18 +47,28 @@ def from_config(cfg):
     """
     Return the configured start poses (N, 3): the given list, else the seeded scenario.
 
-    Raises ConfigError for two starts closer than the collision distance.
+    Raises ConfigError for two starts whose bodies are closer than collision_distance. The
+    seeded scenario places axles init_min_separation apart at any headings, so that needs
+    at least twice the body's reach more (docs/math.md, Bodies).
     """
-    if cfg.init_min_separation < COLLISION_DISTANCE:
+    body, distance = cfg.body, cfg.collision_distance
+    least = distance + 2.0 * body.reach
+    if cfg.init_min_separation < least:
+        why = ('the collision distance' if body.is_point else
+               f"collision_distance + 2 x the reach of the body of 'footprint' / "
+               f"'robot_radius', {body.reach:.3f} m")
         raise ConfigError(f"parameter 'init_min_separation' = {cfg.init_min_separation:g} is "
-                          f'invalid: allowed >= {COLLISION_DISTANCE:g} (the collision distance)')
+                          f'invalid: allowed >= {least:.4g} ({why})')
     if not cfg.initial_poses:
         return initial_poses(cfg.num_robots, cfg.init_radius, cfg.init_min_separation,
                              cfg.seed)
     poses = np.asarray(cfg.initial_poses, dtype=float).reshape(-1, 3)
-    i, j, gap = closest_pair(poses[:, :2])
-    if gap < COLLISION_DISTANCE:
-        raise ConfigError(f"parameter 'initial_poses' is invalid: robots {i} and {j} start "
-                          f'{gap:.3f} m apart; allowed starts at least {COLLISION_DISTANCE:g} m '
-                          'apart (the collision distance)')
+    i, j = np.triu_indices(len(poses), 1)
+    gaps = body.gaps(poses[i], poses[j])
+    k = int(np.argmin(gaps))
+    if gaps[k] < distance:
+        what = 'apart' if body.is_point else "apart, body to body ('footprint')"
+        raise ConfigError(f"parameter 'initial_poses' is invalid: robots {i[k]} and {j[k]} start "
+                          f'{gaps[k]:.3f} m {what}; allowed starts at least {distance:g} m '
+                          'apart (collision_distance)')
     return poses

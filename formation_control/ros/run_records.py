@@ -15,7 +15,8 @@
 """
 The supervisor's run folder.
 
-distances.csv, goal_errors.csv, bag/ (rosbag2, MCAP), status.json and summary.json. CSV
+distances.csv (the gap between every pair's bodies, M19: for point robots their
+distance), goal_errors.csv, bag/ (rosbag2, MCAP), status.json and summary.json. CSV
 rows are flushed as they are written; the bag is kept in short complete parts until it is
 closed (bag_recorder).
 """
@@ -28,6 +29,7 @@ from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
                                 QosReliability, QosTime)
 
 from .bag_recorder import BagRecorder, recover_bag
+from ..core.footprint import Body
 
 
 def fresh_folder(path):
@@ -69,9 +71,15 @@ def bag_qos(profile):
 
 
 class RunRecords:
-    def __init__(self, out_dir, n, topics):
-        """``topics``: [(topic, message type, rclpy QoSProfile)] to record in the bag."""
+    def __init__(self, out_dir, n, topics, body=None):
+        """
+        Open the run folder's records.
+
+        ``topics``: [(topic, message type, rclpy QoSProfile)] to record in the bag; ``body``:
+        the robots' footprint.Body (None: points).
+        """
         self.folder = fresh_folder(out_dir)
+        self.body = body if body is not None else Body()
         self.pairs = np.triu_indices(n, 1)
         self._distances = self._csv('distances.csv',
                                     ['t'] + [f'd_{i}_{j}' for i, j in zip(*self.pairs)])
@@ -88,8 +96,7 @@ class RunRecords:
         return fh, writer
 
     def sample(self, t, poses, pos_err, head_err):
-        xy = poses[:, :2]
-        d = np.linalg.norm(xy[self.pairs[0]] - xy[self.pairs[1]], axis=1)
+        d = self.body.gaps(poses[self.pairs[0]], poses[self.pairs[1]])
         for (fh, writer), row in ((self._distances, d), (self._errors, np.r_[pos_err, head_err])):
             writer.writerow([f'{t:.4f}', *(f'{v:.6f}' for v in row)])
             fh.flush()

@@ -23,7 +23,7 @@ import os
 
 import numpy as np
 
-from ..core.metrics import COLLISION_DISTANCE, within_tolerance
+from ..core.metrics import within_tolerance
 
 REBUILT = 'formation-launch, from the CSVs, after the supervisor ended without a summary'
 
@@ -106,7 +106,7 @@ def from_csvs(folder, cfg, status):
         'converged': bool(converged),
         't_conv': float(t[first_in]) if converged else None,
         'min_separation': float(dist[:, 1:].min()) if seen else None,
-        'collisions': int((dist[:, 1:] < COLLISION_DISTANCE).any(axis=0).sum()),
+        'collisions': int((dist[:, 1:] < cfg.collision_distance).any(axis=0).sum()),
         'max_position_error': float(err[-1, 1:1 + n].max()) if seen else None,
         'max_heading_error_deg': float(err[-1, 1 + n:].max()) if seen else None,
         'max_abs_v': None, 'max_abs_omega': None, 'max_abs_phi': None,

@@ -110,10 +110,11 @@ class SupervisorNode(Node):
         self.goals = formations.make(self.cfg)
         self.robots = [Robot() for _ in range(n)]
         self.records = RunRecords(own['out_dir'] or default_run_folder(), n,
-                                  recorded_topics(n, self.cfg.intruders))
+                                  recorded_topics(n, self.cfg.intruders), self.cfg.body)
         self.obstacles = occupancy_map.of_config(self.cfg)
         self.metrics = Metrics(self.goals, self.obstacles,
-                               (self.cfg.turning_radius, self.cfg.gain_c))
+                               (self.cfg.turning_radius, self.cfg.gain_c), body=self.cfg.body,
+                               collision_distance=self.cfg.collision_distance)
         self.history = History(round(self.cfg.duration * own['record_rate_hz']) + 1)
         self.intruder_history = History(round(self.cfg.duration * own['record_rate_hz']) + 1)
         self.goal_pubs = [self.create_publisher(Pose2D, robot_topic(i, GOAL), GOAL_QOS)

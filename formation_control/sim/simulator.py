@@ -59,7 +59,8 @@ class Simulation:
         self.times, self.holds = sample_times(cfg)
         self.steps = len(self.times) - 1
         car = (cfg.turning_radius, cfg.gain_c)
-        self.metrics = Metrics(self.goals, self.obstacles, car, team)
+        self.metrics = Metrics(self.goals, self.obstacles, car, team, cfg.body,
+                               cfg.collision_distance)
         self.intruder = intruder.Path.of(cfg.intruder) if cfg.intruder else None
 
     def intruders(self, t):
