@@ -77,7 +77,12 @@ def check(folder, logs=()):
             problems.append(f'summary.json without a verdict: {summary}')
     except (OSError, ValueError) as exc:
         problems.append(f'summary.json: {exc}')
+        summary = {'started': True}
     for name in ('distances.csv', 'goal_errors.csv'):
+        if not (folder / name).exists():
+            if 'formation-launch' not in summary.get('written_by', '') or summary['started']:
+                problems.append(f'no {name}')       # only a supervisor killed at its start
+            continue
         with open(folder / name, newline='', encoding='utf-8') as fh:
             rows = list(csv.reader(fh))
         if any(len(r) != len(rows[0]) for r in rows):
