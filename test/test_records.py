@@ -75,6 +75,7 @@ def test_a_supervisor_killed_before_it_recorded_anything_leaves_a_run_folder(tmp
     assert summary['started'] is False and summary['converged'] is False
     assert summary['collisions'] == 0 and summary['min_separation'] is None
     assert summary['written_by'].startswith('formation-launch')
+    assert run_folder.check(tmp_path) == []
 
 
 def test_the_summary_rebuilt_from_the_csvs_agrees_with_the_supervisors_metrics(tmp_path):
