@@ -196,12 +196,21 @@ class Team:
         self.children = {}
 
     def start(self, name, argv):
-        log = open(os.path.join(self.log_dir, f'{name}.log'), 'a', encoding='utf-8')
-        self.children[name] = subprocess.Popen(argv, env=self.env, stdout=log,
-                                               stderr=subprocess.STDOUT,
-                                               stdin=subprocess.DEVNULL,
-                                               preexec_fn=_child_setup)
-        log.close()
+        """
+        Start the child ``name``; a stop signal meanwhile comes once it is a child of the team.
+
+        (An exception from the signal handler inside Popen would leave a started process
+        untracked, running on after the launcher.)
+        """
+        blocked = signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
+        try:
+            with open(os.path.join(self.log_dir, f'{name}.log'), 'a', encoding='utf-8') as log:
+                self.children[name] = subprocess.Popen(argv, env=self.env, stdout=log,
+                                                       stderr=subprocess.STDOUT,
+                                                       stdin=subprocess.DEVNULL,
+                                                       preexec_fn=_child_setup)
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
 
     def dead(self):
         return {n: p.returncode for n, p in self.children.items() if p.poll() is not None}
