@@ -122,12 +122,16 @@ def test_a_signal_to_the_process_group_of_a_launch_files_nodes_loses_no_record(
 
 
 def assert_verdict_then_figures(log, end):
-    """Check the supervisor's log: the verdict (it begins with ``end``), then the figures."""
+    """Check the supervisor's log: the verdict (it begins with ``end``), the bag, the figures."""
     lines = log.strip().splitlines()
     verdicts = [k for k, line in enumerate(lines) if f']: {end}: converged ' in line]
     assert len(verdicts) == 1, log
-    assert 'drawing the figures into' in lines[verdicts[0] + 1], log
-    assert 'figures written in' in lines[-1], log
+    after = [line.split(']: ')[-1] for line in lines[verdicts[0] + 1:]
+             if not line.split(']: ')[-1].startswith('still ')]     # every 5 s, if it lasts
+    assert after[0] == 'closing the bag (merging its parts)', log
+    assert after[1].startswith('bag closed in '), log
+    assert after[2] == 'drawing the figures', log
+    assert after[-1].startswith('figures written in '), log
 
 
 def node_commands(out, n, duration):

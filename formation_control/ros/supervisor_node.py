@@ -57,7 +57,7 @@ from ..core import formations, occupancy_map, params
 from ..core.metrics import goal_errors, Metrics, within_tolerance
 from ..sim.recording import History
 
-FIGURES_PROGRESS = 5.0     # s between the lines that say the figures are still being drawn
+PROGRESS_EVERY = 5.0       # s between the lines that say the records are still being closed
 FORMATION_PARAMS = ('formation', 'formation_radius', 'formation_spacing', 'formation_poses')
 SUPERVISOR_TABLE = (
     params.Param('out_dir', '', str, "folder for the run's records (an existing run is never "
@@ -387,8 +387,8 @@ class SupervisorNode(Node):
         End the run (``end``: why): the verdict first, then the figures.
 
         summary.json and status.json are written and the verdict logged before the bag's
-        parts are merged and any figure is drawn; the exit status carries the verdict
-        (run_summary.exit_status).
+        parts are merged and any figure is drawn, each with a line every 5 s while it lasts;
+        the exit status carries the verdict (run_summary.exit_status).
         """
         if self.finished:
             return
@@ -398,37 +398,48 @@ class SupervisorNode(Node):
         self.records.write_status(self.status())
         self.exit_status = exit_status(summary)
         self.get_logger().info(f'{end}: {verdict(summary)}; {self.records.folder}')
-        self.records.close()         # the bag's parts merged: a second or more for long runs
+        self.say_while('closing the bag (merging its parts)', 'bag closed', self.records.close)
         t, poses = self.history.arrays()
         if len(t):
             self.draw_figures(summary, t, poses)
 
     def draw_figures(self, summary, t, poses):
-        """Draw the figures (sim.figures) in a thread, and say every 5 s that it still does."""
+        """Draw the figures (sim.figures), saying every 5 s that it still does."""
         intruders = self.intruder_history.arrays()[1] if self.intruders else None
         title = f"distributed, {summary['controller']}, N = {summary['num_robots']}"
-        log = self.get_logger()
-        log.info(f'drawing the figures into {self.records.folder}')
-        failed = []
 
         def draw():
             from ..sim import figures  # matplotlib: imported only where figures are drawn
+            figures.write_all(self.records.folder, t, poses, self.goals, title,
+                              self.obstacles, intruders, self.cfg.safety_margin)
+        self.say_while('drawing the figures', 'figures written', draw)
+
+    def say_while(self, doing, done, work):
+        """
+        Run ``work()`` in a thread; log ``doing``, a line every 5 s while it runs, then ``done``.
+
+        An OSError or ValueError of ``work`` is logged, not raised: the records are written.
+        """
+        log = self.get_logger()
+        log.info(doing)
+        failed = []
+
+        def guarded():
             try:
-                figures.write_all(self.records.folder, t, poses, self.goals, title,
-                                  self.obstacles, intruders, self.cfg.safety_margin)
+                work()
             except (OSError, ValueError) as exc:
                 failed.append(exc)
         started = time.monotonic()
-        worker = threading.Thread(target=draw, name='figures', daemon=True)
+        worker = threading.Thread(target=guarded, name=done, daemon=True)
         worker.start()
-        worker.join(FIGURES_PROGRESS)
+        worker.join(PROGRESS_EVERY)
         while worker.is_alive():
-            log.info(f'still drawing the figures ({time.monotonic() - started:.0f} s)')
-            worker.join(FIGURES_PROGRESS)
+            log.info(f'still {doing} ({time.monotonic() - started:.0f} s)')
+            worker.join(PROGRESS_EVERY)
         if failed:
-            log.error(f'figures not drawn: {failed[0]}')
+            log.error(f'{doing}: failed: {failed[0]}')
         else:
-            log.info(f'figures written in {time.monotonic() - started:.1f} s')
+            log.info(f'{done} in {time.monotonic() - started:.1f} s')
 
 
 def main(args=None):
