@@ -30,7 +30,7 @@ import os
 from ament_index_python.packages import get_package_share_directory
 from formation_control.core import params, scenario
 from formation_control.ros.team_layout import (agent_units, robot_subset, scenario_overrides,
-                                               START_PREFIX)
+                                               START_PREFIX, world_mode)
 from formation_control.ros.wire import intruder_namespace, robot_namespace
 from launch import LaunchDescription
 from launch.actions import (DeclareLaunchArgument, EmitEvent, OpaqueFunction,
@@ -59,6 +59,11 @@ ARGUMENTS = {
     'realtime_factor': ('1.0', 'plant:=external: simulated seconds per wall second'),
     'lockstep': ('false', 'plant:=external: true: the world steps once every robot sent its '
                           'command for the step (a deterministic run)'),
+    'world': ('kinematic', 'plant:=external: kinematic: the world node simulates the cars and '
+                           'owns /clock; none: the robots of your own drivers (odom out, '
+                           'cmd_vel in), every node on wall time unless use_sim_time:=true'),
+    'use_sim_time': ('false', 'world:=none: every node on /clock (your simulator publishes '
+                              'it)'),
     'map': ('', 'nav2 map YAML of static obstacles (a relative path not found here is looked '
                 'up in the package share, e.g. config/maps/pillars.yaml); the supervisor '
                 'publishes it on /map'),
@@ -90,8 +95,8 @@ def team(context):
         intruder=[float(v) for v in arg['intruder'].split(',')] if arg['intruder'] else None,
         intruders=1 if arg['intruder'] else None)
     cfg = params.load(config, overrides)
-    external = cfg.plant == 'external'
-    if external:
+    with_world, sim_time = world_mode(cfg, arg['world'], arg['use_sim_time'] == 'true')
+    if sim_time:
         overrides['use_sim_time'] = True
     if arg['supervisor'] not in ('true', 'false', 'only'):
         raise params.ConfigError(f"launch argument supervisor:={arg['supervisor']} is invalid: "
@@ -100,7 +105,7 @@ def team(context):
                       output='screen', prefix=START_PREFIX,
                       parameters=[config, overrides, {'out_dir': arg['out_dir']}])
     nodes = [] if arg['supervisor'] == 'false' else [supervisor]
-    if external and nodes:    # the world goes with the supervisor
+    if with_world and nodes:    # the world goes with the supervisor
         nodes.append(Node(package='formation_control', executable='world', name='world',
                           output='screen', prefix=START_PREFIX,
                           parameters=[config, overrides,

@@ -18,6 +18,7 @@ The distributed system through `formation-launch`: real processes, topic level.
 Each test runs in its own ROS_DOMAIN_ID on loopback-only discovery.
 """
 import json
+import signal
 import subprocess
 
 import executables
@@ -253,6 +254,32 @@ def test_an_external_plant_team_converges_through_the_world_node(tmp_path, ros_e
     assert 'publishing /clock' in world_log
     agents_log = (tmp_path / 'run' / 'logs' / 'agents_0_1.log').read_text()
     assert agents_log.count('odometry received: driving') == 2
+
+
+def test_robots_of_their_own_driver_on_wall_time_converge_without_a_world(tmp_path, ros_env):
+    """
+    --plant external --world none: no world node, every node on wall time.
+
+    The robots' driver is a stand-in that publishes no /clock: formation-world started by
+    hand, on its own wall clock (publish_clock false), as a real driver would be.
+    """
+    driver = subprocess.Popen([executables.command('formation-world'), '--ros-args',
+                               '-p', 'num_robots:=3', '-p', 'plant:=external'],
+                              env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                              text=True)
+    try:
+        code, text = finish(launch(ros_env, tmp_path / 'run', '--num-robots', '3',
+                                   '--plant', 'external', '--world', 'none',
+                                   '--duration', '25'))
+    finally:
+        driver.send_signal(signal.SIGINT)
+        driver.communicate(timeout=60)
+    assert code == 0, text
+    assert '+ supervisor,' in text                                  # and no world
+    assert 'use_sim_time' not in (tmp_path / 'run' / 'params.yaml').read_text()
+    assert not (tmp_path / 'run' / 'logs' / 'world.log').exists()
+    summary = json.loads((tmp_path / 'run' / 'summary.json').read_text())
+    assert summary['converged'] and summary['collisions'] == 0
 
 
 def test_two_lockstep_runs_of_one_seed_write_identical_records(tmp_path, ros_env):

@@ -405,6 +405,30 @@ def test_launch_file_with_an_external_plant_adds_the_world_and_sim_time(monkeypa
     assert 'world' not in [n.kwargs['executable'] for n in nodes]     # it goes with the supervisor
 
 
+def test_launch_file_with_world_none_starts_no_world_and_keeps_wall_time(monkeypatch):
+    nodes, _ = launch_nodes(monkeypatch, num_robots='3', plant='external', world='none')
+    assert [n.kwargs['executable'] for n in nodes] == ['supervisor', 'agent', 'agent', 'agent']
+    assert all('use_sim_time' not in n.kwargs['parameters'][1] for n in nodes)
+    nodes, _ = launch_nodes(monkeypatch, num_robots='3', plant='external', world='none',
+                            use_sim_time='true')
+    assert all(n.kwargs['parameters'][1]['use_sim_time'] is True for n in nodes)
+
+
+@pytest.mark.parametrize('args, needle', [
+    ({'world': 'none'}, 'allowed with plant external'),
+    ({'use_sim_time': 'true'}, 'allowed with plant external'),
+    ({'plant': 'external', 'world': 'gazebo'}, "world 'gazebo' is invalid: allowed one of "
+                                               'kinematic, none'),
+    ({'plant': 'external', 'world': 'none', 'lockstep': 'true'}, 'world none is invalid with '
+                                                                 'lockstep'),
+    ({'plant': 'external', 'use_sim_time': 'true'}, 'use_sim_time is invalid with world '
+                                                    'kinematic'),
+])
+def test_world_settings_that_cannot_work_are_refused(monkeypatch, args, needle):
+    with pytest.raises(Exception, match=needle):
+        launch_nodes(monkeypatch, num_robots='3', **args)
+
+
 def test_launch_file_with_a_map_and_an_intruder(monkeypatch):
     nodes, _ = launch_nodes(monkeypatch, num_robots='2', map='config/maps/pillars.yaml',
                             intruder='-10,0,0,1')

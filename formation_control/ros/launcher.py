@@ -41,7 +41,7 @@ import yaml
 
 from .ros_env import private_domain_env, shipped_config
 from .stop_request import STOP_SIGNALS
-from .team_layout import agent_units, robot_subset, scenario_overrides
+from .team_layout import agent_units, robot_subset, scenario_overrides, world_mode, WORLDS
 from ..command_line import numbers, OneLineParser
 from ..core import params
 from ..sim.world import WORLD_TABLE
@@ -68,6 +68,12 @@ def parser():
                    help='internal: each agent drives its own bicycle (default); external: a '
                         'world node (formation-world) simulates the cars behind odom / '
                         'cmd_vel and publishes /clock, every node on use_sim_time')
+    p.add_argument('--world', choices=WORLDS, default='kinematic',
+                   help='with --plant external: kinematic: formation-world simulates the cars '
+                        'and owns /clock (default); none: the robots of your own drivers '
+                        '(odom out, cmd_vel in), every node on wall time unless --use-sim-time')
+    p.add_argument('--use-sim-time', action='store_true',
+                   help='with --world none: every node on /clock (your simulator publishes it)')
     p.add_argument('--map', help='nav2 map YAML of static obstacles (e.g. config/maps/'
                    'pillars.yaml): the supervisor publishes it on /map, the agents drive round')
     p.add_argument('--intruder', type=numbers('--intruder'), metavar='X0,Y0,HEADING,SPEED[,R]',
@@ -353,7 +359,8 @@ def main(argv=None):
         check_discovery(cfg.num_robots, args.agents_per_process, args.shm)
         external = cfg.plant == 'external'
         world = world_parameters(args, cfg) if external else {}
-        with_world = external and not args.no_supervisor     # the world goes with it
+        with_world, sim_time = world_mode(cfg, args.world, args.use_sim_time)
+        with_world = with_world and not args.no_supervisor    # it goes with the supervisor
     except params.ConfigError as exc:
         print(f'formation-launch: error: {exc}', file=sys.stderr)
         return 2
@@ -361,7 +368,7 @@ def main(argv=None):
     log_dir = os.path.join(folder, 'logs')
     os.makedirs(log_dir, exist_ok=True)
     params_file = os.path.join(folder, 'params.yaml')
-    ros_params_file(params_file, cfg.values, sim_time=external)
+    ros_params_file(params_file, cfg.values, sim_time=sim_time)
     env = private_domain_env(domain=os.environ.get('ROS_DOMAIN_ID') or None,
                              shm_profile=shipped_config('fastdds_shm.xml') if args.shm else None)
     transport = 'shared memory only' if args.shm else 'LOCALHOST discovery'
@@ -384,7 +391,7 @@ def main(argv=None):
         for name, ids in units.items():
             team.start(name, agent_command(params_file, folder, ids, poses[ids]))
         reason, lost = supervise(team, folder, cfg, params_file, units, args.restart,
-                                 1.0 / args.realtime_factor if external else 1.0)
+                                 1.0 / args.realtime_factor if with_world else 1.0)
     except Interrupted as exc:
         reason, lost, sig = f'stop requested ({exc})', [], exc.signum
     finally:

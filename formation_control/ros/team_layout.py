@@ -20,7 +20,6 @@ start the same processes.
 """
 from ..core import params
 
-# the scenario options both take, as (option / launch argument name, parameter name)
 # The launch file starts every node through this prefix: SIGINT and SIGTERM ignored until the
 # node's own handler is in (ros/cli.py, stop_request.py). An ignored signal stays ignored
 # across exec and Python leaves it so: a Ctrl-C during Python's own start-up is dropped
@@ -28,6 +27,8 @@ from ..core import params
 # cleanly. (formation-launch blocks the signals instead: a stop during start-up is delivered
 # once the handler is in.) Left: the shell's own start, until its trap.
 START_PREFIX = 'sh -c \'trap "" INT TERM; exec "$0" "$@"\''
+WORLDS = ('kinematic', 'none')     # what drives the cars of an external plant
+# the scenario options both take (option / launch argument and parameter name)
 SCENARIO_OPTIONS = ('num_robots', 'seed', 'duration', 'controller', 'rate_hz', 'plant',
                     'lockstep', 'map', 'intruder', 'intruders')
 
@@ -61,3 +62,29 @@ def robot_subset(option, text, n):
         raise params.ConfigError(f'{option} {text!r} is invalid for {n} robots: allowed A:B '
                                  f'with B <= num_robots = {n}')
     return robots
+
+
+def world_mode(cfg, world, use_sim_time):
+    """
+    Return (a world node drives the cars, every node on sim time) for an external plant.
+
+    ``world`` (WORLDS): kinematic, formation-world, which owns /clock; none, the robots'
+    own drivers, on wall time unless ``use_sim_time``. A ConfigError for ``world: none`` or
+    ``use_sim_time`` without an external plant, for lockstep without the world node (it owns
+    the steps), and for ``use_sim_time`` with the kinematic world (which owns /clock).
+    """
+    external = cfg.plant == 'external'
+    invalid = 'world none and use_sim_time are invalid with plant'
+    if world not in WORLDS:
+        raise params.ConfigError(f'world {world!r} is invalid: allowed one of '
+                                 f"{', '.join(WORLDS)}")
+    if (world == 'none' or use_sim_time) and not external:
+        raise params.ConfigError(f'{invalid} {cfg.plant!r}: allowed with plant external')
+    if world == 'none' and cfg.lockstep:
+        raise params.ConfigError('world none is invalid with lockstep: allowed world kinematic '
+                                 '(the world node owns the steps)')
+    if use_sim_time and world != 'none':
+        raise params.ConfigError('use_sim_time is invalid with world kinematic: allowed with '
+                                 'world none (the kinematic world owns /clock itself)')
+    with_world = external and world == 'kinematic'
+    return with_world, with_world or use_sim_time
