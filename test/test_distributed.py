@@ -118,7 +118,7 @@ def test_every_agent_and_the_supervisor_report_on_diagnostics(paper_run):
                for i in range(8))
     counts = {n: sum(s.name == n for s in statuses) for n in names}
     assert min(counts.values()) >= 20              # a 40 s run, once a second (any load)
-    assert all(s.level in (b'\x00', b'\x01') for s in statuses)      # OK or WARN, no ERROR
+    assert all(s.level in (0, 1) for s in statuses)      # OK or WARN, no ERROR (rosbags: int)
 
 
 def write_config(path, values):
