@@ -13,31 +13,40 @@
 # limitations under the License.
 
 """formation-launch's process team, without ROS: a stop while it starts a child."""
-import os
-import signal
 import subprocess
+import sys
 
+# In a fresh interpreter, single-threaded as formation-launch is: a process-directed signal
+# there goes to the main thread (in pytest's process, threads left by earlier tests may
+# take it, and the handler then runs at another moment).
+STOP_MID_START = """
+import os, signal, subprocess, sys, tempfile
 from formation_control.ros import launcher
-import pytest
+started, real_popen = [], subprocess.Popen
 
 
-def test_a_stop_while_a_child_starts_finds_it_in_the_team(tmp_path, monkeypatch):
+def popen(argv, **kwargs):
+    child = real_popen(['true'])
+    started.append(argv)
+    os.kill(os.getpid(), signal.SIGINT)          # the Ctrl-C, the child already forked
+    return child
+
+
+launcher.subprocess.Popen = popen
+signal.signal(signal.SIGINT, launcher._raise_interrupted)
+team = launcher.Team(dict(os.environ), tempfile.mkdtemp())
+try:
+    team.start('agent_0', ['agent'])
+    print('no stop')
+except launcher.Interrupted:
+    print('stopped', 'agent_0' in team.children)
+team.stop()
+print('reaped', team.children['agent_0'].returncode is not None)
+"""
+
+
+def test_a_stop_while_a_child_starts_finds_it_in_the_team():
     """SIGINT inside Popen (fork done, not yet returned): the child is the team's all the same."""
-    started, real_popen = [], subprocess.Popen
-
-    def popen(argv, **kwargs):
-        child = real_popen(['true'])
-        started.append(argv)
-        os.kill(os.getpid(), signal.SIGINT)          # the Ctrl-C, the child already forked
-        return child
-    monkeypatch.setattr(launcher.subprocess, 'Popen', popen)
-    old = signal.signal(signal.SIGINT, launcher._raise_interrupted)
-    team = launcher.Team(dict(os.environ), str(tmp_path))
-    try:
-        with pytest.raises(launcher.Interrupted):
-            team.start('agent_0', ['agent'])
-    finally:
-        signal.signal(signal.SIGINT, old)
-    assert started and 'agent_0' in team.children
-    team.stop()
-    assert team.children['agent_0'].returncode is not None
+    r = subprocess.run([sys.executable, '-c', STOP_MID_START], capture_output=True, text=True,
+                       timeout=60)
+    assert r.stdout.split() == ['stopped', 'True', 'reaped', 'True'], r.stdout + r.stderr
