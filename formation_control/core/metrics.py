@@ -140,7 +140,7 @@ class Metrics:
         """
         reach = self.body.reach
         for b, team in enumerate(q):
-            near = team_nearest_other(team[None, :, :2]).min()
+            near = nearest_other(team[:, :2])[0].min()
             pairs = pairs_within(team[:, :2], near + 4.0 * reach + self.collision_distance)
             gaps = self.body.gaps(team[pairs[:, 0]], team[pairs[:, 1]])
             self.min_separation[b] = min(self.min_separation[b], float(gaps.min()))

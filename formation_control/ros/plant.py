@@ -143,7 +143,7 @@ class ExternalPlant:
         """
         if self.cfg.lockstep:
             return self.heard_at == now.nanoseconds
-        return time.monotonic() - self.heard_wall <= self.cfg.odom_timeout
+        return self.odometry_age(now) <= self.cfg.odom_timeout
 
     def odometry_age(self, now):
         """
