@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """The sampled-data loop over the robots of one process: goals arriving robot by robot."""
-from formation_control.core import formations, params, scenario
+from formation_control.core import formations, params, scenario, twist
 from formation_control.core.neighbours import sense
 from formation_control.sim.control_loop import ControlLoop
 import numpy as np
@@ -84,3 +84,64 @@ def test_two_robots_at_one_position_hold_still_instead_of_a_non_finite_input(con
     assert np.any(u[2] != 0.0) and loop.nonfinite_count.sum() == 2
     loop.advance(u)
     assert np.all(np.isfinite(loop.state))
+
+
+class Recorder:
+    """A law that asks every robot to steer at rest and records what it hears."""
+
+    unreachable = {}
+
+    def __init__(self, omega):
+        self.omega, self.heard = omega, None
+
+    def reset(self, *_):
+        pass
+
+    def __call__(self, t, q, goals, nbrs):
+        return np.column_stack([np.zeros(len(q)), np.full(len(q), self.omega)])
+
+    def applied(self, t, u):
+        self.heard = u.copy()
+
+
+def test_a_creeping_car_is_at_rest_for_the_law():
+    """
+    Behind a twist a car asked to steer at rest creeps at CREEP, but the law hears V = 0.
+
+    Fed the creep speed, the law's rest test (|V| < rest_speed = CREEP) never held: the car
+    stayed in its mode creeping away from its goal.
+    """
+    cfg = params.validate({'num_robots': 2, 'plant': 'external'})
+    loop = ControlLoop(cfg, np.array([[0.0, 0.0, 0.0], [5.0, 0.0, 0.0]]),
+                       np.array([[1.0, 1.0, 0.0], [5.0, 1.0, 0.0]]))
+    loop.law = Recorder(omega=1.0)
+    u = loop.control(0.0, sense(loop.poses, cfg.sensing_radius))
+    np.testing.assert_array_equal(u[:, 0], twist.CREEP)
+    np.testing.assert_array_equal(loop.law.heard, [[0.0, 1.0], [0.0, 1.0]])
+
+
+def test_a_negligible_steering_rate_does_not_make_a_car_creep():
+    """A steering rate below twist.STEER at rest (1e-8 rad/s seen in YIELD) sends V = 0."""
+    cfg = params.validate({'num_robots': 2, 'plant': 'external'})
+    loop = ControlLoop(cfg, np.array([[0.0, 0.0, 0.0], [5.0, 0.0, 0.0]]),
+                       np.array([[1.0, 1.0, 0.0], [5.0, 1.0, 0.0]]))
+    loop.law = Recorder(omega=1e-8)
+    u = loop.control(0.0, sense(loop.poses, cfg.sensing_radius))
+    np.testing.assert_array_equal(u, [[0.0, 1e-8], [0.0, 1e-8]])
+
+
+def test_racecars_behind_twists_dock_where_creeping_kept_one_from_its_goal():
+    """
+    The issue's racecar (d = 0.325 m, phi_max = 0.8) behind twists, in-process, seed 9.
+
+    Robot 1 waited in YIELD asking a steering rate of ~1e-8 rad/s, so it crept backwards
+    at 1 cm/s from 2.8 s to the end and the team never converged.
+    """
+    from formation_control.sim.simulator import Simulation
+    cfg = params.validate({'plant': 'external', 'wheelbase': 0.325, 'max_steering': 0.8,
+                           'seed': 9, 'duration': 30.0})
+    sim = Simulation(cfg)
+    for k in range(sim.steps):
+        sim.step(k)
+    summary = sim.summary()
+    assert summary['converged'], summary

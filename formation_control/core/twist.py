@@ -27,6 +27,7 @@ import numpy as np
 
 STANDSTILL = 1e-3    # m/s: below this speed a twist says nothing of the steering
 CREEP = 1e-2         # m/s: the speed at which a car that must steer at rest creeps
+STEER = 1e-2         # rad/s: a steering rate below this does not make a car creep
 
 
 def yaw_rate(v, phi, wheelbase):
@@ -62,11 +63,11 @@ def creep(u, direction, parked):
     """
     Return inputs (N, 2) a twist can carry: a car asked to steer at rest creeps instead.
 
-    Where |V| < STANDSTILL but omega != 0 and the car is not ``parked`` (N,) bool (at its
-    goal), V = CREEP in ``direction`` (N,) (+-1, the way the car last drove), so that the
+    Where |V| < STANDSTILL but |omega| >= STEER and the car is not ``parked`` (N,) bool (at
+    its goal), V = CREEP in ``direction`` (N,) (+-1, the way the car last drove), so that the
     twist says the steering; elsewhere ``u`` as it is.
     """
-    stuck = (np.abs(u[:, 0]) < STANDSTILL) & (u[:, 1] != 0.0) & ~parked
+    stuck = (np.abs(u[:, 0]) < STANDSTILL) & (np.abs(u[:, 1]) >= STEER) & ~parked
     return np.column_stack([np.where(stuck, CREEP * direction, u[:, 0]), u[:, 1]])
 
 

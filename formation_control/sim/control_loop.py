@@ -108,7 +108,8 @@ class ControlLoop:
         non-finite value leaves the loop. ``nonfinite`` marks those robots at this sample;
         ``nonfinite_count`` counts each robot's over the run. A car behind a twist (plant:
         external) that must steer at rest creeps (twist.creep). Then the safety filter, if
-        on, cuts the speeds (M13), and the law hears what is applied.
+        on, cuts the speeds (M13), and the law hears what is applied, but no faster than it
+        asked: a creeping car is at rest for the law's rest test.
         """
         if self.goals is None:
             return np.zeros((len(self.state), 2))
@@ -118,6 +119,7 @@ class ControlLoop:
         self.nonfinite = ~np.all(np.isfinite(u), axis=1)
         self.nonfinite_count += self.nonfinite
         u = np.where(self.nonfinite[:, None], 0.0, u)
+        heard = u
         if self.direction is not None:
             parked = within_tolerance(*goal_errors(self.poses, self.goals))
             u = twist.creep(u, self.direction, parked)
@@ -125,7 +127,10 @@ class ControlLoop:
             u = self.safety(self.state, u, nbrs)
         if self.direction is not None:
             self.direction = np.where(u[:, 0] == 0.0, self.direction, np.sign(u[:, 0]))
-        self.law.applied(t, u)
+            # a creeping car is at rest for the law: it hears no more speed than it asked for
+            heard = np.column_stack([np.where(np.abs(u[:, 0]) > np.abs(heard[:, 0]),
+                                              heard[:, 0], u[:, 0]), u[:, 1]])
+        self.law.applied(t, heard)
         return u
 
     def safety_cuts(self, rows=slice(None)):
