@@ -39,6 +39,12 @@
     # the robot's body as a disc about base_link [m] (nav2's robot_radius), without a footprint;
     #   0: a point; allowed a number >= 0.0 and <= 100.0
     robot_radius: 0.0
+    # the most |V| of the car grows per second [m/s^2] (math S1.2); 0: no limit, the speed
+    #   changes at once; allowed a number >= 0.0 and <= 10000.0
+    max_acceleration: 0.0
+    # the most |V| of the car shrinks per second, its braking [m/s^2] (math S1.2); 0: no limit,
+    #   the car stops at once; allowed a number >= 0.0 and <= 10000.0
+    max_deceleration: 0.0
     # the measures count two bodies closer than this [m] as a collision, a body this close to an
     #   obstacle as a contact; allowed a number >= 0.0 and <= 10.0
     collision_distance: 0.1

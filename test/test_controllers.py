@@ -29,7 +29,7 @@ def potential_along(sim):
     q_f = np.column_stack([goals, np.zeros(n)])
     values = []
     for k in range(sim.steps + 1):
-        q = sim.loop.state
+        q = sim.loop.model.configuration(sim.loop.state)
         adj = np.linalg.norm(q[:, None, :2] - q[None, :, :2], axis=-1) <= cfg.sensing_radius
         values.append(potentials.total_potential(q, q_f, s_goal, cfg.bump, adj))
         sim.step(k)

@@ -178,7 +178,7 @@ def test_a_robot_on_a_neighbours_heading_line_yields_off_it_not_along_it():
     q[:, 1] = [0.2, 0.0, 0.0, 0.2]
     nbrs = Neighbours(np.tile([[-1.0, 0.0]], (4, 1, 1)), np.array(nbr_theta)[:, None],
                       np.full((4, 1), np.inf), np.zeros((4, 1), dtype=int),
-                      np.ones((4, 1), dtype=bool), np.zeros((4, 1)))
+                      np.ones((4, 1), dtype=bool), np.zeros((4, 1)), np.full((4, 1), np.inf))
     away = q[:, :2] - [-1.0, 0.0]                  # the unit vectors from the neighbour
     away /= np.hypot(away[:, 0], away[:, 1])[:, None]
     fleeing = np.arctan2(away[1, 1], away[1, 0])
@@ -374,27 +374,61 @@ def mode_potential(law, ctx, q):
     along = ctx.path_frame(q)[0]
     lam = np.where(ctx.tracked, law.g.lam_track, law.g.lam_dock)
     to_line = 0.5 * lam * (along - ctx.x_star) ** 2
-    d = q[:, None, :2] - ctx.nbrs.pos
-    s = np.where(ctx.nbrs.mask, 0.5 * np.sum(d * d, axis=-1), 1.0)
+    body = law.cfg.body
+    centre, nbr_centre, cover = q[:, :2], ctx.nbrs.pos, 0.0
+    if not body.is_point:         # (M22): the barrier on the gap between the covering discs
+        cx, cy = body.centre
+        centre = q[:, :2] + np.column_stack([np.cos(q[:, 2]) * cx - np.sin(q[:, 2]) * cy,
+                                             np.sin(q[:, 2]) * cx + np.cos(q[:, 2]) * cy])
+        th = ctx.nbrs.theta
+        nbr_centre = ctx.nbrs.pos + np.stack([np.cos(th) * cx - np.sin(th) * cy,
+                                              np.sin(th) * cx + np.cos(th) * cy], axis=-1)
+        cover = 2.0 * body.radius_cover
+    gap = np.hypot(*np.moveaxis(centre[:, None, :] - nbr_centre, -1, 0)) - cover
+    s = np.where(ctx.nbrs.mask, 0.5 * gap * gap, 1.0)
     pairs = np.where(ctx.nbrs.mask, potentials.collision(s, np.inf, *law.cfg.bump), 0.0)
-    barrier = pairs.sum(axis=1) + potentials.obstacle_barrier(q[:, :2], ctx.obstacles,
-                                                              law.cfg.obstacle_bump)
+    barrier = pairs.sum(axis=1) + obstacle_barrier(centre, ctx.obstacles, law.cfg.obstacle_bump,
+                                                   cover / 2.0)
     return np.where(ctx.line, to_line, to_target) + barrier
 
 
-@pytest.mark.parametrize('over', [{'seed': 3}, {'seed': 0, 'map': 'config/maps/pillars.yaml'},
-                                  {'seed': 3, 'stage_path': 'reeds_shepp'}],
-                         ids=['paper', 'pillars', 'shortest car path'])
-def test_the_speed_function_is_the_derivative_of_the_mode_potential(monkeypatch, over):
+def obstacle_barrier(centre, obstacles, bump, rho):
+    """(M15) on the clearance of a disc of radius ``rho`` about ``centre``; 0 without a map."""
+    if obstacles is None:
+        return np.zeros(len(centre))
+    a, b, p = bump
+    d = obstacles.clearance(centre) - rho
+    far = d >= b
+    return np.where(far, 0.0, potentials.collision(0.5 * np.where(far, b, d) ** 2, 0.5 * b * b,
+                                                   a, b, p))
+
+
+RACECAR = {'wheelbase': 0.325, 'max_steering': 0.8, 'init_radius': 2.5,
+           'init_min_separation': 1.0, 'sensing_radius': 3.0,
+           'footprint': '[[0.41, 0.15], [0.41, -0.15], [-0.05, -0.15], [-0.05, 0.15]]'}
+
+
+@pytest.mark.parametrize('over, modes', [
+    ({'seed': 3}, {STAGE, DOCK}), ({'seed': 0, 'map': 'config/maps/pillars.yaml'}, {STAGE, DOCK}),
+    ({'seed': 3, 'stage_path': 'reeds_shepp'}, {STAGE, DOCK}), ({'seed': 1, **RACECAR},
+                                                                {STAGE, DOCK}),
+    # the racecar does not reach DOCK among the pillars (tuned for the default car)
+    ({'seed': 0, 'map': 'config/maps/pillars.yaml', **RACECAR, 'duration': 60}, {STAGE, YIELD})],
+    ids=['paper', 'pillars', 'shortest car path', 'racecar body', 'racecar body, pillars'])
+def test_the_speed_function_is_the_derivative_of_the_mode_potential(monkeypatch, over, modes):
     """
     S (M9) is dPhi_m/dt per unit speed in the driving frame, at every sample, in every mode.
 
     Central differences of Phi_m (mode_potential) along the car's own motion, 1e-5 s either
     way at unit speed in the mode's drive direction, steering held: so V = -c tanh(g S)
-    makes Phi_m fall at every sample whatever rho and mu do (the speed lemma).
+    makes Phi_m fall at every sample whatever rho and mu do (the speed lemma). With a body
+    the barrier is on the covers' gap (M22), which gets down to ~0.13 m, where the barrier's
+    third derivative makes central differences at 1e-5 s err by ~1e-6 (1e-4 s: 3e-3, 1e-6 s:
+    1e-6, the rounding floor), so the tolerance there is 1e-5.
     """
     sim = Simulation(params.validate({'duration': 30, **over}))
     law, cfg = sim.loop.law, sim.loop.cfg
+    tolerance = 1e-6 if cfg.body.is_point else 1e-5
     original = law._step_limit
     seen, worst = set(), [0.0]
 
@@ -416,8 +450,8 @@ def test_the_speed_function_is_the_derivative_of_the_mode_potential(monkeypatch,
     monkeypatch.setattr(law, '_step_limit', check)
     for k in range(sim.steps + 1):
         sim.step(k)
-    assert worst[0] < 1e-6
-    assert {STAGE, DOCK} <= seen and len(seen) >= 3, seen
+    assert worst[0] < tolerance
+    assert modes <= seen and len(seen) >= 2 + (modes == {STAGE, DOCK}), seen
 
 
 def test_after_a_late_tick_the_step_limiter_predicts_over_the_longer_hold(monkeypatch):

@@ -62,7 +62,7 @@ def drive_both(cfg, steps):
         world.step(cfg.period)
         pose, _ = world.odometry()
         external.state = np.column_stack([pose[:, :2], external.state[:, 2] + np.angle(
-            np.exp(1j * (pose[:, 2] - external.state[:, 2]))), phi])
+            np.exp(1j * (pose[:, 2] - external.state[:, 2]))), phi, external.state[:, 4]])
     return internal, external, world
 
 
@@ -74,7 +74,7 @@ def test_the_world_behind_twists_drives_the_cars_as_the_simulator_does():
     moved = np.hypot(*(internal.poses[:, :2] - start).T)
     assert moved.min() > 0.2 and moved.max() > 3.0
     np.testing.assert_allclose(world.state, internal.state, atol=1e-6)
-    np.testing.assert_allclose(external.state, internal.state, atol=1e-6)
+    np.testing.assert_allclose(external.state[:, :4], internal.state[:, :4], atol=1e-6)
 
 
 def test_at_standstill_the_wheels_stay():

@@ -86,6 +86,8 @@ class Body:
     The team's robot body: a polygon (M, 2) in base_link, a disc of ``radius``, or a point.
 
     ``reach``: the farthest any part of the body lies from base_link [m] (0 for a point).
+    ``centre`` (2,) and ``radius_cover``: the disc that covers the body (M20), its centre
+    in base_link the middle of the body's bounding box.
     """
 
     def __init__(self, polygon=None, radius=0.0):
@@ -96,6 +98,11 @@ class Body:
         self.radius = float(radius)
         self.reach = (float(np.hypot(*self.polygon.T).max()) if self.polygon is not None
                       else self.radius)
+        if self.polygon is None:
+            self.centre, self.radius_cover = np.zeros(2), self.radius
+        else:
+            self.centre = 0.5 * (self.polygon.min(axis=0) + self.polygon.max(axis=0))
+            self.radius_cover = float(np.hypot(*(self.polygon - self.centre).T).max())
 
     @classmethod
     def of(cls, footprint='', robot_radius=0.0):
@@ -105,6 +112,27 @@ class Body:
     @property
     def is_point(self):
         return self.polygon is None and self.radius == 0.0
+
+    def centres(self, poses):
+        """Return the cover's centre in the world frame, (..., 2), at ``poses`` (..., 3)."""
+        poses = np.asarray(poses, dtype=float)
+        c, s = np.cos(poses[..., 2]), np.sin(poses[..., 2])
+        cx, cy = self.centre
+        return np.stack([poses[..., 0] + c * cx - s * cy, poses[..., 1] + s * cx + c * cy],
+                        axis=-1)
+
+    def centre_motion(self, curvature):
+        """
+        Return (lambda, alpha) of (M21) for a car whose curvature |k| <= ``curvature``.
+
+        The cover's centre moves at most lambda |V| and its direction of travel lies within
+        alpha of the car's (pi where it may point anywhere).
+        """
+        cx, cy = np.abs(self.centre)
+        lam = float(np.hypot(1.0 + curvature * cy, curvature * cx))
+        alpha = (np.pi if curvature * cy >= 1.0 else
+                 float(np.arctan2(curvature * cx, 1.0 - curvature * cy)))
+        return lam, alpha
 
     def outline(self, poses):
         """Return the polygon's vertices in the world frame, (P, M, 2), at ``poses`` (P, 3)."""

@@ -36,15 +36,16 @@ class Neighbours:
     ids: np.ndarray     # (N, K) neighbour robot ids, -1 for padding
     mask: np.ndarray    # (N, K) bool, True for a real neighbour
     age: np.ndarray     # (N, K) seconds since the pose was taken: 0 if sampled at once
+    speed: np.ndarray   # (N, K) the neighbour's speed [m/s], inf where unknown
 
     @classmethod
     def empty(cls, n, k=0):
         return cls(np.zeros((n, k, 2)), np.zeros((n, k)), np.full((n, k), np.inf),
                    np.full((n, k), -1, dtype=int), np.zeros((n, k), dtype=bool),
-                   np.zeros((n, k)))
+                   np.zeros((n, k)), np.full((n, k), np.inf))
 
 
-def sense(poses, radius, goals=None, intruders=(), team=None):
+def sense(poses, radius, goals=None, intruders=(), team=None, speeds=None):
     """
     Neighbours of every robot within ``radius`` (proximity.team_pairs_within).
 
@@ -52,7 +53,8 @@ def sense(poses, radius, goals=None, intruders=(), team=None):
     pair's s_f. ``intruders`` (J, >=3): poses that are sensed but sense nothing; intruder k
     has id ``team`` + k and no known goal (s_f = inf). ``team`` (default N): the robots are
     N / team independent teams of consecutive rows (a batch of seeded runs), each sensing
-    only its own robots, with ids 0..team - 1 within it.
+    only its own robots, with ids 0..team - 1 within it. ``speeds`` (N,) the robots' speeds,
+    or None: unknown (an intruder's always is).
     """
     poses = np.asarray(poses, dtype=float)
     n = len(poses)
@@ -82,15 +84,21 @@ def sense(poses, radius, goals=None, intruders=(), team=None):
         robot = c < team
         s_goal = np.full(len(i), np.inf)
         s_goal[robot] = half_square(goals[i[robot], :2] - goals[j[robot], :2])
-    return from_pairs(n, i, c, everyone[b, c], s_goal)
+    known = None
+    if speeds is not None:
+        robot = c < team
+        known = np.full(len(i), np.inf)
+        known[robot] = np.asarray(speeds, dtype=float)[j[robot]]
+    return from_pairs(n, i, c, everyone[b, c], s_goal, speed=known)
 
 
-def from_pairs(n, i, ids, poses, s_goal=None, age=None):
+def from_pairs(n, i, ids, poses, s_goal=None, age=None, speed=None):
     """
     Build padded neighbours of n robots from pairs sorted by ``i``.
 
     Robot i[p] senses robot ids[p] at poses[p] (x, y, theta), with s_f s_goal[p] (default
-    unknown: inf), a pose age[p] seconds old (default 0).
+    unknown: inf), a pose age[p] seconds old (default 0), driving at speed[p] (default
+    unknown: inf).
     """
     counts = np.bincount(i, minlength=n)
     slot = np.arange(len(i)) - np.repeat(np.cumsum(counts) - counts, counts)
@@ -103,4 +111,6 @@ def from_pairs(n, i, ids, poses, s_goal=None, age=None):
         nb.s_goal[i, slot] = s_goal
     if age is not None:
         nb.age[i, slot] = age
+    if speed is not None:
+        nb.speed[i, slot] = speed
     return nb

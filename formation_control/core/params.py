@@ -20,6 +20,7 @@ is checked by the same rule wherever it enters. YAML files may be flat or
 ROS-style (``/**: ros__parameters: {...}``).
 """
 from dataclasses import dataclass, field
+import functools
 import math
 import warnings
 
@@ -137,6 +138,10 @@ TABLE = (
           'empty: a disc of robot_radius, or a point (docs/math.md, Bodies)'),
     Param('robot_radius', 0.0, float, "the robot's body as a disc about base_link [m] "
           "(nav2's robot_radius), without a footprint; 0: a point", 0.0, 100.0),
+    Param('max_acceleration', 0.0, float, 'the most |V| of the car grows per second '
+          '[m/s^2] (math S1.2); 0: no limit, the speed changes at once', 0.0, 1e4),
+    Param('max_deceleration', 0.0, float, 'the most |V| of the car shrinks per second, its '
+          'braking [m/s^2] (math S1.2); 0: no limit, the car stops at once', 0.0, 1e4),
     Param('collision_distance', 0.1, float, 'the measures count two bodies closer than this [m] '
           'as a collision, a body this close to an obstacle as a contact', 0.0, 10.0),
     Param('safety_filter', 'auto', str, 'sample-time safety filter (math S4.4): auto = on for '
@@ -222,11 +227,17 @@ class Config:
         """Return the car's least turning radius r = d / tan(phi_max) [m]."""
         return self.wheelbase / math.tan(self.max_steering)
 
-    @property
+    @functools.cached_property
     def body(self):
         """Return the robot's body, a footprint.Body of parameters footprint, robot_radius."""
         from .footprint import Body      # footprint imports this module's ConfigError
         return Body.of(self.footprint, self.robot_radius)
+
+    @property
+    def acceleration_limits(self):
+        """Return (a, b) [m/s^2] of (M1c): max_acceleration, max_deceleration, inf for 0."""
+        return tuple(x if x > 0.0 else math.inf
+                     for x in (self.max_acceleration, self.max_deceleration))
 
     @property
     def period(self):
@@ -283,31 +294,53 @@ def validate(overrides=None, base=None):
 
 
 def _check_safety_filter(values):
-    """Refuse what the safety filter cannot keep: it needs the car and R >= m + 2 c H (S4.4)."""
+    """
+    Refuse what the safety filter cannot keep (S4.4).
+
+    It needs the car, and a robot out of sensing range must not reach the margin within one
+    hold and its braking: R - m - 2 rho - 2 |c| >= 2 lambda (c H + D(c)) (M13b).
+    """
     cfg = Config(values)
     if not cfg.safety_on:
         return
     if cfg.model != 'car':
         raise ConfigError(f"parameter 'safety_filter' = {cfg.safety_filter!r} is invalid for "
                           "model 'chained': allowed off (the filter bounds a car's motion)")
-    reach = cfg.sensing_radius - cfg.safety_margin
+    body = cfg.body
+    lam = body.centre_motion(math.tan(cfg.max_steering) / cfg.wheelbase)[0]
+    cover = 2.0 * body.radius_cover + 2.0 * math.hypot(*body.centre)
+    reach = cfg.sensing_radius - cfg.safety_margin - cover
+    rule = ('R >= safety_margin + 2 gain_c H' if body.is_point else
+            f'R >= safety_margin + {cover:.4g} m of the body + 2 lambda gain_c H, lambda = '
+            f'{lam:.4g}')
     if reach <= 0.0:
         raise ConfigError(f"parameter 'safety_margin' = {cfg.safety_margin:g} is invalid with "
                           f'the safety filter: allowed < sensing_radius = '
-                          f'{cfg.sensing_radius:g}')
-    if 2.0 * cfg.gain_c * cfg.hold_min_time > reach:
+                          f'{cfg.sensing_radius:g}'
+                          + ('' if body.is_point else f' - {cover:.4g} m of the body'))
+    braking = lam * cfg.gain_c ** 2 / cfg.acceleration_limits[1]
+    room = reach - braking                  # what is left for the holds
+    if room <= 0.0:
+        decel = lam * cfg.gain_c ** 2 / reach
+        raise ConfigError(
+            f"parameter 'max_deceleration' = {cfg.max_deceleration:g} is invalid with the "
+            f'safety filter and sensing_radius = {cfg.sensing_radius:g}: allowed > '
+            f'{decel:.6g} m/s^2, or sensing_radius > {cfg.sensing_radius - room:.6g} m (a '
+            'robot out of sensing range must be able to stop short of the margin: R >= '
+            'safety_margin + the body + 2 lambda (gain_c H + gain_c^2 / (2 max_deceleration)))')
+    if 2.0 * lam * cfg.gain_c * cfg.hold_min_time > room:
         raise ConfigError(
             f"parameter 'hold_min_time' = {cfg.hold_min_time:g} is invalid with the safety "
-            f'filter: allowed <= {reach / (2.0 * cfg.gain_c):.6g} s (a robot out of '
+            f'filter: allowed <= {room / (2.0 * lam * cfg.gain_c):.6g} s (a robot out of '
             f'sensing_radius = {cfg.sensing_radius:g} m must not reach safety_margin = '
-            f'{cfg.safety_margin:g} m within one hold: R >= safety_margin + 2 gain_c H)')
-    lowest = 2.0 * cfg.gain_c * cfg.hold_limit / reach
+            f'{cfg.safety_margin:g} m within one hold: {rule})')
+    lowest = 2.0 * lam * cfg.gain_c * cfg.hold_limit / room
     if cfg.rate_hz < lowest:
         raise ConfigError(
             f"parameter 'rate_hz' = {cfg.rate_hz:g} is invalid with the safety filter: allowed "
             f'>= {lowest:.6g} (a robot out of sensing_radius = {cfg.sensing_radius:g} m must '
             f'not reach safety_margin = {cfg.safety_margin:g} m within one hold: '
-            'R >= safety_margin + 2 gain_c hold_limit / rate_hz)')
+            f'{rule.replace(" H", " hold_limit / rate_hz")})')
 
 
 def _new_name(name, value):

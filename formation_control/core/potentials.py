@@ -167,6 +167,52 @@ def obstacle_force(p_i, obstacles, bump_params):
     return (bp * dd)[:, None] * obstacles.gradient(p_i)
 
 
+def body_collision_force(q, nbrs, bump_params, body, wheelbase):
+    """
+    Return the barrier (M3) on the covers' gap (M22) as a force along the car, (N, 2).
+
+    g_ij = ||C_i - C_j|| - 2 rho, s = g^2 / 2; returns F (N, 2) with F . e(theta) = dbeta/dt
+    per unit speed along robot i's own motion (``along_centre``). ``q`` (N, >=4).
+    """
+    a, b, p = bump_params
+    centre = body.centres(q[:, :3])
+    d = centre[:, None, :] - body.centres(np.concatenate([nbrs.pos, nbrs.theta[..., None]],
+                                                         axis=-1))
+    dist = np.maximum(np.hypot(d[..., 0], d[..., 1]), 1e-12)
+    gap = np.maximum(dist - 2.0 * body.radius_cover, 1e-3)
+    s = np.where(nbrs.mask, 0.5 * gap * gap, b * b)
+    bp = np.where(nbrs.mask, collision_derivative(s, np.inf, a, b, p), 0.0)
+    return along_centre(np.einsum('nk,nkc->nc', bp * gap / dist, d), q, body, wheelbase)
+
+
+def body_obstacle_force(q, obstacles, bump_params, body, wheelbase):
+    """(M15) on the clearance of the body's cover, d_i - rho, as a force along the car."""
+    if obstacles is None:
+        return np.zeros((len(q), 2))
+    a, b, p = bump_params
+    centre = body.centres(q[:, :3])
+    d = obstacles.clearance(centre) - body.radius_cover
+    far = d >= b
+    dd = np.where(far, b, np.maximum(d, 1e-3))
+    bp = np.where(far, 0.0, collision_derivative(0.5 * dd * dd, 0.5 * b * b, a, b, p))
+    return along_centre((bp * dd)[:, None] * obstacles.gradient(centre), q, body, wheelbase)
+
+
+def along_centre(grad, q, body, wheelbase):
+    """
+    Return F (N, 2) with F . e(theta) = grad . (e(theta) + k R(theta) J c) (M22).
+
+    ``grad`` (N, 2) the gradient of a potential at the cover centres C = p + R(theta) c;
+    dC/dt = V (e(theta) + k R(theta) J c), k = tan(phi) / d, so F . e(theta) is its rate per
+    unit speed, in either driving direction.
+    """
+    th, k = q[:, 2], np.tan(q[:, 3]) / wheelbase
+    cx, cy = body.centre
+    rjc = np.column_stack([-np.cos(th) * cy - np.sin(th) * cx, -np.sin(th) * cy + np.cos(th) * cx])
+    extra = k * np.sum(grad * rjc, axis=1)
+    return grad + extra[:, None] * np.column_stack([np.cos(th), np.sin(th)])
+
+
 def total_potential(q, q_f, s_goal_matrix, bump_params, adjacency):
     """
     Phi = sum_i (gamma_i + 0.5 sum_{j in N_i} beta_ij) (eq. 8).

@@ -33,7 +33,7 @@ import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.time import Time
 
-from .wire import CMD_VEL, drive_qos, ODOM, odometry_pose
+from .wire import CMD_VEL, drive_qos, ODOM, odometry_pose, odometry_speed
 from ..core import twist
 from ..core.peer_table import NEVER
 
@@ -100,6 +100,7 @@ class ExternalPlant:
         self.node, self.agents, self.loop, self.cfg = node, agents, loop, loop.cfg
         k = len(agents)
         self.odom = np.zeros((k, 3))
+        self.odom_speed = np.zeros(k)     # twist.linear.x: the robot's speed (M1c)
         self.heard_at = np.full(k, NEVER, dtype=np.int64)   # lockstep: the stamp [ns]
         self.heard_wall = np.full(k, -np.inf)                # time.monotonic() [s]
         self.was_current = np.zeros(k, dtype=bool)
@@ -128,6 +129,8 @@ class ExternalPlant:
                 throttle_duration_sec=1.0)
             return
         self.odom[row] = pose
+        speed = odometry_speed(msg)
+        self.odom_speed[row] = self.odom_speed[row] if speed is None else speed
         self.heard_at[row] = Time.from_msg(msg.header.stamp).nanoseconds
         self.heard_wall[row] = time.monotonic()
         self.received[row] += 1
@@ -188,7 +191,7 @@ class ExternalPlant:
         self.used = np.where(new, self.received, self.used)
         gain = np.where(self.ever, self.cfg.odom_blend, 1.0)
         self.loop.state = np.where(new[:, None], np.column_stack(
-            [twist.blend(q, self.odom, gain), q[:, 3]]), q)
+            [twist.blend(q, self.odom, gain), q[:, 3], self.odom_speed]), q)
         self.ever |= current
         self._log_changes(current)
         self.was_current = current

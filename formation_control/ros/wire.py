@@ -144,6 +144,12 @@ def odometry_pose(msg):
     return p.x, p.y, float(yaw_from_quaternion(o.x, o.y, o.z, o.w))
 
 
+def odometry_speed(msg):
+    """Return a nav_msgs/Odometry's forward speed twist.linear.x [m/s], or None if not finite."""
+    v = msg.twist.twist.linear.x
+    return float(v) if math.isfinite(v) and abs(v) <= POSE_LIMIT else None
+
+
 def twist_is_finite(msg):
     """Tell whether a TwistStamped's v and w_z are finite and within POSE_LIMIT."""
     t = msg.twist

@@ -78,7 +78,7 @@ class ControlLoop:
         old = self.poses if self.goals is None else self.goals
         self.goals = np.where(rows[:, None], goals, np.where(self.has_goal[:, None], old,
                                                              self.poses))
-        self.law.reset(self.state, self.goals, known_goals, rows)
+        self.law.reset(self.model.configuration(self.state), self.goals, known_goals, rows)
         return self.law.unreachable
 
     def set_known_goals(self, known_goals):
@@ -114,7 +114,7 @@ class ControlLoop:
         if self.goals is None:
             return np.zeros((len(self.state), 2))
         with np.errstate(divide='ignore', invalid='ignore', over='ignore'):
-            u = self.law(t, self.state, self.goals, nbrs)
+            u = self.law(t, self.model.configuration(self.state), self.goals, nbrs)
         u = np.where(self.has_goal[:, None], u, 0.0)
         self.nonfinite = ~np.all(np.isfinite(u), axis=1)
         self.nonfinite_count += self.nonfinite
@@ -142,9 +142,13 @@ class ControlLoop:
         """
         Hold ``u`` for ``period`` seconds (default one control period).
 
-        For at most the hold horizon H: past it the car stands still (V = omega = 0).
+        For at most the hold horizon H: past it the car stands still (V = omega = 0), or,
+        with acceleration limits, brakes to a stop at max_deceleration (M1c).
         """
-        cfg = self.cfg
+        cfg, model = self.cfg, self.model
         period = cfg.period if period is None else period
-        self.state = self.model.advance(self.state, u, min(period, cfg.hold_horizon),
-                                        cfg.integration_step)
+        held = min(period, cfg.hold_horizon)
+        self.state = model.advance(self.state, u, held, cfg.integration_step)
+        if period > held and model.inertia:           # past H the car brakes to a stop
+            self.state = model.advance(self.state, np.zeros_like(u), period - held,
+                                       cfg.integration_step)

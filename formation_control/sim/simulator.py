@@ -71,8 +71,9 @@ class Simulation:
         """Sample k: sense, compute the input, record, then hold it to the next sample."""
         loop, t, cfg = self.loop, self.times[k], self.cfg
         poses, others = loop.poses, self.intruders(t)
+        speeds = loop.model.speed(loop.state) if loop.model.inertia else None
         u = loop.control(t, sense(poses, cfg.sensing_radius, self.goals, others,
-                                  cfg.num_robots))
+                                  cfg.num_robots, speeds))
         phi = loop.steering
         self.metrics.update(t, poses, phi, u, others)
         loop.advance(u, self.holds[k])

@@ -20,9 +20,10 @@ interface a real car-like robot offers: a twist command (v, w_z) in, odometry ou
 steering is a servo that reaches the angle a twist asks for (M1a) at the rate bound c, within
 one period if it can; at standstill the twist cannot steer and the wheels stay. A command
 applies ``latency`` seconds after it arrives; a car whose newest command is older than
-``timeout`` stops; the odometry's pose carries seeded Gaussian noise.
+``timeout`` stops; the odometry's pose carries seeded Gaussian noise. With acceleration limits
+(max_acceleration, max_deceleration) the speed ramps to the command at those rates (M1c).
 
-Shapes: N cars; states (N, 4) x, y, theta, phi; commands (N, 2) v, w_z.
+Shapes: N cars; states (N, 5) x, y, theta, phi, v; commands (N, 2) v, w_z.
 """
 import collections
 
@@ -55,7 +56,7 @@ class World:
 
     def __init__(self, cfg, poses, latency=0.0, timeout=0.5, noise=(0.0, 0.0), seed=0):
         self.cfg, self.latency, self.timeout = cfg, latency, timeout
-        self.model = models.Car(cfg.wheelbase, cfg.max_steering)
+        self.model = models.Car(cfg.wheelbase, cfg.max_steering, *cfg.acceleration_limits)
         self.state = self.model.initial(poses)
         self.time = 0.0
         self.noise = noise                             # (sigma position [m], sigma yaw [rad])
@@ -88,8 +89,8 @@ class World:
         omega = np.clip((phi - q[:, 3]) / period, -cfg.gain_c, cfg.gain_c)
         u = np.column_stack([cmd[:, 0], omega])
         self.state = self.model.advance(q, u, period, cfg.integration_step)
-        self.speed = np.column_stack([cmd[:, 0], twist.yaw_rate(cmd[:, 0], self.state[:, 3],
-                                                                cfg.wheelbase)])
+        v = self.model.speed(self.state)
+        self.speed = np.column_stack([v, twist.yaw_rate(v, self.state[:, 3], cfg.wheelbase)])
         self.time += period
 
     def odometry(self):

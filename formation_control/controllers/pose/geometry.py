@@ -25,7 +25,8 @@ import numpy as np
 from . import tracking
 from .modes import BACKUP, DOCK, STAGE, YIELD
 from .. import docking_path, polar
-from ...core.potentials import collision_force, obstacle_force, wrap_angle
+from ...core.potentials import (body_collision_force, body_obstacle_force, collision_force,
+                                obstacle_force, wrap_angle)
 
 
 class SampleGeometry:
@@ -100,8 +101,7 @@ class SampleGeometry:
         S is taken in the robot's driving frame; ``current``: ``q`` is this sample's state (its
         geometry is known).
         """
-        force = (collision_force(q[:, :2], self.nbrs, self.cfg.bump, s_goal=np.inf)
-                 + obstacle_force(q[:, :2], self.obstacles, self.cfg.obstacle_bump))
+        force = self._barrier_force(q)
 
         def on_polar():
             g = self.geometry if current else polar.polar(q, self.polar_target,
@@ -120,6 +120,16 @@ class SampleGeometry:
                     + force[:, 0] * np.cos(q[:, 2]) + force[:, 1] * np.sin(q[:, 2]))
 
         return _lazy(self.line, on_line, on_polar)
+
+    def _barrier_force(self, q):
+        """Return the common barrier's force (M3, M15), on the axles or the covers (M22)."""
+        cfg = self.cfg
+        body = cfg.body
+        if body.is_point:
+            return (collision_force(q[:, :2], self.nbrs, cfg.bump, s_goal=np.inf)
+                    + obstacle_force(q[:, :2], self.obstacles, cfg.obstacle_bump))
+        return (body_collision_force(q, self.nbrs, cfg.bump, body, cfg.wheelbase)
+                + body_obstacle_force(q, self.obstacles, cfg.obstacle_bump, body, cfg.wheelbase))
 
     def path_frame(self, q, docking=None):
         """
