@@ -95,3 +95,45 @@ def test_one_body_inside_another_is_a_gap_of_zero():
     big = np.array([[[-2, -2], [2, -2], [2, 2], [-2, 2]]], dtype=float)
     small = np.array([[[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]]], dtype=float)
     assert polygon_gaps(big, small)[0] == 0.0 and polygon_gaps(small, big)[0] == 0.0
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.sampled_from([RACECAR, L_SHAPE, '[[0.3, 0.2], [0.3, -0.1], [-0.3, -0.15], [-0.3, 0]]']),
+       st.lists(st.floats(-1.5, 1.5), min_size=2, max_size=2),
+       st.floats(-math.pi, math.pi), st.floats(-math.pi, math.pi))
+def test_the_cover_holds_the_body_and_its_gap_never_exceeds_the_bodies(text, xy, th_a, th_b):
+    """(M20): shapely's body lies in the disc; the covers' gap <= the bodies' (shapely's)."""
+    polygon = parse(text)
+    body = Body(polygon)
+    a, b = [0.0, 0.0, th_a], [xy[0], xy[1], th_b]
+    corners = np.array(shapely_body(polygon, a).exterior.coords)     # the farthest points
+    assert np.hypot(*(corners - body.centres(np.array(a))).T).max() <= body.radius_cover + 1e-12
+    centres = body.centres(np.array([a, b]))
+    cover_gap = np.hypot(*(centres[0] - centres[1])) - 2.0 * body.radius_cover
+    assert cover_gap <= shapely_body(polygon, a).distance(shapely_body(polygon, b)) + 1e-12
+
+
+def test_the_racecars_cover_is_its_circumscribed_disc():
+    body = Body(parse(RACECAR))
+    np.testing.assert_allclose(body.centre, [0.18, 0.0])
+    assert body.radius_cover == pytest.approx(math.hypot(0.23, 0.15))
+    assert body.radius_cover < body.reach               # tighter than the disc about the axle
+
+
+@pytest.mark.parametrize('text', [RACECAR, L_SHAPE, '[[0.2, 1.2], [0.4, 1.2], [0.4, 1.6]]'])
+def test_the_centre_moves_within_lambda_and_alpha_of_the_car(text):
+    """(M21) against brute force over curvatures |k| <= kappa: dC/dt = V R(th) (1 - k cy, k cx)."""
+    body = Body(parse(text))
+    kappa = math.tan(0.8) / 0.325
+    lam, alpha = body.centre_motion(kappa)
+    k = np.linspace(-kappa, kappa, 20001)
+    cx, cy = body.centre
+    velocity = np.column_stack([1.0 - k * cy, k * cx])      # per unit speed, in the car's frame
+    speed = np.hypot(*velocity.T)
+    off = np.abs(np.arctan2(velocity[:, 1], velocity[:, 0]))
+    assert speed.max() == pytest.approx(lam, rel=1e-9)
+    if alpha < math.pi:
+        assert off.max() == pytest.approx(alpha, rel=1e-6)
+    else:
+        assert off.max() > math.pi / 2                 # it may point backwards: no cone
+    assert Body().centre_motion(kappa) == (1.0, 0.0)

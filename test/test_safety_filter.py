@@ -14,7 +14,7 @@
 
 """The safety filter (math S4.4): against brute force over the hold, at low rates, late ticks."""
 from formation_control.controllers.safety_filter import SafetyFilter, speed_bound
-from formation_control.core import params
+from formation_control.core import acceleration, models, params
 from formation_control.core.dynamics import bicycle_flow
 from formation_control.core.neighbours import Neighbours, sense
 from formation_control.sim.control_loop import ControlLoop
@@ -122,6 +122,12 @@ def test_the_pose_law_in_a_dense_crowd_at_5_hz_keeps_the_margin():
     ({'safety_margin': 3.0}, "'safety_margin' = 3 is invalid with the safety filter"),
     ({'hold_min_time': 0.5}, "'hold_min_time' = 0.5 is invalid with the safety filter: "
      'allowed <= 0.47 s'),
+    ({'max_deceleration': 1.0}, "'max_deceleration' = 1 is invalid with the safety filter and "
+     'sensing_radius = 2: allowed >= 2.43902 m/s'),
+    ({'max_deceleration': 1.0}, 'or sensing_radius >= 4.36 m'),
+    ({'footprint': '[[0.41, 0.15], [0.41, -0.15], [-0.05, -0.15], [-0.05, 0.15]]',
+      'safety_margin': 1.2}, "'safety_margin' = 1.2 is invalid with the safety filter: allowed "
+     '< sensing_radius = 2 - 0.9092 m of the body'),
     ({'model': 'chained', 'controller': 'chained', 'safety_filter': 'on'},
      "'safety_filter' = 'on' is invalid for model 'chained'"),
 ])
@@ -154,3 +160,93 @@ def test_a_car_driving_into_a_wall_at_5_hz_stops_a_margin_short(tmp_path):
     assert np.sum(loop.safety.cuts) > 0
     assert closest >= cfg.safety_margin
     assert loop.poses[:, 0].max() > 3.0 - 0.5          # it got close, then stopped
+
+
+RACECAR_BRAKING = params.validate({
+    'rate_hz': 10.0, 'wheelbase': 0.325, 'max_steering': 0.8, 'sensing_radius': 3.0,
+    'footprint': '[[0.41, 0.15], [0.41, -0.15], [-0.05, -0.15], [-0.05, 0.15]]',
+    'max_acceleration': 4.0, 'max_deceleration': 4.0})
+
+
+def stopping_invariant(cfg, q):
+    """(M13b)'s invariant: covers' gap - m >= lambda (D(v_i) + D(v_j)) for every pair."""
+    body, decel = cfg.body, cfg.acceleration_limits[1]
+    lam = body.centre_motion(np.tan(cfg.max_steering) / cfg.wheelbase)[0]
+    c = body.centres(q[:, :3])
+    i, j = np.triu_indices(len(q), 1)
+    gap = np.hypot(*(c[i] - c[j]).T) - 2.0 * body.radius_cover
+    stop = lam * acceleration.braking_distance(q[:, 4], decel)
+    return gap - cfg.safety_margin - stop[i] - stop[j]
+
+
+def closest_bodies_through_the_stop(cfg, q, u, samples=40):
+    """Brute force: the least body gap while ``u`` is held for H, then while braking to rest."""
+    car = models.make(cfg)
+    body = cfg.body
+    i, j = np.triu_indices(len(q), 1)
+    closest, state = np.inf, q
+    stop_time = cfg.gain_c / cfg.acceleration_limits[1]
+    for inputs, span in ((u, cfg.hold_horizon), (np.zeros_like(u), stop_time)):
+        step = span / samples
+        for _ in range(samples):
+            state = car.advance(state, inputs, step, cfg.integration_step)
+            closest = min(closest, body.gaps(state[i, :3], state[j, :3]).min())
+        if inputs is u:
+            after_hold = state
+    return closest, after_hold
+
+
+def random_moving_group(cfg, rng, size):
+    """Random states (x, y, theta, phi, v), each car towards the next, that can all stop apart."""
+    while True:
+        xy = rng.uniform(-1.0, 1.0, (size, 2))
+        to_next = np.roll(xy, -1, axis=0) - xy             # each aims near the next one
+        heading = np.arctan2(to_next[:, 1], to_next[:, 0]) + rng.uniform(-0.5, 0.5, size)
+        q = np.column_stack([xy, heading, rng.uniform(-cfg.max_steering, cfg.max_steering, size),
+                             rng.uniform(0.0, 1.0, size) * rng.uniform(0.0, cfg.gain_c)])
+        if stopping_invariant(cfg, q).min() >= 0.0:
+            return q
+
+
+@pytest.mark.parametrize('size', [3, 5])
+def test_braking_bodies_keep_the_margin_and_can_still_stop_at_the_next_sample(size):
+    """
+    The claim of (M13b): filtered targets keep the bodies m apart through the hold and a stop.
+
+    From states that can all stop apart, every body gap stays >= m over the hold and any
+    braking after it, and at the next sample they can all stop apart again.
+    """
+    cfg = RACECAR_BRAKING
+    rng = np.random.default_rng(size)
+    unfiltered_touch = 0
+    for _ in range(60):
+        q = random_moving_group(cfg, rng, size)
+        u = np.column_stack([rng.uniform(0.0, 2.0, size) * np.sign(q[:, 4]),
+                             rng.uniform(-2.0, 2.0, size)])
+        nbrs = sense(q, cfg.sensing_radius, speeds=q[:, 4])
+        unfiltered_touch += closest_bodies_through_the_stop(cfg, q, u, 20)[0] < cfg.safety_margin
+        kept = SafetyFilter(cfg)(q, u, nbrs)
+        closest, after = closest_bodies_through_the_stop(cfg, q, kept)
+        assert closest >= cfg.safety_margin - 1e-9
+        assert stopping_invariant(cfg, after).min() >= -1e-9
+    assert unfiltered_touch >= 5, unfiltered_touch   # cases the filter must act in
+
+
+def test_a_braking_pair_head_on_stops_a_margin_apart_where_the_instant_filter_touches():
+    """Two racecars at 2 m/s head on: with braking in the filter they stop apart."""
+    cfg = RACECAR_BRAKING
+    q = np.array([[0.0, 0.0, 0.0, 0.0, 0.0], [3.2, 0.0, np.pi, 0.0, 0.0]])
+    runs = {}
+    for name, over in (('braking', {}), ('instant', {'max_deceleration': 0.0})):
+        filt = SafetyFilter(params.validate({**cfg.values, **over}))
+        loop_cfg = cfg
+        state, car, closest = q.copy(), models.make(loop_cfg), np.inf
+        for _ in range(40):
+            u = filt(state, np.array([[2.0, 0.0], [2.0, 0.0]]),
+                     sense(state, cfg.sensing_radius, speeds=state[:, 4]))
+            for _ in range(10):
+                state = car.advance(state, u, cfg.period / 10, cfg.integration_step)
+                closest = min(closest, cfg.body.gaps(state[:1, :3], state[1:, :3])[0])
+        runs[name] = closest
+    assert runs['braking'] >= cfg.safety_margin
+    assert runs['instant'] < cfg.safety_margin        # it assumed the cars stop at once

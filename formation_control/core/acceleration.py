@@ -33,22 +33,6 @@ def braking_distance(v, decel):
     return np.square(v) / (2.0 * decel)
 
 
-def reachable(v, period, accel, decel):
-    """
-    Return the commands (lo, hi) a car at speed ``v`` reaches within ``period``.
-
-    Towards zero at ``decel``; past it, and away from zero, at ``accel``.
-    """
-    v = np.asarray(v, dtype=float)
-    up = v + accel * period
-    down = v - decel * period
-    lo = np.where(v >= 0.0, np.where(down >= 0.0, down, -accel * (period - v / decel)),
-                  v - accel * period)
-    hi = np.where(v <= 0.0, np.where(v + decel * period <= 0.0, v + decel * period,
-                                     accel * (period + v / decel)), up)
-    return lo, hi
-
-
 def ramp(v, target, t, accel, decel):
     """
     Return the speed at time ``t`` (M1c), the displacement along the path and its length.
@@ -62,16 +46,20 @@ def ramp(v, target, t, accel, decel):
     slower = opposite | (np.abs(target) < np.abs(v))
     first = np.where(opposite, 0.0, target)
     v1, s1, t1 = _piece(v, first, np.where(slower, decel, accel), t)
-    v2, s2, _ = _piece(first, target, accel, np.maximum(t - t1, 0.0))
-    late = t > t1
-    speed = np.where(late, v2, v1)
-    return speed, s1 + np.where(late, s2, 0.0), np.abs(s1) + np.where(late, np.abs(s2), 0.0)
+    v2, s2, t2 = _piece(first, target, accel, np.maximum(t - t1, 0.0))
+    rest = target * np.maximum(t - t1 - t2, 0.0)
+    return (np.where(t > t1, v2, v1), s1 + s2 + rest,
+            np.abs(s1) + np.abs(s2) + np.abs(rest))
 
 
 def _piece(start, end, rate, t):
-    """Return v(t), s(t) and the duration of a change from ``start`` to ``end`` at ``rate``."""
+    """
+    Return v, s and the duration of a change from ``start`` to ``end`` at ``rate``.
+
+    v and s at min(t, duration): the speed and the displacement of the change alone.
+    """
     duration = np.abs(end - start) / rate
     tt = np.minimum(t, duration)
     some = duration > 0.0
     speed = np.where(some, start + (end - start) * tt / np.where(some, duration, 1.0), end)
-    return speed, 0.5 * (start + speed) * tt + end * np.maximum(t - duration, 0.0), duration
+    return speed, 0.5 * (start + speed) * tt, duration

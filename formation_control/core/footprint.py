@@ -141,6 +141,20 @@ class Body:
         x, y = self.polygon[:, 0][None, :], self.polygon[:, 1][None, :]
         return np.stack([poses[:, :1] + c * x - s * y, poses[:, 1:2] + s * x + c * y], axis=-1)
 
+    def closed_outlines(self, poses):
+        """
+        Return closed outlines (P, M + 1, 2) of the body at ``poses`` (P, 3), for drawing.
+
+        A polygon's vertices, first one repeated; a disc as a 32-gon.
+        """
+        if self.polygon is not None:
+            corners = self.outline(poses)
+        else:
+            a = np.linspace(0.0, 2.0 * np.pi, 32, endpoint=False)
+            corners = np.asarray(poses, dtype=float)[:, None, :2] + self.radius * np.stack(
+                [np.cos(a), np.sin(a)], axis=-1)[None]
+        return np.concatenate([corners, corners[:, :1]], axis=1)
+
     def gaps(self, poses_a, poses_b):
         """
         Return the gap [m] between the body at ``poses_a`` (P, 3) and at ``poses_b`` (P, 3).

@@ -318,16 +318,17 @@ def _check_safety_filter(values):
                           f'the safety filter: allowed < sensing_radius = '
                           f'{cfg.sensing_radius:g}'
                           + ('' if body.is_point else f' - {cover:.4g} m of the body'))
-    braking = lam * cfg.gain_c ** 2 / cfg.acceleration_limits[1]
-    room = reach - braking                  # what is left for the holds
-    if room <= 0.0:
-        decel = lam * cfg.gain_c ** 2 / reach
+    braking = lam * cfg.gain_c ** 2 / cfg.acceleration_limits[1]    # 2 lambda D(c)
+    holds = 2.0 * lam * cfg.gain_c * cfg.hold_horizon
+    if braking > 0.0 and holds < reach < holds + braking:
         raise ConfigError(
             f"parameter 'max_deceleration' = {cfg.max_deceleration:g} is invalid with the "
-            f'safety filter and sensing_radius = {cfg.sensing_radius:g}: allowed > '
-            f'{decel:.6g} m/s^2, or sensing_radius > {cfg.sensing_radius - room:.6g} m (a '
-            'robot out of sensing range must be able to stop short of the margin: R >= '
-            'safety_margin + the body + 2 lambda (gain_c H + gain_c^2 / (2 max_deceleration)))')
+            f'safety filter and sensing_radius = {cfg.sensing_radius:g}: allowed >= '
+            f'{lam * cfg.gain_c ** 2 / (reach - holds):.6g} m/s^2, or sensing_radius >= '
+            f'{cfg.sensing_radius - reach + holds + braking:.6g} m (a robot out of sensing '
+            'range must be able to stop short of the margin: R >= safety_margin + the body + '
+            '2 lambda (gain_c H + gain_c^2 / (2 max_deceleration)))')
+    room = reach - braking                  # what is left for the holds
     if 2.0 * lam * cfg.gain_c * cfg.hold_min_time > room:
         raise ConfigError(
             f"parameter 'hold_min_time' = {cfg.hold_min_time:g} is invalid with the safety "

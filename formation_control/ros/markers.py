@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""RViz markers: a car arrow per robot, the goals, sensing-range edges, the obstacles."""
+"""RViz markers: a car arrow and a body per robot, the goals, sensing-range edges, obstacles."""
 import math
 
 from geometry_msgs.msg import Point, Pose, Quaternion, Vector3
@@ -37,12 +37,27 @@ def _arrow(header, ns, i, pose, colour):
                   pose=_pose(*pose), scale=Vector3(x=0.8, y=0.15, z=0.15), color=colour)
 
 
-def team_markers(poses, goals, sensing_radius, stamp):
-    """``poses``: a list of (x, y, theta) or None per robot; ``goals`` (N, 3)."""
+def _outline(header, i, corners, colour):
+    """Return a LINE_STRIP round one body's closed outline (M + 1, 2) (ns 'bodies')."""
+    return Marker(header=header, ns='bodies', id=i, type=Marker.LINE_STRIP, action=Marker.ADD,
+                  pose=_pose(0, 0, 0), scale=Vector3(x=0.02), color=colour,
+                  points=[Point(x=float(x), y=float(y)) for x, y in corners])
+
+
+def team_markers(poses, goals, sensing_radius, stamp, body=None):
+    """
+    Return the team's markers: robots and goals as arrows, the sensing graph, the bodies.
+
+    ``poses``: a list of (x, y, theta) or None per robot; ``goals`` (N, 3); ``body`` a
+    footprint.Body: each robot's outline (ns 'bodies'), none for a point.
+    """
     header = Header(frame_id=FRAME, stamp=stamp)
     out = MarkerArray()
     known = [(i, p) for i, p in enumerate(poses) if p is not None]
     out.markers += [_arrow(header, 'robots', i, p, ROBOT) for i, p in known]
+    if body is not None and not body.is_point and known:
+        shapes = body.closed_outlines(np.array([p for _, p in known], dtype=float))
+        out.markers += [_outline(header, i, shape, ROBOT) for (i, _), shape in zip(known, shapes)]
     out.markers += [_arrow(header, 'goals', i, g, GOAL) for i, g in enumerate(goals)]
     edges = Marker(header=header, ns='sensing', id=0, type=Marker.LINE_LIST, action=Marker.ADD,
                    pose=_pose(0, 0, 0), scale=Vector3(x=0.03), color=EDGE)

@@ -364,7 +364,7 @@ class SupervisorNode(Node):
     def publish_markers(self):
         poses = [r.pose for r in self.robots]
         stamp = self.get_clock().now().to_msg()
-        msg = team_markers(poses, self.goals, self.cfg.sensing_radius, stamp)
+        msg = team_markers(poses, self.goals, self.cfg.sensing_radius, stamp, self.cfg.body)
         self.markers_sent += 1
         if self.obstacles is not None and self.markers_sent % 5 == 1:   # RViz keeps them
             msg.markers.append(obstacle_marker(self.obstacles, stamp))
@@ -411,7 +411,7 @@ class SupervisorNode(Node):
         def draw():
             from ..sim import figures  # matplotlib: imported only where figures are drawn
             figures.write_all(self.records.folder, t, poses, self.goals, title,
-                              self.obstacles, intruders, self.cfg.safety_margin)
+                              self.obstacles, intruders, self.cfg.safety_margin, self.cfg.body)
         self.say_while('drawing the figures', 'figures written', draw)
 
     def say_while(self, doing, done, work):

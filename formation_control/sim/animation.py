@@ -22,6 +22,7 @@ import matplotlib
 
 matplotlib.use('Agg')
 from matplotlib import animation  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -38,8 +39,12 @@ def frames(t, speedup=SPEEDUP, fps=FPS):
     return np.unique(np.minimum(np.searchsorted(t, wanted), len(t) - 1))
 
 
-def animate(out_dir, t, poses, goals, obstacles=None, intruders=None, title=''):
-    """Write run.mp4 (ffmpeg) or run.gif (Pillow) into ``out_dir``; return its path."""
+def animate(out_dir, t, poses, goals, obstacles=None, intruders=None, title='', body=None):
+    """
+    Write run.mp4 (ffmpeg) or run.gif (Pillow) into ``out_dir``; return its path.
+
+    With a ``body`` (footprint.Body, not a point) each car is drawn as its outline too.
+    """
     fig, ax = plt.subplots(figsize=(5.6, 5.2), dpi=80)
     draw_map(ax, obstacles)
     everything = np.concatenate([poses[:, :, :2].reshape(-1, 2), goals[:, :2]])
@@ -55,6 +60,10 @@ def animate(out_dir, t, poses, goals, obstacles=None, intruders=None, title=''):
     cars = ax.quiver(poses[0, :, 0], poses[0, :, 1], np.cos(poses[0, :, 2]),
                      np.sin(poses[0, :, 2]), color=colours, scale=30, width=0.006)
     intruder = ax.plot([], [], 'rs', ms=6, label='intruder')[0] if intruders is not None else None
+    bodies = None
+    if body is not None and not body.is_point:
+        bodies = ax.add_collection(LineCollection(body.closed_outlines(poses[0]), colors=colours,
+                                                  linewidths=0.8))
     clock = ax.text(0.02, 0.97, '', transform=ax.transAxes, va='top', fontsize=8)
     ax.set_title(title, fontsize=9)
     ax.set_xlabel('x [m]')
@@ -70,6 +79,8 @@ def animate(out_dir, t, poses, goals, obstacles=None, intruders=None, title=''):
         cars.set_UVC(np.cos(poses[k, :, 2]), np.sin(poses[k, :, 2]))
         if intruder is not None:
             intruder.set_data(intruders[k, :, 0], intruders[k, :, 1])
+        if bodies is not None:
+            bodies.set_segments(body.closed_outlines(poses[k]))
         clock.set_text(f't = {t[k]:5.1f} s')
         return trails + [cars, clock]
 

@@ -54,8 +54,12 @@ def lines(ax, x, y, colours=None, lw=1.0):
     ax.autoscale_view()
 
 
-def trajectories(ax, poses, goals, obstacles=None, intruders=None):
-    """Fig. 2: paths from the start (o) to the goal poses (arrows), over the map's obstacles."""
+def trajectories(ax, poses, goals, obstacles=None, intruders=None, body=None):
+    """
+    Fig. 2: paths from the start (o) to the goal poses (arrows), over the map's obstacles.
+
+    With a ``body`` (footprint.Body) its outline at every goal and at every final pose.
+    """
     n = poses.shape[1]
     draw_map(ax, obstacles)
     if intruders is not None:
@@ -69,6 +73,11 @@ def trajectories(ax, poses, goals, obstacles=None, intruders=None):
               color='k', scale=25, width=0.004, label='goal pose')
     ax.quiver(poses[-1, :, 0], poses[-1, :, 1], np.cos(poses[-1, :, 2]), np.sin(poses[-1, :, 2]),
               color='r', scale=35, width=0.003, label='final pose')
+    if body is not None and not body.is_point:
+        ax.add_collection(LineCollection(body.closed_outlines(goals[:, :3]), colors='k',
+                                         linewidths=0.5, linestyles='dotted'))
+        ax.add_collection(LineCollection(body.closed_outlines(poses[-1]), colors='r',
+                                         linewidths=0.7))
     ax.set_aspect('equal')
     ax.set_xlabel('x [m]')
     ax.set_ylabel('y [m]')
@@ -76,11 +85,16 @@ def trajectories(ax, poses, goals, obstacles=None, intruders=None):
     ax.legend(loc='upper right', fontsize=7)
 
 
-def inter_robot(ax, t, poses):
-    """Fig. 3: inter-robot distances over time."""
+def inter_robot(ax, t, poses, body=None):
+    """Fig. 3: inter-robot distances over time; with a ``body``, the gaps between bodies (M19)."""
     xy = poses[:, :, :2]
     n = xy.shape[1]
-    if n <= PAIRWISE_LIMIT:
+    if body is not None and not body.is_point and n <= PAIRWISE_LIMIT:
+        i, j = np.triu_indices(n, 1)
+        gaps = body.gaps(poses[:, i].reshape(-1, 3), poses[:, j].reshape(-1, 3))
+        lines(ax, t, gaps.reshape(len(t), -1), lw=0.7)
+        ax.set_title('Gaps between the bodies (Fig. 3)')
+    elif n <= PAIRWISE_LIMIT:
         i, j = np.triu_indices(n, 1)
         lines(ax, t, np.linalg.norm(xy[:, i] - xy[:, j], axis=-1), lw=0.7)
         ax.set_title('Inter-robot distances (Fig. 3)')
@@ -114,16 +128,18 @@ def obstacle_clearance(ax, t, poses, obstacles, margin):
     ax.legend(fontsize=7)
 
 
-def write_all(out_dir, t, poses, goals, title='', obstacles=None, intruders=None, margin=0.12):
+def write_all(out_dir, t, poses, goals, title='', obstacles=None, intruders=None, margin=0.12,
+              body=None):
     """
     Write fig2_trajectories.png, fig3_inter_robot_distances.png, fig4_goal_distances.png.
 
-    With a map also fig5_obstacle_clearance.png; returns the paths written.
+    With a map also fig5_obstacle_clearance.png; with a ``body`` (footprint.Body) Fig. 2
+    draws it and Fig. 3 shows the gaps between bodies. Returns the paths written.
     """
     paths = []
     figures = [('fig2_trajectories.png',
-                lambda ax: trajectories(ax, poses, goals, obstacles, intruders)),
-               ('fig3_inter_robot_distances.png', lambda ax: inter_robot(ax, t, poses)),
+                lambda ax: trajectories(ax, poses, goals, obstacles, intruders, body)),
+               ('fig3_inter_robot_distances.png', lambda ax: inter_robot(ax, t, poses, body)),
                ('fig4_goal_distances.png', lambda ax: goal_distance(ax, t, poses, goals))]
     if obstacles is not None:
         figures.append(('fig5_obstacle_clearance.png',

@@ -164,10 +164,10 @@ def _write_records(sim, b, out_dir, summary, history, plots, animate):
     if plots:
         from . import figures  # matplotlib: imported only where figures are drawn
         figures.write_all(out_dir, t, poses, goals, title, sim.obstacles, intruders,
-                          cfg.safety_margin)
+                          cfg.safety_margin, cfg.body)
     if animate:
         from .animation import animate as movie
-        movie(out_dir, t, poses, goals, sim.obstacles, intruders, title)
+        movie(out_dir, t, poses, goals, sim.obstacles, intruders, title, cfg.body)
 
 
 def _progress(t, duration, metrics):
