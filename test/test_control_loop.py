@@ -100,7 +100,7 @@ class Recorder:
     def __call__(self, t, q, goals, nbrs):
         return np.column_stack([np.zeros(len(q)), np.full(len(q), self.omega)])
 
-    def applied(self, t, u):
+    def applied(self, t, u, speed=None):
         self.heard = u.copy()
 
 

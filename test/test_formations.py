@@ -100,3 +100,27 @@ def test_starts_closer_than_the_collision_distance_are_refused():
         scenario.from_config(cfg)
     with pytest.raises(params.ConfigError, match="'init_min_separation' = 0.05"):
         scenario.from_config(params.validate({'init_min_separation': 0.05}))
+
+
+RACECAR = {'footprint': '[[0.41, 0.15], [0.41, -0.15], [-0.05, -0.15], [-0.05, 0.15]]',
+           'sensing_radius': 3.0}
+
+
+@pytest.mark.parametrize('over, name, smallest', [
+    ({'num_robots': 20, 'formation_radius': 5.0, **RACECAR}, 'formation_radius', 7.701),
+    ({'formation': 'line', 'formation_spacing': 2.0, **RACECAR}, 'formation_spacing', 2.41),
+])
+def test_with_a_body_the_goals_leave_the_barrier_room_between_the_covers(over, name, smallest):
+    """The pose law rests at goals whose bodies' covers are bump_b apart (M22), any headings."""
+    cfg = params.validate(over)
+    with pytest.raises(params.ConfigError) as exc:
+        formations.make(cfg)
+    assert f"parameter '{name}'" in str(exc.value) and f'allowed >= {smallest:g}' in str(exc.value)
+    fixed = formations.make(params.validate({name: smallest}, cfg))
+    body = cfg.body
+    for turn in np.linspace(-np.pi, np.pi, 13):                 # any headings at the goals
+        poses = fixed + [0.0, 0.0, turn]
+        centres = body.centres(poses)
+        i, j = np.triu_indices(len(poses), 1)
+        covers = np.hypot(*(centres[i] - centres[j]).T) - 2.0 * body.radius_cover
+        assert covers.min() >= cfg.bump_b - 1e-9

@@ -494,3 +494,20 @@ def test_after_a_late_tick_the_step_limiter_predicts_over_the_longer_hold(monkey
     tick(late + 151 * cfg.period + 0.08)                  # late again, then a map arrives
     law.use_map(occupancy_map.OccupancyMap.load('config/maps/pillars.yaml'))
     assert law._prediction_horizon() == cfg.period       # STAGE follows routes: polar
+
+
+def test_racecars_that_brake_dock_without_spending_their_switches():
+    """
+    config/racecar.yaml (braking at 4 m/s^2), seed 6: every car docks by 30 s (M9b).
+
+    With the rest test on the target V (0 while the car still rolls) and the steering for
+    the target's direction, robot 1 backed up and re-docked at its goal until its 30 mode
+    switches were spent.
+    """
+    cfg = params.load('config/racecar.yaml', {'seed': 6, 'duration': 30.0})
+    sim = Simulation(cfg)
+    for k in range(sim.steps):
+        sim.step(k)
+    summary = sim.summary()
+    assert summary['converged'], summary
+    assert sim.loop.law.switches.max() < sim.loop.law.g.max_switches

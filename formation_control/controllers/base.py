@@ -51,8 +51,13 @@ class Law:
         """Take the map's obstacles (an OccupancyMap, or None) from the next sample on."""
         self.obstacles = obstacles
 
-    def applied(self, t, u):
-        """Hear the inputs (N, 2) applied at time t, after the safety filter."""
+    def applied(self, t, u, speed=None):
+        """
+        Hear the inputs (N, 2) applied at time t, after the safety filter.
+
+        ``speed`` (N,): the speed each car drives at, where it differs from u's V (a car
+        with acceleration limits, M1c); None: u's V.
+        """
 
     def plan(self, i=0):
         """Return a line on robot i's current plan, for a log; empty for a law without one."""

@@ -77,13 +77,23 @@ def goal_spacing(cfg):
     Return the smallest distance two goals may have for the configured law, and why (S6).
 
     The `pose` law's barrier h(s)/s^2 (s_f = infinity) pushes two robots apart while they
-    are closer than bump_b: a robot with a goal that close to another cannot rest at it. The
-    paper's and the chained law use the goals' own distance s_f, where their collision
-    potential vanishes; for them only the collision distance bounds the spacing.
+    are closer than bump_b: a robot with a goal that close to another cannot rest at it. With
+    a body the barrier is on the covers' gap (M22), so the axles need bump_b + 2 rho_c + 2 |c|
+    (any headings). The paper's and the chained law use the goals' own distance s_f, where
+    their collision potential vanishes; for them only the collision distance bounds the
+    spacing (with a body: between bodies at any headings, plus twice its reach).
     """
+    body = cfg.body
     if cfg.controller == 'pose':
-        return cfg.bump_b, 'the barrier reach bump_b of the pose law'
-    return COLLISION_DISTANCE, 'the collision distance'
+        if body.is_point:
+            return cfg.bump_b, 'the barrier reach bump_b of the pose law'
+        extra = 2.0 * body.radius_cover + 2.0 * math.hypot(*body.centre)
+        return cfg.bump_b + extra, (f'the barrier reach bump_b of the pose law between the '
+                                    f"bodies' covers, plus {extra:.4g} m of 'footprint'")
+    if body.is_point:
+        return COLLISION_DISTANCE, 'the collision distance'
+    return (COLLISION_DISTANCE + 2.0 * body.reach,
+            f"the collision distance plus twice the reach of 'footprint', {body.reach:.3f} m")
 
 
 def _check_reachable(goals, cfg):
@@ -100,7 +110,8 @@ def _check_reachable(goals, cfg):
         raise ConfigError(f"parameter 'formation_radius' = {cfg.formation_radius:g} is invalid "
                           f'for {n} robots: {closer}; allowed >= {smallest:.3f}')
     if cfg.formation in ('line', 'grid'):
+        smallest = math.ceil(1e3 * need - 1e-9) / 1e3                           # rounded up
         raise ConfigError(f"parameter 'formation_spacing' = {cfg.formation_spacing:g} is "
-                          f'invalid for a {cfg.formation}: {closer}; allowed >= {need:g}')
+                          f'invalid for a {cfg.formation}: {closer}; allowed >= {smallest:g}')
     raise ConfigError(f"parameter 'formation_poses' is invalid: {closer}; allowed goals at "
                       f'least {need:g} m apart')

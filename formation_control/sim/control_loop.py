@@ -130,7 +130,7 @@ class ControlLoop:
             # a creeping car is at rest for the law: it hears no more speed than it asked for
             heard = np.column_stack([np.where(np.abs(u[:, 0]) > np.abs(heard[:, 0]),
                                               heard[:, 0], u[:, 0]), u[:, 1]])
-        self.law.applied(t, heard)
+        self.law.applied(t, heard, self.model.speed(self.state) if self.model.inertia else None)
         return u
 
     def safety_cuts(self, rows=slice(None)):

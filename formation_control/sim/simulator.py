@@ -68,7 +68,12 @@ class Simulation:
         return np.array([self.intruder.pose(t)]) if self.intruder else np.zeros((0, 3))
 
     def step(self, k):
-        """Sample k: sense, compute the input, record, then hold it to the next sample."""
+        """
+        Sample k: sense, compute the input, record, then hold it to the next sample.
+
+        Return t, the poses, the steering and (v, omega): v the input V, or with acceleration
+        limits the speed the car drives at at t (its input is a target, M1c).
+        """
         loop, t, cfg = self.loop, self.times[k], self.cfg
         poses, others = loop.poses, self.intruders(t)
         speeds = loop.model.speed(loop.state) if loop.model.inertia else None
@@ -77,7 +82,7 @@ class Simulation:
         phi = loop.steering
         self.metrics.update(t, poses, phi, u, others)
         loop.advance(u, self.holds[k])
-        return t, poses, phi, u
+        return t, poses, phi, (u if speeds is None else np.column_stack([speeds, u[:, 1]]))
 
     def summary(self, b=0):
         """Return team b's summary: the measures, the settings, the law's counts."""

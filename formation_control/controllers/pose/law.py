@@ -57,6 +57,7 @@ class PoseController(ModeMachine, Law):
         self.g = for_car(cfg)
         # rho recovers by self.g.rho_growth per self.g.rho_sample of time, whatever the rate
         self.rho_growth = self.g.rho_growth ** (cfg.period / self.g.rho_sample)
+        self.braking = cfg.acceleration_limits[1]     # b of (M1c), inf: the car stops at once
         # counts per robot over the run (stats)
         self.totals = {key: np.zeros(n, dtype=int) for key in
                        ('mode_switches', 'yields', 'backups', 'push_backs', 'limited_steps')}
@@ -65,6 +66,7 @@ class PoseController(ModeMachine, Law):
         self.staging_extra, self.push_backs = np.zeros(n), np.zeros(n, dtype=int)
         self.backups = np.zeros(n, dtype=int)
         self.rho, self.last_v = np.ones(n), np.zeros(n)          # chatter damper
+        self.driven = np.zeros(n)                 # the car's speed (M1c), for the steering
         self.last_t, self.recent_hold = None, cfg.period           # the step limiter's
         self.sigma, self.yield_sigma = np.ones(n), np.ones(n)    # drive directions
         self.yield_target = np.zeros((n, 3))
@@ -107,6 +109,7 @@ class PoseController(ModeMachine, Law):
         self.backups = np.where(rows, 0, self.backups)
         self.rho = np.where(rows, 1.0, self.rho)
         self.last_v = np.where(rows, 0.0, self.last_v)
+        self.driven = np.where(rows, 0.0, self.driven)
         self.yield_sigma = np.where(rows, 1.0, self.yield_sigma)
         self.yield_target = np.where(rows[:, None], 0.0, self.yield_target)
         self.unclocked = self.unclocked | rows
@@ -232,13 +235,29 @@ class PoseController(ModeMachine, Law):
         self.rho = np.where(alternate, 0.5 * self.rho,
                             np.minimum(1.0, self.rho_growth * self.rho))
         v = self.rho * base
-        phi_d = ctx.steering(v)
+        # a car that brakes still rolls the other way: steer for the way it rolls (M1c)
+        phi_d = ctx.steering(np.where(self.driven * v < 0.0, self.driven, v)
+                             if np.isfinite(self.braking) else v)
         omega = steering_rate(phi_d, q[:, 3], self.cfg.gain_c, self.g.k_phi,
                               self.cfg.hold_horizon)
         if self.planned:
             v = np.where(ctx.line, v * self._readiness(phi_d, q[:, 3]), v)
         v = v * self._step_limit(q, v, omega, s0, ctx)
+        if np.isfinite(self.braking):
+            v = self._brake_curve(v, ctx)
         return np.column_stack([v, omega])
+
+    def _brake_curve(self, v, ctx):
+        """
+        Cut |V| on a line to sqrt(b d), d the distance to the line's end (M9b).
+
+        The speed from which braking at b / 2 stops at the line's end (a cusp or the goal):
+        a car that brakes at b cannot stop where the law's V = 0 would, and overshoots the
+        docking tolerance; half of b leaves the lag of one sample's ramp room.
+        """
+        along = ctx.line_frame[0]
+        cap = np.sqrt(self.braking * np.abs(along - ctx.x_star))
+        return np.where(ctx.line, np.clip(v, -cap, cap), v)
 
     def _follow_routes(self, q, ctx):
         """
@@ -361,9 +380,15 @@ class PoseController(ModeMachine, Law):
                 return np.vstack([start, waypoints])
         return None
 
-    def applied(self, t, u):
-        """Feed the applied speeds (after the safety filter) to the damper and the stuck clock."""
+    def applied(self, t, u, speed=None):
+        """
+        Feed the applied speeds (after the safety filter) to the damper and the stuck clock.
+
+        The damper, the rest test and the stuck clock hear the target V; the steering the
+        car's ``speed`` (a car that brakes still rolls after V = 0).
+        """
         v = u[:, 0]
+        self.driven = v if speed is None else speed
         self.fast_at = np.where(np.abs(v) >= self.g.stuck_speed, t, self.fast_at)
         self.last_v = v
 
