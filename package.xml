@@ -26,6 +26,8 @@
   <exec_depend>python3-pil</exec_depend>
   <!-- the bag recorder; a pip key: rosdep/formation_control.yaml -->
   <exec_depend>python3-rosbags-pip</exec_depend>
+  <!-- formation-world's bullet engine (engine: bullet); a pip key: rosdep/formation_control.yaml -->
+  <exec_depend>python3-pybullet-pip</exec_depend>
 
   <!-- what test/ imports besides -->
   <test_depend>builtin_interfaces</test_depend>

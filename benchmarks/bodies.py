@@ -42,30 +42,28 @@ def body_at(polygon, pose):
 
 
 def least_gap(polygon, poses):
-    """Return the least shapely distance between two bodies at poses (N, 3), brute force."""
-    bodies = [body_at(polygon, p) for p in poses]
-    return min(bodies[i].distance(bodies[j]) for i in range(len(bodies))
-               for j in range(i + 1, len(bodies)))
+    """
+    Return the least shapely distance between two bodies at poses (T, N, 3).
+
+    Only pairs whose axles are closer than 2 reach + NEAR are measured: the others' gaps
+    exceed NEAR, so gaps below it (and every overlap) are exact.
+    """
+    reach = float(np.hypot(*polygon.T).max())
+    i, j = np.triu_indices(poses.shape[1], 1)
+    axles = np.hypot(*(poses[:, i, :2] - poses[:, j, :2]).transpose(2, 0, 1))
+    least = np.inf
+    for k, p in zip(*np.nonzero(axles < 2.0 * reach + NEAR)):
+        a, b = poses[k, i[p]], poses[k, j[p]]
+        least = min(least, body_at(polygon, a).distance(body_at(polygon, b)))
+    return least
 
 
 def check_seed(folder, cfg):
     t, poses, v = trajectory_arrays(folder / 'trajectory.csv')
-    polygon = footprint.parse(cfg.footprint)
-    # gaps below NEAR are exact: farther axles than 2 reach + NEAR cannot have them
-    near = [k for k in range(len(t)) if np.min(pairwise(poses[k]) + 9e9 * np.eye(len(poses[k])))
-            < 2 * body_reach(polygon) + NEAR]
-    gap = min((least_gap(polygon, poses[k]) for k in near), default=np.inf)
+    gap = least_gap(footprint.parse(cfg.footprint), poses)
     rate = np.abs(np.diff(v, axis=0)) / np.diff(t)[:, None]
     summary = json.loads((folder / 'summary.json').read_text())
     return gap, float(rate.max()), summary['converged']
-
-
-def pairwise(xy):
-    return np.hypot(*(xy[:, None, :2] - xy[None, :, :2]).transpose(2, 0, 1))
-
-
-def body_reach(polygon):
-    return float(np.hypot(*polygon.T).max())
 
 
 def trajectory_arrays(path):

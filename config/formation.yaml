@@ -172,6 +172,9 @@
 #     odom_noise_yaw: 0.0
 #     # seed of the odometry noise; allowed an integer >= 0 and <= 2147483647
 #     noise_seed: 0
+#     # the cars: kinematic (the project's bicycle, sim/world.py) or bullet (pybullet's racecar,
+#     #   sim/bullet_world.py; pip install ".[physics]"); allowed one of kinematic, bullet
+#     engine: kinematic
 
 # the intruder node (/intruder_0/intruder): its own parameters, at their defaults (uncomment to set
 # one for every such node; the section then overrides -p and the launch file)

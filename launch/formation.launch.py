@@ -60,7 +60,8 @@ ARGUMENTS = {
     'lockstep': ('false', 'plant:=external: true: the world steps once every robot sent its '
                           'command for the step (a deterministic run)'),
     'world': ('kinematic', 'plant:=external: kinematic: the world node simulates the cars and '
-                           'owns /clock; none: the robots of your own drivers (odom out, '
+                           "owns /clock; bullet: the same with pybullet's racecar; none: the "
+                           'robots of your own drivers (odom out, '
                            'cmd_vel in), every node on wall time unless use_sim_time:=true'),
     'use_sim_time': ('false', 'world:=none: every node on /clock (your simulator publishes '
                               'it)'),
@@ -110,7 +111,9 @@ def team(context):
                           output='screen', prefix=START_PREFIX,
                           parameters=[config, overrides,
                                       {'publish_clock': True,
-                                       'realtime_factor': float(arg['realtime_factor'])}]))
+                                       'realtime_factor': float(arg['realtime_factor']),
+                                       'engine': 'bullet' if arg['world'] == 'bullet'
+                                       else 'kinematic'}]))
     if cfg.intruder and nodes:      # the intruder too
         nodes.append(Node(package='formation_control', executable='intruder', name='intruder',
                           namespace=intruder_namespace(0), output='screen', prefix=START_PREFIX,

@@ -30,3 +30,10 @@ python3-ompl-pip:
   ubuntu:
     pip:
       packages: [ompl]
+python3-pybullet-pip:
+  debian:
+    pip:
+      packages: [pybullet]
+  ubuntu:
+    pip:
+      packages: [pybullet]

@@ -58,7 +58,8 @@ ROSDEP_KEY = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy',
               'pytest': 'python3-pytest', 'mcap': 'python3-mcap-pip',
               'mcap_ros2': 'python3-mcap-ros2-support-pip', 'PIL': 'python3-pil',
               'ompl': 'python3-ompl-pip', 'pydocstyle': 'python3-pydocstyle',
-              'shapely': 'python3-shapely'}
+              'shapely': 'python3-shapely', 'pybullet': 'python3-pybullet-pip',
+              'pybullet_data': 'python3-pybullet-pip'}
 OWN_MODULES = {'formation_control', 'ros_harness', 'run_folder', 'lint_settings', 'netns',
                'executables'}
 
@@ -394,7 +395,8 @@ def test_launch_file_with_an_external_plant_adds_the_world_and_sim_time(monkeypa
     nodes, _ = launch_nodes(monkeypatch, num_robots='3', plant='external', realtime_factor='2')
     assert [n.kwargs['executable'] for n in nodes] == ['supervisor', 'world', 'agent', 'agent',
                                                        'agent']
-    assert nodes[1].kwargs['parameters'][2] == {'publish_clock': True, 'realtime_factor': 2.0}
+    assert nodes[1].kwargs['parameters'][2] == {'publish_clock': True, 'realtime_factor': 2.0,
+                                                'engine': 'kinematic'}
     assert all(n.kwargs['parameters'][1]['use_sim_time'] is True for n in nodes)
     assert all(n.kwargs['parameters'][1]['plant'] == 'external' for n in nodes)
     nodes, _ = launch_nodes(monkeypatch, num_robots='3', plant='external', lockstep='true')

@@ -114,3 +114,33 @@ def test_the_drop_fraction_of_pose_messages_is_lost(fraction):
         table.hear_pose(1, (float(k), 0.0, 0.0), k)
         kept += table.heard_at[1] == k
     assert abs(kept / 5000 - (1 - fraction)) < 0.02
+
+
+def test_the_speed_bound_from_two_poses_is_never_below_the_cars_speed():
+    """
+    A braking car's speed heard through its poses (M13b): the bound covers the true speed.
+
+    A car with acceleration limits under random targets and steering, its pose put every
+    20 ms; at every put, and 0.1 s later (the pose aged), the bound >= |v|.
+    """
+    from formation_control.core import models
+    a = b = 4.0
+    kappa = np.tan(0.8) / 0.325
+    car = models.Car(0.325, 0.8, a, b)
+    table = PeerTable(2, timeout=1.0, car=(kappa, max(a, b)))
+    rng = np.random.default_rng(0)
+    q = car.initial([[0.0, 0.0, 0.0]])
+    ns, tight = 0, []
+    for k in range(500):
+        if k % 25 == 0:
+            u = np.array([[rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0)]])
+        q = car.advance(q, u, 0.02, 0.005)
+        ns += 20_000_000
+        table.put(1, car.pose(q)[0], ns)
+        bound = table.speed_bound(np.array([1]), ns)[0]
+        assert k == 0 or bound >= abs(q[0, 4]) - 1e-9
+        tight.append(bound - abs(q[0, 4]))
+        later = table.speed_bound(np.array([1]), ns + 100_000_000)[0]
+        assert later == pytest.approx(bound + 0.1 * max(a, b))
+    assert np.median(tight[1:]) < 0.1                  # and not loose: within 0.1 m/s
+    assert np.isinf(PeerTable(2, timeout=1.0).speed_bound(np.array([1]), ns)[0])

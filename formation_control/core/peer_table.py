@@ -37,10 +37,13 @@ class PeerTable:
 
     Times are ns of the reading node's clock. ``drop_fraction`` and ``delay`` are fault
     injection: the share of pose messages lost and the time each is held back before it counts
-    as heard.
+    as heard. ``car`` = (kappa, rate): the largest curvature [1/m] and the most a speed
+    changes per second [m/s^2] (acceleration limits, M1c), for an upper bound on each robot's
+    speed (``speed_bound``); None: speeds unknown (inf).
     """
 
-    def __init__(self, num_robots, timeout, drop_fraction=0.0, delay=0.0, seed=0, team=None):
+    def __init__(self, num_robots, timeout, drop_fraction=0.0, delay=0.0, seed=0, team=None,
+                 car=None):
         self.poses = np.zeros((num_robots, 3))
         self.heard_at = np.full(num_robots, NEVER, dtype=np.int64)
         self.goals = np.full((num_robots, 3), np.nan)
@@ -51,6 +54,8 @@ class PeerTable:
         self.delayed = collections.deque()   # (release time [ns], j, pose)
         self.goal_listeners = []             # f(j), called when robot j's goal changes
         self.team = num_robots if team is None else team    # ids from here on: intruders
+        self.car = car
+        self.speed = np.full(num_robots, np.inf)    # a bound on |v| as of heard_at [m/s]
 
     def hear_pose(self, j, pose, now_ns):
         """Take a pose message of robot j that arrived at ``now_ns``."""
@@ -61,10 +66,39 @@ class PeerTable:
         else:
             self.put(j, pose, now_ns)
 
-    def put(self, j, pose, now_ns):
-        """Robot j's pose as of ``now_ns``, without transport (a robot of this process)."""
+    def put(self, j, pose, now_ns, speed=None):
+        """
+        Robot j's pose as of ``now_ns``, without transport (a robot of this process).
+
+        ``speed``: its speed, where known (odometry); else bounded from the last two poses.
+        """
+        if self.car is not None:
+            self.speed[j] = (abs(speed) if speed is not None else
+                             self._speed_from(j, np.asarray(pose, dtype=float), now_ns))
         self.poses[j] = pose
         self.heard_at[j] = now_ns
+
+    def _speed_from(self, j, pose, now_ns):
+        """
+        Return a bound on |v_j| at ``now_ns`` from its pose then and the one before (M13b).
+
+        Over dt the car drove an arc of length L <= (2 / kappa) asin(kappa chord / 2); its
+        mean speed L / dt is at most rate dt / 2 below the speed at the end.
+        """
+        dt = (now_ns - self.heard_at[j]) * 1e-9
+        if self.heard_at[j] == NEVER or dt <= 0.0:
+            return np.inf
+        kappa, rate = self.car
+        chord = float(np.hypot(*(pose[:2] - self.poses[j, :2])))
+        arc = 2.0 / kappa * np.arcsin(min(1.0, 0.5 * kappa * chord)) if chord > 0.0 else 0.0
+        return arc / dt + 0.5 * rate * dt
+
+    def speed_bound(self, j, now_ns):
+        """Return bounds on |v| (like ``j``) at ``now_ns``: as heard, plus rate times the age."""
+        if self.car is None:
+            return np.full(np.shape(j), np.inf)
+        age = np.maximum(0, now_ns - self.heard_at[j]) * 1e-9
+        return self.speed[j] + self.car[1] * age
 
     def hear_goal(self, j, goal):
         """Robot j's goal (x, y, theta); the listeners hear of a change."""
@@ -103,7 +137,8 @@ class PeerTable:
         d = self.goals[ids[i], :2] - self.goals[j, :2]       # s_f (math S2), inf if unknown
         s_goal = np.nan_to_num(0.5 * np.sum(d * d, axis=1), nan=np.inf)
         age = np.maximum(0, now_ns - self.heard_at[j]) * 1e-9
-        return (from_pairs(len(ids), i, j, self.poses[j], s_goal, age),
+        return (from_pairs(len(ids), i, j, self.poses[j], s_goal, age,
+                           self.speed_bound(j, now_ns)),
                 int(heard[:self.team].sum()) - heard[ids])
 
     def known_goals(self):

@@ -70,7 +70,8 @@ def parser():
                         'cmd_vel and publishes /clock, every node on use_sim_time')
     p.add_argument('--world', choices=WORLDS, default='kinematic',
                    help='with --plant external: kinematic: formation-world simulates the cars '
-                        'and owns /clock (default); none: the robots of your own drivers '
+                        "and owns /clock (default); bullet: the same with pybullet's racecar "
+                        '(pip install ".[physics]"); none: the robots of your own drivers '
                         '(odom out, cmd_vel in), every node on wall time unless --use-sim-time')
     p.add_argument('--use-sim-time', action='store_true',
                    help='with --world none: every node on /clock (your simulator publishes it)')
@@ -146,7 +147,8 @@ def world_parameters(args, cfg):
                                  'two numbers') from None
     table = {p.name: p for p in WORLD_TABLE}
     given = {'realtime_factor': args.realtime_factor, 'command_latency': args.command_latency,
-             'odom_noise_position': position, 'odom_noise_yaw': yaw, 'noise_seed': cfg.seed}
+             'odom_noise_position': position, 'odom_noise_yaw': yaw, 'noise_seed': cfg.seed,
+             'engine': 'bullet' if args.world == 'bullet' else 'kinematic'}
     return {name: table[name].check(value) for name, value in given.items()}
 
 

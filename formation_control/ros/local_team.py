@@ -22,6 +22,7 @@ agent group a team of K (math S7).
 Each agent stays its own node, namespace and topics: the team publishes every robot's pose
 and telemetry through that robot's node and logs through its logger.
 """
+import math
 import time
 
 from geometry_msgs.msg import Pose2D
@@ -106,8 +107,11 @@ def start(clock_node, agents):
     """
     cfg = agents[0].cfg
     local = [a.robot_id for a in agents]
+    accel, decel = cfg.acceleration_limits
+    car = ((math.tan(cfg.max_steering) / cfg.wheelbase, max(accel, decel))
+           if math.isfinite(decel) else None)      # neighbours' speeds for the braking filter
     table = PeerTable(cfg.num_robots + cfg.intruders, cfg.peer_timeout, cfg.debug_drop_fraction,
-                      cfg.debug_delay, local[0], team=cfg.num_robots)
+                      cfg.debug_delay, local[0], team=cfg.num_robots, car=car)
     feed = TableFeed(clock_node, table)
     for j in sorted(set(range(cfg.num_robots)) - set(local)):
         if cfg.lockstep:
@@ -252,10 +256,11 @@ class LocalTeam:
         if self.t0 is None and self.cfg.lockstep:
             self.t0 = now                   # lockstep: the run starts at its first step
         poses = self.loop.poses
-        for agent, rid, pose, ok in zip(self.agents, self.ids, poses, current):
+        for row, (agent, rid, pose, ok) in enumerate(zip(self.agents, self.ids, poses, current)):
             if ok:                           # a robot without a current pose is not reported
                 agent.publish_pose(pose)
-                self.table.put(rid, pose, now_ns)
+                self.table.put(rid, pose, now_ns, float(self.loop.state[row, 4])
+                               if self.loop.model.inertia else None)
         t = 0.0 if self.t0 is None else (now - self.t0).nanoseconds * 1e-9
         nbrs, heard = self.table.neighbours(self.ids, poses[:, :2], now_ns,
                                             self.cfg.sensing_radius, self.reach)

@@ -27,7 +27,7 @@ from ..core import params
 # cleanly. (formation-launch blocks the signals instead: a stop during start-up is delivered
 # once the handler is in.) Left: the shell's own start, until its trap.
 START_PREFIX = 'sh -c \'trap "" INT TERM; exec "$0" "$@"\''
-WORLDS = ('kinematic', 'none')     # what drives the cars of an external plant
+WORLDS = ('kinematic', 'bullet', 'none')     # what drives the cars of an external plant
 # the scenario options both take (option / launch argument and parameter name)
 SCENARIO_OPTIONS = ('num_robots', 'seed', 'duration', 'controller', 'rate_hz', 'plant',
                     'lockstep', 'map', 'intruder', 'intruders')
@@ -68,7 +68,8 @@ def world_mode(cfg, world, use_sim_time):
     """
     Return (a world node drives the cars, every node on sim time) for an external plant.
 
-    ``world`` (WORLDS): kinematic, formation-world, which owns /clock; none, the robots'
+    ``world`` (WORLDS): kinematic or bullet, formation-world with that engine, which owns
+    /clock; none, the robots'
     own drivers, on wall time unless ``use_sim_time``. A ConfigError for ``world: none`` or
     ``use_sim_time`` without an external plant, for lockstep without the world node (it owns
     the steps), and for ``use_sim_time`` with the kinematic world (which owns /clock).
@@ -84,7 +85,7 @@ def world_mode(cfg, world, use_sim_time):
         raise params.ConfigError('world none is invalid with lockstep: allowed world kinematic '
                                  '(the world node owns the steps)')
     if use_sim_time and world != 'none':
-        raise params.ConfigError('use_sim_time is invalid with world kinematic: allowed with '
-                                 'world none (the kinematic world owns /clock itself)')
-    with_world = external and world == 'kinematic'
+        raise params.ConfigError(f'use_sim_time is invalid with world {world}: allowed with '
+                                 'world none (the world node owns /clock itself)')
+    with_world = external and world != 'none'
     return with_world, with_world or use_sim_time

@@ -57,10 +57,14 @@ class WorldNode(Node):
         self.cfg = params.validate(ros_params.declare(self, params.TABLE))
         own = ros_params.declare(self, WORLD_TABLE)
         n = self.cfg.num_robots
-        self.world = World(self.cfg, self._initial_poses(own['initial_poses_file']),
-                           own['command_latency'], own['command_timeout'],
-                           (own['odom_noise_position'], own['odom_noise_yaw']),
-                           own['noise_seed'])
+        engine = World
+        if own['engine'] == 'bullet':
+            from ..sim.bullet_world import BulletWorld as engine     # pybullet: only here
+        self.world = engine(self.cfg, self._initial_poses(own['initial_poses_file']),
+                            own['command_latency'], own['command_timeout'],
+                            (own['odom_noise_position'], own['odom_noise_yaw']),
+                            own['noise_seed'])
+        self.touching, self.contacts = set(), 0      # ground truth of the bullet engine
         self.ignored = 0
         qos = drive_qos(self.cfg)
         self.odom_pubs = [self.create_publisher(Odometry, robot_topic(i, ODOM), qos)
@@ -128,12 +132,24 @@ class WorldNode(Node):
         self.answered[:] = False
         self.stalled_since = time.monotonic()
         self.world.step(self.cfg.period)
+        self._watch_contacts()
         if self.owns_time:
             self.sim_time = self.sim_time + Duration(nanoseconds=round(self.cfg.period * 1e9))
         now = self.now()
         self.publish_odometry(now)
         if self.owns_time:
             self.clock_pub.publish(ClockMsg(clock=now.to_msg()))
+
+    def _watch_contacts(self):
+        """Log each contact between two cars' bodies as it begins (the bullet engine's)."""
+        if not hasattr(self.world, 'contacts'):
+            return
+        now = set(self.world.contacts())
+        for i, j in sorted(now - self.touching):
+            self.contacts += 1
+            self.get_logger().warn(f'cars {i} and {j} touch (pybullet contact points, '
+                                   f't = {self.world.time:.2f} s)')
+        self.touching = now
 
     def publish_odometry(self, now):
         pose, speed = self.world.odometry()
@@ -154,9 +170,11 @@ class WorldNode(Node):
 
     def close(self):
         """Log every car's true pose (x, y, theta wrapped), unaffected by odometry noise."""
-        poses = self.world.model.pose(self.world.state)
+        poses = self.world.true_poses()
         self.get_logger().info('final true poses: ' + json.dumps(
             {str(i): [round(float(v), 6) for v in p] for i, p in enumerate(poses)}))
+        if hasattr(self.world, 'contacts'):
+            self.get_logger().info(f'body contacts (pybullet): {self.contacts}')
 
 
 def main(args=None):

@@ -48,42 +48,67 @@ WORLD_TABLE = (
     params.Param('odom_noise_yaw', 0.0, float, 'standard deviation [rad] of the noise on the '
                  "odometry's yaw", 0.0, 3.2),
     params.Param('noise_seed', 0, int, 'seed of the odometry noise', 0, 2 ** 31 - 1),
+    params.Param('engine', 'kinematic', str, "the cars: kinematic (the project's bicycle, "
+                 "sim/world.py) or bullet (pybullet's racecar, sim/bullet_world.py; pip install "
+                 '".[physics]")', choices=('kinematic', 'bullet')),
 )
 
 
+class CommandQueue:
+    """
+    Each car's twists as a driver receives them: applied ``latency`` s after they arrive.
+
+    A car whose newest command is older than ``timeout`` (plus the latency) gets zero.
+    """
+
+    def __init__(self, n, latency=0.0, timeout=0.5):
+        self.latency, self.timeout = latency, timeout
+        self.pending = [collections.deque() for _ in range(n)]
+        self.active = np.zeros((n, 2))               # the commands being applied
+        self.active_since = np.full(n, -np.inf)
+
+    def put(self, i, v, w_z, now):
+        """Take car i's twist (v, w_z), arrived at ``now``."""
+        self.pending[i].append((now, float(v), float(w_z)))
+
+    def due(self, now):
+        """Return the commands (N, 2) v, w_z that apply at ``now``."""
+        for i, queue in enumerate(self.pending):
+            while queue and queue[0][0] + self.latency <= now + 1e-12:
+                arrived, v, w_z = queue.popleft()
+                self.active[i] = v, w_z
+                self.active_since[i] = arrived
+        stale = now - self.active_since > self.timeout + self.latency
+        return np.where(stale[:, None], 0.0, self.active)
+
+
 class World:
-    """N cars at ``poses`` (N, 3), stepped by ``period`` seconds."""
+    """
+    N cars at ``poses`` (N, 3), stepped by ``period`` seconds: the kinematic engine.
+
+    The contract of a world engine (this one, bullet_world.BulletWorld): ``command(i, v,
+    w_z, now=None)``, ``step(period)``, ``odometry()`` -> (poses (N, 3), speeds (N, 2) v,
+    w_z), ``true_poses()`` (N, 3), ``time``.
+    """
 
     def __init__(self, cfg, poses, latency=0.0, timeout=0.5, noise=(0.0, 0.0), seed=0):
-        self.cfg, self.latency, self.timeout = cfg, latency, timeout
+        self.cfg = cfg
         self.model = models.Car(cfg.wheelbase, cfg.max_steering, *cfg.acceleration_limits)
         self.state = self.model.initial(poses)
         self.time = 0.0
         self.noise = noise                             # (sigma position [m], sigma yaw [rad])
         self.rng = np.random.default_rng(seed)
-        self.pending = [collections.deque() for _ in range(len(self.state))]
-        self.active = np.zeros((len(self.state), 2))   # the commands being applied
-        self.active_since = np.full(len(self.state), -np.inf)
+        self.commands = CommandQueue(len(self.state), latency, timeout)
         self.speed = np.zeros((len(self.state), 2))    # v, w_z over the last step
 
     def command(self, i, v, w_z, now=None):
         """Take car i's twist (v, w_z), arrived at ``now`` (default the world's time)."""
-        self.pending[i].append((self.time if now is None else now, float(v), float(w_z)))
-
-    def _due(self):
-        """Move every command that has waited ``latency`` into ``active``."""
-        for i, queue in enumerate(self.pending):
-            while queue and queue[0][0] + self.latency <= self.time + 1e-12:
-                arrived, v, w_z = queue.popleft()
-                self.active[i] = v, w_z
-                self.active_since[i] = arrived
-        stale = self.time - self.active_since > self.timeout + self.latency
-        return np.where(stale[:, None], 0.0, self.active)
+        self.commands.put(i, v, w_z, self.time if now is None else now)
 
     def step(self, period):
         """Advance every car ``period`` seconds under its due command."""
         cfg, q = self.cfg, self.state
-        cmd = self._due()
+        cmd = self.commands.due(self.time)
         phi = twist.steering(cmd[:, 0], cmd[:, 1], cfg.wheelbase, q[:, 3], twist.STANDSTILL)
         phi = np.clip(phi, -cfg.max_steering, cfg.max_steering)
         omega = np.clip((phi - q[:, 3]) / period, -cfg.gain_c, cfg.gain_c)
@@ -93,11 +118,19 @@ class World:
         self.speed = np.column_stack([v, twist.yaw_rate(v, self.state[:, 3], cfg.wheelbase)])
         self.time += period
 
+    def true_poses(self):
+        """Return the cars' poses (N, 3) without odometry noise, theta in (-pi, pi]."""
+        return self.model.pose(self.state)
+
     def odometry(self):
         """Return the noisy poses (N, 3), x, y, yaw in (-pi, pi], and the speeds (N, 2)."""
-        pose = self.model.pose(self.state)
-        sigma_xy, sigma_th = self.noise
-        if sigma_xy or sigma_th:
-            pose = pose + self.rng.normal(0.0, 1.0, pose.shape) * [sigma_xy, sigma_xy, sigma_th]
-            pose[:, 2] = np.angle(np.exp(1j * pose[:, 2]))
-        return pose, self.speed
+        return noisy(self.true_poses(), self.noise, self.rng), self.speed
+
+
+def noisy(pose, noise, rng):
+    """Return ``pose`` (N, 3) with Gaussian noise (sigma position [m], sigma yaw [rad])."""
+    sigma_xy, sigma_th = noise
+    if sigma_xy or sigma_th:
+        pose = pose + rng.normal(0.0, 1.0, pose.shape) * [sigma_xy, sigma_xy, sigma_th]
+        pose[:, 2] = np.angle(np.exp(1j * pose[:, 2]))
+    return pose
