@@ -282,6 +282,24 @@ def test_robots_of_their_own_driver_on_wall_time_converge_without_a_world(tmp_pa
     assert summary['converged'] and summary['collisions'] == 0
 
 
+def test_racecars_on_the_bullet_engine_dock_and_the_supervisor_counts_what_pybullet_saw(
+        tmp_path, ros_env):
+    """
+    formation-launch --world bullet: three racecars in pybullet, in lockstep, dock.
+
+    The supervisor's collisions (bodies, M19) and pybullet's own contact points agree: none.
+    """
+    out = tmp_path / 'bullet'
+    code, text = finish(launch(ros_env, out, '--config', 'config/racecar.yaml',
+                               '--num-robots', '3', '--plant', 'external', '--world', 'bullet',
+                               '--lockstep', '--duration', '30'), timeout=400)
+    assert code == 0, text
+    summary = json.loads((out / 'summary.json').read_text())
+    world = (out / 'logs' / 'world.log').read_text()
+    assert summary['converged'] and summary['collisions'] == 0, summary
+    assert '(bullet engine)' in world and 'body contacts (pybullet): 0' in world, world
+
+
 def test_two_lockstep_runs_of_one_seed_write_identical_records(tmp_path, ros_env):
     """--lockstep: the world steps once every command is in; the records match byte for byte."""
     cfg = write_config(tmp_path / 'four.yaml', {'num_robots': 4, 'formation_radius': 5.0})

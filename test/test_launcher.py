@@ -50,3 +50,20 @@ def test_a_stop_while_a_child_starts_finds_it_in_the_team():
     r = subprocess.run([sys.executable, '-c', STOP_MID_START], capture_output=True, text=True,
                        timeout=60)
     assert r.stdout.split() == ['stopped', 'True', 'reaped', 'True'], r.stdout + r.stderr
+
+
+def test_a_lockstep_run_slower_than_real_time_is_not_cut_while_it_advances():
+    """
+    The deadline: duration x slowdown + slack; in lockstep it moves on with the run's time.
+
+    8 racecars on the bullet engine stepped at ~0.35x real time, and the run was cut as
+    'timed out' at 69 s of its 90 (all docked since 26 s).
+    """
+    from formation_control.ros.launcher import Deadline
+    free = Deadline(90.0, 1.0, 120.0, lockstep=False, now=0.0)
+    assert not free.passed(200.0, t=60.0) and free.passed(211.0, t=80.0)
+    slow = Deadline(90.0, 1.0, 120.0, lockstep=True, now=0.0)
+    for wall in range(0, 260, 10):                   # 0.35 s of run time per wall second
+        assert not slow.passed(float(wall), t=0.35 * wall)
+    assert not slow.passed(300.0, t=90.0)
+    assert slow.passed(300.0 + 121.0, t=90.0)        # stood still for the slack: overran

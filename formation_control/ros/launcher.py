@@ -284,6 +284,26 @@ def supervisor_finished(status, folder):
     return status == 0 or (status == 1 and summary.get('written_by') == 'supervisor')
 
 
+class Deadline:
+    """
+    When a run has overrun: its duration at ``slowdown`` wall s per simulated s, plus slack.
+
+    In lockstep the simulated time runs as fast as the machine steps it, so the deadline
+    also moves on with every advance of the run's time t: a run slower than real time is
+    cut only once its t stood still for ``slack`` wall seconds.
+    """
+
+    def __init__(self, duration, slowdown, slack, lockstep, now):
+        self.end = now + duration * slowdown + slack
+        self.slack, self.lockstep, self.t = slack, lockstep, 0.0
+
+    def passed(self, now, t=None):
+        """Tell whether the run overran by wall time ``now``, its time ``t`` (None: unknown)."""
+        if self.lockstep and t is not None and t > self.t:
+            self.t, self.end = t, max(self.end, now + self.slack)
+        return now > self.end
+
+
 def supervise(team, folder, cfg, params_file, units, restart, slowdown=1.0):
     """
     Wait for the supervisor to finish (without one here: for a stop, or every agent gone).
@@ -295,7 +315,8 @@ def supervise(team, folder, cfg, params_file, units, restart, slowdown=1.0):
     tty = sys.stdout.isatty()
     last_print = 0.0
     here = 'supervisor' in team.children
-    deadline = time.monotonic() + cfg.duration * slowdown + SUPERVISOR_SLACK + 60.0
+    deadline = Deadline(cfg.duration, slowdown, SUPERVISOR_SLACK + 60.0, cfg.lockstep,
+                        time.monotonic())
     lost, handled = [], set()
     while True:
         dead = team.dead()
@@ -321,7 +342,7 @@ def supervise(team, folder, cfg, params_file, units, restart, slowdown=1.0):
                 handled.discard(name)
             else:
                 lost.append(name)
-        if here and time.monotonic() > deadline:
+        if here and deadline.passed(time.monotonic(), (status or {}).get('t')):
             return 'timed out', lost
         now = time.monotonic()
         if tty or now - last_print >= (5.0 if here else 60.0):

@@ -83,7 +83,7 @@ class WorldNode(Node):
         else:
             self.create_timer(self.cfg.period, self.step)
         self.get_logger().info(
-            f'{n} cars, {self.cfg.rate_hz:g} Hz'
+            f"{n} cars ({own['engine']} engine), {self.cfg.rate_hz:g} Hz"
             + (f", publishing /clock at {own['realtime_factor']:g}x real time"
                if self.owns_time else '')
             + (', in lockstep (a step once every car has its command)' if self.cfg.lockstep
