@@ -78,10 +78,13 @@ def test_a_disc_and_a_point():
     np.testing.assert_allclose(point.gaps([[0, 0, 0]], [[3, 4, 1]]), [5.0])
 
 
+# a second body's position relative to the first at the origin, and both headings
+OTHER_POSE = (st.lists(st.floats(-1.5, 1.5), min_size=2, max_size=2),
+              st.floats(-math.pi, math.pi), st.floats(-math.pi, math.pi))
+
+
 @settings(max_examples=200, deadline=None)
-@given(st.sampled_from([RACECAR, L_SHAPE]),
-       st.lists(st.floats(-1.5, 1.5), min_size=2, max_size=2),
-       st.floats(-math.pi, math.pi), st.floats(-math.pi, math.pi))
+@given(st.sampled_from([RACECAR, L_SHAPE]), *OTHER_POSE)
 def test_the_gap_is_shapelys_distance(text, xy, th_a, th_b):
     """Any two poses, convex or not: the gap equals shapely's distance (0 on overlap)."""
     polygon = parse(text)
@@ -99,8 +102,7 @@ def test_one_body_inside_another_is_a_gap_of_zero():
 
 @settings(max_examples=200, deadline=None)
 @given(st.sampled_from([RACECAR, L_SHAPE, '[[0.3, 0.2], [0.3, -0.1], [-0.3, -0.15], [-0.3, 0]]']),
-       st.lists(st.floats(-1.5, 1.5), min_size=2, max_size=2),
-       st.floats(-math.pi, math.pi), st.floats(-math.pi, math.pi))
+       *OTHER_POSE)
 def test_the_cover_holds_the_body_and_its_gap_never_exceeds_the_bodies(text, xy, th_a, th_b):
     """(M20): shapely's body lies in the disc; the covers' gap <= the bodies' (shapely's)."""
     polygon = parse(text)
