@@ -87,18 +87,18 @@ def test_two_robots_at_one_position_hold_still_instead_of_a_non_finite_input(con
 
 
 class Recorder:
-    """A law that asks every robot to steer at rest and records what it hears."""
+    """A law that asks every robot for (speed, omega) and records what it hears."""
 
     unreachable = {}
 
-    def __init__(self, omega):
-        self.omega, self.heard = omega, None
+    def __init__(self, omega, speed=0.0):
+        self.omega, self.speed, self.heard = omega, speed, None
 
     def reset(self, *_):
         pass
 
     def __call__(self, t, q, goals, nbrs):
-        return np.column_stack([np.zeros(len(q)), np.full(len(q), self.omega)])
+        return np.column_stack([np.full(len(q), self.speed), np.full(len(q), self.omega)])
 
     def applied(self, t, u, speed=None):
         self.heard = u.copy()
@@ -145,3 +145,14 @@ def test_racecars_behind_twists_dock_where_creeping_kept_one_from_its_goal():
         sim.step(k)
     summary = sim.summary()
     assert summary['converged'], summary
+
+
+def test_the_law_hears_the_speed_the_safety_filter_let_through():
+    """Two robots head on, 0.3 m apart: the filter cuts V = 2 and the law hears the cut V."""
+    cfg = params.validate({'num_robots': 2})
+    loop = ControlLoop(cfg, np.array([[0.0, 0.0, 0.0], [0.3, 0.0, np.pi]]),
+                       np.array([[5.0, 0.0, 0.0], [-5.0, 0.0, np.pi]]))
+    loop.law = Recorder(omega=0.0, speed=2.0)
+    u = loop.control(0.0, sense(loop.poses, cfg.sensing_radius))
+    assert np.all(u[:, 0] < 2.0)                        # cut
+    np.testing.assert_array_equal(loop.law.heard, u)

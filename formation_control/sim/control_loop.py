@@ -119,17 +119,18 @@ class ControlLoop:
         self.nonfinite = ~np.all(np.isfinite(u), axis=1)
         self.nonfinite_count += self.nonfinite
         u = np.where(self.nonfinite[:, None], 0.0, u)
-        heard = u
+        asked = u[:, 0]
         if self.direction is not None:
             parked = within_tolerance(*goal_errors(self.poses, self.goals))
             u = twist.creep(u, self.direction, parked)
         if self.safety is not None:
             u = self.safety(self.state, u, nbrs)
+        heard = u
         if self.direction is not None:
             self.direction = np.where(u[:, 0] == 0.0, self.direction, np.sign(u[:, 0]))
             # a creeping car is at rest for the law: it hears no more speed than it asked for
-            heard = np.column_stack([np.where(np.abs(u[:, 0]) > np.abs(heard[:, 0]),
-                                              heard[:, 0], u[:, 0]), u[:, 1]])
+            heard = np.column_stack([np.where(np.abs(u[:, 0]) > np.abs(asked), asked, u[:, 0]),
+                                     u[:, 1]])
         self.law.applied(t, heard, self.model.speed(self.state) if self.model.inertia else None)
         return u
 
