@@ -145,8 +145,7 @@ class SafetyFilter:
         """Return the cover centres of the robots and of their neighbours (None: their axles)."""
         if not np.any(self.body.centre):
             return q[:, :2], None
-        return self.body.centres(q[:, :3]), self.body.centres(
-            np.concatenate([nbrs.pos, nbrs.theta[..., None]], axis=-1))
+        return self.body.centres(q[:, :3]), self.body.centres(nbrs.poses)
 
     def _no_inertia(self, v, w, room, nbrs, clearance):
         """(M13), (M13i), (M14): the largest |V| that keeps the margin over one hold."""

@@ -113,6 +113,11 @@ class Body:
     def is_point(self):
         return self.polygon is None and self.radius == 0.0
 
+    @property
+    def cover_span(self):
+        """Return 2 rho_c + 2 |c| [m]: the most the covers add to the axles' distance (M20)."""
+        return 2.0 * self.radius_cover + 2.0 * float(np.hypot(*self.centre))
+
     def centres(self, poses):
         """Return the cover's centre in the world frame, (..., 2), at ``poses`` (..., 3)."""
         poses = np.asarray(poses, dtype=float)

@@ -87,7 +87,7 @@ def goal_spacing(cfg):
     if cfg.controller == 'pose':
         if body.is_point:
             return cfg.bump_b, 'the barrier reach bump_b of the pose law'
-        extra = 2.0 * body.radius_cover + 2.0 * math.hypot(*body.centre)
+        extra = body.cover_span
         return cfg.bump_b + extra, (f'the barrier reach bump_b of the pose law between the '
                                     f"bodies' covers, plus {extra:.4g} m of 'footprint'")
     if body.is_point:

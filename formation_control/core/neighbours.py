@@ -38,6 +38,11 @@ class Neighbours:
     age: np.ndarray     # (N, K) seconds since the pose was taken: 0 if sampled at once
     speed: np.ndarray   # (N, K) the neighbour's speed [m/s], inf where unknown
 
+    @property
+    def poses(self):
+        """Return the neighbours' poses (N, K, 3): x, y, theta."""
+        return np.concatenate([self.pos, self.theta[..., None]], axis=-1)
+
     @classmethod
     def empty(cls, n, k=0):
         return cls(np.zeros((n, k, 2)), np.zeros((n, k)), np.full((n, k), np.inf),

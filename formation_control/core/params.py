@@ -308,7 +308,7 @@ def _check_safety_filter(values):
                           "model 'chained': allowed off (the filter bounds a car's motion)")
     body = cfg.body
     lam = body.centre_motion(math.tan(cfg.max_steering) / cfg.wheelbase)[0]
-    cover = 2.0 * body.radius_cover + 2.0 * math.hypot(*body.centre)
+    cover = body.cover_span
     reach = cfg.sensing_radius - cfg.safety_margin - cover
     rule = ('R >= safety_margin + 2 gain_c H' if body.is_point else
             f'R >= safety_margin + {cover:.4g} m of the body + 2 lambda gain_c H, lambda = '

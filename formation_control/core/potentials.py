@@ -176,8 +176,7 @@ def body_collision_force(q, nbrs, bump_params, body, wheelbase):
     """
     a, b, p = bump_params
     centre = body.centres(q[:, :3])
-    d = centre[:, None, :] - body.centres(np.concatenate([nbrs.pos, nbrs.theta[..., None]],
-                                                         axis=-1))
+    d = centre[:, None, :] - body.centres(nbrs.poses)
     dist = np.maximum(np.hypot(d[..., 0], d[..., 1]), 1e-12)
     gap = np.maximum(dist - 2.0 * body.radius_cover, 1e-3)
     s = np.where(nbrs.mask, 0.5 * gap * gap, b * b)
