@@ -420,7 +420,7 @@ def test_launch_file_with_world_none_starts_no_world_and_keeps_wall_time(monkeyp
     ({'world': 'none'}, 'allowed with plant external'),
     ({'use_sim_time': 'true'}, 'allowed with plant external'),
     ({'plant': 'external', 'world': 'gazebo'}, "world 'gazebo' is invalid: allowed one of "
-                                               'kinematic, none'),
+                                               'kinematic, bullet, none'),
     ({'plant': 'external', 'world': 'none', 'lockstep': 'true'}, 'world none is invalid with '
                                                                  'lockstep'),
     ({'plant': 'external', 'use_sim_time': 'true'}, 'use_sim_time is invalid with world '

@@ -40,7 +40,7 @@ class Neighbours:
 
     @property
     def poses(self):
-        """Return the neighbours' poses (N, K, 3): x, y, theta."""
+        """Return the neighbours' x, y, theta stacked as an (N, K, 3) array."""
         return np.concatenate([self.pos, self.theta[..., None]], axis=-1)
 
     @classmethod

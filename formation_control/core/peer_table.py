@@ -85,8 +85,10 @@ class PeerTable:
         Over dt the car drove an arc of length L <= (2 / kappa) asin(kappa chord / 2); its
         mean speed L / dt is at most rate dt / 2 below the speed at the end.
         """
+        if self.heard_at[j] == NEVER:
+            return np.inf
         dt = (now_ns - self.heard_at[j]) * 1e-9
-        if self.heard_at[j] == NEVER or dt <= 0.0:
+        if dt <= 0.0:
             return np.inf
         kappa, rate = self.car
         chord = float(np.hypot(*(pose[:2] - self.poses[j, :2])))
