@@ -110,9 +110,8 @@ class SafetyFilter:
         self.team = cfg.num_robots          # ids from here on are intruders (M13i)
         self.obstacles = obstacles          # an OccupancyMap, or None
         self.body = cfg.body
-        curvature = np.tan(cfg.max_steering) / cfg.wheelbase
-        self.lam, alpha = self.body.centre_motion(curvature)
-        self.turn = cfg.gain_c * curvature * self.horizon + alpha
+        self.lam, alpha = self.body.centre_motion(cfg.max_curvature)
+        self.turn = cfg.gain_c * cfg.max_curvature * self.horizon + alpha
         self.accel, self.decel = cfg.acceleration_limits
         self.cuts = 0
 

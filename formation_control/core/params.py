@@ -227,6 +227,11 @@ class Config:
         """Return the car's least turning radius r = d / tan(phi_max) [m]."""
         return self.wheelbase / math.tan(self.max_steering)
 
+    @property
+    def max_curvature(self):
+        """Return the car's largest path curvature tan(phi_max) / d [1/m]."""
+        return math.tan(self.max_steering) / self.wheelbase
+
     @functools.cached_property
     def body(self):
         """Return the robot's body, a footprint.Body of parameters footprint, robot_radius."""
@@ -307,7 +312,7 @@ def _check_safety_filter(values):
         raise ConfigError(f"parameter 'safety_filter' = {cfg.safety_filter!r} is invalid for "
                           "model 'chained': allowed off (the filter bounds a car's motion)")
     body = cfg.body
-    lam = body.centre_motion(math.tan(cfg.max_steering) / cfg.wheelbase)[0]
+    lam = body.centre_motion(cfg.max_curvature)[0]
     cover = body.cover_span
     reach = cfg.sensing_radius - cfg.safety_margin - cover
     rule = ('R >= safety_margin + 2 gain_c H' if body.is_point else

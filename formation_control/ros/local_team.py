@@ -108,7 +108,7 @@ def start(clock_node, agents):
     cfg = agents[0].cfg
     local = [a.robot_id for a in agents]
     accel, decel = cfg.acceleration_limits
-    car = ((math.tan(cfg.max_steering) / cfg.wheelbase, max(accel, decel))
+    car = ((cfg.max_curvature, max(accel, decel))
            if math.isfinite(decel) else None)      # neighbours' speeds for the braking filter
     table = PeerTable(cfg.num_robots + cfg.intruders, cfg.peer_timeout, cfg.debug_drop_fraction,
                       cfg.debug_delay, local[0], team=cfg.num_robots, car=car)
