@@ -126,6 +126,15 @@ class Body:
         return np.stack([poses[..., 0] + c * cx - s * cy, poses[..., 1] + s * cx + c * cy],
                         axis=-1)
 
+    def cover_gaps(self, poses, others):
+        """
+        Return the covers' gaps ||C_i - C_j|| - 2 rho_c (M20), (N, K).
+
+        ``poses`` (N, 3) the robots', ``others`` (N, K, 3) each robot's neighbours'.
+        """
+        d = self.centres(poses)[:, None, :] - self.centres(others)
+        return np.hypot(d[..., 0], d[..., 1]) - 2.0 * self.radius_cover
+
     def centre_motion(self, curvature):
         """
         Return (lambda, alpha) of (M21) for a car whose curvature |k| <= ``curvature``.
@@ -228,7 +237,7 @@ def _contains(polygons, points):
     v0, v1 = polygons, np.roll(polygons, -1, axis=1)
     x, y = points[:, None, 0], points[:, None, 1]
     straddle = (v0[..., 1] > y) != (v1[..., 1] > y)
-    with np.errstate(divide='ignore', invalid='ignore'):
+    with np.errstate(divide='ignore', invalid='ignore', over='ignore'):   # non-straddling
         x_at = v0[..., 0] + (y - v0[..., 1]) * (v1[..., 0] - v0[..., 0]) / \
             (v1[..., 1] - v0[..., 1])
     return (np.count_nonzero(straddle & (x < x_at), axis=1) % 2) == 1
