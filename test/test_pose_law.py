@@ -20,12 +20,12 @@ Head-on and antipodal pairs, and the bounds that hold by construction.
 from formation_control.controllers import polar
 from formation_control.controllers.pose import gains, PoseController
 from formation_control.controllers.pose import law as law_module
-from formation_control.controllers.pose.geometry import steering_rate
+from formation_control.controllers.pose.geometry import SampleGeometry, steering_rate
 from formation_control.controllers.pose.modes import DOCK, free_direction, MODES, STAGE, YIELD
 from formation_control.core import formations, occupancy_map, params, potentials
 from formation_control.core.dynamics import bicycle_flow
 from formation_control.core.metrics import goal_errors
-from formation_control.core.neighbours import Neighbours
+from formation_control.core.neighbours import Neighbours, sense
 from formation_control.sim.control_loop import ControlLoop
 from formation_control.sim.simulator import Simulation
 import numpy as np
@@ -106,6 +106,7 @@ def pair(initial, goals, duration):
                      'formation_poses': goals, 'duration': duration})
 
 
+BOX = '[[0.45, 0.15], [0.45, -0.15], [-0.15, -0.15], [-0.15, 0.15]]'    # a 0.6 x 0.3 m body
 HEAD_ON = ([-3, 0, 0, 3, 0, np.pi], [3, 0, 0, -3, 0, np.pi])
 ANTIPODAL = ([-0.3, 0, 0, 0.3, 0, np.pi], [10, 0, 0, -10, 0, np.pi])
 
@@ -263,10 +264,10 @@ def test_a_robot_with_priority_that_rocks_against_a_neighbour_yields_in_open_spa
     Robot 0 has the lowest id, so no neighbour is one it must give way to, and |V| is
     above stuck_speed at times. With the creep clock for robots by an obstacle only it never
     counts as stuck and the team converges at 21.4 s; with the clock for every robot along
-    planned paths, robot 0 yields at 6.8 s and the team converges at 18.0 s. (Paper seed
+    planned paths, robot 0 yields at 6.8 s and the team converges by 19.4 s. (Paper seed
     205, this test's first case, rocked so until the tracked stretches' own gain lam_t.)
     """
-    sim = simulate({'seed': 28, 'duration': 19.0, 'stage_path': 'reeds_shepp',
+    sim = simulate({'seed': 28, 'duration': 20.0, 'stage_path': 'reeds_shepp',
                     'num_robots': 16, 'formation_radius': 10.0, 'init_radius': 1.41421356,
                     'rate_hz': 10.0})
     s = sim.summary()
@@ -511,3 +512,86 @@ def test_racecars_that_brake_dock_without_spending_their_switches():
     summary = sim.summary()
     assert summary['converged'], summary
     assert sim.loop.law.switches.max() < sim.loop.law.g.max_switches
+
+
+def test_a_reversal_from_rest_is_no_chatter():
+    """
+    The damper halves rho when the law reverses a braking car that moves, not one at rest.
+
+    Racecar seed 5 (braking): robots 2 and 6 met nose to nose at 4 s; with every sign change
+    of a speed of 1e-4 m/s counted, rho fell to ~1e-3, robot 6 yielded at V ~ 1e-3 m/s and
+    neither moved again in 60 s.
+    """
+    cfg = params.validate({'num_robots': 2, 'max_acceleration': 4.0, 'max_deceleration': 4.0})
+    starts = np.array([[0.0, 0.0, 0.0], [50.0, 0.0, 0.0]])
+    goals = np.array([[-6.0, 0.0, 0.0], [56.0, 0.0, 0.0]])
+    loop = ControlLoop(cfg, starts, goals=goals)
+    law, alone = loop.law, Neighbours.empty(2)
+    v = loop.control(0.0, alone)[0, 0]
+    for last_v, rho in ((-1e-4 * np.sign(v), 1.0), (-0.5 * np.sign(v), 0.5)):
+        law.last_v[:], law.rho[:] = last_v, 1.0
+        law(cfg.period, loop.model.configuration(loop.state), loop.goals, alone)
+        assert law.rho[0] == rho, last_v
+
+
+def test_a_robot_that_leaves_yield_is_not_stuck_at_once():
+    """
+    Paper seed 15: a robot that leaves YIELD starts its speed clock again.
+
+    With the speed clock kept through YIELD, robot 5 (slow while it yielded) left YIELD at
+    6.12 s and, at the same sample, counted as stuck and yielded again. In racecar seed 47
+    two robots did so every 2 s (8 s) to the end of the run, 11 m from their goals.
+    """
+    sim = Simulation(params.validate({'seed': 15, 'duration': 8.0}))
+    events = []
+    for k in range(sim.steps):
+        sim.step(k)
+        events += sim.loop.law.events
+        sim.loop.law.events.clear()
+    left = {(t, i) for t, i, old, _ in events if old == MODES[YIELD]}
+    again = {(t, i) for t, i, _, new in events if new == MODES[YIELD]}
+    assert left and not left & again, events
+
+
+def test_a_braking_car_that_rocks_past_a_barriers_edge_counts_as_stuck():
+    """
+    Racecar seed 28: robots 1 and 2 met at 3 s and rocked to and fro (+-0.8 m/s, 0.16 m).
+
+    The creep distance scaled with the racecar's turning radius (0.05 m) was shorter than
+    the overshoot of a car braking at 4 m/s^2, so the creep clock never ran out: neither
+    switched mode in 60 s. With creep_distance at least the braking distance from gain_c,
+    one yields and the team converges by 31 s.
+    """
+    sim = Simulation(params.load('config/racecar.yaml', {'seed': 28, 'duration': 31.0}))
+    for k in range(sim.steps):
+        sim.step(k)
+    summary = sim.summary()
+    assert summary['converged'] and summary['yields'] >= 1, summary
+
+
+def test_two_long_bodies_that_block_each_other_yield_and_pass():
+    """
+    config/box_body.yaml (a 0.6 x 0.3 m body), seed 18: robots 1 and 5 met head on at 20 s.
+
+    Their axles stood 2.0 m apart, their covers' gap 1.3 m, inside the barrier's reach:
+    with YIELD's "near" on the axles (1.5 m) neither counted as stuck; with it on the
+    covers' gap they yielded, but rho had fallen to 1e-12 and the yield arc did not move
+    them. With rho at 1 on entering YIELD they pass and the team converges by 25 s.
+    """
+    sim = Simulation(params.load('config/box_body.yaml', {'seed': 18, 'duration': 25.0}))
+    for k in range(sim.steps):
+        sim.step(k)
+    summary = sim.summary()
+    assert summary['converged'] and summary['collisions'] == 0, summary
+
+
+@pytest.mark.parametrize('footprint, near', [('', False), (BOX, True)], ids=['point', 'box'])
+def test_yields_near_is_the_gap_the_barrier_sees(footprint, near):
+    """Two cars nose to nose, axles 1.9 m apart: 1.9 m - 2 rho_c between the box's covers."""
+    cfg = params.validate({'num_robots': 2, 'footprint': footprint})
+    starts = np.array([[0.0, 0.0, 0.0], [1.9, 0.0, np.pi]])
+    loop = ControlLoop(cfg, starts, goals=np.array([[10.0, 0.0, 0.0], [-10.0, 0.0, np.pi]]))
+    nbrs = sense(loop.poses, cfg.sensing_radius, loop.goals)
+    ctx = SampleGeometry(loop.law, loop.model.configuration(loop.state), loop.goals, nbrs)
+    assert (cfg.body.cover_gaps(starts, nbrs.poses)[0, 0] < loop.law.g.near) == near
+    assert ctx.near.tolist() == [near, near]

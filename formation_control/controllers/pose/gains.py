@@ -25,6 +25,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ...core import acceleration
+
 
 @dataclass(frozen=True)
 class PoseGains:
@@ -115,9 +117,13 @@ def for_car(cfg):
     Manoeuvre lengths scale with the turning radius r = d / tan(phi_max) (curvatures with
     1 / r); YIELD's "near" is the barrier's reach bump_b; the right-hand weight runs from
     bump_b (or 3/4 R if R is smaller) to the sensing radius R, where a neighbour is first heard.
+    A car that brakes at b rocks past a barrier's edge by up to its braking distance from
+    gain_c (M1c): creep_distance is at least that.
     """
     scale = cfg.turning_radius / REFERENCE_TURNING_RADIUS
     lengths = {name: getattr(GAINS, name) * scale for name in MANOEUVRE_LENGTHS}
+    lengths['creep_distance'] = max(lengths['creep_distance'], float(
+        acceleration.braking_distance(cfg.gain_c, cfg.acceleration_limits[1])))
     return replace(GAINS, **lengths, kappa_max=GAINS.kappa_max / scale,
                    funnel_turn_per_m=GAINS.funnel_turn_per_m / scale, near=cfg.bump_b,
                    right_hand_radii=(min(cfg.bump_b, 0.75 * cfg.sensing_radius),

@@ -49,8 +49,8 @@ class SampleGeometry:
         # STAGE's target and drive direction: a route's (law._follow_routes), or these
         self.route_target, self.route_sigma = self.staging, law.sigma
         self.routed = np.zeros(len(q), dtype=bool)
-        dist = np.where(nbrs.mask, np.hypot(*(nbrs.pos - q[:, None, :2]).transpose(2, 0, 1)),
-                        np.inf)
+        # "near" on the gap the barrier sees: the bodies' covers (M22)
+        dist = np.where(nbrs.mask, cfg.body.cover_gaps(q[:, :3], nbrs.poses), np.inf)
         lower = nbrs.ids < law.ids[:, None]
         self.near = np.any(dist < self.g.near, axis=1)
         self.lower_near = np.any((dist < self.g.near) & lower, axis=1)

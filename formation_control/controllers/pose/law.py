@@ -58,6 +58,9 @@ class PoseController(ModeMachine, Law):
         # rho recovers by self.g.rho_growth per self.g.rho_sample of time, whatever the rate
         self.rho_growth = self.g.rho_growth ** (cfg.period / self.g.rho_sample)
         self.braking = cfg.acceleration_limits[1]     # b of (M1c), inf: the car stops at once
+        # a car that brakes reverses through rest: a reversal from below rest_speed is no
+        # chatter (for a car that stops at once every one counts: the pillars tally needs it)
+        self.chatter_speed = self.g.rest_speed if np.isfinite(self.braking) else 0.0
         # counts per robot over the run (stats)
         self.totals = {key: np.zeros(n, dtype=int) for key in
                        ('mode_switches', 'yields', 'backups', 'push_backs', 'limited_steps')}
@@ -120,7 +123,7 @@ class PoseController(ModeMachine, Law):
     def replan(self, goals, known_goals=None):
         """Plan the docking paths, clear of the other known goals; modes are kept."""
         # bent paths use at most half the steering limit: the rest is for tracking
-        k_max = 0.5 * np.tan(self.cfg.max_steering) / self.cfg.wheelbase
+        k_max = 0.5 * self.cfg.max_curvature
 
         def choose(sigma):
             return np.concatenate([docking_path.choose_curvature(
@@ -231,7 +234,7 @@ class PoseController(ModeMachine, Law):
         ctx.targets(self)
         s0 = ctx.speed_function(q, current=True)
         base = -self.cfg.gain_c * ctx.sign * np.tanh(ctx.gain * s0)
-        alternate = base * self.last_v < 0.0
+        alternate = (base * self.last_v < 0.0) & (np.abs(self.last_v) >= self.chatter_speed)
         self.rho = np.where(alternate, 0.5 * self.rho,
                             np.minimum(1.0, self.rho_growth * self.rho))
         v = self.rho * base

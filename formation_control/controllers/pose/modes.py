@@ -73,6 +73,8 @@ class ModeMachine:
         leave = (self.mode == YIELD) & (((in_yield >= g.yield_min_s) & ~ctx.lower_in_range)
                                         | (in_yield >= g.yield_max_s))
         self._enter(leave & free, STAGE, t)
+        # it waited slow: its speed clock starts again, or it would be stuck at once
+        self.fast_at = np.where(leave & free, t, self.fast_at)
         # the creep clock: with a map (a pillar jam's key robot can be out of the pillar's
         # reach) and along planned paths (a tracking robot rocks against a neighbour it has
         # priority over); controller.md, "Switches"
@@ -113,6 +115,8 @@ class ModeMachine:
             self.events.append((t, int(self.ids[i]), MODES[self.mode[i]], MODES[mode]))
         self.mode = np.where(mask, mode, self.mode)
         self.t_mode = np.where(mask, t, self.t_mode)
+        if mode == YIELD and self.obstacles is None:   # the arc is a way out (controller.md)
+            self.rho = np.where(mask, 1.0, self.rho)
         self.switches += mask
         self.totals['mode_switches'] += mask
         if mode == STAGE:
