@@ -121,6 +121,8 @@ class Body:
     def centres(self, poses):
         """Return the cover's centre in the world frame, (..., 2), at ``poses`` (..., 3)."""
         poses = np.asarray(poses, dtype=float)
+        if not np.any(self.centre):          # about the axle: no rotation to compute
+            return poses[..., :2].copy()
         c, s = np.cos(poses[..., 2]), np.sin(poses[..., 2])
         cx, cy = self.centre
         return np.stack([poses[..., 0] + c * cx - s * cy, poses[..., 1] + s * cx + c * cy],
