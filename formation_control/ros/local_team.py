@@ -255,12 +255,12 @@ class LocalTeam:
             self.on_goal_change(int(self.ids[k]))
         if self.t0 is None and self.cfg.lockstep:
             self.t0 = now                   # lockstep: the run starts at its first step
-        poses = self.loop.poses
-        for row, (agent, rid, pose, ok) in enumerate(zip(self.agents, self.ids, poses, current)):
+        poses, model = self.loop.poses, self.loop.model
+        speeds = model.speed(self.loop.state) if model.inertia else [None] * len(poses)
+        for agent, rid, pose, speed, ok in zip(self.agents, self.ids, poses, speeds, current):
             if ok:                           # a robot without a current pose is not reported
                 agent.publish_pose(pose)
-                self.table.put(rid, pose, now_ns, float(self.loop.state[row, 4])
-                               if self.loop.model.inertia else None)
+                self.table.put(rid, pose, now_ns, speed)
         t = 0.0 if self.t0 is None else (now - self.t0).nanoseconds * 1e-9
         nbrs, heard = self.table.neighbours(self.ids, poses[:, :2], now_ns,
                                             self.cfg.sensing_radius, self.reach)
