@@ -69,10 +69,10 @@ def world_mode(cfg, world, use_sim_time):
     Return (a world node drives the cars, every node on sim time) for an external plant.
 
     ``world`` (WORLDS): kinematic or bullet, formation-world with that engine, which owns
-    /clock; none, the robots'
-    own drivers, on wall time unless ``use_sim_time``. A ConfigError for ``world: none`` or
-    ``use_sim_time`` without an external plant, for lockstep without the world node (it owns
-    the steps), and for ``use_sim_time`` with the kinematic world (which owns /clock).
+    /clock; none, the robots' own drivers, on wall time unless ``use_sim_time``. A
+    ConfigError for ``world: none`` or ``use_sim_time`` without an external plant, for
+    lockstep without the world node (it owns the steps), and for ``use_sim_time`` with the
+    world node (which owns /clock).
     """
     external = cfg.plant == 'external'
     invalid = 'world none and use_sim_time are invalid with plant'
@@ -83,7 +83,7 @@ def world_mode(cfg, world, use_sim_time):
         raise params.ConfigError(f'{invalid} {cfg.plant!r}: allowed with plant external')
     if world == 'none' and cfg.lockstep:
         raise params.ConfigError('world none is invalid with lockstep: allowed world kinematic '
-                                 '(the world node owns the steps)')
+                                 'or bullet (the world node owns the steps)')
     if use_sim_time and world != 'none':
         raise params.ConfigError(f'use_sim_time is invalid with world {world}: allowed with '
                                  'world none (the world node owns /clock itself)')

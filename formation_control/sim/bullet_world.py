@@ -64,9 +64,8 @@ class BulletWorld:
             pybullet.getQuaternionFromEuler([0.0, 0.0, float(th)]), physicsClientId=self.client)
             for x, y, th in np.asarray(poses, dtype=float)]
         self.track = self._hinge_track()
-        self.wheel_force = {j: pybullet.getJointInfo(self.cars[0], j,
-                                                     physicsClientId=self.client)[10]
-                            for j in REAR + FRONT}      # the URDF's force limits [N m]
+        self.force = {j: pybullet.getJointInfo(self.cars[0], j, physicsClientId=self.client)[10]
+                      for j in REAR + FRONT + HINGES}      # the URDF's force limits [N m]
         self.commands = CommandQueue(len(self.cars), latency, timeout)
         self.phi = np.zeros(len(self.cars))          # the steering the twists asked for
         self.driver_speed = np.zeros(len(self.cars))  # the ramped speed sent to the wheels
@@ -105,7 +104,7 @@ class BulletWorld:
         for joint, side in zip(HINGES, (-1.0, 1.0)):
             angle = math.atan(d / (radius + side * w / 2.0)) if math.isfinite(radius) else 0.0
             b.setJointMotorControl2(car, joint, b.POSITION_CONTROL, targetPosition=angle,
-                                    maxVelocity=self.cfg.gain_c, force=10.0,
+                                    maxVelocity=self.cfg.gain_c, force=self.force[joint],
                                     physicsClientId=self.client)
         for joints, forward in ((REAR, 0.0), (FRONT, d)):
             for joint, side in zip(joints, (-1.0, 1.0)):
@@ -113,7 +112,7 @@ class BulletWorld:
                          math.hypot(forward, radius + side * w / 2.0) / abs(radius))
                 b.setJointMotorControl2(car, joint, b.VELOCITY_CONTROL,
                                         targetVelocity=v * scale / WHEEL_RADIUS,
-                                        force=self.wheel_force[joint], physicsClientId=self.client)
+                                        force=self.force[joint], physicsClientId=self.client)
 
     def _advance(self, period):
         for _ in range(max(1, round(period / STEP))):
