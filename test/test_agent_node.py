@@ -282,3 +282,34 @@ def test_ros2_param_dump_of_every_node_returns_every_declared_parameter(ros_env,
             assert dump['formation_poses'].type == ParameterType.PARAMETER_DOUBLE_ARRAY
     finally:
         stop(proc, sup)
+
+
+def test_a_tick_at_an_instant_already_stepped_steps_nothing(ros_env):
+    """
+    A starved process may run its timer again before /clock moves: that tick does nothing.
+
+    Stepping the law again at the same instant would ramp its speed with no time passing and
+    send a command that the car then drives on until the next tick.
+    """
+    import rclpy
+    from rclpy.clock import ClockType
+    from rclpy.parameter import Parameter
+    from rclpy.time import Time
+    from formation_control.ros import local_team
+    from formation_control.ros.agent_node import AgentNode
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=int(ros_env['ROS_DOMAIN_ID']))
+    try:
+        node = AgentNode(context=context, parameter_overrides=[
+            Parameter('num_robots', value=2), Parameter('use_sim_time', value=True)])
+        team = local_team.start(node, [node])
+        team.table.hear_goal(0, (8.0, 0.0, 0.0))
+        sent = []
+        command = team.plant.command
+        team.plant.command = lambda u, now=None: (sent.append(u.copy()), command(u, now))
+        for ns in (10 ** 9, 10 ** 9 + 20_000_000, 10 ** 9 + 20_000_000, 10 ** 9 + 40_000_000):
+            team.tick(Time(nanoseconds=ns, clock_type=ClockType.ROS_TIME))
+        node.destroy_node()
+    finally:
+        rclpy.shutdown(context=context)
+    assert len(sent) == 3

@@ -78,7 +78,7 @@ def test_the_world_behind_twists_drives_the_cars_as_the_simulator_does():
 
 
 def test_at_standstill_the_wheels_stay():
-    world = World(CFG, np.zeros((4, 3)))
+    world = World(CFG, np.zeros((4, 3)), timeout=1.0)
     world.command(0, 1.0, twist.yaw_rate(1.0, 0.4, 1.0))
     world.step(0.5)
     assert world.state[0, 3] == 0.4                        # reached at the rate bound c
@@ -105,6 +105,24 @@ def test_latency_noise_and_timeout():
     again = World(CFG, np.zeros((4, 3)), noise=(0.01, 0.0), seed=3)
     np.testing.assert_array_equal(again.odometry()[0], World(
         CFG, np.zeros((4, 3)), noise=(0.01, 0.0), seed=3).odometry()[0])
+
+
+def test_a_command_is_driven_for_the_hold_horizon_from_its_stamp_and_no_longer():
+    """
+    By default the world drives a command for H (S4.4) from its stamp, as the filter assumes.
+
+    A command that arrives later than its stamp drives for what is left of H; one older than
+    H on arrival is not driven at all.
+    """
+    hold = CFG.hold_horizon
+    assert abs(hold - 3 * CFG.period) < 1e-12
+    world = World(CFG, np.zeros((4, 3)))
+    world.command(0, 1.0, 0.0)
+    world.command(1, 1.0, 0.0, stamp=-CFG.period)     # sent one period before it arrived
+    world.command(2, 1.0, 0.0, stamp=-hold)           # as old as H when it arrives
+    for _ in range(6):
+        world.step(CFG.period)
+    np.testing.assert_allclose(world.state[:3, 0], [hold, hold - CFG.period, 0.0], atol=1e-12)
 
 
 def test_a_car_that_must_steer_at_rest_creeps_unless_parked():

@@ -153,7 +153,7 @@ class LocalTeam:
         self.plans = [''] * len(agents)
         self.yields = np.zeros(len(agents))
         self.was_nonfinite = np.zeros(len(agents), dtype=bool)
-        self.last_step = NEVER
+        self.last_step = NEVER          # the instant [ns] of the last step
         self.others = np.arange(len(table.poses)) < self.cfg.num_robots   # other processes'
         self.others[self.ids] = False
         # with the safety filter, a silent robot counts wherever it may have driven (S4.4)
@@ -235,7 +235,6 @@ class LocalTeam:
             return
         if np.any(np.isnan(self.table.goals[:, 0])):
             return
-        self.last_step = stamp
         self.tick(Time(nanoseconds=int(stamp), clock_type=ClockType.ROS_TIME))
 
     def tick(self, now=None):
@@ -244,10 +243,15 @@ class LocalTeam:
 
         The inputs come from what is sensed; the dynamics follow the node clock (use_sim_time).
         A robot without a current pose (an external one whose odometry went silent) publishes
-        nothing and is sent zero velocity.
+        nothing and is sent zero velocity. A tick at the instant of the last step does
+        nothing: a starved process runs its timer again before /clock moves, and stepping the
+        law then would change its inputs with no time passing.
         """
         now = self.node.get_clock().now() if now is None else now
         now_ns = now.nanoseconds
+        if now_ns == self.last_step:
+            return
+        self.last_step = now_ns
         self.ticks.tick(now_ns * 1e-9)
         current = self.plant.sample(now)
         for k in np.flatnonzero(self.goal_due & self.plant.ever):

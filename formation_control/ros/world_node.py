@@ -114,7 +114,9 @@ class WorldNode(Node):
                     or self.answered[i]:
                 return                 # not this step's command (late, or a repeat)
             self.answered[i] = True
-        self.world.command(i, msg.twist.linear.x, msg.twist.angular.z)
+        # on its own clock the world's time is the stamps' (the agents are on /clock)
+        stamp = Time.from_msg(msg.header.stamp).nanoseconds * 1e-9 if self.owns_time else None
+        self.world.command(i, msg.twist.linear.x, msg.twist.angular.z, stamp)
 
     def step(self):
         """

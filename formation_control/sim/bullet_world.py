@@ -46,7 +46,7 @@ WHEEL_RADIUS = 0.05
 class BulletWorld:
     """N racecars at ``poses`` (N, 3) in pybullet (DIRECT), stepped by ``period`` seconds."""
 
-    def __init__(self, cfg, poses, latency=0.0, timeout=0.5, noise=(0.0, 0.0), seed=0):
+    def __init__(self, cfg, poses, latency=0.0, timeout=0.0, noise=(0.0, 0.0), seed=0):
         try:
             import pybullet
             import pybullet_data
@@ -66,7 +66,7 @@ class BulletWorld:
         self.track = self._hinge_track()
         self.force = {j: pybullet.getJointInfo(self.cars[0], j, physicsClientId=self.client)[10]
                       for j in REAR + FRONT + HINGES}      # the URDF's force limits [N m]
-        self.commands = CommandQueue(len(self.cars), latency, timeout)
+        self.commands = CommandQueue(len(self.cars), latency, timeout or cfg.hold_horizon)
         self.phi = np.zeros(len(self.cars))          # the steering the twists asked for
         self.driver_speed = np.zeros(len(self.cars))  # the ramped speed sent to the wheels
         self.noise, self.rng = noise, np.random.default_rng(seed)
@@ -80,14 +80,14 @@ class BulletWorld:
                        for j in HINGES)
         return math.hypot(left[0] - right[0], left[1] - right[1])
 
-    def command(self, i, v, w_z, now=None):
-        """Take car i's twist (v, w_z), arrived at ``now`` (default the world's time)."""
-        self.commands.put(i, v, w_z, self.time if now is None else now)
+    def command(self, i, v, w_z, stamp=None):
+        """Take car i's twist (v, w_z), sent at ``stamp`` (default the world's time)."""
+        self.commands.put(i, v, w_z, self.time if stamp is None else stamp)
 
     def step(self, period):
         """Advance every car ``period`` seconds under its due command."""
         cfg = self.cfg
-        cmd = self.commands.due(self.time)
+        cmd = self.commands.due(self.time, period)
         self.phi = np.clip(twist.steering(cmd[:, 0], cmd[:, 1], cfg.wheelbase, self.phi,
                                           twist.STANDSTILL), -cfg.max_steering, cfg.max_steering)
         accel, decel = cfg.acceleration_limits

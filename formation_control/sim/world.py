@@ -19,8 +19,9 @@ Each car is the project's bicycle (eq. 23, ``models.Car``, the simulator's flow)
 interface a real car-like robot offers: a twist command (v, w_z) in, odometry out. The
 steering is a servo that reaches the angle a twist asks for (M1a) at the rate bound c, within
 one period if it can; at standstill the twist cannot steer and the wheels stay. A command
-applies ``latency`` seconds after it arrives; a car whose newest command is older than
-``timeout`` stops; the odometry's pose carries seeded Gaussian noise. With acceleration limits
+applies ``latency`` seconds after it was sent (its stamp) and is driven for at most
+``timeout`` seconds more, by default the hold horizon H the safety filter allows for (S4.4);
+then the car stops. The odometry's pose carries seeded Gaussian noise. With acceleration limits
 (max_acceleration, max_deceleration) the speed ramps to the command at those rates (M1c).
 
 Shapes: N cars; states (N, 5) x, y, theta, phi, v; commands (N, 2) v, w_z.
@@ -41,8 +42,10 @@ WORLD_TABLE = (
                  "cars' start poses; empty: the seeded scenario (math S5)"),
     params.Param('command_latency', 0.0, float, 'a command applies this long [s] after it '
                  'arrives', 0.0, 10.0),
-    params.Param('command_timeout', 0.5, float, 'a car whose newest command is older than '
-                 'this [s] stops', 0.0, 60.0, True),
+    params.Param('command_timeout', 0.0, float, 'a command is driven this long [s] after its '
+                 'stamp (plus command_latency), then the car stops; 0: the hold horizon H = '
+                 'max(hold_limit / rate_hz, hold_min_time) the safety filter allows for (math '
+                 'S4.4)', 0.0, 60.0),
     params.Param('odom_noise_position', 0.0, float, 'standard deviation [m] of the noise on '
                  "the odometry's x and y", 0.0, 10.0),
     params.Param('odom_noise_yaw', 0.0, float, 'standard deviation [rad] of the noise on the '
@@ -56,29 +59,30 @@ WORLD_TABLE = (
 
 class CommandQueue:
     """
-    Each car's twists as a driver receives them: applied ``latency`` s after they arrive.
+    Each car's twists as a driver takes them: each applies ``latency`` s after its stamp.
 
-    A car whose newest command is older than ``timeout`` (plus the latency) gets zero.
+    A car gets zero over a step that would end more than ``timeout`` (plus the latency) after
+    its newest command's stamp (ros2_control's cmd_vel_timeout on a TwistStamped).
     """
 
-    def __init__(self, n, latency=0.0, timeout=0.5):
+    def __init__(self, n, latency, timeout):
         self.latency, self.timeout = latency, timeout
         self.pending = [collections.deque() for _ in range(n)]
         self.active = np.zeros((n, 2))               # the commands being applied
         self.active_since = np.full(n, -np.inf)
 
-    def put(self, i, v, w_z, now):
-        """Take car i's twist (v, w_z), arrived at ``now``."""
-        self.pending[i].append((now, float(v), float(w_z)))
+    def put(self, i, v, w_z, stamp):
+        """Take car i's twist (v, w_z), sent at ``stamp`` [s]."""
+        self.pending[i].append((stamp, float(v), float(w_z)))
 
-    def due(self, now):
-        """Return the commands (N, 2) v, w_z that apply at ``now``."""
+    def due(self, now, period):
+        """Return the commands (N, 2) v, w_z to drive from ``now`` for ``period`` s."""
         for i, queue in enumerate(self.pending):
-            while queue and queue[0][0] + self.latency <= now + 1e-12:
-                arrived, v, w_z = queue.popleft()
+            while queue and queue[0][0] + self.latency <= now + 1e-9:    # 1 ns: stamps
+                stamp, v, w_z = queue.popleft()
                 self.active[i] = v, w_z
-                self.active_since[i] = arrived
-        stale = now - self.active_since > self.timeout + self.latency
+                self.active_since[i] = stamp
+        stale = now + period - self.active_since > self.timeout + self.latency + 1e-9
         return np.where(stale[:, None], 0.0, self.active)
 
 
@@ -87,28 +91,28 @@ class World:
     N cars at ``poses`` (N, 3), stepped by ``period`` seconds: the kinematic engine.
 
     The contract of a world engine (this one, bullet_world.BulletWorld): ``command(i, v,
-    w_z, now=None)``, ``step(period)``, ``odometry()`` -> (poses (N, 3), speeds (N, 2) v,
+    w_z, stamp=None)``, ``step(period)``, ``odometry()`` -> (poses (N, 3), speeds (N, 2) v,
     w_z), ``true_poses()`` (N, 3), ``time``.
     """
 
-    def __init__(self, cfg, poses, latency=0.0, timeout=0.5, noise=(0.0, 0.0), seed=0):
+    def __init__(self, cfg, poses, latency=0.0, timeout=0.0, noise=(0.0, 0.0), seed=0):
         self.cfg = cfg
         self.model = models.Car(cfg.wheelbase, cfg.max_steering, *cfg.acceleration_limits)
         self.state = self.model.initial(poses)
         self.time = 0.0
         self.noise = noise                             # (sigma position [m], sigma yaw [rad])
         self.rng = np.random.default_rng(seed)
-        self.commands = CommandQueue(len(self.state), latency, timeout)
+        self.commands = CommandQueue(len(self.state), latency, timeout or cfg.hold_horizon)
         self.speed = np.zeros((len(self.state), 2))    # v, w_z over the last step
 
-    def command(self, i, v, w_z, now=None):
-        """Take car i's twist (v, w_z), arrived at ``now`` (default the world's time)."""
-        self.commands.put(i, v, w_z, self.time if now is None else now)
+    def command(self, i, v, w_z, stamp=None):
+        """Take car i's twist (v, w_z), sent at ``stamp`` (default the world's time)."""
+        self.commands.put(i, v, w_z, self.time if stamp is None else stamp)
 
     def step(self, period):
         """Advance every car ``period`` seconds under its due command."""
         cfg, q = self.cfg, self.state
-        cmd = self.commands.due(self.time)
+        cmd = self.commands.due(self.time, period)
         phi = twist.steering(cmd[:, 0], cmd[:, 1], cfg.wheelbase, q[:, 3], twist.STANDSTILL)
         phi = np.clip(phi, -cfg.max_steering, cfg.max_steering)
         omega = np.clip((phi - q[:, 3]) / period, -cfg.gain_c, cfg.gain_c)
