@@ -160,10 +160,12 @@
 #     # JSON {"<id>": [x, y, theta], ...} of the cars' start poses; empty: the seeded scenario
 #     #   (math S5); allowed a string
 #     initial_poses_file: ''
-#     # a command applies this long [s] after it arrives; allowed a number >= 0.0 and <= 10.0
+#     # a command applies this long [s] after its stamp; allowed a number >= 0.0 and <= 10.0
 #     command_latency: 0.0
-#     # a car whose newest command is older than this [s] stops; allowed a number > 0.0 and <= 60.0
-#     command_timeout: 0.5
+#     # a command is driven this long [s] after its stamp (plus command_latency), then the car
+#     #   stops; 0: the hold horizon H = max(hold_limit / rate_hz, hold_min_time) the safety filter
+#     #   allows for (math S4.4); allowed a number >= 0.0 and <= 60.0
+#     command_timeout: 0.0
 #     # standard deviation [m] of the noise on the odometry's x and y; allowed a number >= 0.0 and
 #     #   <= 10.0
 #     odom_noise_position: 0.0

@@ -40,8 +40,8 @@ WORLD_TABLE = (
                  'wall second', 0.0, 1000.0, True),
     params.Param('initial_poses_file', '', str, 'JSON {"<id>": [x, y, theta], ...} of the '
                  "cars' start poses; empty: the seeded scenario (math S5)"),
-    params.Param('command_latency', 0.0, float, 'a command applies this long [s] after it '
-                 'arrives', 0.0, 10.0),
+    params.Param('command_latency', 0.0, float, 'a command applies this long [s] after its '
+                 'stamp', 0.0, 10.0),
     params.Param('command_timeout', 0.0, float, 'a command is driven this long [s] after its '
                  'stamp (plus command_latency), then the car stops; 0: the hold horizon H = '
                  'max(hold_limit / rate_hz, hold_min_time) the safety filter allows for (math '
