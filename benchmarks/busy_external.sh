@@ -29,6 +29,7 @@ passed=0
 runs=0
 for seed in $(seq "${seeds%%:*}" $((${seeds##*:} - 1))); do
   runs=$((runs + 1))
+  rm -rf "$out/seed_$seed"      # formation-launch would write to a new folder beside it
   if formation-launch --plant external --seed "$seed" --duration 60 --out "$out/seed_$seed" \
        "$@" > "$out/seed_$seed.log" 2>&1; then
     passed=$((passed + 1))
