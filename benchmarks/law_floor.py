@@ -19,7 +19,7 @@ The law's floor: a formation-sim run whose pose law costs nothing.
 other part of the run is as it is: the start-up and imports, sensing, the safety filter, the
 plant's flow, the measures, trajectory.csv and the figures. Its wall time is the least any
 law, compiled or not, can bring one run to; reference_compare.py prints it beside the run
-(issue 15: what limits the single-run targets). The robots stand still at their start
+(what limits the single-run speed targets). The robots stand still at their start
 poses, so sensing costs what it costs in the start disc for the whole run: at N = 1000 a
 little more than in a run, where the team spreads out.
 

@@ -21,7 +21,7 @@ length on telemetry (wire.POSE_QOS), and it subscribes to every other robot's po
 project's executor (spinning.make_executor); one more process listens to every pose and
 telemetry topic, as the supervisor does. The figure is the CPU per robot process over the
 middle of the run, the same window and /proc counters as launch_bench.py, so it compares
-with the agents' CPU measured there (issue 15: the agent process's CPU against the
+with the agents' CPU measured there (the agent process's CPU against the
 reference's).
 
     python benchmarks/messaging_floor.py                   # N = 8, 50 Hz, 30 s

@@ -20,7 +20,6 @@ import subprocess
 
 import executables
 from formation_control.core import params
-from formation_control.core.metrics import Metrics
 from formation_control.sim import cli, simulator
 from formation_control.sim.recording import read_trajectory, TRAJECTORY_COLUMNS, TrajectoryWriter
 import numpy as np
@@ -59,25 +58,37 @@ def test_run_writes_trajectory_summary_and_figures(pose_run):
 
 
 def test_summary_is_recomputed_from_the_trajectory(pose_run):
+    """
+    summary.json agrees with measures recomputed here from trajectory.csv alone.
+
+    Brute force over every sample and pair, with none of Metrics' code: the tolerances
+    (1 cm, 1 deg, 0.1 m) as the README states them, the goals the polygon of math S5.
+    """
     out, _ = pose_run
     with open(out / 'trajectory.csv') as fh:
-        assert next(csv.reader(fh)) == ['t', 'robot', 'x', 'y', 'theta', 'phi', 'v', 'omega']
-    t, poses, phi, u = read_trajectory(out / 'trajectory.csv')
-    assert len(t) == 40 * 50 + 1 and poses.shape == (len(t), 8, 3)
+        rows = list(csv.reader(fh))
+    assert rows[0] == ['t', 'robot', 'x', 'y', 'theta', 'phi', 'v', 'omega']
+    data = np.array(rows[1:], dtype=float).reshape(-1, 8, 8)      # (samples, robots, column)
+    assert len(data) == 40 * 50 + 1
+    t, xy, theta = data[:, 0, 0], data[:, :, 2:4], data[:, :, 4]
+    gap = np.linalg.norm(xy[:, :, None, :] - xy[:, None, :, :], axis=-1)
+    gap[:, np.arange(8), np.arange(8)] = np.inf
+    heading = 2.0 * np.pi * np.arange(8) / 8    # goal i at pi/2 - heading on the 10 m circle
+    goal_xy = 10.0 * np.column_stack([np.sin(heading), np.cos(heading)])
+    position_error = np.linalg.norm(xy - goal_xy, axis=-1)
+    heading_error = np.degrees(np.abs(np.angle(np.exp(1j * (theta - heading)))))
+    inside = np.all((position_error <= 0.01) & (heading_error <= 1.0), axis=1)
+    outside = np.flatnonzero(~inside)
+    t_conv = t[outside[-1] + 1] if inside[-1] else None
     summary = json.loads((out / 'summary.json').read_text())
-    cfg = params.validate({'seed': 2})
-    from formation_control.core import formations
-    m = Metrics(formations.make(cfg))
-    for k in range(len(t)):
-        m.update(t[k], poses[k], phi[k], u[k])
-    again = m.summary()
-    assert again['converged'] == summary['converged']
-    assert again['t_conv'] == pytest.approx(summary['t_conv'], abs=1e-6)
-    for key in ('min_separation', 'max_position_error', 'max_abs_v', 'max_abs_omega',
-                'max_abs_phi'):
-        assert again[key] == pytest.approx(summary[key], abs=1e-7)
-    assert again['max_heading_error_deg'] == pytest.approx(summary['max_heading_error_deg'],
-                                                           abs=1e-5)
+    assert summary['converged'] == bool(inside[-1])
+    assert summary['t_conv'] == pytest.approx(t_conv, abs=1e-6)
+    assert summary['min_separation'] == pytest.approx(gap.min(), abs=1e-7)
+    assert summary['collisions'] == len(np.argwhere(np.triu(gap.min(axis=0) < 0.1)))
+    assert summary['max_position_error'] == pytest.approx(position_error[-1].max(), abs=1e-7)
+    assert summary['max_heading_error_deg'] == pytest.approx(heading_error[-1].max(), abs=1e-5)
+    for key, column in (('max_abs_phi', 5), ('max_abs_v', 6), ('max_abs_omega', 7)):
+        assert summary[key] == pytest.approx(np.abs(data[:, :, column]).max(), abs=1e-7)
 
 
 def test_simulator_is_deterministic_for_a_seed(tmp_path):
