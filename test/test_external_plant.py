@@ -148,3 +148,34 @@ def test_an_agent_without_odometry_reports_an_error_on_diagnostics(ros_env, prob
         assert levels(probe, name)[-1][0] != health.ERROR
     finally:
         stop(proc)
+
+
+def test_in_lockstep_the_world_takes_each_robots_command_for_this_step_once(ros_env):
+    """A command stamped with another step (late, early) or a second one is not taken."""
+    import rclpy
+    from rclpy.duration import Duration
+    from rclpy.parameter import Parameter
+    from formation_control.ros.world_node import WorldNode
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=int(ros_env['ROS_DOMAIN_ID']))
+    try:
+        node = WorldNode(context=context, parameter_overrides=[
+            Parameter('num_robots', value=3), Parameter('plant', value='external'),
+            Parameter('lockstep', value=True)])
+
+        def command(i, v, stamp):
+            msg = TwistStamped()
+            msg.header.stamp = stamp.to_msg()
+            msg.twist.linear.x = v
+            node.on_command(i, msg)
+        now, period = node.sim_time, Duration(nanoseconds=20_000_000)
+        command(0, 1.0, now)
+        command(0, 2.0, now)                       # a repeat
+        command(1, 1.0, now + period)              # the next step's
+        command(2, 1.0, now + period + period)     # a later step's
+        pending = [[v for _, v, _ in queue] for queue in node.world.commands.pending]
+        answered = node.answered.tolist()
+        node.destroy_node()
+    finally:
+        rclpy.shutdown(context=context)
+    assert answered == [True, False, False] and pending == [[1.0], [], []]

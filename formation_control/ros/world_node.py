@@ -52,8 +52,9 @@ RESEND = 0.5      # s of wall time: a stalled lockstep step's odometry is sent a
 
 
 class WorldNode(Node):
-    def __init__(self):
-        super().__init__('world')
+    def __init__(self, **node_options):
+        """Build the world; ``node_options`` go to rclpy's Node (context, parameter_overrides)."""
+        super().__init__('world', **node_options)
         self.cfg = params.validate(ros_params.declare(self, params.TABLE))
         own = ros_params.declare(self, WORLD_TABLE)
         n = self.cfg.num_robots
