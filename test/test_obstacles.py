@@ -68,6 +68,18 @@ def test_the_pillars_scenario_converges_clear_of_every_obstacle():
     assert summary['min_obstacle_clearance'] > 0.1 and summary['obstacle_contacts'] == 0
 
 
+def test_with_the_safety_filter_off_the_obstacle_barrier_alone_keeps_the_robots_off():
+    """
+    The law's obstacle barrier (M15) does its job where the routes cut a pillar's corner.
+
+    Seed 2, filter off: 0.94 m from every obstacle with the barrier; without it a robot
+    drives into a pillar by 20 s.
+    """
+    summary = simulator.run(params.validate({'map': PILLARS, 'seed': 2, 'duration': 20.0,
+                                             'safety_filter': 'off'}), plots=False)
+    assert summary['obstacle_contacts'] == 0 and summary['min_obstacle_clearance'] > 0.5
+
+
 def test_a_law_blind_to_the_map_is_held_at_the_obstacles():
     """The same run with the map given to the safety filter only: some robots never arrive."""
     sim = simulator.Simulation(params.validate({'map': PILLARS, 'duration': 90.0}))
