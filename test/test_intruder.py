@@ -75,6 +75,18 @@ def test_an_intruder_through_the_centre_in_the_paper_scenario_touches_no_one():
     assert summary['min_intruder_distance'] is not None and summary['converged']
 
 
+def test_a_robot_damped_by_rocking_in_the_crowd_still_flees_an_intruder():
+    """
+    Paper seed 82: robot 1 rocks by a neighbour until rho ~ 2e-3 as the intruder comes.
+
+    With the damper on it crawled at 2-5 cm/s and the intruder ran into it from behind at
+    10.6 s (0.08 m); an intruder within the barrier's reach lifts the damper.
+    """
+    cfg = params.validate({'seed': 82, 'intruder': [-10.0, 0.0, 0.0, 1.0], 'duration': 11.0})
+    summary = simulator.run(cfg, plots=False)
+    assert summary['intruder_contacts'] == 0 and summary['min_intruder_distance'] > 0.5
+
+
 @pytest.mark.ros
 def test_an_agent_senses_the_intruder_topic_and_keeps_off_it(ros_env):
     """An intruder standing on robot 0's way (intruders:=1): robot 0 never runs into it."""

@@ -153,6 +153,18 @@ class PoseController(ModeMachine, Law):
         """
         return self.cfg.stage_path == 'reeds_shepp' and self.obstacles is None
 
+    def _intruder_close(self, q, nbrs):
+        """
+        Return which robots sense an intruder within the barrier's reach b, (N,) bool.
+
+        It ignores the team, so the chatter damper does not hold such a robot: damped after
+        rocking in a crowd (rho ~ 1e-3), a robot crawled at 2 cm/s while an intruder ran
+        into it from behind.
+        """
+        gap = nbrs.pos - q[:, None, :2]
+        close = np.hypot(gap[..., 0], gap[..., 1]) < self.cfg.bump[1]
+        return np.any(nbrs.mask & (nbrs.ids >= self.cfg.num_robots) & close, axis=1)
+
     def _teams(self):
         """Return each team's rows, a slice each."""
         return [slice(start, start + self.team) for start in range(0, len(self.mode), self.team)]
@@ -237,6 +249,7 @@ class PoseController(ModeMachine, Law):
         alternate = (base * self.last_v < 0.0) & (np.abs(self.last_v) >= self.chatter_speed)
         self.rho = np.where(alternate, 0.5 * self.rho,
                             np.minimum(1.0, self.rho_growth * self.rho))
+        self.rho = np.where(self._intruder_close(q, nbrs), 1.0, self.rho)
         v = self.rho * base
         # a car that brakes still rolls the other way: steer for the way it rolls (M1c)
         phi_d = ctx.steering(np.where(self.driven * v < 0.0, self.driven, v)
