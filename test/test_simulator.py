@@ -128,6 +128,21 @@ def test_batch_writes_seeds_csv_and_tally(tmp_path):
     assert len({row['min_separation'] for row in rows}) == 3   # three different scenarios
 
 
+def test_a_batch_with_a_map_and_an_intruder_tallies_their_clearance_and_contacts(tmp_path):
+    r = sim('--map', 'config/maps/pillars.yaml', '--intruder=-10,0,0,1', '--seeds', '0:2',
+            '--duration', '3', '--no-figures', '--out', str(tmp_path), cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    rows = list(csv.DictReader(open(tmp_path / 'seeds.csv')))
+    summaries = [json.loads((tmp_path / f'seed_{k}' / 'summary.json').read_text())
+                 for k in (0, 1)]
+    for key in ('min_obstacle_clearance', 'min_intruder_distance'):
+        assert [float(row[key]) for row in rows] == pytest.approx([s[key] for s in summaries])
+        least = min(s[key] for s in summaries)
+        name = key.replace('min_', 'min ').replace('_', ' ')
+        assert f'{name} {least:.3f} m' in r.stdout
+    assert '0 with obstacle contact' in r.stdout and '0 with intruder contact' in r.stdout
+
+
 def test_chained_model_from_the_command_line(tmp_path):
     r = sim('--model', 'chained', '--controller', 'chained', '--chain-states', '5',
             '--duration', '5', '--no-figures', '--out', str(tmp_path))

@@ -26,7 +26,8 @@ from ..core import params
 SUMMARY_COLUMNS = ('seed', 'converged', 't_conv', 'min_separation', 'collisions',
                    'max_position_error', 'max_heading_error_deg', 'max_abs_v', 'max_abs_omega',
                    'max_abs_phi', 'safety_cuts', 'path_efficiency_mean', 'path_efficiency_max',
-                   't_conv_lower_bound')
+                   't_conv_lower_bound', 'min_obstacle_clearance', 'obstacle_contacts',
+                   'min_intruder_distance', 'intruder_contacts')
 
 
 def parser():
@@ -135,7 +136,8 @@ def tally(rows, cfg):
 
     Path efficiency (M17): the mean over robots and runs of distance driven / shortest car
     path, the worst robot's; t_conv over its lower bound (the longest shortest path at full
-    speed), median over the converged runs.
+    speed), median over the converged runs. With a map, the least clearance to it and the
+    runs with a contact; with an intruder, the same of the distance to it.
     """
     conv = [r for r in rows if r['converged']]
     t = sorted(r['t_conv'] for r in conv)
@@ -154,7 +156,19 @@ def tally(rows, cfg):
             f"max |V| {max(r['max_abs_v'] for r in rows):.3f}, "
             f"max |omega| {max(r['max_abs_omega'] for r in rows):.3f}, "
             f"max |phi| {max(r['max_abs_phi'] for r in rows):.3f}, "
-            f'path efficiency {paths}, t_conv / lower bound median {slowdown}')
+            f'path efficiency {paths}, t_conv / lower bound median {slowdown}'
+            + _nearest('obstacle', 'min_obstacle_clearance', 'obstacle_contacts', rows)
+            + _nearest('intruder', 'min_intruder_distance', 'intruder_contacts', rows))
+
+
+def _nearest(what, distance, contacts, rows):
+    """Return ', min <what> ... X m, K with <what> contact', or '' where none was measured."""
+    measured = [r[distance] for r in rows if r.get(distance) is not None]
+    if not measured:
+        return ''
+    name = distance.replace('min_', 'min ').replace('_', ' ')
+    return (f', {name} {min(measured):.3f} m, '
+            f'{sum(r[contacts] > 0 for r in rows)} with {what} contact')
 
 
 def main(argv=None):
