@@ -21,7 +21,7 @@ signed curvature k for an arc length L_arc, then the straight tangent line at th
 start; past the goal it is the goal's heading line. k = 0 is the goal's heading line
 itself. A robot's k is chosen once per goal set: straight when that line keeps clear of
 the other robots' goals, else the bent path that keeps the most clearance
-(docs/controller.md, "docking path").
+(docs/controller.md, "The modes").
 """
 import numpy as np
 

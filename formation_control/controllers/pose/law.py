@@ -439,7 +439,7 @@ class PoseController(ModeMachine, Law):
         and always T unless STAGE is along planned paths (the polar STAGE, with or without a
         map; __call__ observes no holds then, and a map that arrives after a late tick must
         not keep its hold): there the longer horizon cost a four-robot team three of 100
-        seeds under late ticks (docs/controller.md, "Late ticks").
+        seeds under late ticks (docs/controller.md, "Design choices").
         """
         cfg = self.cfg
         if not self.planned or self.recent_hold <= cfg.period * (1.0 + 1e-6):
