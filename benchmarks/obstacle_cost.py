@@ -29,7 +29,7 @@ over 100 map steps after the blocks.
     python benchmarks/obstacle_cost.py                 # N = 1000; ~2 min on 2 cores
     python benchmarks/obstacle_cost.py --sizes 64 1000 --seconds 10
 
-Figures only, no pass/fail: the target is in docs/benchmarks.md.
+Figures only, no pass/fail: a recorded run is in docs/benchmarks.md.
 """
 import argparse
 import cProfile

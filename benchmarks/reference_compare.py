@@ -34,7 +34,7 @@ measured by launch_bench.py's probe for each tree: CPU per agent process, the ag
 and the p99 pose age; then messaging_floor.py's CPU per process of the same traffic with
 no law and no plant, the least any agent process can cost.
 
-Figures only, no pass/fail: the targets and a recorded run are in
+Figures only, no pass/fail: a recorded run is in
 docs/benchmarks.md.
 """
 import argparse

@@ -28,7 +28,7 @@ paper's), each size over its first 100 control steps (``--growth-steps``: the sa
 of the run for every N, the first step's plans included), printed and plotted on log
 axes; nothing else is measured.
 
-Figures only, no pass/fail: the targets are in docs/benchmarks.md.
+Figures only, no pass/fail: a recorded run is in docs/benchmarks.md.
 """
 import argparse
 import math

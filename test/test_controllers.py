@@ -37,7 +37,7 @@ def potential_along(sim):
 
 
 @pytest.mark.parametrize('seed', [0, 3])
-def test_seed_law_never_increases_phi(seed):
+def test_paper_law_never_increases_phi(seed):
     """
     dPhi/dt <= 0 (math S4.1).
 
@@ -51,7 +51,7 @@ def test_seed_law_never_increases_phi(seed):
     assert np.max(np.diff(phi)) <= 1e-9 * phi[0]
 
 
-def test_seed_law_drives_straight_lines_and_misses_the_goals():
+def test_paper_law_drives_straight_lines_and_misses_the_goals():
     """With phi0 = 0, omega = -c tanh(phi) keeps phi = 0: headings never change (math S4.1)."""
     sim = Simulation(params.validate({'controller': 'paper', 'duration': 30}))
     start = sim.loop.poses.copy()
