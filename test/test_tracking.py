@@ -116,19 +116,13 @@ def test_a_robot_alone_drives_its_plan_through_the_cusps_without_planning_again(
                    tracking.plan(start[i, :3], sim.goals[i], law.k_dock[i], law.sigma[i],
                                  law.g.join_distance, cfg.turning_radius))
                for i in range(cfg.num_robots)]
-    plans, original = [], law._plan_stretches
-
-    def spy(rows, q, ctx):
-        plans.extend(rows)
-        return original(rows, q, ctx)
-    law._plan_stretches = spy
     driven, last = np.zeros(cfg.num_robots), start[:, :2]
     for k in range(sim.steps + 1):
         sim.step(k)
         driven += np.hypot(*(sim.loop.poses[:, :2] - last).T)
         last = sim.loop.poses[:, :2].copy()
     assert sim.summary()['converged']
-    assert sorted(plans) == list(range(cfg.num_robots))
+    assert law.totals['plans'].tolist() == [1] * cfg.num_robots    # the law's own count
     assert np.all(driven <= 1.25 * np.array(planned)), driven / planned
     shortest = shortest_length(start[:, :3], sim.goals, cfg.turning_radius)
     assert np.mean(driven / shortest) <= 1.25, driven / shortest

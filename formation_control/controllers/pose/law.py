@@ -63,7 +63,8 @@ class PoseController(ModeMachine, Law):
         self.chatter_speed = self.g.rest_speed if np.isfinite(self.braking) else 0.0
         # counts per robot over the run (stats)
         self.totals = {key: np.zeros(n, dtype=int) for key in
-                       ('mode_switches', 'yields', 'backups', 'push_backs', 'limited_steps')}
+                       ('mode_switches', 'yields', 'backups', 'push_backs', 'limited_steps',
+                        'plans')}
         # per-robot state (N,): the mode machine's, and the timers of modes.ModeMachine
         self.mode, self.switches = np.full(n, STAGE), np.zeros(n, dtype=int)
         self.staging_extra, self.push_backs = np.zeros(n), np.zeros(n, dtype=int)
@@ -346,6 +347,7 @@ class PoseController(ModeMachine, Law):
         plans = tracking.plans(q[rows, :3], ctx.goals[rows], self.k_dock[rows], self.sigma[rows],
                                self.g.join_distance + self.staging_extra[rows],
                                self.cfg.turning_radius)
+        self.totals['plans'][rows] += 1
         firsts = []
         for i, stretches in zip(rows, plans):
             while len(stretches) > 1 and tracking.length(stretches[0][0]) < MIN_STRETCH:
