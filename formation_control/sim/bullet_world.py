@@ -33,7 +33,7 @@ import math
 
 import numpy as np
 
-from .world import CommandQueue, noisy
+from .world import CommandQueue, Engine, noisy
 from ..core import acceleration, twist
 from ..core.params import ConfigError
 
@@ -43,7 +43,7 @@ REAR, FRONT, HINGES = (2, 3), (5, 7), (4, 6)       # the URDF's joints (left, ri
 WHEEL_RADIUS = 0.05
 
 
-class BulletWorld:
+class BulletWorld(Engine):
     """N racecars at ``poses`` (N, 3) in pybullet (DIRECT), stepped by ``period`` seconds."""
 
     def __init__(self, cfg, poses, latency=0.0, timeout=0.0, noise=(0.0, 0.0), seed=0):
@@ -66,7 +66,7 @@ class BulletWorld:
         self.track = self._hinge_track()
         self.force = {j: pybullet.getJointInfo(self.cars[0], j, physicsClientId=self.client)[10]
                       for j in REAR + FRONT + HINGES}      # the URDF's force limits [N m]
-        self.commands = CommandQueue(len(self.cars), latency, timeout or cfg.hold_horizon)
+        self.commands = CommandQueue(cfg, len(self.cars), latency, timeout)
         self.phi = np.zeros(len(self.cars))          # the steering the twists asked for
         self.driver_speed = np.zeros(len(self.cars))  # the ramped speed sent to the wheels
         self.noise, self.rng = noise, np.random.default_rng(seed)
@@ -79,10 +79,6 @@ class BulletWorld:
         left, right = (self.bullet.getLinkState(self.cars[0], j, physicsClientId=self.client)[0]
                        for j in HINGES)
         return math.hypot(left[0] - right[0], left[1] - right[1])
-
-    def command(self, i, v, w_z, stamp=None):
-        """Take car i's twist (v, w_z), sent at ``stamp`` (default the world's time)."""
-        self.commands.put(i, v, w_z, self.time if stamp is None else stamp)
 
     def step(self, period):
         """Advance every car ``period`` seconds under its due command."""

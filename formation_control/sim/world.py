@@ -62,11 +62,12 @@ class CommandQueue:
     Each car's twists as a driver takes them: each applies ``latency`` s after its stamp.
 
     A car gets zero over a step that would end more than ``timeout`` (plus the latency) after
-    its newest command's stamp (ros2_control's cmd_vel_timeout on a TwistStamped).
+    its newest command's stamp (ros2_control's cmd_vel_timeout on a TwistStamped); a
+    ``timeout`` of 0 is the team's hold horizon H (math S4.4).
     """
 
-    def __init__(self, n, latency, timeout):
-        self.latency, self.timeout = latency, timeout
+    def __init__(self, cfg, n, latency, timeout):
+        self.latency, self.timeout = latency, timeout or cfg.hold_horizon
         self.pending = [collections.deque() for _ in range(n)]
         self.active = np.zeros((n, 2))               # the commands being applied
         self.active_since = np.full(n, -np.inf)
@@ -86,7 +87,15 @@ class CommandQueue:
         return np.where(stale[:, None], 0.0, self.active)
 
 
-class World:
+class Engine:
+    """What every world engine shares: ``commands`` (a CommandQueue) and ``time`` [s]."""
+
+    def command(self, i, v, w_z, stamp=None):
+        """Take car i's twist (v, w_z), sent at ``stamp`` (default the world's time)."""
+        self.commands.put(i, v, w_z, self.time if stamp is None else stamp)
+
+
+class World(Engine):
     """
     N cars at ``poses`` (N, 3), stepped by ``period`` seconds: the kinematic engine.
 
@@ -102,12 +111,8 @@ class World:
         self.time = 0.0
         self.noise = noise                             # (sigma position [m], sigma yaw [rad])
         self.rng = np.random.default_rng(seed)
-        self.commands = CommandQueue(len(self.state), latency, timeout or cfg.hold_horizon)
+        self.commands = CommandQueue(cfg, len(self.state), latency, timeout)
         self.speed = np.zeros((len(self.state), 2))    # v, w_z over the last step
-
-    def command(self, i, v, w_z, stamp=None):
-        """Take car i's twist (v, w_z), sent at ``stamp`` (default the world's time)."""
-        self.commands.put(i, v, w_z, self.time if stamp is None else stamp)
 
     def step(self, period):
         """Advance every car ``period`` seconds under its due command."""
