@@ -13,6 +13,7 @@
 # limitations under the License.
 
 """Test-side ROS: a probe node in a test's own domain, and agent processes to talk to."""
+import contextlib
 import subprocess
 import sys
 import threading
@@ -83,6 +84,27 @@ class Probe:
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.context)
         self.thread.join(timeout=2.0)
+
+
+@contextlib.contextmanager
+def node_in_test(env, node_class, **parameters):
+    """
+    Yield a ``node_class`` node built in this process, in the domain of ``env``; no spinning.
+
+    ``parameters`` are its overrides. The node and its context end with the block.
+    """
+    from rclpy.parameter import Parameter
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=int(env['ROS_DOMAIN_ID']))
+    try:
+        node = node_class(context=context, parameter_overrides=[
+            Parameter(name, value=value) for name, value in parameters.items()])
+        try:
+            yield node
+        finally:
+            node.destroy_node()
+    finally:
+        rclpy.shutdown(context=context)
 
 
 def agent(env, robot_id, num_robots, initial_pose, **extra):

@@ -291,25 +291,17 @@ def test_a_tick_at_an_instant_already_stepped_steps_nothing(ros_env):
     Stepping the law again at the same instant would ramp its speed with no time passing and
     send a command that the car then drives on until the next tick.
     """
-    import rclpy
     from rclpy.clock import ClockType
-    from rclpy.parameter import Parameter
     from rclpy.time import Time
     from formation_control.ros import local_team
     from formation_control.ros.agent_node import AgentNode
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=int(ros_env['ROS_DOMAIN_ID']))
-    try:
-        node = AgentNode(context=context, parameter_overrides=[
-            Parameter('num_robots', value=2), Parameter('use_sim_time', value=True)])
+    from ros_harness import node_in_test
+    sent = []
+    with node_in_test(ros_env, AgentNode, num_robots=2, use_sim_time=True) as node:
         team = local_team.start(node, [node])
         team.table.hear_goal(0, (8.0, 0.0, 0.0))
-        sent = []
         command = team.plant.command
         team.plant.command = lambda u, now=None: (sent.append(u.copy()), command(u, now))
         for ns in (10 ** 9, 10 ** 9 + 20_000_000, 10 ** 9 + 20_000_000, 10 ** 9 + 40_000_000):
             team.tick(Time(nanoseconds=ns, clock_type=ClockType.ROS_TIME))
-        node.destroy_node()
-    finally:
-        rclpy.shutdown(context=context)
     assert len(sent) == 3

@@ -24,7 +24,7 @@ from geometry_msgs.msg import Pose2D, TwistStamped
 from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
-from ros_harness import agent, Probe, stop
+from ros_harness import agent, node_in_test, Probe, stop
 
 pytestmark = pytest.mark.ros     # real ROS 2 processes
 
@@ -152,16 +152,10 @@ def test_an_agent_without_odometry_reports_an_error_on_diagnostics(ros_env, prob
 
 def test_in_lockstep_the_world_takes_each_robots_command_for_this_step_once(ros_env):
     """A command stamped with another step (late, early) or a second one is not taken."""
-    import rclpy
     from rclpy.duration import Duration
-    from rclpy.parameter import Parameter
     from formation_control.ros.world_node import WorldNode
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=int(ros_env['ROS_DOMAIN_ID']))
-    try:
-        node = WorldNode(context=context, parameter_overrides=[
-            Parameter('num_robots', value=3), Parameter('plant', value='external'),
-            Parameter('lockstep', value=True)])
+    with node_in_test(ros_env, WorldNode, num_robots=3, plant='external',
+                      lockstep=True) as node:
 
         def command(i, v, stamp):
             msg = TwistStamped()
@@ -175,7 +169,4 @@ def test_in_lockstep_the_world_takes_each_robots_command_for_this_step_once(ros_
         command(2, 1.0, now + period + period)     # a later step's
         pending = [[v for _, v, _ in queue] for queue in node.world.commands.pending]
         answered = node.answered.tolist()
-        node.destroy_node()
-    finally:
-        rclpy.shutdown(context=context)
     assert answered == [True, False, False] and pending == [[1.0], [], []]
