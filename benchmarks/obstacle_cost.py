@@ -120,7 +120,7 @@ def compare(n, obstacles, seconds, blocks):
             rate, next_step[name] = steps_per_second(loop, cfg, goals, seconds, next_step[name])
             rates[name].append(rate)
     bare, mapped = np.median(rates['no map']), np.median(rates['map'])
-    routed = sum(r is not None for r in loops['map'].law.routes)
+    routed = sum(r is not None for r in loops['map'].law.routes.routes)
     share, barrier = obstacle_share(loops['map'], cfg, goals, next_step['map'], 100)
     print(f'N = {n:5d}: {bare:6.1f} steps/s without a map, {mapped:6.1f} with it: the map run '
           f'costs {100 * (bare / mapped - 1):5.1f} % more per step; first step '

@@ -54,18 +54,19 @@ def test_a_robot_without_a_goal_holds_still_and_a_late_goal_resets_only_its_robo
     np.testing.assert_array_equal(loop.poses[3:], starts[3:])
     assert np.all(np.hypot(*(loop.poses[:3, :2] - starts[:3, :2]).T) > 0.1)
     law = loop.law
-    before = (law.mode.copy(), law.t_mode.copy(), law.rho.copy())
+    timers = law.modes.timers
+    before = (law.mode.copy(), timers.t_mode.copy(), law.damper.rho.copy())
     for late in (4, 5):                          # two goals before the next sample
         loop.set_goals(np.where(np.arange(6)[:, None] == late, goals, np.nan), goals[:, :2],
                        np.arange(6) == late)
     np.testing.assert_array_equal(loop.goals[:3], goals[:3])        # kept
     np.testing.assert_array_equal(loop.goals[4:], goals[4:])
     np.testing.assert_array_equal(loop.goals[3], starts[3])         # a stand-in
-    for old, new in zip(before, (law.mode, law.t_mode, law.rho)):
+    for old, new in zip(before, (law.mode, timers.t_mode, law.damper.rho)):
         np.testing.assert_array_equal(new[:4], old[:4])
-    assert law.unclocked.tolist() == [False] * 4 + [True] * 2
+    assert timers.unclocked.tolist() == [False] * 4 + [True] * 2
     run(loop, 100, goals, first=150)
-    np.testing.assert_array_equal(law.t_mode[4:], 3.0)   # timers started at their first sample
+    np.testing.assert_array_equal(timers.t_mode[4:], 3.0)   # timers started at their first sample
     np.testing.assert_array_equal(loop.poses[3], starts[3])
     assert np.all(np.hypot(*(loop.poses[4:, :2] - starts[4:, :2]).T) > 0.1)
 

@@ -138,7 +138,7 @@ def test_a_map_that_comes_after_the_goal_drops_the_shortest_path_through_the_wal
     sim = simulator.Simulation(cfg)
     for k in range(25):
         sim.step(k)
-    assert sim.loop.law.tracking[0]
+    assert sim.loop.law.stretches.tracking[0]
     sim.loop.set_obstacles(wall_map())
     for k in range(25, sim.steps + 1):
         sim.step(k)

@@ -19,8 +19,9 @@ Head-on and antipodal pairs, and the bounds that hold by construction.
 """
 from formation_control.controllers import polar
 from formation_control.controllers.pose import gains, PoseController
-from formation_control.controllers.pose import law as law_module
-from formation_control.controllers.pose.geometry import SampleGeometry, steering_rate
+from formation_control.controllers.pose import step_limit
+from formation_control.controllers.pose.geometry import SampleGeometry
+from formation_control.controllers.pose.mode_potential import steering_rate
 from formation_control.controllers.pose.modes import DOCK, free_direction, MODES, STAGE, YIELD
 from formation_control.core import formations, occupancy_map, params, potentials
 from formation_control.core.dynamics import bicycle_flow
@@ -66,7 +67,7 @@ def test_a_single_robot_docks_from_every_start_of_a_grid(known, car, scale, dura
     goals = np.zeros((len(starts), 3))
     loop = ControlLoop(cfg, starts)
     loop.set_goals(goals, known)
-    assert np.all((loop.law.k_dock != 0.0) == (known is not None))
+    assert np.all((loop.law.docking.k_dock != 0.0) == (known is not None))
     since = np.full(len(starts), np.nan)
     for k in range(duration * 50):
         loop.advance(loop.control(k * cfg.period, Neighbours.empty(len(starts))))
@@ -137,7 +138,7 @@ def test_two_neighbours_of_a_dense_polygon_dock_along_arcs():
     """
     goals = formations.polygon(32, 20.0)[[8, 9]]
     sim = pair([15.0, -1.0, 0.5, *goals[1]], [*goals[0], *goals[1]], 60)
-    assert np.all(sim.loop.law.k_dock != 0.0)
+    assert np.all(sim.loop.law.docking.k_dock != 0.0)
     s = sim.summary()
     assert s['converged'] and s['collisions'] == 0, s
 
@@ -152,7 +153,7 @@ def test_in_a_batch_a_robot_plans_round_its_own_teams_goals_only():
     teams.reset(q, goals)
     one_team = PoseController(cfg, 4)
     one_team.reset(q, goals)
-    assert teams.k_dock[0] == 0.0 and one_team.k_dock[0] != 0.0
+    assert teams.docking.k_dock[0] == 0.0 and one_team.docking.k_dock[0] != 0.0
 
 
 def test_the_deadlock_breaker_fires_and_is_recorded():
@@ -236,10 +237,10 @@ def test_a_robot_that_rocks_to_and_fro_on_the_spot_counts_as_stuck():
     again.
     """
     law = PoseController(params.validate({'num_robots': 3}), 3)
-    g, period = law.g, law.cfg.period
+    g, period, timers = law.g, law.cfg.period, law.modes.timers
     assert g.stuck_speed < 0.15 and 0.15 * period < g.creep_distance
     q = np.zeros((3, 4))
-    law._start_clocks(0.0, q)
+    timers.begin(0.0, q)
     stuck_for = []
     for k in range(1, int((g.creep_s + 2.0 * g.stuck_s) / period)):
         t = k * period
@@ -247,14 +248,14 @@ def test_a_robot_that_rocks_to_and_fro_on_the_spot_counts_as_stuck():
         q[1, 0] = 0.15 * t                              # away at 0.15 m/s
         q[2, 0] = 1.2 * g.creep_distance * np.sin(2.0 * np.pi * t)    # wider than creeping
         law.applied(t, np.full((3, 2), 0.15))
-        stuck_for.append(law._stuck_for(t, q, True))
+        stuck_for.append(timers.stuck_for(t, q, True))
     stuck_for = np.array(stuck_for)
     assert stuck_for[-1, 0] > g.stuck_s and np.all(stuck_for[:, 1:] <= 0.0)
-    assert law._stuck_for(t, q, False)[0] <= 0.0
+    assert timers.stuck_for(t, q, False)[0] <= 0.0
     first = np.argmax(stuck_for[:, 0] > g.stuck_s) * period + period
     assert first == pytest.approx(g.creep_s + g.stuck_s, abs=2 * period)
-    law._enter(np.array([True, False, False]), YIELD, t)
-    assert law._stuck_for(t + period, q, True)[0] < g.stuck_s
+    law.modes.enter(np.array([True, False, False]), YIELD, t)
+    assert timers.stuck_for(t + period, q, True)[0] < g.stuck_s
 
 
 def test_a_robot_with_priority_that_rocks_against_a_neighbour_yields_in_open_space():
@@ -302,7 +303,7 @@ def test_with_a_map_a_robot_out_of_every_obstacles_reach_that_rocks_yields_too()
     law = sim.loop.law
     crept_out_of_reach = []
     for k in range(sim.steps + 1):
-        before, fast_at = law.mode.copy(), law.fast_at.copy()
+        before, fast_at = law.mode.copy(), law.modes.timers.fast_at.copy()
         t = sim.step(k)[0]
         for i in np.flatnonzero((before != YIELD) & (law.mode == YIELD)):
             clearance = law.obstacles.clearance(sim.loop.poses[i:i + 1, :2])[0]
@@ -357,12 +358,12 @@ def test_a_held_steering_input_never_overshoots_phi_d(rate):
 
 def test_the_chatter_damper_recovers_at_one_rate_per_second():
     laws = [PoseController(params.validate({'rate_hz': r}), 1) for r in (10.0, 50.0, 200.0)]
-    per_second = [law.rho_growth ** law.cfg.rate_hz for law in laws]
+    per_second = [law.damper.growth ** law.cfg.rate_hz for law in laws]
     np.testing.assert_allclose(per_second, 1.05 ** 50, rtol=1e-12)
-    assert laws[1].rho_growth == 1.05          # 50 Hz, the rate the law is tuned at: as before
+    assert laws[1].damper.growth == 1.05          # 50 Hz, the rate the law is tuned at: as before
 
 
-def mode_potential(law, ctx, q):
+def mode_potential(law, potential, q):
     """
     Phi_m of each robot: its mode's goal potential plus its barrier, neighbours frozen (M9).
 
@@ -370,27 +371,28 @@ def mode_potential(law, ctx, q):
     lam_d (s - x*)^2/2 along the path, STAGE along a stretch of the shortest car path
     lam_t s^2/2 (M18); plus sum_j h/s_ij^2 and the obstacle term.
     """
-    g = polar.polar(q, ctx.polar_target, ctx.polar_sigma)
+    g = polar.polar(q, potential.polar_target, potential.polar_sigma)
     to_target = 0.5 * (polar.LAM * g.e ** 2 + g.alpha ** 2 + polar.HH * g.vth ** 2)
-    along = ctx.path_frame(q)[0]
-    lam = np.where(ctx.tracked, law.g.lam_track, law.g.lam_dock)
-    to_line = 0.5 * lam * (along - ctx.x_star) ** 2
+    along = potential.paths.frame(q)[0]
+    lam = np.where(potential.paths.tracked, law.g.lam_track, law.g.lam_dock)
+    to_line = 0.5 * lam * (along - potential.x_star) ** 2
     body = law.cfg.body
-    centre, nbr_centre, cover = q[:, :2], ctx.nbrs.pos, 0.0
+    nbrs = potential.nbrs
+    centre, nbr_centre, cover = q[:, :2], nbrs.pos, 0.0
     if not body.is_point:         # (M22): the barrier on the gap between the covering discs
         cx, cy = body.centre
         centre = q[:, :2] + np.column_stack([np.cos(q[:, 2]) * cx - np.sin(q[:, 2]) * cy,
                                              np.sin(q[:, 2]) * cx + np.cos(q[:, 2]) * cy])
-        th = ctx.nbrs.theta
-        nbr_centre = ctx.nbrs.pos + np.stack([np.cos(th) * cx - np.sin(th) * cy,
-                                              np.sin(th) * cx + np.cos(th) * cy], axis=-1)
+        th = nbrs.theta
+        nbr_centre = nbrs.pos + np.stack([np.cos(th) * cx - np.sin(th) * cy,
+                                          np.sin(th) * cx + np.cos(th) * cy], axis=-1)
         cover = 2.0 * body.radius_cover
     gap = np.hypot(*np.moveaxis(centre[:, None, :] - nbr_centre, -1, 0)) - cover
-    s = np.where(ctx.nbrs.mask, 0.5 * gap * gap, 1.0)
-    pairs = np.where(ctx.nbrs.mask, potentials.collision(s, np.inf, *law.cfg.bump), 0.0)
-    barrier = pairs.sum(axis=1) + obstacle_barrier(centre, ctx.obstacles, law.cfg.obstacle_bump,
+    s = np.where(nbrs.mask, 0.5 * gap * gap, 1.0)
+    pairs = np.where(nbrs.mask, potentials.collision(s, np.inf, *law.cfg.bump), 0.0)
+    barrier = pairs.sum(axis=1) + obstacle_barrier(centre, law.obstacles, law.cfg.obstacle_bump,
                                                    cover / 2.0)
-    return np.where(ctx.line, to_line, to_target) + barrier
+    return np.where(potential.line, to_line, to_target) + barrier
 
 
 def obstacle_barrier(centre, obstacles, bump, rho):
@@ -430,25 +432,27 @@ def test_the_speed_function_is_the_derivative_of_the_mode_potential(monkeypatch,
     sim = Simulation(params.validate({'duration': 30, **over}))
     law, cfg = sim.loop.law, sim.loop.cfg
     tolerance = 1e-6 if cfg.body.is_point else 1e-5
-    original = law._step_limit
+    original = law._potential
     seen, worst = set(), [0.0]
 
-    def moved(q, ctx, direction, dt):
-        u = np.column_stack([direction * ctx.sign, np.zeros(len(q))])
+    def moved(q, potential, direction, dt):
+        u = np.column_stack([direction * potential.sign, np.zeros(len(q))])
         return bicycle_flow(q, u, dt, dt, cfg.wheelbase, cfg.max_steering)
 
-    def check(q, v, omega, s0, ctx):
-        dt = 1e-5
-        rate = (mode_potential(law, ctx, moved(q, ctx, 1.0, dt))
-                - mode_potential(law, ctx, moved(q, ctx, -1.0, dt))) / (2.0 * dt)
-        g = polar.polar(q, ctx.polar_target, ctx.polar_sigma)
+    def check(q, goals, sample, stage):
+        potential = original(q, goals, sample, stage)
+        s0, dt = potential.speed_function(q, current=True), 1e-5
+        rate = (mode_potential(law, potential, moved(q, potential, 1.0, dt))
+                - mode_potential(law, potential, moved(q, potential, -1.0, dt))) / (2.0 * dt)
+        g = polar.polar(q, potential.polar_target, potential.polar_sigma)
         # away from the polar coordinates' singularities (e = 0, alpha = +-pi)
-        regular = ctx.line | ((g.e > 1e-2) & (np.abs(g.alpha) < 3.0) & (np.abs(g.vth) < 3.0))
+        regular = potential.line | ((g.e > 1e-2) & (np.abs(g.alpha) < 3.0)
+                                    & (np.abs(g.vth) < 3.0))
         error = np.abs(rate - s0) / (1.0 + np.abs(s0))
         worst[0] = max(worst[0], float(np.max(error[regular], initial=0.0)))
         seen.update(law.mode[regular].tolist())
-        return original(q, v, omega, s0, ctx)
-    monkeypatch.setattr(law, '_step_limit', check)
+        return potential
+    monkeypatch.setattr(law, '_potential', check)
     for k in range(sim.steps + 1):
         sim.step(k)
     assert worst[0] < tolerance
@@ -468,22 +472,22 @@ def test_after_a_late_tick_the_step_limiter_predicts_over_the_longer_hold(monkey
     polar_law.reset(q, goal)
     for t in (0.0, 0.02, 0.12):                                       # a tick 5 T late
         polar_law(t, q, goal, Neighbours.empty(1))
-    assert polar_law._prediction_horizon() == polar_law.cfg.period
+    assert polar_law.limiter.horizon(polar_law.planned) == polar_law.cfg.period
     cfg = params.validate({'stage_path': 'reeds_shepp'})
     law = PoseController(cfg, 1)
     periods = []
-    original = law_module.bicycle_flow
+    original = step_limit.bicycle_flow
 
     def recording(q, u, period, *args):
         periods.append(period)
         return original(q, u, period, *args)
-    monkeypatch.setattr(law_module, 'bicycle_flow', recording)
+    monkeypatch.setattr(step_limit, 'bicycle_flow', recording)
     law.reset(q, goal)
 
     def tick(t):
         periods.clear()
         law(t, q, goal, Neighbours.empty(1))
-        return law._prediction_horizon()
+        return law.limiter.horizon(law.planned)
     assert all(tick(k * cfg.period) == cfg.period for k in range(200))    # to ulps: T
     assert set(periods) == {cfg.period}
     late = 203 * cfg.period
@@ -494,7 +498,7 @@ def test_after_a_late_tick_the_step_limiter_predicts_over_the_longer_hold(monkey
     assert np.all(np.diff(after) <= 0.0) and after[-1] == cfg.period
     tick(late + 151 * cfg.period + 0.08)                  # late again, then a map arrives
     law.use_map(occupancy_map.OccupancyMap.load('config/maps/pillars.yaml'))
-    assert law._prediction_horizon() == cfg.period       # STAGE follows routes: polar
+    assert law.limiter.horizon(law.planned) == cfg.period     # STAGE follows routes: polar
 
 
 def test_racecars_that_brake_dock_without_spending_their_switches():
@@ -511,7 +515,7 @@ def test_racecars_that_brake_dock_without_spending_their_switches():
         sim.step(k)
     summary = sim.summary()
     assert summary['converged'], summary
-    assert sim.loop.law.switches.max() < sim.loop.law.g.max_switches
+    assert sim.loop.law.modes.switches.max() < sim.loop.law.g.max_switches
 
 
 def test_a_reversal_from_rest_is_no_chatter():
@@ -529,9 +533,9 @@ def test_a_reversal_from_rest_is_no_chatter():
     law, alone = loop.law, Neighbours.empty(2)
     v = loop.control(0.0, alone)[0, 0]
     for last_v, rho in ((-1e-4 * np.sign(v), 1.0), (-0.5 * np.sign(v), 0.5)):
-        law.last_v[:], law.rho[:] = last_v, 1.0
+        law.damper.last_v[:], law.damper.rho[:] = last_v, 1.0
         law(cfg.period, loop.model.configuration(loop.state), loop.goals, alone)
-        assert law.rho[0] == rho, last_v
+        assert law.damper.rho[0] == rho, last_v
 
 
 def test_a_robot_that_leaves_yield_is_not_stuck_at_once():
@@ -592,6 +596,8 @@ def test_yields_near_is_the_gap_the_barrier_sees(footprint, near):
     starts = np.array([[0.0, 0.0, 0.0], [1.9, 0.0, np.pi]])
     loop = ControlLoop(cfg, starts, goals=np.array([[10.0, 0.0, 0.0], [-10.0, 0.0, np.pi]]))
     nbrs = sense(loop.poses, cfg.sensing_radius, loop.goals)
-    ctx = SampleGeometry(loop.law, loop.model.configuration(loop.state), loop.goals, nbrs)
-    assert (cfg.body.cover_gaps(starts, nbrs.poses)[0, 0] < loop.law.g.near) == near
-    assert ctx.near.tolist() == [near, near]
+    law = loop.law
+    sample = SampleGeometry(loop.model.configuration(loop.state), loop.goals, nbrs, law.docking,
+                            law.ids, law.g, cfg.body)
+    assert (cfg.body.cover_gaps(starts, nbrs.poses)[0, 0] < law.g.near) == near
+    assert sample.near.tolist() == [near, near]

@@ -92,7 +92,7 @@ def test_dock_starts_only_on_the_last_stretch_the_docking_path():
         sim.step(k)
         for _, rid, _, new in law.events:
             if new == MODES[DOCK]:
-                docked.append(not law.tracking[rid] or law.later[rid] == 0)
+                docked.append(bool(law.stretches.on_last[rid]))
         law.events.clear()
     assert docked and all(docked)
 
@@ -113,7 +113,8 @@ def test_a_robot_alone_drives_its_plan_through_the_cusps_without_planning_again(
     law = sim.loop.law
     start = sim.loop.poses.copy()
     planned = [sum(tracking.length(segments) for segments, _ in
-                   tracking.plan(start[i, :3], sim.goals[i], law.k_dock[i], law.sigma[i],
+                   tracking.plan(start[i, :3], sim.goals[i], law.docking.k_dock[i],
+                                 law.docking.sigma[i],
                                  law.g.join_distance, cfg.turning_radius))
                for i in range(cfg.num_robots)]
     driven, last = np.zeros(cfg.num_robots), start[:, :2]
@@ -122,7 +123,7 @@ def test_a_robot_alone_drives_its_plan_through_the_cusps_without_planning_again(
         driven += np.hypot(*(sim.loop.poses[:, :2] - last).T)
         last = sim.loop.poses[:, :2].copy()
     assert sim.summary()['converged']
-    assert law.totals['plans'].tolist() == [1] * cfg.num_robots    # the law's own count
+    assert law.stretches.plans.tolist() == [1] * cfg.num_robots    # the law's own count
     assert np.all(driven <= 1.25 * np.array(planned)), driven / planned
     shortest = shortest_length(start[:, :3], sim.goals, cfg.turning_radius)
     assert np.mean(driven / shortest) <= 1.25, driven / shortest

@@ -16,149 +16,164 @@
 The `pose` law's mode machine (controller.md, "Switches").
 
 Per robot STAGE, DOCK, BACKUP or YIELD, switched by the sample's geometry; at most
-max_switches per robot. The state it switches lives on the law (law.PoseController),
-arrays (N,) over robots.
+max_switches per robot. Arrays (N,) over robots.
 """
 import numpy as np
 
+from .timers import Timers
 from ...core.potentials import wrap_angle
 from ...core.route import segments_clear
 
 STAGE, DOCK, BACKUP, YIELD = 0, 1, 2, 3
 MODES = ('STAGE', 'DOCK', 'BACKUP', 'YIELD')
-PROGRESS = 0.05     # m: a staging distance this much shorter counts as progress
 ON_LINE = np.radians(30.0)  # a robot within this of a neighbour's heading line is on it
 
 
 class ModeMachine:
-    """The switches of the pose law (mixed into law.PoseController)."""
+    """
+    The modes of n robots (``ids``), their clocks (``timers``) and YIELD's targets.
 
-    def _transitions(self, t, q, goals, nbrs, ctx):
-        mode, free = self.mode, self.switches < self.g.max_switches
-        at_rest = np.abs(self.last_v) < self.g.rest_speed
-        xi = self.sigma * ctx.s
-        self.lower_at = np.where(ctx.lower_in_range, t, self.lower_at)
+    ``g`` the law's gains; ``docking`` the robots' Docking (a push-back moves its staging
+    pose). ``events`` lists the switches (t, robot id, old, new) for the caller to log and
+    clear; ``counts`` each robot's mode_switches, yields, backups and push_backs over the
+    run; ``fresh`` marks the robots whose STAGE began anew since their route or plan.
+    """
+
+    def __init__(self, g, n, ids, docking, events):
+        self.g, self.ids, self.docking, self.events = g, ids, docking, events
+        self.timers = Timers(g, n)
+        self.mode, self.switches = np.full(n, STAGE), np.zeros(n, dtype=int)
+        self.backups = np.zeros(n, dtype=int)
+        self.yield_target, self.yield_sigma = np.zeros((n, 3)), np.ones(n)
+        self.fresh = np.ones(n, dtype=bool)
+        self.counts = {key: np.zeros(n, dtype=int) for key in
+                       ('mode_switches', 'yields', 'backups', 'push_backs')}
+
+    def reset(self, rows):
+        """Put ``rows`` (N,) bool in STAGE with no switches yet; their clocks start anew."""
+        self.mode = np.where(rows, STAGE, self.mode)
+        self.switches = np.where(rows, 0, self.switches)
+        self.backups = np.where(rows, 0, self.backups)
+        self.yield_sigma = np.where(rows, 1.0, self.yield_sigma)
+        self.yield_target = np.where(rows[:, None], 0.0, self.yield_target)
+        self.fresh = self.fresh | rows
+        self.timers.start(rows)
+
+    def take_fresh(self):
+        """Return the STAGE robots due a new route or plan, (N,) bool; they are no longer."""
+        due = self.fresh & (self.mode == STAGE)
+        self.fresh = self.fresh & ~due
+        return due
+
+    def switch(self, t, q, goals, sample, on_last, at_rest, planned):
+        """
+        Take each robot's switches at time t; return who entered YIELD, (N,) bool.
+
+        ``sample`` the SampleGeometry; ``on_last`` (N,) bool: on no stretch or on its plan's
+        last; ``at_rest`` (N,) bool; ``planned``: STAGE drives along planned paths.
+        """
+        g, docking, timers = self.g, self.docking, self.timers
+        free = self.switches < g.max_switches
+        xi = docking.sigma * sample.s
         # STAGE -> DOCK inside the funnel behind the goal
-        g = self.g
-        funnel = ((-(g.funnel_far + 2.0 * self.staging_extra) < xi) & (xi < -g.funnel_near)
-                  & (np.abs(ctx.y) < g.funnel_slope * np.abs(xi))
-                  & (np.abs(ctx.dth_path)
+        funnel = ((-(g.funnel_far + 2.0 * docking.staging_extra) < xi) & (xi < -g.funnel_near)
+                  & (np.abs(sample.y) < g.funnel_slope * np.abs(xi))
+                  & (np.abs(sample.dth_path)
                      < np.minimum(g.funnel_turn, g.funnel_turn_per_m * np.abs(xi))))
         # along the shortest car path: only from its last stretch, the docking path itself
-        on_last = ~self.tracking | (self.later == 0)
-        self._enter((mode == STAGE) & funnel & on_last & free, DOCK, t)
-        self._push_back(t, ctx)
+        self.enter((self.mode == STAGE) & funnel & on_last & free, DOCK, t)
+        self._push_back(t, goals, sample)
         # DOCK: a cusp when at rest on the goal but not yet within tolerance; off the line
-        on_goal = (ctx.e_goal < g.dock_position_tol) & (np.abs(ctx.dth) < g.dock_heading_tol)
-        cusp = (self.mode == DOCK) & at_rest & (np.abs(ctx.s) < g.along_tol) & ~on_goal & free
+        on_goal = ((sample.e_goal < g.dock_position_tol)
+                   & (np.abs(sample.dth) < g.dock_heading_tol))
+        cusp = ((self.mode == DOCK) & at_rest & (np.abs(sample.s) < g.along_tol) & ~on_goal
+                & free)
         self.backups += cusp
-        self.totals['backups'] += cusp
+        self.counts['backups'] += cusp
         # a 1.5 m backup corrects only a small offset: a larger one is staged again
-        small = ((np.abs(ctx.y) <= g.backup_max_offset)
-                 & (np.abs(ctx.dth_path) <= g.backup_max_turn))
+        small = ((np.abs(sample.y) <= g.backup_max_offset)
+                 & (np.abs(sample.dth_path) <= g.backup_max_turn))
         again = cusp & small & (self.backups <= g.max_backups)
-        self._enter(again, BACKUP, t)
-        self._enter(cusp & ~again, STAGE, t)
-        off_line = (np.abs(ctx.y) > np.maximum(g.off_path, g.off_path_slope * np.abs(xi))) | \
-            (np.abs(ctx.dth_path) > g.off_path_turn)
+        self.enter(again, BACKUP, t)
+        self.enter(cusp & ~again, STAGE, t)
+        off_line = ((np.abs(sample.y) > np.maximum(g.off_path, g.off_path_slope * np.abs(xi)))
+                    | (np.abs(sample.dth_path) > g.off_path_turn))
         # pushed aside while passing a neighbour is expected: the line is kept meanwhile
-        self._enter((self.mode == DOCK) & off_line & ~ctx.sensed & free, STAGE, t)
+        self.enter((self.mode == DOCK) & off_line & ~sample.sensed & free, STAGE, t)
         # BACKUP -> DOCK at the backup point, or stopped there
-        x_back = -self.sigma * g.backup_distance
-        back_done = ((np.abs(ctx.s - x_back) < g.backup_reached)
-                     | (at_rest & (t - self.t_mode > g.backup_rest_s)))
-        self._enter((self.mode == BACKUP) & back_done & free, DOCK, t)
+        x_back = -docking.sigma * g.backup_distance
+        back_done = ((np.abs(sample.s - x_back) < g.backup_reached)
+                     | (at_rest & (t - timers.t_mode > g.backup_rest_s)))
+        self.enter((self.mode == BACKUP) & back_done & free, DOCK, t)
         # YIELD: the deadlock tie-break
-        in_yield = t - self.t_mode
-        leave = (self.mode == YIELD) & (((in_yield >= g.yield_min_s) & ~ctx.lower_in_range)
+        in_yield = t - timers.t_mode
+        leave = (self.mode == YIELD) & (((in_yield >= g.yield_min_s) & ~sample.lower_in_range)
                                         | (in_yield >= g.yield_max_s))
-        self._enter(leave & free, STAGE, t)
+        self.enter(leave & free, STAGE, t)
         # it waited slow: its speed clock starts again, or it would be stuck at once
-        self.fast_at = np.where(leave & free, t, self.fast_at)
+        timers.restart_speed(leave & free, t)
         # the creep clock: with a map (a pillar jam's key robot can be out of the pillar's
         # reach) and along planned paths (a tracking robot rocks against a neighbour it has
         # priority over); controller.md, "Switches"
-        slow = self._stuck_for(t, q, self.obstacles is not None or self.planned)
-        stuck = ((self.mode != YIELD) & (slow > g.stuck_s) & ctx.near
-                 & (ctx.distance_to_target(self) > g.stuck_min_distance))
-        give_way = stuck & (ctx.lower_near | (slow > g.stuck_alone_s)) & free
+        slow = timers.stuck_for(t, q, docking.obstacles is not None or planned)
+        stuck = ((self.mode != YIELD) & (slow > g.stuck_s) & sample.near
+                 & (self._distance_to_target(sample) > g.stuck_min_distance))
+        give_way = stuck & (sample.lower_near | (slow > g.stuck_alone_s)) & free
         # alone and stalled far from the staging pose (the polar law's S ~ 0 off its target):
         # an arc forwards gives it another start
-        stalled = ((self.mode == STAGE) & ~ctx.sensed & (slow > g.stuck_alone_s)
-                   & (ctx.e_stage > g.staging_near) & free)
+        stalled = ((self.mode == STAGE) & ~sample.sensed & (slow > g.stuck_alone_s)
+                   & (sample.e_stage > g.staging_near) & free)
         give_way = give_way | stalled
-        if np.any(give_way):
-            self._yield(give_way, q, ctx, t)
+        if not np.any(give_way):
+            return np.zeros(len(q), dtype=bool)
+        return self._yield(give_way, q, sample, t, planned)
 
-    def _stuck_for(self, t, q, creep_clock):
-        """
-        Return how long each robot has been stuck: slower than stuck_speed, or creeping.
+    def _distance_to_target(self, sample):
+        mode = self.mode
+        return np.where(mode == STAGE, sample.e_stage, np.where(
+            mode == DOCK, sample.e_goal, np.where(
+                mode == BACKUP, np.abs(sample.s + self.docking.sigma * self.g.backup_distance),
+                np.inf)))
 
-        Creeping, with ``creep_clock`` (bool, for every robot): within creep_distance of one
-        point for more than creep_s in this mode (rocking to and fro at a barrier's edge,
-        S ~ 0, with |V| above stuck_speed at times). Otherwise (the polar STAGE without a
-        map) the speed clock alone decides: in an open crowd a robot that waits while
-        others pass rocks too, and counting it as stuck changed the tallies both ways.
-        """
-        moved = np.hypot(*(q[:, :2] - self.anchor).T) > self.g.creep_distance
-        self.anchor = np.where(moved[:, None], q[:, :2], self.anchor)
-        self.moved_at = np.where(moved, t, self.moved_at)
-        stuck = t - self.fast_at
-        if not creep_clock:
-            return stuck
-        return np.maximum(stuck, t - np.maximum(self.moved_at, self.t_mode) - self.g.creep_s)
-
-    def _enter(self, mask, mode, t):
+    def enter(self, mask, mode, t):
+        """Switch the robots ``mask`` (N,) bool to ``mode`` at time t."""
         if not np.any(mask):
             return
         for i in np.flatnonzero(mask):
             self.events.append((t, int(self.ids[i]), MODES[self.mode[i]], MODES[mode]))
         self.mode = np.where(mask, mode, self.mode)
-        self.t_mode = np.where(mask, t, self.t_mode)
-        if mode == YIELD and self.obstacles is None:   # the arc is a way out (controller.md)
-            self.rho = np.where(mask, 1.0, self.rho)
+        self.timers.entered(mask, t, mode == STAGE)
         self.switches += mask
-        self.totals['mode_switches'] += mask
+        self.counts['mode_switches'] += mask
         if mode == STAGE:
-            self.unrouted = self.unrouted | mask
+            self.fresh = self.fresh | mask
             self.backups = np.where(mask, 0, self.backups)
-            self.best_stage = np.where(mask, np.inf, self.best_stage)
-            self.best_at = np.where(mask, t, self.best_at)
 
-    def _push_back(self, t, ctx):
+    def _push_back(self, t, goals, sample):
         """No progress for 4 s near the staging pose, no neighbour near: stage 2 m further back."""
-        staging = self.mode == STAGE
-        better = staging & (ctx.e_stage < self.best_stage - PROGRESS)
-        self.best_stage = np.where(better, ctx.e_stage, self.best_stage)
-        self.best_at = np.where(better, t, self.best_at)
-        g = self.g
-        push = (staging & (t - self.best_at > g.no_progress_s) & (ctx.e_stage < g.staging_near)
-                & ~ctx.near & (self.push_backs < g.max_push_backs))
-        if np.any(push) and self.obstacles is not None:     # not into an obstacle's reach
-            further = self._path_clearance(ctx.goals, self.k_dock, self.sigma,
-                                           self.staging_extra + g.push_back)
-            push = push & (further >= self.clearances[-1])
+        g, staging = self.g, self.mode == STAGE
+        stalled = self.timers.no_progress(t, staging, sample.e_stage) > g.no_progress_s
+        push = self.docking.push_back(
+            staging & stalled & (sample.e_stage < g.staging_near) & ~sample.near, goals)
         if np.any(push):
-            self.staging_extra += g.push_back * push
-            self.push_backs += push
-            self.best_stage = np.where(push, np.inf, self.best_stage)
-            self.best_at = np.where(push, t, self.best_at)
-            self.totals['push_backs'] += push
-            self.unrouted = self.unrouted | push
+            self.timers.restart_progress(push, t)
+            self.counts['push_backs'] += push
+            self.fresh = self.fresh | push
 
-    def _yield(self, mask, q, ctx, t):
+    def _yield(self, mask, q, sample, t, planned):
         """
         Yield: target the end of a circular arc to the right of the free direction.
 
         The free direction (free_direction) points away from the close neighbours and the
         nearest obstacle point, and off the heading line of a close robot the yielding one
-        stands on; the arc has a chord of 3 m at -35 deg and a heading change of -70 deg,
-        driven forwards or in reverse, whichever starts closer to the free direction.
+        stands on (45 degrees off with ``planned``); the arc has a chord of 3 m at -35 deg and
+        a heading change of -70 deg, driven forwards or in reverse, whichever starts closer
+        to the free direction. Return who yields.
         """
-        free_dir = free_direction(q, ctx.others, ctx.nbrs, self.g.near, self.planned)
+        free_dir = free_direction(q, sample.others, sample.nbrs, self.g.near, planned)
         sig = np.where(np.cos(free_dir - q[:, 2]) >= 0.0, 1.0, -1.0)
         target = _arc_end(self.g, q, free_dir, sig, 1.0)
-        if self.obstacles is not None:
+        if self.docking.obstacles is not None:
             # the arc to the left where the right one runs into an obstacle's reach; else none
             right = self._arc_clear(q, target, mask)
             left_target = _arc_end(self.g, q, free_dir, sig, -1.0)
@@ -167,15 +182,16 @@ class ModeMachine:
             mask = mask & (right | left)
         self.yield_target = np.where(mask[:, None], target, self.yield_target)
         self.yield_sigma = np.where(mask, sig, self.yield_sigma)
-        self.totals['yields'] += mask
-        self._enter(mask, YIELD, t)
+        self.counts['yields'] += mask
+        self.enter(mask, YIELD, t)
+        return mask
 
     def _arc_clear(self, q, target, rows):
         """Return, for ``rows``, whether the chord to the yield target keeps enough clearance."""
         clear = np.zeros(len(q), dtype=bool)
         if np.any(rows):
-            clear[rows] = segments_clear(self.obstacles, q[rows, :2], target[rows, :2],
-                                         self.clearances[-1])
+            clear[rows] = segments_clear(self.docking.obstacles, q[rows, :2], target[rows, :2],
+                                         self.docking.clearances[-1])
         return clear
 
 

@@ -36,6 +36,90 @@ from ...core.potentials import wrap_angle
 
 PLAN_FACTOR = 1.5       # r_p / r: the rest of the steering range is for tracking
 SKIP = 1.0              # m: a path shorter than this to the join is a wiggle: not driven
+END_REACH = 0.1         # m: a stretch is driven when its end is this near
+OFF_PATH = 1.0          # m: pushed this far off its stretch, a robot plans again
+MAX_REPLANS = 12        # per STAGE
+MIN_STRETCH = 0.3       # m: a shorter first stretch of a plan is skipped
+
+
+class StretchTracker:
+    """
+    The stretches n robots track in STAGE, a car of ``turning_radius`` r [m].
+
+    Per robot: whether it tracks a stretch (``tracking``), the stretch's segments
+    (``segments`` (N, S, 5) padded) and direction, the stretches of its plan still to come
+    (``queued``, ``remaining`` how many) and how often it missed its plan in this STAGE.
+    ``plans`` (N,) counts each robot's plans over the run.
+
+    At a stretch's end (within END_REACH, or past it) a robot tracks the next stretch of its
+    plan. Pushed farther than OFF_PATH from its stretch, or at its plan's end still in STAGE
+    (it missed the DOCK funnel), it plans again from where it is, at most MAX_REPLANS times
+    per STAGE; after that it tracks nothing and the polar law takes over.
+    """
+
+    def __init__(self, n, turning_radius):
+        self.turning_radius = turning_radius
+        self.tracking, self.direction = np.zeros(n, dtype=bool), np.ones(n)
+        self.segments, self.remaining = np.zeros((n, 1, 5)), np.zeros(n, dtype=int)
+        self.queued, self.replans = [[] for _ in range(n)], np.zeros(n, dtype=int)
+        self.plans = np.zeros(n, dtype=int)
+
+    @property
+    def on_last(self):
+        """Return which robots track no stretch or the last of their plan, (N,) bool."""
+        return ~self.tracking | (self.remaining == 0)
+
+    def drop(self):
+        """Track nothing (a map came: STAGE follows routes round it)."""
+        self.tracking = np.zeros_like(self.tracking)
+
+    def follow(self, q, fresh, staging, goals, k_dock, sigma, join):
+        """
+        Move the robots on: plan anew, take the next stretch, or keep the one they track.
+
+        ``q`` (N, >= 3) the poses; ``fresh`` (N,) bool the robots whose STAGE began anew,
+        ``staging`` (N,) bool those in STAGE; the plans join the docking paths (``goals``
+        (N, 3), ``k_dock``, ``sigma`` (N,)) ``join`` (N,) [m] behind the goals.
+        """
+        self.tracking &= staging
+        self.replans[fresh] = 0
+        anew, move_on = fresh, np.zeros(len(q), dtype=bool)
+        if np.any(self.tracking):
+            s, y, _, _ = frame(self.segments, q)
+            off = np.abs(y) > OFF_PATH
+            done = self.tracking & ~fresh & ((np.abs(s) < END_REACH)
+                                             | (s * self.direction > 0.0) | off)
+            self.tracking &= ~done
+            move_on = done & ~off & (self.remaining > 0)
+            missed = done & ~move_on
+            self.replans += missed
+            anew = fresh | (missed & (self.replans <= MAX_REPLANS))
+        rows = np.flatnonzero(anew)
+        taken = dict(zip(rows, self._plan(rows, q, goals, k_dock, sigma, join)))
+        taken.update({i: self._next(i) for i in np.flatnonzero(move_on)})
+        if taken:                         # the team's stretches padded once per sample
+            self.segments = pad([taken.get(j, self.segments[j]) for j in range(len(q))])
+
+    def _plan(self, rows, q, goals, k_dock, sigma, join):
+        """Plan the stretches of robots ``rows`` from their poses (plans); their first."""
+        if not len(rows):
+            return []
+        found = plans(q[rows, :3], goals[rows], k_dock[rows], sigma[rows], join[rows],
+                      self.turning_radius)
+        self.plans[rows] += 1
+        firsts = []
+        for i, stretches in zip(rows, found):
+            while len(stretches) > 1 and length(stretches[0][0]) < MIN_STRETCH:
+                stretches = stretches[1:]         # a wiggle shorter than this is not driven
+            self.queued[i] = stretches
+            firsts.append(self._next(i))
+        return firsts
+
+    def _next(self, i):
+        """Take robot i's next planned stretch: track it; return its segments."""
+        first, self.direction[i] = self.queued[i].pop(0)
+        self.remaining[i], self.tracking[i] = len(self.queued[i]), True
+        return first
 
 
 def plan(pose, goal, k_dock, sigma, join, turning_radius):
