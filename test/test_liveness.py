@@ -48,8 +48,10 @@ def test_a_silent_robot_is_lost_after_lost_after_and_back_when_heard():
         live.heard(1, t)
     assert watch_every(live, 0.0, 0.8) == [(0.8, 0, 'lost'), (0.8, 1, 'lost')]
     live.heard(1, 0.85)
-    assert live.watch(0.9) == [(1, 'back')]
+    assert live.watch(0.9, run_time=0.4) == [(1, 'back')]
     assert live.lost == {0}
+    # the summary's lost_events: each change at the run time it was watched at
+    assert live.events == [[0.8, 0, 'lost'], [0.8, 1, 'lost'], [0.4, 1, 'back']]
 
 
 def test_a_robot_never_heard_is_lost_lost_after_past_the_start():

@@ -23,9 +23,11 @@ import json
 from formation_control.core import params
 from formation_control.core.metrics import goal_errors, Metrics
 from formation_control.ros.bag_recorder import BagRecorder, recover_bag
-from formation_control.ros.launcher import complete_records
+from formation_control.ros.launch_report import complete_records
 from formation_control.ros.run_summary import from_csvs
+from formation_control.ros.team_sampler import TeamSampler
 import numpy as np
+import pytest
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability
 from rosbags.interfaces import QosTime
 import run_folder
@@ -111,3 +113,38 @@ def test_the_summary_rebuilt_from_the_csvs_agrees_with_the_supervisors_metrics(t
     assert rebuilt['t_conv'] == 1.5 and rebuilt['lost_robots'] == [1]
     assert rebuilt['written_by'].startswith('formation-launch')
     json.dumps(rebuilt, allow_nan=False)        # valid JSON
+
+
+class SampleLog:
+    """Stands in for RunRecords: keeps each sample's time."""
+
+    def __init__(self):
+        self.times = []
+
+    def sample(self, t, poses, pos_err, head_err):
+        self.times.append(t)
+
+
+def test_lockstep_samples_are_whole_steps_at_the_record_rate():
+    """
+    A step is sampled once every robot's odometry of its stamp is in, newer than the last.
+
+    50 Hz steps recorded at 10 Hz: steps 0, 5, 10 of 0..12; a robot's odometry of a step
+    alone, or an old stamp again, completes nothing.
+    """
+    cfg = params.validate({'num_robots': 2, 'rate_hz': 50.0, 'duration': 1.0})
+    log = SampleLog()
+    sampler = TeamSampler(cfg, np.zeros((2, 3)), None, log, 10.0)
+    step = 20_000_000                                  # ns
+    completed, sampled = [], []
+    for k in range(13):
+        assert not sampler.odometry(0, (0.1 * k, 0.0, 0.0), k * step)
+        completed.append(sampler.odometry(1, (5.0, 0.0, 0.0), k * step))
+        assert not sampler.odometry(1, (5.0, 0.0, 0.0), k * step)    # the same step again
+        due = sampler.step_due(0)
+        if due is not None:
+            sampled.append(k)
+            sampler.take(*due)
+            assert due[1][0, 0] == pytest.approx(0.1 * k)
+    assert all(completed) and sampled == [0, 5, 10]
+    assert log.times == pytest.approx([0.0, 0.1, 0.2])

@@ -27,12 +27,16 @@ from the stall's end.
 
 
 class Liveness:
-    """The last time each of ``n`` robots was heard, and who is lost."""
+    """
+    The last time each of ``n`` robots was heard, and who is lost.
+
+    ``events`` lists every change [t, robot, 'lost' | 'back'], t the run time watch was given.
+    """
 
     def __init__(self, n, lost_after):
         self.lost_after = lost_after
         self.heard_at = [None] * n
-        self.lost = set()
+        self.lost, self.events = set(), []
         self.started_at = None
         self.watched_at = None
         self.resumed_at = None
@@ -44,8 +48,18 @@ class Liveness:
         """Start the run at ``now``: silence counts from then on."""
         self.started_at = now
 
-    def watch(self, now):
-        """Judge every robot at ``now``; return the changes, [(robot, 'lost' | 'back')]."""
+    def watch(self, now, run_time=None):
+        """
+        Judge every robot at ``now``; return the changes, [(robot, 'lost' | 'back')].
+
+        Each change goes to ``events`` at ``run_time`` (default ``now``).
+        """
+        changes = self._judge(now)
+        self.events += [[now if run_time is None else run_time, i, change]
+                        for i, change in changes]
+        return changes
+
+    def _judge(self, now):
         if self.started_at is None:
             return []
         last, self.watched_at = self.watched_at, now

@@ -21,6 +21,7 @@ from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
 FRAME = 'map'
+OBSTACLES_EVERY = 5        # the obstacles go with every fifth array: RViz keeps them
 ROBOT = ColorRGBA(r=0.1, g=0.4, b=0.9, a=1.0)
 GOAL = ColorRGBA(r=0.1, g=0.7, b=0.2, a=0.6)
 EDGE = ColorRGBA(r=0.9, g=0.5, b=0.1, a=0.8)
@@ -81,3 +82,25 @@ def obstacle_marker(occupancy_map, stamp):
     marker.points = [Point(x=float(x0 + (c + 0.5) * r), y=float(y0 + (w + 0.5) * r), z=0.15)
                      for w, c in zip(rows, cols)]
     return marker
+
+
+class MarkerFeed:
+    """
+    The team's markers on ``publisher``, with the map's ``obstacles`` (or None) now and then.
+
+    ``sensing_radius`` R draws the sensing graph; ``body`` a footprint.Body.
+    """
+
+    def __init__(self, publisher, obstacles, sensing_radius, body):
+        self.publisher, self.obstacles = publisher, obstacles
+        self.sensing_radius, self.body = sensing_radius, body
+        self.sent = 0
+
+    def publish(self, poses, goals, stamp):
+        """Publish and return the markers of ``poses`` (team_markers) and ``goals``."""
+        msg = team_markers(poses, goals, self.sensing_radius, stamp, self.body)
+        self.sent += 1
+        if self.obstacles is not None and self.sent % OBSTACLES_EVERY == 1:
+            msg.markers.append(obstacle_marker(self.obstacles, stamp))
+        self.publisher.publish(msg)
+        return msg

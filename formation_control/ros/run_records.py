@@ -23,6 +23,7 @@ closed (bag_recorder).
 import csv
 import json
 import os
+import time
 
 import numpy as np
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
@@ -30,6 +31,16 @@ from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
 
 from .bag_recorder import BagRecorder, recover_bag
 from ..core.footprint import Body
+
+
+def default_run_folder():
+    """
+    Return $ROS_HOME/formation_control/run_<date>_<time>.
+
+    ROS_HOME defaults to ~/.ros, as for ROS 2's own logs.
+    """
+    home = os.environ.get('ROS_HOME') or os.path.join(os.path.expanduser('~'), '.ros')
+    return os.path.join(home, 'formation_control', time.strftime('run_%Y%m%d_%H%M%S'))
 
 
 def fresh_folder(path):

@@ -52,6 +52,21 @@ def verdict(summary):
             f'{gaps}')
 
 
+def of_run(measures, cfg, status, end):
+    """
+    Return the summary.json the supervisor writes at the run's ``end`` (why it ended).
+
+    ``measures``: Metrics.summary(); ``status``: the supervisor's last status (its lost
+    robots and their events, duplicate ids, whether it started, the run time t).
+    """
+    return {**measures, 'controller': cfg.controller, 'seed': cfg.seed,
+            'num_robots': cfg.num_robots, 'duration': cfg.duration,
+            'lost_robots': status['lost'], 'lost_events': status['lost_events'],
+            'duplicate_ids': status['duplicate_ids'], 'formation': cfg.formation,
+            'started': status['started'], 't_end': status['t'], 'end': end,
+            'map': cfg.map or None, 'written_by': 'supervisor'}
+
+
 def passed(summary):
     """Whether the run succeeded: converged, no collision, no contact, no robot lost at the end."""
     return bool(summary['converged']) and summary['collisions'] == 0 and \

@@ -1,0 +1,92 @@
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The supervisor's samples of the team, free of ROS: the measures, the figures' trajectories.
+
+Each sample goes to the Metrics (metrics.py), to the histories the figures are drawn from
+and to the run folder's CSVs (RunRecords). Under lockstep the samples are the world's steps,
+assembled from every robot's odometry of one stamp; the first step at or after each
+1 / record_rate_hz is taken.
+"""
+import math
+
+import numpy as np
+
+from ..core.metrics import goal_errors, Metrics
+from ..sim.recording import History
+
+
+class TeamSampler:
+    """
+    Samples of ``cfg``'s team with ``goals`` (N, 3) among ``obstacles``, into ``records``.
+
+    ``record_rate_hz``: how often a sample is taken.
+    """
+
+    def __init__(self, cfg, goals, obstacles, records, record_rate_hz):
+        n, self.records, self.goals = cfg.num_robots, records, goals
+        self.metrics = Metrics(goals, obstacles, (cfg.turning_radius, cfg.gain_c),
+                               body=cfg.body, collision_distance=cfg.collision_distance)
+        size = round(cfg.duration * record_rate_hz) + 1
+        self.history, self.intruder_history = History(size), History(size)
+        self.rate_hz, self.steps_per_record = cfg.rate_hz, cfg.rate_hz / record_rate_hz
+        self.step_poses, self.step_stamps = np.full((n, 3), np.nan), np.full(n, -1, np.int64)
+        self.last_step = -1                  # the stamp [ns] of the last complete step
+
+    def set_goals(self, goals):
+        """Take a new formation's goals (N, 3)."""
+        self.goals = goals
+        self.metrics.set_goals(goals)
+
+    def take(self, t, poses, intruders=()):
+        """
+        Take the team's ``poses`` (N, 3) at run time ``t`` [s].
+
+        ``intruders``: each intruder's last pose (x, y, theta), or None if not heard yet.
+        """
+        self.metrics.observe(t, poses)
+        heard = [p for p in intruders if p is not None]
+        if heard:
+            self.metrics.observe_intruders(poses, np.array(heard))
+        self.history.add(t, poses)
+        if len(intruders):        # an intruder not yet heard: NaN (not drawn)
+            self.intruder_history.add(t, np.array([p or (np.nan,) * 3 for p in intruders]))
+        pos, head = goal_errors(poses, self.goals)
+        self.records.sample(t, poses, pos, head)
+
+    def odometry(self, i, pose, stamp):
+        """
+        Lockstep: take robot i's odometry ``pose`` of the step at ``stamp`` [ns].
+
+        Return True when that completes a step newer than the last (then ``last_step``).
+        """
+        self.step_poses[i], self.step_stamps[i] = pose, stamp
+        first = self.step_stamps[0]
+        if first > self.last_step and np.all(self.step_stamps == first):
+            self.last_step = first
+            return True
+        return False
+
+    def step_due(self, start):
+        """
+        Lockstep: return (run time, poses) of the last step if it is sampled, else None.
+
+        ``start`` [ns]: the stamp the run began at.
+        """
+        steps = round((self.last_step - start) * 1e-9 * self.rate_hz)
+        if math.floor(steps / self.steps_per_record + 1e-9) > \
+                math.floor((steps - 1) / self.steps_per_record + 1e-9):
+            return steps / self.rate_hz, self.step_poses.copy()
+        return None
