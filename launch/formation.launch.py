@@ -28,7 +28,7 @@ Set ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and a private ROS_DOMAIN_ID in the s
 import os
 
 from ament_index_python.packages import get_package_share_directory
-from formation_control.core import params, scenario
+from formation_control.core import param_tables, params, scenario
 from formation_control.ros.team_layout import (agent_units, robot_subset, scenario_overrides,
                                                START_PREFIX, world_mode)
 from formation_control.ros.wire import intruder_namespace, robot_namespace
@@ -44,7 +44,7 @@ from launch_ros.actions import Node
 ARGUMENTS = {
     'num_robots': ('8', 'number of robots N'),
     'seed': ('0', 'seed of the initial poses (the seeded scenario)'),
-    'controller': ('pose', f"control law: one of {', '.join(params.CONTROLLERS)}"),
+    'controller': ('pose', f"control law: one of {', '.join(param_tables.CONTROLLERS)}"),
     'duration': ('60.0', 'run length [s] after the goals go out; the launch ends then'),
     'rate_hz': ('', "control rate [Hz] (default: the parameter file's, 50)"),
     'out_dir': ('', "the supervisor's run folder (default: "

@@ -19,8 +19,9 @@ Write config/formation.yaml from the parameter tables, or check that it is up to
     python3 scripts/parameter_file.py           # rewrites config/formation.yaml
     python3 scripts/parameter_file.py --check   # exit 1 if the file differs from the tables
 
-One section per table: the team's parameters (params.TABLE, read by every node,
-formation-sim and formation-launch) under ``/**``, then each node's own under its node name
+One section per table: the team's parameters (param_tables.LAYERS, layer by layer, each
+saying which nodes read it; formation-sim and formation-launch read them all) under ``/**``,
+then each node's own under its node name
 (``/**/agent`` matches every /robot_<i>/agent), commented out: a node's own section takes
 precedence over ``-p`` on the command line (measured with Jazzy's rclpy, whatever the
 order) and over a launch file's values, so a value there would pin robot_id or out_dir for
@@ -33,11 +34,8 @@ from pathlib import Path
 import sys
 import textwrap
 
-from formation_control.core import params
-from formation_control.ros.agent_node import AGENT_TABLE
-from formation_control.ros.intruder_node import INTRUDER_TABLE
-from formation_control.ros.supervisor_node import SUPERVISOR_TABLE
-from formation_control.sim.world import WORLD_TABLE
+from formation_control.core.param_tables import (AGENT_TABLE, INTRUDER_TABLE, LAYERS,
+                                                 NODE_LAYERS, SUPERVISOR_TABLE, WORLD_TABLE)
 
 WIDTH = 99       # the longest line, commented-out sections included
 FILE = Path(__file__).resolve().parents[1] / 'config' / 'formation.yaml'
@@ -48,8 +46,7 @@ HEADER = """\
 # --params-file config/formation.yaml; formation-sim and formation-launch --config read the
 # /** section.
 """
-SECTIONS = (
-    ('/**', 'the team: every node, formation-sim and formation-launch', params.TABLE),
+NODES = (
     ('/**/agent', 'each agent node (/robot_<i>/agent), alone or in an agent group',
      AGENT_TABLE),
     ('/**/supervisor', 'the supervisor node', SUPERVISOR_TABLE),
@@ -81,27 +78,42 @@ def entry(p):
     return lines + [f'    {p.name}: {value(p)}']
 
 
-def section(scope, table):
-    """Return the lines of one section: its scope, then every parameter of ``table``."""
+def section(scope, layers):
+    """Return the lines of one section: its scope, then each layer's (comment, table)."""
     lines = [f'{scope}:', '  ros__parameters:']
-    for p in table:
-        lines += entry(p)
+    for comment, table in layers:
+        if comment:
+            lines += textwrap.wrap(comment, WIDTH - 2, initial_indent='    # -- ',
+                                   subsequent_indent='    #    ')
+        for p in table:
+            lines += entry(p)
     return lines
+
+
+def readers(table):
+    """Return which nodes declare every parameter of ``table``, as a phrase."""
+    names = {p.name for p in table}
+    nodes = [node for node, declared in NODE_LAYERS.items()
+             if names <= {p.name for p in declared}]
+    if not nodes:
+        return 'read by no node (formation-sim only)'
+    return 'read by the ' + ' and '.join(', '.join(nodes).rsplit(', ', 1))
 
 
 def text():
     """Return the whole parameter file."""
-    out = [HEADER.rstrip('\n')]
-    for scope, who, table in SECTIONS:
-        if scope == '/**':
-            out += ['', f'# {who}', *section(scope, table)]
-            continue
-        own = [p for p in table if p not in params.TABLE]
+    out = [HEADER.rstrip('\n'), '', '# the team, layer by layer (formation-sim and '
+           'formation-launch read every layer)']
+    out += section('/**', [(f'{name}: {what}; {readers(table)}', table)
+                           for name, what, table in LAYERS])
+    shared = {p.name for _, _, table in LAYERS for p in table}
+    for scope, who, table in NODES:
+        own = [p for p in table if p.name not in shared]
         out += ['', *textwrap.wrap(f'{who}: its own parameters, at their defaults (uncomment to '
                                    'set one for every such node; the section then overrides -p '
                                    'and the launch file)', WIDTH, initial_indent='# ',
                                    subsequent_indent='# ')]
-        out += [f'# {line}' for line in section(scope, own)]
+        out += [f'# {line}' for line in section(scope, [('', own)])]
     return '\n'.join(out) + '\n'
 
 

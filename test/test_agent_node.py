@@ -258,28 +258,36 @@ def parameter_dump(probe, node_name, timeout=30.0):
     return dict(zip(names, values)) if len(values) == len(names) else {}
 
 
+# the parameters rclpy declares on every node
+ROS_OWN = {'use_sim_time', 'start_type_description_service'}
+
+
 def test_ros2_param_dump_of_every_node_returns_every_declared_parameter(ros_env, probe,
                                                                         tmp_path):
-    """One unset parameter would empty rclpy's whole get_parameters answer."""
+    """
+    Each node lists exactly its own parameters, every one with a value.
+
+    One unset parameter would empty rclpy's whole get_parameters answer; a node lists only
+    the layers it uses (an agent no formation, the supervisor no odometry filter).
+    """
     import subprocess
     import sys
 
     from rcl_interfaces.msg import ParameterType
-    from formation_control.core import params
-    from formation_control.ros.agent_node import AGENT_TABLE
-    from formation_control.ros.supervisor_node import SUPERVISOR_TABLE
+    from formation_control.core.param_tables import AGENT_TABLE, NODE_LAYERS, SUPERVISOR_TABLE
     sup = subprocess.Popen([sys.executable, '-m', 'formation_control.ros.supervisor_node',
                             '--ros-args', '-p', 'num_robots:=2', '-p', f'out_dir:={tmp_path}'],
                            env=ros_env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     proc = agent(ros_env, 0, 2, [0.0, 0.0, 0.0])
     try:
-        for node, table in (('/robot_0/agent', params.TABLE + AGENT_TABLE),
-                            ('/supervisor', params.TABLE + SUPERVISOR_TABLE)):
+        for node, table in (('/robot_0/agent', NODE_LAYERS['agent'] + AGENT_TABLE),
+                            ('/supervisor', NODE_LAYERS['supervisor'] + SUPERVISOR_TABLE)):
             dump = parameter_dump(probe, node)
             assert {p.name for p in table} <= set(dump), node
+            assert set(dump) - {p.name for p in table} <= ROS_OWN, node
             unset = [n for n, v in dump.items() if v.type == ParameterType.PARAMETER_NOT_SET]
             assert unset == [], node
-            assert dump['formation_poses'].type == ParameterType.PARAMETER_DOUBLE_ARRAY
+            assert dump['initial_poses'].type == ParameterType.PARAMETER_DOUBLE_ARRAY
     finally:
         stop(proc, sup)
 

@@ -95,7 +95,7 @@ def test_package_xml_declares_exactly_what_the_code_imports():
 
 
 @pytest.mark.parametrize('module, function', [
-    ('formation_control.sim.cli', 'main'), ('formation_control.ros.cli', 'agent'),
+    ('formation_control.sim.cli', 'main'), ('formation_control.ros.entry_points', 'agent'),
     ('formation_control.ros.launcher', 'main')])
 def test_help_loads_no_heavy_library(module, function):
     """--help imports neither scipy, matplotlib, rosbags nor rclpy: it answers at once."""
@@ -170,7 +170,7 @@ def test_installed_executables_enter_the_package_first(colcon_install, ros_env, 
 
     A generated console-script wrapper first looks its entry point up (importlib.metadata),
     a window in which a Ctrl-C is a KeyboardInterrupt traceback; the package's first module,
-    ros.cli, makes any stop from then on a clean one.
+    ros.entry_points, makes any stop from then on a clean one.
     """
     site = next((colcon_install / 'lib').glob('python3*/site-packages'))
     env = {**ros_env, 'PYTHONPATH': f"{site}{os.pathsep}{ros_env.get('PYTHONPATH', '')}"}
@@ -221,16 +221,14 @@ def test_the_parameter_file_is_the_tables():
 
 def test_the_parameter_file_names_every_parameter_of_every_node():
     """Each node's every declared parameter, with its range; the team's as values."""
-    from formation_control.core import params
-    from formation_control.ros import agent_node, intruder_node, supervisor_node
-    from formation_control.sim import world
+    from formation_control.core import param_tables as tables
     text = (ROOT / 'config' / 'formation.yaml').read_text()
-    tables = (params.TABLE, agent_node.AGENT_TABLE, supervisor_node.SUPERVISOR_TABLE,
-              world.WORLD_TABLE, intruder_node.INTRUDER_TABLE)
+    tables = (tables.TABLE, tables.AGENT_TABLE, tables.SUPERVISOR_TABLE, tables.WORLD_TABLE,
+              tables.INTRUDER_TABLE)
     for p in (p for table in tables for p in table):
         assert re.search(rf'^[# ]*{p.name}: ', text, re.M), p.name
     values = yaml.safe_load(text)['/**']['ros__parameters']
-    assert values == {p.name: p.default for p in params.TABLE if p.kind is not list or p.default}
+    assert values == {p.name: p.default for p in tables[0] if p.kind is not list or p.default}
     assert 'allowed an integer >= 2 and <= 10000' in text       # num_robots' range
 
 

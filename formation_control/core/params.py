@@ -13,11 +13,12 @@
 # limitations under the License.
 
 """
-The project's parameters: one table, defaults from math S5, ranges, validation.
+The project's configuration: the parameters (param_tables.py) validated into one Config.
 
-The simulator, the launcher and the ROS nodes all read this table, so a value
-is checked by the same rule wherever it enters. YAML files may be flat or
-ROS-style (``/**: ros__parameters: {...}``).
+Defaults from math S5, each value checked against its range and the cross rules (the
+safety filter's, the lockstep's, the formation's). The simulator, the launcher and the ROS
+nodes all validate here, so a value is checked by the same rule wherever it enters. YAML
+files may be flat or ROS-style (``/**: ros__parameters: {...}``).
 """
 from dataclasses import dataclass, field
 import functools
@@ -26,179 +27,11 @@ import warnings
 
 import yaml
 
-
-class ConfigError(ValueError):
-    """A parameter or configuration file that cannot be used; the message names it."""
-
-
-@dataclass(frozen=True)
-class Param:
-    name: str
-    default: object
-    kind: type
-    description: str
-    low: float = None           # inclusive lower bound
-    high: float = None          # inclusive upper bound
-    low_open: bool = False      # lower bound exclusive
-    choices: tuple = ()
-
-    def allowed(self):
-        if self.choices:
-            return 'one of ' + ', '.join(self.choices)
-        if self.kind is list:
-            return 'a list of finite numbers'
-        if self.kind is bool:
-            return 'true or false'
-        lo = '' if self.low is None else f"{'>' if self.low_open else '>='} {self.low}"
-        hi = '' if self.high is None else f'<= {self.high}'
-        kind = {int: 'an integer', float: 'a number', str: 'a string'}[self.kind]
-        return ' '.join(x for x in (kind, lo, 'and' if lo and hi else '', hi) if x)
-
-    def check(self, value):
-        """Return ``value`` coerced to this parameter's type, or raise ConfigError."""
-        try:
-            v = self._coerce(value)
-        except (TypeError, ValueError):
-            raise self.error(value) from None
-        if self.choices and v not in self.choices:
-            raise self.error(value)
-        if self.kind is list and not all(map(math.isfinite, v)):
-            raise self.error(value)
-        if self.kind in (int, float):
-            if not math.isfinite(v):
-                raise self.error(value)
-            if self.low is not None and (v < self.low or (self.low_open and v == self.low)):
-                raise self.error(value)
-            if self.high is not None and v > self.high:
-                raise self.error(value)
-        return v
-
-    def error(self, value):
-        return ConfigError(f"parameter '{self.name}' = {value!r} is invalid: allowed "
-                           f'{self.allowed()}')
-
-    def _coerce(self, value):
-        if self.kind is bool:
-            if not isinstance(value, bool):
-                raise ValueError
-            return value
-        if self.kind is int:
-            if isinstance(value, bool) or float(value) != int(float(value)):
-                raise ValueError
-            return int(float(value))
-        if self.kind is float:
-            if isinstance(value, bool):
-                raise ValueError
-            return float(value)
-        if self.kind is list:
-            if not isinstance(value, (list, tuple)):
-                raise ValueError
-            return [float(x) for x in value]
-        if not isinstance(value, str):
-            raise ValueError
-        return value
-
-
-CONTROLLERS = ('paper', 'chained', 'pose')
-# old names still accepted for one release, with a warning
-RENAMED = {('controller', 'seed'): 'paper'}
-
-
-CONTROLLER_CHOICES = CONTROLLERS + tuple(old for (name, old) in RENAMED if name == 'controller')
+from .param_tables import BY_NAME, ConfigError, RENAMED, TABLE
 
 
 class RenamedValue(FutureWarning):
     """A parameter value given by its old name (shown to users by default)."""
-
-
-FORMATIONS = ('polygon', 'line', 'grid', 'poses')
-SAFETY_FILTER = ('auto', 'on', 'off')
-STAGE_PATHS = ('polar', 'reeds_shepp')
-PLANTS = ('internal', 'external')
-
-TABLE = (
-    Param('num_robots', 8, int, 'number of robots in the team', 2, 10000),
-    Param('controller', 'pose', str, 'control law (math S4)', choices=CONTROLLERS),
-    Param('model', 'car', str, 'robot model: car (eq. 23) or n-state chained system (eq. 9)',
-          choices=('car', 'chained')),
-    Param('chain_states', 4, int, 'states n of a chained-system agent (eq. 9)', 3, 32),
-    Param('stage_path', 'reeds_shepp', str, 'pose law, no map: how STAGE drives onto the '
-          'docking path: reeds_shepp (tracking the shortest car path, M18) or polar (the polar '
-          'law, M10)',
-          choices=STAGE_PATHS),
-    Param('gain_c', 2.0, float, 'input bound c: |V|, |omega| <= c (math S3)', 0.0, 100.0, True),
-    Param('bump_p', 2, int, 'smoothness p of the bump function h (eq. 6-7)', 2, 20),
-    Param('bump_a', 1.0, float, 'bump inner radius a [m]: h = 1 below', 0.0, 100.0, True),
-    Param('bump_b', 1.5, float, 'bump outer radius b [m]: h = 0 above', 0.0, 100.0, True),
-    Param('sensing_radius', 2.0, float, 'sensing radius R [m]', 0.0, 1e4, True),
-    Param('wheelbase', 1.0, float, 'wheelbase d [m]', 0.0, 100.0, True),
-    Param('max_steering', 0.55, float, 'steering limit phi_max [rad] (pose law)', 0.0, 1.5, True),
-    Param('footprint', '', str, "the robot's body as nav2's footprint string "
-          '"[[x0, y0], [x1, y1], ...]" in base_link (the rear axle\'s centre, x forward) [m]; '
-          'empty: a disc of robot_radius, or a point (docs/math.md, Bodies)'),
-    Param('robot_radius', 0.0, float, "the robot's body as a disc about base_link [m] "
-          "(nav2's robot_radius), without a footprint; 0: a point", 0.0, 100.0),
-    Param('max_acceleration', 0.0, float, 'the most |V| of the car grows per second '
-          '[m/s^2] (math S1.2); 0: no limit, the speed changes at once', 0.0, 1e4),
-    Param('max_deceleration', 0.0, float, 'the most |V| of the car shrinks per second, its '
-          'braking [m/s^2] (math S1.2); 0: no limit, the car stops at once', 0.0, 1e4),
-    Param('collision_distance', 0.1, float, 'the measures count two bodies closer than this [m] '
-          'as a collision, a body this close to an obstacle as a contact', 0.0, 10.0),
-    Param('safety_filter', 'auto', str, 'sample-time safety filter (math S4.4): auto = on for '
-          'the pose law, off for paper and chained (their equations kept exactly)',
-          choices=SAFETY_FILTER),
-    Param('safety_margin', 0.12, float, 'safety filter: no two robots come closer than this '
-          '[m]', 0.0, 100.0),
-    Param('hold_limit', 1.5, float, 'an input is held at most this many control periods '
-          '(but at least hold_min_time), then the car stops until the next one (math S4.4)',
-          1.0, 10.0),
-    Param('hold_min_time', 0.06, float, 'an input is held at least this long [s] before the '
-          'car stops, whatever the rate: a late tick is late by a time, not by a number of '
-          'periods (math S4.4)', 0.0, 1.0),
-    Param('hold_jitter', 1.0, float, 'simulator: each input held a time drawn uniformly from '
-          '1 to this many control periods (seeded by seed), as late ticks do; 1: every hold '
-          'one period', 1.0, 100.0),
-    Param('rate_hz', 50.0, float, 'control rate [Hz]: input held between samples', 0.0, 1000.0,
-          True),
-    Param('integration_step', 0.005, float, 'largest integration sub-interval [s]', 0.0, 0.01,
-          True),
-    Param('formation', 'polygon', str, 'goal formation', choices=FORMATIONS),
-    Param('formation_radius', 10.0, float, 'polygon radius R_f [m]', 0.0, 1e5, True),
-    Param('formation_spacing', 3.0, float, 'line and grid spacing [m]', 0.0, 1e4, True),
-    Param('formation_poses', [], list, 'goal poses, flattened [x0, y0, th0, x1, ...]'),
-    Param('initial_poses', [], list,
-          'start poses, flattened [x0, y0, th0, ...]; empty: the seeded scenario (S5)'),
-    Param('init_radius', 1.0, float, 'initial positions uniform in a disc of this radius [m]',
-          0.0, 1e5, True),
-    Param('init_min_separation', 0.2, float, 'initial pairwise separation [m]', 0.0, 100.0),
-    Param('seed', 0, int, 'random seed of the initial poses', 0, 2 ** 32 - 1),
-    Param('duration', 60.0, float, 'run length [s]', 0.0, 1e6, True),
-    Param('plant', 'internal', str, 'agent: the robot it drives: internal (its own bicycle) or '
-          'external (odometry in on odom, a TwistStamped out on cmd_vel; math S1.1)',
-          choices=PLANTS),
-    Param('lockstep', False, bool, 'external plant: the world steps only once every robot '
-          "sent its command for the step, agents step on the world's odometry: a deterministic "
-          'run (math S1.1)'),
-    Param('odom_blend', 1.0, float, 'agent, external plant: the share of each new odometry '
-          'in the pose estimate (1: odometry as it is; lower filters its noise, math S1.1)',
-          0.0, 1.0, True),
-    Param('odom_timeout', 0.5, float, 'agent, external plant: odometry silent this long [s] '
-          'stops the robot (zero velocity) until it returns', 0.0, 60.0, True),
-    Param('map', '', str, 'nav2 map YAML of static obstacles (config/maps/); empty: none. '
-          'The safety filter keeps every robot safety_margin from them (math S4.4)'),
-    Param('intruder', [], list, 'a robot that ignores the team: [x0, y0, heading, speed] '
-          '(a straight line) or [.., turn_radius] (a circle, + to the left) [m, rad, m/s]; '
-          'empty: none (simulator; formation-intruder takes the same)'),
-    Param('intruders', 0, int, 'agent: how many /intruder_<k>/pose topics it senses like '
-          'neighbours that never yield', 0, 16),
-    Param('peer_timeout', 10.0, float, 'agent: a neighbour silent this long [s] is forgotten; '
-          'until then its last pose is kept as an obstacle', 0.0, 3600.0, True),
-    Param('debug_drop_fraction', 0.0, float,
-          'agent, test harness: fraction of neighbour pose messages dropped', 0.0, 1.0),
-    Param('debug_delay', 0.0, float,
-          'agent, test harness: delay [s] added to every neighbour pose message', 0.0, 10.0),
-)
-BY_NAME = {p.name: p for p in TABLE}
 
 
 @dataclass

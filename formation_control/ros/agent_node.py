@@ -36,12 +36,7 @@ from .spinning import run
 from .wire import (diagnostic_array, DIAGNOSTICS, DIAGNOSTICS_QOS, POSE, POSE_QOS,
                    robot_namespace, telemetry_qos, TELEMETRY_TOPIC)
 from ..core import params, scenario
-
-AGENT_TABLE = (
-    params.Param('robot_id', 0, int, "this robot's id i (topics /robot_<i>/...)", 0, 4095),
-    params.Param('initial_pose', [], list,
-                 "[x, y, theta] at start; empty: robot_id's pose in the seeded scenario (S5)"),
-)
+from ..core.param_tables import AGENT_TABLE, NODE_LAYERS
 
 
 class AgentNode(Node):
@@ -53,17 +48,17 @@ class AgentNode(Node):
         process this way.
         """
         super().__init__('agent', **node_options)
-        values = ros_params.declare(self, params.TABLE)
-        own = ros_params.declare(self, AGENT_TABLE)
+        values = ros_params.declare(self, NODE_LAYERS['agent'])
+        settings = ros_params.declare(self, AGENT_TABLE)
         self.cfg = params.validate(values)
-        self.robot_id = own['robot_id']
+        self.robot_id = settings['robot_id']
         if self.robot_id >= self.cfg.num_robots:
             raise params.ConfigError(f"parameter 'robot_id' = {self.robot_id} is invalid: allowed "
                                      f'0 .. num_robots - 1 = {self.cfg.num_robots - 1}')
         if self.cfg.model != 'car':
             raise params.ConfigError(f"parameter 'model' = {self.cfg.model!r} is invalid for an "
                                      'agent node: allowed car')
-        self.initial_pose = self._initial_pose(own.get('initial_pose', []))
+        self.initial_pose = self._initial_pose(settings.get('initial_pose', []))
         self.prefix = ('' if self.get_namespace() != '/'
                        else robot_namespace(self.robot_id).lstrip('/') + '/')
         self.pose_pub = self.create_publisher(Pose2D, self.topic(POSE), POSE_QOS)
@@ -109,5 +104,5 @@ def main(args=None):
 
 
 if __name__ == '__main__':
-    from .cli import agent
+    from .entry_points import agent
     agent()

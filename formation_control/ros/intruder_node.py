@@ -32,32 +32,25 @@ from .spinning import run
 from .wire import GOAL, GOAL_QOS, POSE, POSE_QOS, robot_topic
 from ..core import params
 from ..core.intruder import Path
-
-INTRUDER_TABLE = (
-    params.BY_NAME['intruder'],
-    params.BY_NAME['duration'],
-    params.Param('rate_hz', 50.0, float, 'pose publishing rate [Hz]', 0.0, 1000.0, True),
-    params.Param('start_on_goal', True, bool, "true: its time starts with robot 0's goal "
-                 '(the run); false: at once'),
-)
+from ..core.param_tables import INTRUDER_TABLE
 
 
 class IntruderNode(Node):
     def __init__(self):
         super().__init__('intruder')
-        own = ros_params.declare(self, INTRUDER_TABLE)
-        params.validate({'intruder': own['intruder']})      # a bad path: refused, naming it
-        if not own['intruder']:
+        settings = ros_params.declare(self, INTRUDER_TABLE)
+        params.validate({'intruder': settings['intruder']})      # a bad path: refused, naming it
+        if not settings['intruder']:
             raise params.ConfigError("parameter 'intruder' = [] is invalid: allowed "
                                      '[x0, y0, heading, speed(, turn_radius)]')
-        self.path, self.duration = Path.of(own['intruder']), own['duration']
+        self.path, self.duration = Path.of(settings['intruder']), settings['duration']
         self.pub = self.create_publisher(Pose2D, POSE, POSE_QOS)
         self.t0 = None
-        if own['start_on_goal']:
+        if settings['start_on_goal']:
             self.create_subscription(Pose2D, robot_topic(0, GOAL), self.on_goal, GOAL_QOS)
         else:
             self.on_goal(None)
-        self.create_timer(1.0 / own['rate_hz'], self.tick)
+        self.create_timer(1.0 / settings['rate_hz'], self.tick)
         x, y, th = self.path.pose(0.0)
         self.get_logger().info(f'intruder at ({x:.2f}, {y:.2f}, {th:.2f}), '
                                f'{self.path.speed:g} m/s; '
@@ -78,5 +71,5 @@ def main(args=None):
 
 
 if __name__ == '__main__':
-    from .cli import intruder
+    from .entry_points import intruder
     intruder()

@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Declaring the parameter table (params.TABLE) on a node, with descriptors and ranges."""
+"""Declaring parameter tables (param_tables.py) on a node, with descriptors and ranges."""
 import sys
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor

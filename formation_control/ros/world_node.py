@@ -16,7 +16,7 @@
 The world node: every car of the team, for agents with ``plant: external`` (math S1.1).
 
 It stands in for a robot simulator such as Gazebo: each car is the project's bicycle
-(sim/world.py), driven by the TwistStamped on /robot_<i>/cmd_vel, reporting
+(control/world.py), driven by the TwistStamped on /robot_<i>/cmd_vel, reporting
 nav_msgs/Odometry on /robot_<i>/odom (frame ``odom``, child ``robot_<i>/base_link``).
 
     ros2 run formation_control world --ros-args -p publish_clock:=true \
@@ -44,9 +44,10 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from . import ros_params
 from .spinning import run
 from .wire import CLOCK, CMD_VEL, drive_qos, ODOM, robot_topic, twist_is_finite
+from ..control.world import World
 from ..core import params, scenario
+from ..core.param_tables import NODE_LAYERS, WORLD_TABLE
 from ..core.twist import quaternion_from_yaw
-from ..sim.world import World, WORLD_TABLE
 
 RESEND = 0.5      # s of wall time: a stalled lockstep step's odometry is sent again
 
@@ -55,16 +56,16 @@ class WorldNode(Node):
     def __init__(self, **node_options):
         """Build the world; ``node_options`` go to rclpy's Node (context, parameter_overrides)."""
         super().__init__('world', **node_options)
-        self.cfg = params.validate(ros_params.declare(self, params.TABLE))
-        own = ros_params.declare(self, WORLD_TABLE)
+        self.cfg = params.validate(ros_params.declare(self, NODE_LAYERS['world']))
+        settings = ros_params.declare(self, WORLD_TABLE)
         n = self.cfg.num_robots
         engine = World
-        if own['engine'] == 'bullet':
-            from ..sim.bullet_world import BulletWorld as engine     # pybullet: only here
-        self.world = engine(self.cfg, self._initial_poses(own['initial_poses_file']),
-                            own['command_latency'], own['command_timeout'],
-                            (own['odom_noise_position'], own['odom_noise_yaw']),
-                            own['noise_seed'])
+        if settings['engine'] == 'bullet':
+            from ..control.bullet_world import BulletWorld as engine     # pybullet: only here
+        self.world = engine(self.cfg, self._initial_poses(settings['initial_poses_file']),
+                            settings['command_latency'], settings['command_timeout'],
+                            (settings['odom_noise_position'], settings['odom_noise_yaw']),
+                            settings['noise_seed'])
         self.touching, self.contacts = set(), 0      # ground truth of the bullet engine
         self.ignored = 0
         qos = drive_qos(self.cfg)
@@ -75,17 +76,17 @@ class WorldNode(Node):
                                      lambda m, i=i: self.on_command(i, m), qos)
         self.answered = np.zeros(n, dtype=bool)      # lockstep: a command for this step
         self.stalled_since = time.monotonic()
-        self.owns_time = own['publish_clock'] or self.cfg.lockstep
+        self.owns_time = settings['publish_clock'] or self.cfg.lockstep
         if self.owns_time:
             self.clock_pub = self.create_publisher(ClockMsg, CLOCK, 10)
             self.sim_time = Time()
             wall = Clock(clock_type=ClockType.STEADY_TIME)
-            self.create_timer(self.cfg.period / own['realtime_factor'], self.step, clock=wall)
+            self.create_timer(self.cfg.period / settings['realtime_factor'], self.step, clock=wall)
         else:
             self.create_timer(self.cfg.period, self.step)
         self.get_logger().info(
-            f"{n} cars ({own['engine']} engine), {self.cfg.rate_hz:g} Hz"
-            + (f", publishing /clock at {own['realtime_factor']:g}x real time"
+            f"{n} cars ({settings['engine']} engine), {self.cfg.rate_hz:g} Hz"
+            + (f", publishing /clock at {settings['realtime_factor']:g}x real time"
                if self.owns_time else '')
             + (', in lockstep (a step once every car has its command)' if self.cfg.lockstep
                else '') + '; waiting for commands on /robot_<i>/cmd_vel')
@@ -190,5 +191,5 @@ def main(args=None):
 
 
 if __name__ == '__main__':
-    from .cli import world
+    from .entry_points import world
     world()

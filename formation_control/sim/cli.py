@@ -20,8 +20,8 @@ import sys
 
 import numpy as np
 
-from ..command_line import numbers, OneLineParser
-from ..core import params
+from ..arg_parser import numbers, OneLineParser
+from ..core import param_tables, params
 
 SUMMARY_COLUMNS = ('seed', 'converged', 't_conv', 'min_separation', 'collisions',
                    'max_position_error', 'max_heading_error_deg', 'max_abs_v', 'max_abs_omega',
@@ -32,7 +32,7 @@ SUMMARY_COLUMNS = ('seed', 'converged', 't_conv', 'min_separation', 'collisions'
 
 def parser():
     p = OneLineParser(prog='formation-sim', description=__doc__)
-    p.add_argument('--controller', choices=params.CONTROLLER_CHOICES,
+    p.add_argument('--controller', choices=param_tables.CONTROLLER_CHOICES,
                    help='control law (default: pose; seed: the old name of paper)')
     p.add_argument('--model', choices=('car', 'chained'), help='robot model (default: car)')
     p.add_argument('--chain-states', type=int, help='states n of a chained agent (eq. 9)')
@@ -44,13 +44,13 @@ def parser():
     p.add_argument('--hold-jitter', type=float, metavar='J',
                    help='hold each input a time drawn from 1 to J control periods, as late '
                         'ticks do (default 1: none)')
-    p.add_argument('--formation', choices=params.FORMATIONS, help='goal formation')
+    p.add_argument('--formation', choices=param_tables.FORMATIONS, help='goal formation')
     p.add_argument('--formation-radius', type=float, help='polygon radius R_f [m]')
     p.add_argument('--init-radius', type=float, help='initial disc radius [m]')
-    p.add_argument('--stage-path', choices=params.STAGE_PATHS,
+    p.add_argument('--stage-path', choices=param_tables.STAGE_PATHS,
                    help='pose law: STAGE along the shortest car path (reeds_shepp, default) '
                         'or by the polar law (polar)')
-    p.add_argument('--safety-filter', choices=params.SAFETY_FILTER,
+    p.add_argument('--safety-filter', choices=param_tables.SAFETY_FILTER,
                    help='sample-time safety filter (default auto: on for the pose law)')
     p.add_argument('--map', help='nav2 map YAML of static obstacles (e.g. config/maps/'
                                  'pillars.yaml)')
