@@ -26,7 +26,7 @@ and yaw, its speed along its heading and its yaw rate. Nothing of the project's 
 is used: the physics decides where the car goes.
 
 Ground truth: ``contacts()`` lists the pairs of cars whose bodies touch (pybullet's own
-contact points). The engine has the kinematic world's contract (sim/world.py). Needs the
+contact points). The engine has the kinematic world's contract (control/world.py). Needs the
 ``physics`` extra (pybullet).
 """
 import math

@@ -26,6 +26,14 @@ from .. import controllers
 from ..controllers.safety_filter import SafetyFilter
 from ..core import models, twist
 from ..core.metrics import goal_errors, within_tolerance
+from ..core.params import ConfigError
+
+
+def refuse_unreachable(cfg, unreachable):
+    """Raise a ConfigError naming the map file if ``unreachable`` (set_goals') names a goal."""
+    if unreachable:
+        robot, why = next(iter(unreachable.items()))
+        raise ConfigError(f"map file {cfg.map}: robot {robot}'s {why}")
 
 
 class ControlLoop:
@@ -33,15 +41,15 @@ class ControlLoop:
     N robots (those of one agent process, or all in the simulator) under one law.
 
     ``obstacles``: an OccupancyMap the safety filter keeps the robots clear of, or None.
-    ``team``: the robots form independent teams of this many consecutive rows (default all;
+    ``team_size``: the robots form independent teams of this many consecutive rows (default all;
     a batch of seeded runs, simulator.Simulation).
     """
 
-    def __init__(self, cfg, initial_poses, goals=None, ids=None, obstacles=None, team=None):
+    def __init__(self, cfg, initial_poses, goals=None, ids=None, obstacles=None, team_size=None):
         self.cfg = cfg
         self.model = models.make(cfg)
         self.state = self.model.initial(initial_poses)
-        self.law = controllers.make(cfg, len(self.state), ids, obstacles, team)
+        self.law = controllers.make(cfg, len(self.state), ids, obstacles, team_size)
         self.safety = SafetyFilter(cfg, obstacles) if cfg.safety_on else None
         # an external car steers only while it moves (math S1.1): it creeps the way it drove
         self.direction = np.ones(len(self.state)) if cfg.plant == 'external' else None

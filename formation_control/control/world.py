@@ -30,31 +30,7 @@ import collections
 
 import numpy as np
 
-from ..core import models, params, twist
-
-# the world node's own parameters (formation-world), besides the team's (params.TABLE)
-WORLD_TABLE = (
-    params.Param('publish_clock', False, bool, 'own the time: step on wall time and publish '
-                 '/clock (agents: use_sim_time:=true)'),
-    params.Param('realtime_factor', 1.0, float, 'with publish_clock: simulated seconds per '
-                 'wall second', 0.0, 1000.0, True),
-    params.Param('initial_poses_file', '', str, 'JSON {"<id>": [x, y, theta], ...} of the '
-                 "cars' start poses; empty: the seeded scenario (math S5)"),
-    params.Param('command_latency', 0.0, float, 'a command applies this long [s] after its '
-                 'stamp', 0.0, 10.0),
-    params.Param('command_timeout', 0.0, float, 'a command is driven this long [s] after its '
-                 'stamp (plus command_latency), then the car stops; 0: the hold horizon H = '
-                 'max(hold_limit / rate_hz, hold_min_time) the safety filter allows for (math '
-                 'S4.4)', 0.0, 60.0),
-    params.Param('odom_noise_position', 0.0, float, 'standard deviation [m] of the noise on '
-                 "the odometry's x and y", 0.0, 10.0),
-    params.Param('odom_noise_yaw', 0.0, float, 'standard deviation [rad] of the noise on the '
-                 "odometry's yaw", 0.0, 3.2),
-    params.Param('noise_seed', 0, int, 'seed of the odometry noise', 0, 2 ** 31 - 1),
-    params.Param('engine', 'kinematic', str, "the cars: kinematic (the project's bicycle, "
-                 "sim/world.py) or bullet (pybullet's racecar, sim/bullet_world.py; pip install "
-                 '".[physics]")', choices=('kinematic', 'bullet')),
-)
+from ..core import models, twist
 
 
 class CommandQueue:

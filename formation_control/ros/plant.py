@@ -13,11 +13,7 @@
 # limitations under the License.
 
 """
-What a team's agents drive: their own bicycles, or robots outside the process (math S1.1).
-
-Both backends offer one contract to local_team: ``sample(now)`` brings the control loop's
-state to the present and returns which robots' poses are current; ``command(u)`` takes the
-inputs (K, 2) chosen at that sample; ``close()`` says what went wrong over the run.
+The ROS side of what a team's agents drive (math S1.1; the contract: control/plant.py).
 
 - InternalPlant (plant: internal): each robot's bicycle, integrated in the process under
   the held input, for at most H (math S4.4).
@@ -34,22 +30,27 @@ from rclpy.clock import Clock, ClockType
 from rclpy.time import Time
 
 from .wire import CMD_VEL, drive_qos, ODOM, odometry_pose, odometry_speed
-from ..core import twist
+from ..control.plant import HeldInput, OdometryEstimate, Plant
 from ..core.peer_table import NEVER
 
 
-class InternalPlant:
+class InternalPlant(Plant):
     """The robots' own bicycles in ``loop``, stepped on ``node``'s clock."""
 
     def __init__(self, node, agents, loop):
-        self.node, self.loop, self.cfg = node, loop, loop.cfg
+        self.node, self.loop = node, loop
         self.last_u = np.zeros((len(agents), 2))
-        self.last_tick = None
-        self.late_ticks, self.longest_late = 0, 0.0
-        self.ever = np.ones(len(agents), dtype=bool)    # every pose known from the start
+        self.held = HeldInput(loop.cfg.hold_horizon)
+        self.known = np.ones(len(agents), dtype=bool)    # every pose known from the start
 
     def sample(self, now):
-        held = self.held_interval(now)
+        held = self.held.interval(now.nanoseconds)
+        if self.held.late == 1 and held > self.held.horizon:
+            self.node.get_logger().warn(
+                f'control tick {held * 1e3:.0f} ms after the last: the input ran out after '
+                f'{self.held.horizon * 1e3:.0f} ms (hold_limit, hold_min_time) and the car '
+                'stood still for the rest (later late ticks are counted, the count is logged '
+                'at the end)')
         if held > 0.0:
             self.loop.advance(self.last_u, held)
         return np.ones(len(self.last_u), dtype=bool)
@@ -57,59 +58,27 @@ class InternalPlant:
     def command(self, u, now=None):
         self.last_u = u
 
-    def held_interval(self, now):
-        """
-        Seconds since the last tick; the loop holds the input for H of them at most.
-
-        A tick later than H (the input ran out, the cars stood still) is late: the first is
-        logged, later ones are counted, and close() logs the count.
-        """
-        last, self.last_tick = self.last_tick, now
-        if last is None:
-            return 0.0
-        dt = (now - last).nanoseconds * 1e-9
-        limit = self.cfg.hold_horizon
-        if dt > limit:
-            self.late_ticks += 1
-            self.longest_late = max(self.longest_late, dt)
-            if self.late_ticks == 1:
-                self.node.get_logger().warn(
-                    f'control tick {dt * 1e3:.0f} ms after the last: the input ran out after '
-                    f'{limit * 1e3:.0f} ms (hold_limit, hold_min_time) and the car stood '
-                    'still for the rest (later late ticks are counted, the count is logged at '
-                    'the end)')
-        return max(dt, 0.0)
-
-    def odometry_age(self, now):
-        """None: the agent integrates its own car; there is no odometry to wait for."""
-        return None
-
     def close(self):
         """Say how many ticks came late, if any did: the process stops."""
-        if self.late_ticks:
+        if self.held.late:
             self.node.get_logger().warn(
-                f'{self.late_ticks} control tick(s) came more than the hold horizon '
-                f'{self.cfg.hold_horizon * 1e3:.0f} ms after the last (longest '
-                f'{self.longest_late * 1e3:.0f} ms)')
+                f'{self.held.late} control tick(s) came more than the hold horizon '
+                f'{self.held.horizon * 1e3:.0f} ms after the last (longest '
+                f'{self.held.longest * 1e3:.0f} ms)')
 
 
-class ExternalPlant:
+class ExternalPlant(Plant):
     """Robots that report odometry and take velocity commands, one per agent of the team."""
 
     def __init__(self, node, agents, loop):
         self.node, self.agents, self.loop, self.cfg = node, agents, loop, loop.cfg
         k = len(agents)
-        self.odom = np.zeros((k, 3))
-        self.odom_speed = np.zeros(k)     # twist.linear.x: the robot's speed (M1c)
+        self.estimate = OdometryEstimate(k, self.cfg.odom_blend)
         self.heard_at = np.full(k, NEVER, dtype=np.int64)   # lockstep: the stamp [ns]
         self.heard_wall = np.full(k, -np.inf)                # time.monotonic() [s]
         self.was_current = np.zeros(k, dtype=bool)
-        self.ever = np.zeros(k, dtype=bool)
         self.ignored = 0
         self.listeners = []        # f(), called after each odometry message (lockstep)
-        self.received = np.zeros(k, dtype=np.int64)           # odometry messages so far
-        self.used = np.zeros(k, dtype=np.int64)               # ... of them blended in
-        self.last_sample, self.last_u = None, np.zeros((k, 2))
         qos = drive_qos(self.cfg)
         self.cmd_pubs = [a.create_publisher(TwistStamped, a.topic(CMD_VEL), qos) for a in agents]
         for row, agent in enumerate(agents):
@@ -118,6 +87,10 @@ class ExternalPlant:
         if not self.cfg.lockstep:    # a watchdog on wall time: it runs when /clock stops too
             node.create_timer(self.cfg.odom_timeout / 5, self.watchdog,
                               clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    @property
+    def known(self):
+        return self.estimate.known
 
     def on_odometry(self, row, msg):
         pose = odometry_pose(msg)
@@ -128,12 +101,9 @@ class ExternalPlant:
                 f'rotation; the last good one is kept ({self.ignored} ignored so far)',
                 throttle_duration_sec=1.0)
             return
-        self.odom[row] = pose
-        speed = odometry_speed(msg)
-        self.odom_speed[row] = self.odom_speed[row] if speed is None else speed
+        self.estimate.heard(row, pose, odometry_speed(msg))
         self.heard_at[row] = Time.from_msg(msg.header.stamp).nanoseconds
         self.heard_wall[row] = time.monotonic()
-        self.received[row] += 1
         for listener in self.listeners:
             listener()
 
@@ -172,27 +142,12 @@ class ExternalPlant:
 
     def sample(self, now):
         """
-        Estimate each robot's state from its newest odometry (M1b).
+        Estimate each robot's state from its newest odometry (M1b, OdometryEstimate).
 
-        The estimate moves with the last command since the last sample and is pulled towards
-        each new odometry by odom_blend (1: the odometry as it is; the first one is taken
-        whole). A robot silent for odom_timeout is not current.
+        A robot silent for odom_timeout is not current.
         """
         current = self.current(now)
-        if self.last_sample is not None and self.cfg.odom_blend < 1.0:
-            held = (now.nanoseconds - self.last_sample) * 1e-9
-            if held > 0.0:
-                # the steering is already the commanded one (command()): hold it
-                speed = np.where(self.was_current, self.last_u[:, 0], 0.0)
-                self.loop.advance(np.column_stack([speed, np.zeros_like(speed)]), held)
-        self.last_sample = now.nanoseconds
-        q = self.loop.state
-        new = current & (self.received != self.used)
-        self.used = np.where(new, self.received, self.used)
-        gain = np.where(self.ever, self.cfg.odom_blend, 1.0)
-        self.loop.state = np.where(new[:, None], np.column_stack(
-            [twist.blend(q, self.odom, gain), q[:, 3], self.odom_speed]), q)
-        self.ever |= current
+        self.estimate.sample(self.loop, now.nanoseconds, current, self.was_current)
         self._log_changes(current)
         self.was_current = current
         return current
@@ -202,7 +157,7 @@ class ExternalPlant:
             log = self.agents[row].get_logger()
             if current[row]:
                 log.info('odometry received: driving')
-            elif self.ever[row]:
+            elif self.estimate.known[row]:
                 log.warn(f'no odometry for {self.cfg.odom_timeout:g} s (odom_timeout): '
                          'commanding zero velocity until it returns')
 
@@ -212,13 +167,10 @@ class ExternalPlant:
 
         Stamped ``now`` (the sample's time; default the node's clock).
         """
-        cfg, q = self.cfg, self.loop.state
-        u = np.where(self.was_current[:, None], u, 0.0)
-        self.last_u = u
-        w_z, q[:, 3] = twist.command(u, q[:, 3], cfg.period, cfg.wheelbase, cfg.max_steering)
+        v, w_z = self.estimate.command(self.loop, u, self.was_current)
         stamp = (self.node.get_clock().now() if now is None else now).to_msg()
-        for row, (v, w) in enumerate(zip(u[:, 0], w_z)):
-            self._publish(row, v, w, stamp)
+        for row, (v_row, w_row) in enumerate(zip(v, w_z)):
+            self._publish(row, v_row, w_row, stamp)
 
     def _publish(self, row, v, w_z, stamp):
         msg = TwistStamped()

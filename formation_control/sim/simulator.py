@@ -21,10 +21,10 @@ import time
 import numpy as np
 
 from .recording import History, TrajectoryWriter
+from ..control.loop import ControlLoop, refuse_unreachable
 from ..core import formations, intruder, occupancy_map, params, scenario
 from ..core.metrics import Metrics, within_tolerance
 from ..core.neighbours import sense
-from ..sim.control_loop import ControlLoop
 
 
 class Simulation:
@@ -51,11 +51,8 @@ class Simulation:
         self.obstacles = occupancy_map.of_config(cfg)
         starts = np.vstack([scenario.from_config(c) for c in self.cfgs])
         self.loop = ControlLoop(cfg, starts, ids=np.tile(np.arange(team), len(self.cfgs)),
-                                obstacles=self.obstacles, team=team)
-        unreachable = self.loop.set_goals(self.goals)
-        if unreachable:
-            robot, why = next(iter(unreachable.items()))
-            raise params.ConfigError(f"map file {cfg.map}: robot {robot}'s {why}")
+                                obstacles=self.obstacles, team_size=team)
+        refuse_unreachable(cfg, self.loop.set_goals(self.goals))
         self.times, self.holds = sample_times(cfg)
         self.steps = len(self.times) - 1
         car = (cfg.turning_radius, cfg.gain_c)
@@ -177,7 +174,7 @@ def _write_records(sim, b, out_dir, summary, history, plots, animate):
 
 def _progress(t, duration, metrics):
     """Print the first run's progress: robots at their goals, least separation so far."""
-    pos, head = (e[:metrics.team] for e in metrics.final)
+    pos, head = (e[:metrics.team_size] for e in metrics.final)
     done = int(within_tolerance(pos, head).sum())
     print(f'  t = {t:6.1f} / {duration:g} s   at goal {done}/{len(pos)}   '
           f'min separation {metrics.min_separation[0]:.3f} m', file=sys.stderr, flush=True)
