@@ -26,17 +26,17 @@ from setuptools import find_packages, setup
 PACKAGE = 'formation_control'
 COMMANDS = {
     'formation-sim': 'sim.cli:main',
-    'formation-agent': 'ros.cli:agent',
-    'formation-agent-group': 'ros.cli:agent_group',
-    'formation-supervisor': 'ros.cli:supervisor',
+    'formation-agent': 'ros.entry_points:agent',
+    'formation-agent-group': 'ros.entry_points:agent_group',
+    'formation-supervisor': 'ros.entry_points:supervisor',
     'formation-launch': 'ros.launcher:main',
-    'formation-world': 'ros.cli:world',
-    'formation-intruder': 'ros.cli:intruder',
+    'formation-world': 'ros.entry_points:world',
+    'formation-intruder': 'ros.entry_points:intruder',
 }
 ROS_EXECUTABLES = ('agent', 'agent_group', 'supervisor', 'world', 'intruder')
 # A pip build (wheel or editable) puts only the formation-* names on PATH; colcon's
 # `setup.py install/develop` also installs the short names `ros2 run` expects, as the
-# scripts in bin/: they enter formation_control.ros.cli at once, with none of the
+# scripts in bin/: they enter formation_control.ros.entry_points at once, with none of the
 # importlib.metadata look-up of a generated console-script wrapper before it (a Ctrl-C
 # there would be a traceback, not a clean stop).
 PIP_BUILD = any(cmd in sys.argv for cmd in ('bdist_wheel', 'editable_wheel', 'dist_info'))
@@ -59,7 +59,7 @@ setup(
         'ros': ['ros-jazzy-rclpy[fastrtps]', 'ros-jazzy-geometry-msgs', 'ros-jazzy-std-msgs',
                 'ros-jazzy-nav-msgs', 'ros-jazzy-rosgraph-msgs', 'ros-jazzy-visualization-msgs',
                 'ros-jazzy-diagnostic-msgs'],
-        # the bullet engine of formation-world (sim/bullet_world.py)
+        # the bullet engine of formation-world (control/bullet_world.py)
         'physics': ['pybullet'],
         'test': ['pytest', 'hypothesis', 'pybullet', 'colcon-common-extensions',
                  'ros-jazzy-ament-package', 'mcap', 'mcap-ros2-support', 'ompl', 'shapely',

@@ -36,9 +36,9 @@ import cProfile
 import pstats
 import time
 
+from formation_control.control.loop import ControlLoop
 from formation_control.core.neighbours import sense
 from formation_control.core.occupancy_map import OccupancyMap
-from formation_control.sim.control_loop import ControlLoop
 import numpy as np
 from sim_speed import team
 

@@ -55,7 +55,7 @@ ENTRY = {'reference': {'sim': ('formation_control.sim_cli', 'main'),
                        'agent': ('formation_control.agent_node', 'main'),
                        'launch': ('formation_control.launcher', 'main')},
          'this': {'sim': ('formation_control.sim.cli', 'main'),
-                  'agent': ('formation_control.ros.cli', 'agent'),
+                  'agent': ('formation_control.ros.entry_points', 'agent'),
                   'launch': ('formation_control.ros.launcher', 'main')},
          'floor': {'sim': ('law_floor', 'main')}}
 # runs the entry point, then prints the process's peak resident memory [KiB] on stderr

@@ -37,9 +37,9 @@ import subprocess
 import sys
 import time
 
+from formation_control.control.loop import ControlLoop
 from formation_control.core import formations, params, scenario
 from formation_control.core.neighbours import Neighbours, sense
-from formation_control.sim.control_loop import ControlLoop
 import numpy as np
 
 

@@ -13,8 +13,8 @@
 # limitations under the License.
 
 """A car's speed under acceleration limits (M1c): closed forms against brute force."""
+from formation_control.control.world import World
 from formation_control.core import acceleration, dynamics, models, params
-from formation_control.sim.world import World
 import numpy as np
 import pytest
 

@@ -13,11 +13,11 @@
 # limitations under the License.
 
 """The bullet engine: pybullet's racecar driven through the twist contract."""
+from formation_control.control.bullet_world import BulletWorld
+from formation_control.control.loop import ControlLoop
 from formation_control.core import formations, params, scenario, twist
 from formation_control.core.metrics import goal_errors, within_tolerance
 from formation_control.core.neighbours import sense
-from formation_control.sim.bullet_world import BulletWorld
-from formation_control.sim.control_loop import ControlLoop
 import numpy as np
 import pytest
 

@@ -13,9 +13,9 @@
 # limitations under the License.
 
 """The sampled-data loop over the robots of one process: goals arriving robot by robot."""
+from formation_control.control.loop import ControlLoop
 from formation_control.core import formations, params, scenario, twist
 from formation_control.core.neighbours import sense
-from formation_control.sim.control_loop import ControlLoop
 import numpy as np
 import pytest
 

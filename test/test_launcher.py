@@ -21,7 +21,7 @@ import sys
 # take it, and the handler then runs at another moment).
 STOP_MID_START = """
 import os, signal, subprocess, sys, tempfile
-from formation_control.ros import launcher
+from formation_control.ros import launch_processes, launcher
 started, real_popen = [], subprocess.Popen
 
 
@@ -32,9 +32,9 @@ def popen(argv, **kwargs):
     return child
 
 
-launcher.subprocess.Popen = popen
+launch_processes.subprocess.Popen = popen
 signal.signal(signal.SIGINT, launcher._raise_interrupted)
-team = launcher.Team(dict(os.environ), tempfile.mkdtemp())
+team = launch_processes.ProcessGroup(dict(os.environ), tempfile.mkdtemp())
 try:
     team.start('agent_0', ['agent'])
     print('no stop')

@@ -87,7 +87,7 @@ def test_a_law_blind_to_the_map_is_held_at_the_obstacles():
     sim.loop.set_goals(sim.goals)
     for k in range(sim.steps):
         sim.step(k)
-    assert sim.metrics.min_obstacle_clearance[0] > 0.1 and not sim.metrics.obstacle_contacts[0]
+    assert sim.metrics.obstacle.least[0] > 0.1 and not sim.metrics.obstacle.contacts[0]
     assert np.hypot(*(sim.loop.poses[:, :2] - sim.goals[:, :2]).T).max() > 1.0
 
 
@@ -197,8 +197,21 @@ def test_a_map_run_with_an_intruder_draws_its_clearance_and_an_animation(tmp_pat
     assert (tmp_path / 'fig5_obstacle_clearance.png').stat().st_size > 0
     movie = next(tmp_path.glob('run.*'))
     assert movie.suffix in ('.gif', '.mp4')
-    if movie.suffix == '.gif':
-        with Image.open(movie) as gif:
-            assert gif.n_frames == len(animation.frames(np.arange(0.0, 6.01, 0.02)))
+    assert frame_count(movie) == len(animation.frames(np.arange(0.0, 6.01, 0.02)))
     two_samples_a_frame = animation.frames(np.arange(0.0, 1.01, 0.1))      # 0.2 s of run a frame
     np.testing.assert_array_equal(two_samples_a_frame, [0, 2, 4, 6, 8, 10])
+
+
+def frame_count(movie):
+    """Return the frames of a GIF (Pillow) or an MP4 (ffprobe, which comes with ffmpeg)."""
+    if movie.suffix == '.gif':
+        with Image.open(movie) as gif:
+            return gif.n_frames
+    import shutil
+    import subprocess
+    probe = shutil.which('ffprobe')
+    assert probe, 'an MP4 was written (ffmpeg) but ffprobe, which counts its frames, is missing'
+    out = subprocess.run([probe, '-v', 'error', '-count_frames', '-select_streams', 'v:0',
+                          '-show_entries', 'stream=nb_read_frames', '-of', 'csv=p=0',
+                          str(movie)], capture_output=True, text=True, timeout=60, check=True)
+    return int(out.stdout.strip())

@@ -17,6 +17,7 @@ The `pose` law (math S4.3): docking, pairs, the deadlock breaker, the paper's sc
 
 Head-on and antipodal pairs, and the bounds that hold by construction.
 """
+from formation_control.control.loop import ControlLoop
 from formation_control.controllers import polar
 from formation_control.controllers.pose import gains, PoseController
 from formation_control.controllers.pose import step_limit
@@ -27,7 +28,6 @@ from formation_control.core import formations, occupancy_map, params, potentials
 from formation_control.core.dynamics import bicycle_flow
 from formation_control.core.metrics import goal_errors
 from formation_control.core.neighbours import Neighbours, sense
-from formation_control.sim.control_loop import ControlLoop
 from formation_control.sim.simulator import Simulation
 import numpy as np
 import pytest
@@ -144,12 +144,12 @@ def test_two_neighbours_of_a_dense_polygon_dock_along_arcs():
 
 
 def test_in_a_batch_a_robot_plans_round_its_own_teams_goals_only():
-    """Two teams of two (team=2): team 1's goal on robot 0's docking line does not bend it."""
+    """Two teams of two (team_size=2): team 1's goal on robot 0's docking line does not bend it."""
     cfg = params.validate({'num_robots': 2})
     goals = np.array([[0.0, 0.0, 0.0], [0.0, 9.0, 0.0], [-2.0, 0.3, 0.0], [0.0, 9.0, 0.0]])
     q = np.array([[-8.0, 0.0, 0.0, 0.0], [-8.0, 9.0, 0.0, 0.0],
                   [-8.0, 5.0, 0.0, 0.0], [-8.0, 9.0, 0.0, 0.0]])
-    teams = PoseController(cfg, 4, ids=[0, 1, 0, 1], team=2)
+    teams = PoseController(cfg, 4, ids=[0, 1, 0, 1], team_size=2)
     teams.reset(q, goals)
     one_team = PoseController(cfg, 4)
     one_team.reset(q, goals)
@@ -237,7 +237,7 @@ def test_a_robot_that_rocks_to_and_fro_on_the_spot_counts_as_stuck():
     again.
     """
     law = PoseController(params.validate({'num_robots': 3}), 3)
-    g, period, timers = law.g, law.cfg.period, law.modes.timers
+    g, period, timers = law.gains, law.cfg.period, law.modes.timers
     assert g.stuck_speed < 0.15 and 0.15 * period < g.creep_distance
     q = np.zeros((3, 4))
     timers.begin(0.0, q)
@@ -307,7 +307,7 @@ def test_with_a_map_a_robot_out_of_every_obstacles_reach_that_rocks_yields_too()
         t = sim.step(k)[0]
         for i in np.flatnonzero((before != YIELD) & (law.mode == YIELD)):
             clearance = law.obstacles.clearance(sim.loop.poses[i:i + 1, :2])[0]
-            if clearance > law.g.near and t - fast_at[i] < law.g.stuck_s:
+            if clearance > law.gains.near and t - fast_at[i] < law.gains.stuck_s:
                 crept_out_of_reach.append(int(i))
     s = sim.summary()
     assert crept_out_of_reach
@@ -374,7 +374,7 @@ def mode_potential(law, potential, q):
     g = polar.polar(q, potential.polar_target, potential.polar_sigma)
     to_target = 0.5 * (polar.LAM * g.e ** 2 + g.alpha ** 2 + polar.HH * g.vth ** 2)
     along = potential.paths.frame(q)[0]
-    lam = np.where(potential.paths.tracked, law.g.lam_track, law.g.lam_dock)
+    lam = np.where(potential.paths.tracked, law.gains.lam_track, law.gains.lam_dock)
     to_line = 0.5 * lam * (along - potential.x_star) ** 2
     body = law.cfg.body
     nbrs = potential.nbrs
@@ -472,7 +472,7 @@ def test_after_a_late_tick_the_step_limiter_predicts_over_the_longer_hold(monkey
     polar_law.reset(q, goal)
     for t in (0.0, 0.02, 0.12):                                       # a tick 5 T late
         polar_law(t, q, goal, Neighbours.empty(1))
-    assert polar_law.limiter.horizon(polar_law.planned) == polar_law.cfg.period
+    assert polar_law.limiter.horizon(polar_law.stages_on_paths) == polar_law.cfg.period
     cfg = params.validate({'stage_path': 'reeds_shepp'})
     law = PoseController(cfg, 1)
     periods = []
@@ -487,7 +487,7 @@ def test_after_a_late_tick_the_step_limiter_predicts_over_the_longer_hold(monkey
     def tick(t):
         periods.clear()
         law(t, q, goal, Neighbours.empty(1))
-        return law.limiter.horizon(law.planned)
+        return law.limiter.horizon(law.stages_on_paths)
     assert all(tick(k * cfg.period) == cfg.period for k in range(200))    # to ulps: T
     assert set(periods) == {cfg.period}
     late = 203 * cfg.period
@@ -498,7 +498,7 @@ def test_after_a_late_tick_the_step_limiter_predicts_over_the_longer_hold(monkey
     assert np.all(np.diff(after) <= 0.0) and after[-1] == cfg.period
     tick(late + 151 * cfg.period + 0.08)                  # late again, then a map arrives
     law.use_map(occupancy_map.OccupancyMap.load('config/maps/pillars.yaml'))
-    assert law.limiter.horizon(law.planned) == cfg.period     # STAGE follows routes: polar
+    assert law.limiter.horizon(law.stages_on_paths) == cfg.period     # STAGE follows routes: polar
 
 
 def test_racecars_that_brake_dock_without_spending_their_switches():
@@ -515,7 +515,7 @@ def test_racecars_that_brake_dock_without_spending_their_switches():
         sim.step(k)
     summary = sim.summary()
     assert summary['converged'], summary
-    assert sim.loop.law.modes.switches.max() < sim.loop.law.g.max_switches
+    assert sim.loop.law.modes.switches.max() < sim.loop.law.gains.max_switches
 
 
 def test_a_reversal_from_rest_is_no_chatter():
@@ -598,6 +598,6 @@ def test_yields_near_is_the_gap_the_barrier_sees(footprint, near):
     nbrs = sense(loop.poses, cfg.sensing_radius, loop.goals)
     law = loop.law
     sample = SampleGeometry(loop.model.configuration(loop.state), loop.goals, nbrs, law.docking,
-                            law.ids, law.g, cfg.body)
-    assert (cfg.body.cover_gaps(starts, nbrs.poses)[0, 0] < law.g.near) == near
+                            law.ids, law.gains, cfg.body)
+    assert (cfg.body.cover_gaps(starts, nbrs.poses)[0, 0] < law.gains.near) == near
     assert sample.near.tolist() == [near, near]

@@ -13,11 +13,11 @@
 # limitations under the License.
 
 """The safety filter (math S4.4): against brute force over the hold, at low rates, late ticks."""
+from formation_control.control.loop import ControlLoop
 from formation_control.controllers.safety_filter import SafetyFilter, speed_bound
 from formation_control.core import acceleration, models, params
 from formation_control.core.dynamics import bicycle_flow
 from formation_control.core.neighbours import Neighbours, sense
-from formation_control.sim.control_loop import ControlLoop
 from formation_control.sim.simulator import Simulation
 import numpy as np
 import pytest

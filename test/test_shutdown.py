@@ -166,7 +166,7 @@ def test_the_supervisor_exits_with_its_verdict_before_it_draws(tmp_path, ros_env
     assert (out / 'fig2_trajectories.png').exists()
 
 
-# Runs an entry point of formation_control.ros.cli with a SIGINT sent to itself as it begins
+# Runs an entry point of formation_control.ros.entry_points with a SIGINT sent to itself as it begins
 # to import the module named first on its command line.
 STOP_WHILE_IMPORTING = """
 import os, signal, sys
@@ -185,7 +185,7 @@ class StopAt:
 
 sys.meta_path.insert(0, StopAt(sys.argv.pop(1)))
 entry = sys.argv.pop(1)
-cli = __import__('formation_control.ros.cli', fromlist=[entry])
+cli = __import__('formation_control.ros.entry_points', fromlist=[entry])
 sys.exit(getattr(cli, entry)())
 """
 

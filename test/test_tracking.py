@@ -115,7 +115,7 @@ def test_a_robot_alone_drives_its_plan_through_the_cusps_without_planning_again(
     planned = [sum(tracking.length(segments) for segments, _ in
                    tracking.plan(start[i, :3], sim.goals[i], law.docking.k_dock[i],
                                  law.docking.sigma[i],
-                                 law.g.join_distance, cfg.turning_radius))
+                                 law.gains.join_distance, cfg.turning_radius))
                for i in range(cfg.num_robots)]
     driven, last = np.zeros(cfg.num_robots), start[:, :2]
     for k in range(sim.steps + 1):
@@ -136,4 +136,4 @@ def test_on_a_path_the_speed_waits_for_the_wheels():
     phi = np.array([0.2, 0.2, 0.2, -0.5, 0.5])
     phi_d = phi + np.array([0.0, 0.25, -0.5, 1.0, -2.0]) * phi_max
     np.testing.assert_allclose(law._readiness(phi_d, phi),
-                               [1.0, 0.75, 0.5, law.g.ready_floor, law.g.ready_floor])
+                               [1.0, 0.75, 0.5, law.gains.ready_floor, law.gains.ready_floor])

@@ -13,10 +13,10 @@
 # limitations under the License.
 
 """The twist interface (M1a) and the world's cars: the same flow as the simulator's."""
+from formation_control.control.loop import ControlLoop
+from formation_control.control.world import World
 from formation_control.core import params, twist
 from formation_control.core.neighbours import sense
-from formation_control.sim.control_loop import ControlLoop
-from formation_control.sim.world import World
 import numpy as np
 
 CFG = params.validate({'num_robots': 4})

@@ -25,13 +25,13 @@ from .pose import PoseController
 LAWS = {c.name: c for c in (PaperController, ChainedController, PoseController)}
 
 
-def make(cfg, n, ids=None, obstacles=None, team=None):
+def make(cfg, n, ids=None, obstacles=None, team_size=None):
     """
     Return the configured law for n robots; ``ids`` (default 0..n-1) name them.
 
     ``obstacles``: the map's OccupancyMap, or None; the `pose` law drives round them.
-    ``team``: the robots form independent teams of this many consecutive rows (default n).
+    ``team_size``: the robots form independent teams of this many consecutive rows (default n).
     """
-    law = LAWS[cfg.controller](cfg, n, ids, team)
+    law = LAWS[cfg.controller](cfg, n, ids, team_size)
     law.use_map(obstacles)
     return law

@@ -28,13 +28,13 @@ class Law:
     obstacles = None        # an OccupancyMap (use_map), or None
     unreachable = {}        # {robot id: why} for goals it cannot reach; reset rebinds it
 
-    def __init__(self, cfg, n, ids=None, team=None):
+    def __init__(self, cfg, n, ids=None, team_size=None):
         self.cfg = cfg
         self.events = []
-        # independent teams of `team` consecutive robots (a batch of seeded runs,
+        # independent teams of `team_size` consecutive robots (a batch of seeded runs,
         # simulator.Simulation):
         # each knows only its own team's goals
-        self.team = n if team is None else team
+        self.team_size = n if team_size is None else team_size
 
     def reset(self, states, goals, known_goals=None, rows=None):
         """

@@ -31,8 +31,8 @@ class ChainedController(Law):
 
     name = 'chained'
 
-    def __init__(self, cfg, n, ids=None, team=None):
-        super().__init__(cfg, n, ids, team)
+    def __init__(self, cfg, n, ids=None, team_size=None):
+        super().__init__(cfg, n, ids, team_size)
         self.clamped = np.zeros(n, dtype=int)         # inputs clamped, per robot
 
     def reset(self, states, goals, known_goals=None, rows=None):

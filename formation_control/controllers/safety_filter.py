@@ -74,21 +74,22 @@ def closing_rate(xy, theta, v, nbrs, turn, lam=1.0, nbr_xy=None):
     return np.where(nbrs.mask, np.where(s > 0.0, w, lam), 0.0), s
 
 
-def speed_bound(q, v, nbrs, margin, horizon, turn, c, team=np.inf):
+def speed_bound(q, v, nbrs, margin, horizon, turn, c, first_intruder=np.inf):
     """
     Return the bound (M13, M13i) on |V_i| of point robots, (N,); inf where nothing bounds.
 
     ``margin`` m, ``horizon`` H [s], ``turn`` c kappa H, ``c`` the speed bound; ``nbrs.age``
     the age of each sensed pose: a silent neighbour may be anywhere within c a_ij of it.
-    Neighbours with an id >= ``team`` (the number of robots) are intruders.
+    Neighbours with an id >= ``first_intruder`` (the number of robots) are intruders.
     """
     w, s = closing_rate(q[:, :2], q[:, 2], v, nbrs, turn)
-    return _bound(w, _room(s, margin, c, horizon, nbrs, team), nbrs.ids >= team, horizon)
+    return _bound(w, _room(s, margin, c, horizon, nbrs, first_intruder),
+                  nbrs.ids >= first_intruder, horizon)
 
 
-def _room(s, margin, c, horizon, nbrs, team):
+def _room(s, margin, c, horizon, nbrs, first_intruder):
     """g_ij^+, less c H for an intruder (M13, M13i)."""
-    intruder = nbrs.ids >= team
+    intruder = nbrs.ids >= first_intruder
     return np.maximum(0.0, s - margin - c * nbrs.age - np.where(intruder, c * horizon, 0.0))
 
 
@@ -107,7 +108,7 @@ class SafetyFilter:
 
     def __init__(self, cfg, obstacles=None):
         self.margin, self.horizon, self.c = cfg.safety_margin, cfg.hold_horizon, cfg.gain_c
-        self.team = cfg.num_robots          # ids from here on are intruders (M13i)
+        self.first_intruder = cfg.num_robots          # its id and the larger: intruders (M13i)
         self.obstacles = obstacles          # an OccupancyMap, or None
         self.body = cfg.body
         self.lam, alpha = self.body.centre_motion(cfg.max_curvature)
@@ -125,7 +126,7 @@ class SafetyFilter:
         xy, nbr_xy = self._centres(q, nbrs)
         w, s = closing_rate(xy, q[:, 2], v, nbrs, self.turn, self.lam, nbr_xy)
         room = _room(s - 2.0 * self.body.radius_cover, self.margin, self.c, self.horizon, nbrs,
-                     self.team)
+                     self.first_intruder)
         clearance = None
         if self.obstacles is not None:
             clearance = (self.obstacles.clearance(xy) - self.body.radius_cover - self.margin
@@ -148,7 +149,7 @@ class SafetyFilter:
 
     def _no_inertia(self, v, w, room, nbrs, clearance):
         """(M13), (M13i), (M14): the largest |V| that keeps the margin over one hold."""
-        bound = _bound(w, room, nbrs.ids >= self.team, self.horizon)
+        bound = _bound(w, room, nbrs.ids >= self.first_intruder, self.horizon)
         if clearance is not None:
             bound = np.minimum(bound, np.maximum(clearance, 0.0) / (self.lam * self.horizon))
         cut = np.abs(v) > bound
@@ -163,7 +164,7 @@ class SafetyFilter:
         """
         lam, decel = self.lam, self.decel
         stop = lam * acceleration.braking_distance(v0, decel)
-        intruder = nbrs.ids >= self.team
+        intruder = nbrs.ids >= self.first_intruder
         unknown = np.where(np.isfinite(nbrs.speed), np.abs(nbrs.speed), self.c)
         theirs = lam * acceleration.braking_distance(np.minimum(unknown, self.c), decel)
         cap = np.where(intruder, room, np.maximum(stop[:, None],

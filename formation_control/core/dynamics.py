@@ -13,9 +13,9 @@
 # limitations under the License.
 
 """
-Robot models and their fixed-step RK4 integration under held inputs (math S1).
+The equations of motion (math S1) and their integration over a held input.
 
-A model is a function ``f(x, u, params) -> x'`` on (N, n) states and (N, 2)
+A vector field is a function ``f(x, u, params) -> x'`` on (N, n) states and (N, 2)
 inputs. ``hold`` integrates one sampled-data interval with the input held
 constant (zero-order hold), in RK4 sub-steps of at most ``max_step``; the bicycle
 has its own, near-exact ``bicycle_flow`` for the same interval.

@@ -50,6 +50,45 @@ def nearest_distances(xy):
     return nearest_other(xy)[0]
 
 
+class Closest:
+    """
+    How close B teams' robots came to something (an obstacle, an intruder), and who touched.
+
+    ``least`` (B,) [m], inf before the first sample; ``contacts`` one set per team of the
+    robots that came within ``distance`` of it.
+    """
+
+    def __init__(self, teams, distance):
+        self.least, self.distance = np.full(teams, math.inf), distance
+        self.contacts = [set() for _ in range(teams)]
+
+    def take(self, d):
+        """Take each robot's distance ``d`` (B, team) [m] at one sample."""
+        nearest = d.min(axis=1)
+        self.least = np.minimum(self.least, nearest)
+        for b in np.flatnonzero(nearest < self.distance):
+            self.contacts[b].update(np.flatnonzero(d[b] < self.distance).tolist())
+
+    def seen(self, b):
+        """Return team b's least distance, None before the first sample."""
+        return None if math.isinf(self.least[b]) else float(self.least[b])
+
+
+class Odometer:
+    """Each robot's distance driven since a formation's goals came (a chord per sample)."""
+
+    def __init__(self):
+        self.start = self.last = self.driven = None
+
+    def take(self, poses):
+        """Add each robot's distance since the last sample, ``poses`` (N, >= 2)."""
+        if self.start is None:
+            self.start, self.driven = np.array(poses[:, :3], dtype=float), np.zeros(len(poses))
+        else:
+            self.driven += np.hypot(*(poses[:, :2] - self.last[:, :2]).T)
+        self.last = np.array(poses[:, :3], dtype=float)
+
+
 class Metrics:
     """
     Convergence, separation, collisions and input bounds over a run.
@@ -60,25 +99,21 @@ class Metrics:
     of the axles to them, and the robots that came within ``collision_distance`` of one
     (contacts). With ``car`` (turning radius r [m],
     top speed c [m/s]) also how near the shortest each robot drove (path_efficiency, M17).
-    ``team`` (default all robots): the robots are independent teams of this many consecutive
+    ``team_size`` (default all robots): the robots are independent teams of this many consecutive
     rows (a batch of seeded runs), each measured on its own: the measures are one per team,
     arrays (B,) and lists of B sets of robot indices within the team; summary(b) is team b's.
     """
 
-    def __init__(self, goals, obstacles=None, car=None, team=None, body=None,
+    def __init__(self, goals, obstacles=None, car=None, team_size=None, body=None,
                  collision_distance=COLLISION_DISTANCE):
         self.goals = np.asarray(goals, dtype=float)
         self.body = None if body is None or body.is_point else body
         self.collision_distance = collision_distance
-        self.team = len(self.goals) if team is None else team
-        teams = len(self.goals) // self.team
-        self.obstacles = obstacles
-        self.car = car
-        self.start = self.last = self.driven = None      # the odometer, from the goals' set
-        self.min_obstacle_clearance = np.full(teams, math.inf)
-        self.obstacle_contacts = [set() for _ in range(teams)]
-        self.min_intruder_distance = np.full(teams, np.nan)     # NaN: no intruder seen
-        self.intruder_contacts = [set() for _ in range(teams)]
+        self.team_size = len(self.goals) if team_size is None else team_size
+        teams = len(self.goals) // self.team_size
+        self.obstacles, self.car, self.odometer = obstacles, car, Odometer()
+        self.obstacle = Closest(teams, collision_distance)     # the axles' clearance
+        self.intruder = Closest(teams, collision_distance)
         self.since = np.full(teams, np.nan)     # start of the all-converged stretch, or NaN
         self.min_separation = np.full(teams, math.inf)
         self.collision_pairs = [set() for _ in range(teams)]
@@ -99,14 +134,10 @@ class Metrics:
     def observe_intruders(self, poses, intruders):
         """Take the robots' distances to the intruders (K, >=2); contacts: closer than 0.1 m."""
         d = np.hypot(*(poses[:, None, :2] - np.asarray(intruders)[None, :, :2]).transpose(2, 0, 1))
-        nearest = self._per_team(d.min(axis=1))
-        self.min_intruder_distance = np.fmin(self.min_intruder_distance, nearest.min(axis=1))
-        for b in np.flatnonzero(nearest.min(axis=1) < self.collision_distance):
-            self.intruder_contacts[b].update(
-                np.flatnonzero(nearest[b] < self.collision_distance).tolist())
+        self.intruder.take(self._per_team(d.min(axis=1)))
 
     def observe(self, t, poses):
-        self._odometer(poses)
+        self.odometer.take(poses)
         pos, head = goal_errors(poses, self.goals)
         self.final = (pos, head)
         inside = self._per_team(within_tolerance(pos, head)).all(axis=1)
@@ -116,12 +147,7 @@ class Metrics:
         else:
             self._observe_bodies(self._per_team(poses[:, :3]))
         if self.obstacles is not None:
-            clearance = self._per_team(self.obstacles.clearance(poses[:, :2]))
-            self.min_obstacle_clearance = np.minimum(self.min_obstacle_clearance,
-                                                     clearance.min(axis=1))
-            for b in np.flatnonzero(clearance.min(axis=1) < self.collision_distance):
-                self.obstacle_contacts[b].update(
-                    np.flatnonzero(clearance[b] < self.collision_distance).tolist())
+            self.obstacle.take(self._per_team(self.obstacles.clearance(poses[:, :2])))
 
     def _observe_points(self, xy):
         """Separations and collisions of point robots, ``xy`` (B, team, 2)."""
@@ -153,19 +179,11 @@ class Metrics:
             largest = np.abs(np.asarray(arr, dtype=float)).reshape(len(self.since), -1)
             self.max_abs[key] = np.maximum(self.max_abs[key], largest.max(axis=1))
 
-    def _odometer(self, poses):
-        """Add each robot's distance since the last sample (a chord per sample interval)."""
-        if self.start is None:
-            self.start, self.driven = np.array(poses[:, :3], dtype=float), np.zeros(len(poses))
-        else:
-            self.driven += np.hypot(*(poses[:, :2] - self.last[:, :2]).T)
-        self.last = np.array(poses[:, :3], dtype=float)
-
     def set_goals(self, goals):
         """Measure convergence and path efficiency afresh against a new formation."""
         self.goals = np.asarray(goals, dtype=float)
         self.since = np.full_like(self.since, np.nan)
-        self.start = self.last = self.driven = None
+        self.odometer = Odometer()
 
     def path_efficiency(self, b=0):
         """
@@ -174,11 +192,12 @@ class Metrics:
         The Reeds-Shepp length at the car's turning radius; with it the lower bound on t_conv,
         the longest of those lengths at the top speed. None without ``car`` or a sample.
         """
-        if self.car is None or self.start is None:
+        odometer = self.odometer
+        if self.car is None or odometer.start is None:
             return None, None
         radius, speed = self.car
         start, goals, driven = (self._per_team(a)[b]
-                                for a in (self.start, self.goals, self.driven))
+                                for a in (odometer.start, self.goals, odometer.driven))
         shortest = shortest_length(start, goals, radius)
         ratio = driven / np.maximum(shortest, 1e-9)
         # a robot that starts on its goal has no shortest path to compare with
@@ -194,7 +213,7 @@ class Metrics:
         seen = self.final is not None
         ratio, lower_bound = self.path_efficiency(b)
         pos, head = ((self._per_team(e)[b] for e in self.final) if seen else (None, None))
-        since, intruder = self.since[b], self.min_intruder_distance[b]
+        since = self.since[b]
         return {
             'converged': not np.isnan(since),
             't_conv': None if np.isnan(since) else float(since),
@@ -205,11 +224,10 @@ class Metrics:
             'max_abs_v': float(self.max_abs['v'][b]),
             'max_abs_omega': float(self.max_abs['omega'][b]),
             'max_abs_phi': float(self.max_abs['phi'][b]),
-            'min_obstacle_clearance': (None if self.obstacles is None or not seen
-                                       else float(self.min_obstacle_clearance[b])),
-            'obstacle_contacts': len(self.obstacle_contacts[b]),
-            'min_intruder_distance': None if np.isnan(intruder) else float(intruder),
-            'intruder_contacts': len(self.intruder_contacts[b]),
+            'min_obstacle_clearance': self.obstacle.seen(b),
+            'obstacle_contacts': len(self.obstacle.contacts[b]),
+            'min_intruder_distance': self.intruder.seen(b),
+            'intruder_contacts': len(self.intruder.contacts[b]),
             'path_efficiency': (None if ratio is None or not len(ratio) else
                                 {'mean': float(ratio.mean()), 'max': float(ratio.max())}),
             't_conv_lower_bound': lower_bound,

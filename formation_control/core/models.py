@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-Robot models the simulator and the agent node can integrate.
+The robot models a control loop drives: a state layout, its pose, and its integration.
 
 A model maps between its state vector and the planar pose (x, y, theta) that
 robots publish and sense, and integrates itself over a sampled-data interval.

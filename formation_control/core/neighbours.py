@@ -50,20 +50,20 @@ class Neighbours:
                    np.zeros((n, k)), np.full((n, k), np.inf))
 
 
-def sense(poses, radius, goals=None, intruders=(), team=None, speeds=None):
+def sense(poses, radius, goals=None, intruders=(), team_size=None, speeds=None):
     """
     Neighbours of every robot within ``radius`` (proximity.team_pairs_within).
 
     ``poses`` (N, >=3) rows (x, y, theta, ...); ``goals`` (N, >=2) or None, used for each
     pair's s_f. ``intruders`` (J, >=3): poses that are sensed but sense nothing; intruder k
-    has id ``team`` + k and no known goal (s_f = inf). ``team`` (default N): the robots are
-    N / team independent teams of consecutive rows (a batch of seeded runs), each sensing
-    only its own robots, with ids 0..team - 1 within it. ``speeds`` (N,) the robots' speeds,
-    or None: unknown (an intruder's always is).
+    has id ``team_size`` + k and no known goal (s_f = inf). ``team_size`` (default N): the
+    robots are N / team_size independent teams of consecutive rows (a batch of seeded runs),
+    each sensing only its own robots, with ids 0..team_size - 1 within it. ``speeds`` (N,)
+    the robots' speeds, or None: unknown (an intruder's always is).
     """
     poses = np.asarray(poses, dtype=float)
     n = len(poses)
-    team = n if team is None else team
+    team = n if team_size is None else team_size
     if n == 0:
         return Neighbours.empty(0)
     everyone = poses[:, :3].reshape(-1, team, 3)

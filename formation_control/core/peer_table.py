@@ -19,7 +19,7 @@ Each robot's newest good pose, when it was heard, and its goal. One table per pr
 once per message and read by every agent of the process, so K agents in one process cost
 N subscriptions, not K (N - 1) (math S7).
 
-Pure numpy: the ROS side (subscriptions, checks, logging) is local_team.TableFeed.
+Pure numpy: the ROS side (subscriptions, checks, logging) is table_feed.TableFeed.
 """
 import collections
 import random
@@ -42,8 +42,8 @@ class PeerTable:
     speed (``speed_bound``); None: speeds unknown (inf).
     """
 
-    def __init__(self, num_robots, timeout, drop_fraction=0.0, delay=0.0, seed=0, team=None,
-                 car=None):
+    def __init__(self, num_robots, timeout, drop_fraction=0.0, delay=0.0, seed=0,
+                 first_intruder=None, car=None):
         self.poses = np.zeros((num_robots, 3))
         self.heard_at = np.full(num_robots, NEVER, dtype=np.int64)
         self.goals = np.full((num_robots, 3), np.nan)
@@ -53,7 +53,7 @@ class PeerTable:
         self.rng = random.Random(seed)
         self.delayed = collections.deque()   # (release time [ns], j, pose)
         self.goal_listeners = []             # f(j), called when robot j's goal changes
-        self.team = num_robots if team is None else team    # ids from here on: intruders
+        self.first_intruder = num_robots if first_intruder is None else first_intruder
         self.car = car
         self.speed = np.full(num_robots, np.inf)    # a bound on |v| as of heard_at [m/s]
 
@@ -141,7 +141,7 @@ class PeerTable:
         age = np.maximum(0, now_ns - self.heard_at[j]) * 1e-9
         return (from_pairs(len(ids), i, j, self.poses[j], s_goal, age,
                            self.speed_bound(j, now_ns)),
-                int(heard[:self.team].sum()) - heard[ids])
+                int(heard[:self.first_intruder].sum()) - heard[ids])
 
     def known_goals(self):
         """(M, 2): every goal position heard (the laws skip a robot's own)."""

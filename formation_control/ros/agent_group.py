@@ -61,5 +61,5 @@ def main(robots, poses, args):
 
 
 if __name__ == '__main__':
-    from .cli import agent_group
+    from .entry_points import agent_group
     agent_group()

@@ -33,7 +33,7 @@ import argparse  # noqa: E402, I100
 import importlib  # noqa: E402
 import sys  # noqa: E402
 
-from ..command_line import OneLineParser  # noqa: E402
+from ..arg_parser import OneLineParser  # noqa: E402
 
 ROS_ARGS = '--ros-args'
 ROS_EPILOG = """ROS arguments (after --ros-args), as for any ROS 2 node:
@@ -100,8 +100,8 @@ def node_parser(program, usage):
 
 def _node_main(program, usage, module, argv):
     argv = sys.argv[1:] if argv is None else argv
-    own, ros = split_ros_args(argv)
-    node_parser(program, usage).parse_args(own)        # --help exits here
+    options, ros = split_ros_args(argv)
+    node_parser(program, usage).parse_args(options)        # --help exits here
     return importlib.import_module(f'formation_control.ros.{module}').main([program, *ros])
 
 
@@ -109,12 +109,12 @@ def agent_group(argv=None):
     """``--robots A:B [--poses FILE] [--ros-args ...]``: the agents of robots A..B-1."""
     from ..core.params import ConfigError, parse_range, read_pose_file
     argv = sys.argv[1:] if argv is None else argv
-    own, ros = split_ros_args(argv)
+    options, ros = split_ros_args(argv)
     p = node_parser('formation-agent-group', AGENT_GROUP_USAGE)
     p.add_argument('--robots', required=True, help='ids A:B (A included, B excluded)')
     p.add_argument('--poses', help='JSON file {id: [x, y, theta]} of initial poses '
                                    "(default: the seeded scenario's)")
-    args = p.parse_args(own)
+    args = p.parse_args(options)
     try:
         robots = parse_range('--robots', args.robots)
         poses = read_pose_file(args.poses) if args.poses else {}

@@ -28,29 +28,23 @@ is 0 if the team converged without collision and lost no agent, or if the stop w
 requested; 1 otherwise; 2 for a bad configuration.
 """
 import argparse
-import ctypes
-import json
-import math
 import os
 import signal
-import subprocess
 import sys
 import time
 
-import yaml
-
+from .launch_processes import (agent_command, intruder_command, ProcessGroup, ros_params_file,
+                               supervisor_command, world_command)
+from .launch_report import agents_line, finish, progress_line, read_json, supervisor_finished
 from .ros_env import private_domain_env, shipped_config
 from .stop_request import STOP_SIGNALS
-from .team_layout import agent_units, robot_subset, scenario_overrides, world_mode, WORLDS
-from ..command_line import numbers, OneLineParser
-from ..core import params
-from ..sim.world import WORLD_TABLE
+from .team_layout import (agent_units, check_discovery, robot_subset, scenario_overrides,
+                          world_mode, WORLDS)
+from ..arg_parser import numbers, OneLineParser
+from ..core import param_tables, params
+from ..core.param_tables import WORLD_TABLE
 
-PR_SET_PDEATHSIG = 1
-STOP_GRACE = 5.0      # seconds an agent process gets between SIGINT and SIGKILL
-SUPERVISOR_GRACE = 60.0   # the supervisor's: it closes the bag and draws the figures
 SUPERVISOR_SLACK = 60.0
-LOCALHOST_PROCESSES = 30  # with a test's or a benchmark's probe, under the ~32 of math S7
 
 
 def parser():
@@ -61,10 +55,10 @@ def parser():
     p.add_argument('--duration', type=float, help='run length [s] after the goals go out')
     p.add_argument('--out', default='run_out', help='run folder (default run_out)')
     p.add_argument('--config', help='YAML parameter file (config/formation.yaml format)')
-    p.add_argument('--controller', choices=params.CONTROLLER_CHOICES,
+    p.add_argument('--controller', choices=param_tables.CONTROLLER_CHOICES,
                    help='control law (default pose; seed: the old name of paper)')
     p.add_argument('--rate-hz', type=float, help='control rate [Hz] (default 50)')
-    p.add_argument('--plant', choices=params.PLANTS,
+    p.add_argument('--plant', choices=param_tables.PLANTS,
                    help='internal: each agent drives its own bicycle (default); external: a '
                         'world node (formation-world) simulates the cars behind odom / '
                         'cmd_vel and publishes /clock, every node on use_sim_time')
@@ -110,34 +104,6 @@ def parser():
     return p
 
 
-def ros_params_file(path, values, sim_time=False):
-    """Write ``values`` as a ROS 2 parameter file for every node (/**), on sim time or not."""
-    clean = {k: v for k, v in values.items() if not (isinstance(v, list) and not v)}
-    if sim_time:
-        clean['use_sim_time'] = True
-    with open(path, 'w', encoding='utf-8') as fh:
-        yaml.safe_dump({'/**': {'ros__parameters': clean}}, fh, sort_keys=False)
-
-
-def supervisor_command(params_file, folder):
-    return [sys.executable, '-m', 'formation_control.ros.supervisor_node', '--ros-args',
-            '-r', '__node:=supervisor', '--params-file', params_file, '-p', f'out_dir:={folder}']
-
-
-def world_command(params_file, world):
-    """Return the command of the world node (owning /clock) with its parameters ``world``."""
-    return [sys.executable, '-m', 'formation_control.ros.world_node', '--ros-args',
-            '-r', '__node:=world', '--params-file', params_file, '-p', 'publish_clock:=true',
-            *(arg for name, value in world.items() for arg in ('-p', f'{name}:={value!r}'))]
-
-
-def intruder_command(params_file):
-    """Return the command of the intruder node, /intruder_0 (the params file has its path)."""
-    from .wire import intruder_namespace  # rclpy: not for --help
-    return [sys.executable, '-m', 'formation_control.ros.intruder_node', '--ros-args',
-            '-r', f'__ns:={intruder_namespace(0)}', '--params-file', params_file]
-
-
 def world_parameters(args, cfg):
     """Return the world node's parameters from the options; a bad one is a ConfigError."""
     try:
@@ -150,115 +116,6 @@ def world_parameters(args, cfg):
              'odom_noise_position': position, 'odom_noise_yaw': yaw, 'noise_seed': cfg.seed,
              'engine': 'bullet' if args.world == 'bullet' else 'kinematic'}
     return {name: table[name].check(value) for name, value in given.items()}
-
-
-def agent_command(params_file, folder, ids, poses):
-    """One agent process for one robot, or an agent group (one executor) for several."""
-    from .wire import robot_namespace  # rclpy: not for --help
-    if len(ids) == 1:
-        return [sys.executable, '-m', 'formation_control.ros.agent_node', '--ros-args',
-                '-r', f'__ns:={robot_namespace(ids[0])}', '--params-file', params_file,
-                '-p', f'robot_id:={ids[0]}',
-                '-p', 'initial_pose:=[' + ','.join(repr(float(v)) for v in poses[0]) + ']']
-    pose_file = os.path.join(folder, f'poses_{ids[0]}_{ids[-1]}.json')
-    with open(pose_file, 'w', encoding='utf-8') as fh:
-        json.dump({str(i): [float(v) for v in p] for i, p in zip(ids, poses)}, fh)
-    return [sys.executable, '-m', 'formation_control.ros.agent_group', '--robots',
-            f'{ids[0]}:{ids[-1] + 1}', '--poses', pose_file, '--ros-args',
-            '--params-file', params_file]
-
-
-def check_discovery(n, per_process, shm):
-    """
-    Refuse a layout that LOCALHOST discovery cannot serve.
-
-    LOCALHOST discovery finds only ~32 participants (math S7): a layout of more than
-    LOCALHOST_PROCESSES processes (the supervisor and a probe included) is refused.
-    """
-    processes = len(agent_units(n, per_process)) + 1
-    if shm or processes <= LOCALHOST_PROCESSES:
-        return
-    raise params.ConfigError(
-        f'--agents-per-process {per_process} is invalid for {n} robots: {processes} processes, '
-        f'LOCALHOST discovery finds about {LOCALHOST_PROCESSES}; allowed --agents-per-process '
-        f'>= {math.ceil(n / (LOCALHOST_PROCESSES - 1))}, or --shm')
-
-
-def _child_setup():
-    """
-    Prepare the child, before exec.
-
-    SIGTERM when the launcher dies, even by SIGKILL (Linux prctl); the stop signals blocked
-    until the child installs its handler (stop_request), so that a Ctrl-C during its start-up
-    waits for it instead of a traceback.
-    """
-    ctypes.CDLL(None).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
-    signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
-
-
-class Team:
-    """The child processes, started and stopped together."""
-
-    def __init__(self, env, log_dir):
-        self.env, self.log_dir = env, log_dir
-        self.children = {}
-
-    def start(self, name, argv):
-        """
-        Start the child ``name``; a stop signal meanwhile comes once it is a child of the team.
-
-        (An exception from the signal handler inside Popen would leave a started process
-        untracked, running on after the launcher.)
-        """
-        blocked = signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
-        try:
-            with open(os.path.join(self.log_dir, f'{name}.log'), 'a', encoding='utf-8') as log:
-                self.children[name] = subprocess.Popen(argv, env=self.env, stdout=log,
-                                                       stderr=subprocess.STDOUT,
-                                                       stdin=subprocess.DEVNULL,
-                                                       preexec_fn=_child_setup)
-        finally:
-            signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
-
-    def dead(self):
-        return {n: p.returncode for n, p in self.children.items() if p.poll() is not None}
-
-    def stop(self, names=None, grace=STOP_GRACE, sig=signal.SIGINT):
-        """``sig``, then SIGKILL after ``grace`` seconds; waits for all of them."""
-        procs = [p for n, p in self.children.items() if names is None or n in names]
-        for p in procs:
-            if p.poll() is None:
-                p.send_signal(sig)
-        deadline = time.monotonic() + grace
-        for p in procs:
-            try:
-                p.wait(max(0.1, deadline - time.monotonic()))
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait()
-
-
-def read_json(path):
-    try:
-        with open(path, encoding='utf-8') as fh:
-            return json.load(fh)
-    except (OSError, ValueError):
-        return None
-
-
-def agents_line(units, lost):
-    ids = [i for name, unit in units.items() if name not in lost for i in unit]
-    return (f'agents of robots {ids[0]}..{ids[-1]} running, the supervisor elsewhere '
-            '(Ctrl-C to stop)') if ids else 'no agent running'
-
-
-def progress_line(status):
-    if not status or not status.get('started'):
-        return 'waiting for every agent to hear every other ...'
-    lost = f", LOST {status['lost']}" if status['lost'] else ''
-    return (f"t = {status['t']:6.1f} s  at goal {status['converged_robots']}/"
-            f"{status['num_robots']}  min separation {status['min_separation']:.3f} m  "
-            f"collisions {status['collisions']}{lost}")
 
 
 class Interrupted(Exception):
@@ -276,12 +133,6 @@ def _raise_interrupted(signum, frame):
 def _already_stopping(signum, frame):
     print(f'\nformation-launch: {signal.Signals(signum).name}: already stopping, finishing '
           'the records', file=sys.stderr, flush=True)
-
-
-def supervisor_finished(status, folder):
-    """Tell whether the supervisor ended its run: status 0, or 1 (a failed run) and its summary."""
-    summary = read_json(os.path.join(folder, 'summary.json')) or {}
-    return status == 0 or (status == 1 and summary.get('written_by') == 'supervisor')
 
 
 class Deadline:
@@ -304,7 +155,7 @@ class Deadline:
         return now > self.end
 
 
-def supervise(team, folder, cfg, params_file, units, restart, slowdown=1.0):
+def supervise(processes, folder, cfg, params_file, units, restart, slowdown=1.0):
     """
     Wait for the supervisor to finish (without one here: for a stop, or every agent gone).
 
@@ -314,12 +165,12 @@ def supervise(team, folder, cfg, params_file, units, restart, slowdown=1.0):
     """
     tty = sys.stdout.isatty()
     last_print = 0.0
-    here = 'supervisor' in team.children
+    here = 'supervisor' in processes.children
     deadline = Deadline(cfg.duration, slowdown, SUPERVISOR_SLACK + 60.0, cfg.lockstep,
                         time.monotonic())
     lost, handled = [], set()
     while True:
-        dead = team.dead()
+        dead = processes.dead()
         if 'supervisor' in dead:
             return ('finished' if supervisor_finished(dead['supervisor'], folder)
                     else 'supervisor failed'), lost
@@ -338,7 +189,7 @@ def supervise(team, folder, cfg, params_file, units, restart, slowdown=1.0):
             if restart and None not in poses:
                 print(f'formation-launch: restarting {name} from its last recorded poses',
                       file=sys.stderr, flush=True)
-                team.start(name, agent_command(params_file, folder, ids, poses))
+                processes.start(name, agent_command(params_file, folder, ids, poses))
                 handled.discard(name)
             else:
                 lost.append(name)
@@ -356,8 +207,8 @@ def main(argv=None):
     args = parser().parse_args(argv)
     # imported once the arguments parse: --help answers without loading scipy and rosbags
     from .run_records import fresh_folder
-    from ..core import formations, scenario
-    from ..sim import simulator
+    from ..control.loop import ControlLoop, refuse_unreachable
+    from ..core import formations, occupancy_map, scenario
     overrides = scenario_overrides(num_robots=args.num_robots, seed=args.seed,
                                    duration=args.duration, controller=args.controller,
                                    rate_hz=args.rate_hz, plant=args.plant,
@@ -370,9 +221,10 @@ def main(argv=None):
             raise params.ConfigError(f"parameter 'model' = {cfg.model!r} is invalid for the "
                                      'distributed system: allowed car')
         poses = scenario.from_config(cfg)
-        formations.make(cfg)
+        goals = formations.make(cfg)
         if cfg.map:     # a bad map, or a goal it leaves no room at: refused before any start
-            simulator.Simulation(cfg)
+            loop = ControlLoop(cfg, poses, obstacles=occupancy_map.of_config(cfg))
+            refuse_unreachable(cfg, loop.set_goals(goals))
         robots = robot_subset('--robots', args.robots, cfg.num_robots)
         if args.supervisor_only and args.robots:
             raise params.ConfigError('--robots is invalid with --supervisor-only: allowed one '
@@ -395,7 +247,7 @@ def main(argv=None):
     env = private_domain_env(domain=os.environ.get('ROS_DOMAIN_ID') or None,
                              shm_profile=shipped_config('fastdds_shm.xml') if args.shm else None)
     transport = 'shared memory only' if args.shm else 'LOCALHOST discovery'
-    team = Team(env, log_dir)
+    processes = ProcessGroup(env, log_dir)
     old = {s: signal.signal(s, _raise_interrupted) for s in STOP_SIGNALS}
     start = time.monotonic()
     reason, lost, sig = 'stop requested (before the start)', [], signal.SIGINT
@@ -406,14 +258,14 @@ def main(argv=None):
               f"{' + world' if with_world else ''}, ROS_DOMAIN_ID="
               f"{env['ROS_DOMAIN_ID']}, {transport}, records in {folder}", flush=True)
         if with_world:
-            team.start('world', world_command(params_file, world))
+            processes.start('world', world_command(params_file, world))
         if not args.no_supervisor:
-            team.start('supervisor', supervisor_command(params_file, folder))
+            processes.start('supervisor', supervisor_command(params_file, folder))
             if cfg.intruder:
-                team.start('intruder', intruder_command(params_file))
+                processes.start('intruder', intruder_command(params_file))
         for name, ids in units.items():
-            team.start(name, agent_command(params_file, folder, ids, poses[ids]))
-        reason, lost = supervise(team, folder, cfg, params_file, units, args.restart,
+            processes.start(name, agent_command(params_file, folder, ids, poses[ids]))
+        reason, lost = supervise(processes, folder, cfg, params_file, units, args.restart,
                                  1.0 / args.realtime_factor if with_world else 1.0)
     except Interrupted as exc:
         reason, lost, sig = f'stop requested ({exc})', [], exc.signum
@@ -421,77 +273,10 @@ def main(argv=None):
         for s in old:
             signal.signal(s, _already_stopping)
     try:
-        return finish(team, reason, lost, folder, cfg, log_dir, start, sig)
+        return finish(processes, reason, lost, folder, cfg, log_dir, start, sig)
     finally:
         for s, handler in old.items():
             signal.signal(s, handler)
-
-
-def finish(team, reason, lost, folder, cfg, log_dir, start, sig):
-    """Stop the team with ``sig``, complete the records, report; returns the exit status."""
-    team.stop(['supervisor'], SUPERVISOR_GRACE, sig)   # first, so that it records the end
-    team.stop(sig=sig)
-    wall = time.monotonic() - start
-    print()
-    if reason == 'supervisor failed':
-        print(f'formation-launch: the supervisor exited with status '
-              f"{team.children['supervisor'].returncode}: {last_error(log_dir, 'supervisor')}",
-              file=sys.stderr)
-    complete_records(folder, cfg)
-    return report(reason, lost, folder, wall)
-
-
-def last_error(log_dir, name):
-    """Return the last line of a child's log that says what went wrong (else its last line)."""
-    try:
-        with open(os.path.join(log_dir, f'{name}.log'), encoding='utf-8',
-                  errors='replace') as fh:
-            lines = [line.strip() for line in fh if line.strip()]
-    except OSError:
-        return '(no log)'
-    marked = [line for line in lines
-              if any(k in line for k in ('Error', 'error', 'ERROR', 'FATAL', 'Exception'))]
-    return (marked or lines or ['(empty log)'])[-1]
-
-
-def complete_records(folder, cfg):
-    """
-    Finish what a supervisor that died left undone, and say so.
-
-    The bag from its complete 2 s parts, summary.json from the CSVs (marked as such); a
-    supervisor that died before it recorded anything leaves an empty bag and a summary of
-    no sample (``started`` false).
-    """
-    from .bag_recorder import recover_bag
-    from .run_records import write_json
-    from .run_summary import from_csvs
-    bag = os.path.join(folder, 'bag')
-    if not os.path.exists(bag):
-        os.makedirs(bag + '.parts', exist_ok=True)
-    if recover_bag(bag):
-        print(f'formation-launch: {folder}/bag rebuilt from its complete parts',
-              file=sys.stderr)
-    path = os.path.join(folder, 'summary.json')
-    if os.path.exists(path):
-        return
-    summary = from_csvs(folder, cfg, read_json(os.path.join(folder, 'status.json')))
-    write_json(path, summary)
-    print(f'formation-launch: the supervisor left no summary: {path} written from the CSVs',
-          file=sys.stderr)
-
-
-def report(reason, lost, folder, wall):
-    from .run_summary import passed, verdict
-    summary = read_json(os.path.join(folder, 'summary.json'))
-    for name in lost:
-        print(f'formation-launch: {name} was lost; see {folder}/logs/{name}.log', file=sys.stderr)
-    if summary is None:
-        print(f'formation-launch: {reason}, no summary written ({folder})', file=sys.stderr)
-        return 0 if reason.startswith('stop requested') else 1
-    print(f'formation-launch: {reason} after {wall:.1f} s wall: {verdict(summary)}; {folder}')
-    if reason.startswith('stop requested'):
-        return 0
-    return 0 if not lost and reason == 'finished' and passed(summary) else 1
 
 
 if __name__ == '__main__':

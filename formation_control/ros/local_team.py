@@ -23,79 +23,20 @@ Each agent stays its own node, namespace and topics: the team publishes every ro
 and telemetry through that robot's node and logs through its logger.
 """
 import math
-import time
 
-from geometry_msgs.msg import Pose2D
-from nav_msgs.msg import OccupancyGrid, Odometry
+from nav_msgs.msg import OccupancyGrid
 import numpy as np
 from rclpy.clock import ClockType
 from rclpy.time import Time
 
-from . import health, plant
-from .wire import (BAD_POSE, DIAGNOSTICS_PERIOD, drive_qos, GOAL, GOAL_QOS, intruder_topic, MAP,
-                   map_from_message, MAP_QOS, ODOM, odometry_pose, POSE, pose_is_finite,
-                   POSE_QOS, robot_topic, telemetry_values)
-from ..controllers.pose.modes import MODES
+from . import plant
+from .table_feed import TableFeed
+from .team_reports import TeamReports
+from .wire import (DIAGNOSTICS_PERIOD, drive_qos, GOAL, intruder_topic, MAP, map_from_message,
+                   MAP_QOS, ODOM, POSE, robot_topic)
+from ..control.loop import ControlLoop
 from ..core import occupancy_map, params
 from ..core.peer_table import NEVER, PeerTable
-from ..sim.control_loop import ControlLoop
-
-
-class TableFeed:
-    """
-    Subscriptions of ``node`` that feed ``table``.
-
-    A bad message is counted and logged (a bad pose at most once a second) and leaves the last
-    good view in place.
-    """
-
-    def __init__(self, node, table):
-        self.node, self.table = node, table
-        self.ignored = 0
-        self.listeners = []        # f(), called after each odometry message (lockstep)
-
-    def pose(self, j, topic):
-        def heard(msg):
-            if pose_is_finite(msg):
-                self.table.hear_pose(j, (msg.x, msg.y, msg.theta),
-                                     self.node.get_clock().now().nanoseconds)
-                return
-            self.ignored += 1
-            self.node.get_logger().warn(
-                f'pose of robot {j} {_values(msg)} ignored: {BAD_POSE}; the last good one is kept '
-                f'({self.ignored} ignored so far)', throttle_duration_sec=1.0)
-        self.node.create_subscription(Pose2D, topic, heard, POSE_QOS)
-
-    def odometry(self, j, topic, qos):
-        """Lockstep: robot j's pose from its stamped odometry, heard as of its stamp."""
-        def heard(msg):
-            pose = odometry_pose(msg)
-            if pose is not None:
-                self.table.hear_pose(j, pose, Time.from_msg(msg.header.stamp).nanoseconds)
-                for listener in self.listeners:
-                    listener()
-        self.node.create_subscription(Odometry, topic, heard, qos)
-
-    def goal(self, j, topic):
-        def heard(msg):
-            if pose_is_finite(msg):
-                self.table.hear_goal(j, (msg.x, msg.y, msg.theta))
-                return
-            self.node.get_logger().error(
-                f'goal of robot {j} {_values(msg)} rejected: {BAD_POSE}; keeping the previous '
-                'goal')
-        self.node.create_subscription(Pose2D, topic, heard, GOAL_QOS)
-
-
-def _values(msg):
-    return f'({msg.x}, {msg.y}, {msg.theta})'
-
-
-def _mode_name(mode, k, has_goal):
-    """Return robot ``k``'s mode for its health report: the law's, 'no goal' or 'n/a'."""
-    if not has_goal:
-        return 'no goal'
-    return 'n/a' if mode is None else MODES[mode[k]]
 
 
 def start(clock_node, agents):
@@ -111,7 +52,7 @@ def start(clock_node, agents):
     car = ((cfg.max_curvature, max(accel, decel))
            if math.isfinite(decel) else None)      # neighbours' speeds for the braking filter
     table = PeerTable(cfg.num_robots + cfg.intruders, cfg.peer_timeout, cfg.debug_drop_fraction,
-                      cfg.debug_delay, local[0], team=cfg.num_robots, car=car)
+                      cfg.debug_delay, local[0], first_intruder=cfg.num_robots, car=car)
     feed = TableFeed(clock_node, table)
     for j in sorted(set(range(cfg.num_robots)) - set(local)):
         if cfg.lockstep:
@@ -150,9 +91,6 @@ class LocalTeam:
         self.replan_due = False
         self.goal_due = np.zeros(len(agents), dtype=bool)   # a goal that waits for a pose
         self.t0 = None
-        self.plans = [''] * len(agents)
-        self.yields = np.zeros(len(agents))
-        self.was_nonfinite = np.zeros(len(agents), dtype=bool)
         self.last_step = NEVER          # the instant [ns] of the last step
         self.others = np.arange(len(table.poses)) < self.cfg.num_robots   # other processes'
         self.others[self.ids] = False
@@ -162,8 +100,7 @@ class LocalTeam:
             self.plant.listeners.append(self.step_if_complete)
         else:
             clock_node.create_timer(self.cfg.period, self.tick)
-        self.ticks = health.TickWindow(self.cfg.period)
-        self.sensed, self.heard = None, np.zeros(len(agents), dtype=int)
+        self.reports = TeamReports(agents, self.loop)
         clock_node.create_timer(DIAGNOSTICS_PERIOD, self.report_health)
         for agent in agents:
             x, y, th = agent.initial_pose
@@ -184,7 +121,7 @@ class LocalTeam:
         if k is None:
             self.replan_due = self.replan_due or bool(self.loop.has_goal.any())
             return
-        if not self.plant.ever[k]:
+        if not self.plant.known[k]:
             self.goal_due[k] = True          # an external robot: applied at its first pose
             return
         rows = np.arange(len(self.agents)) == k
@@ -196,7 +133,7 @@ class LocalTeam:
             self.t0 = self.node.get_clock().now()
         goal = self.table.goals[j]
         self.agents[k].get_logger().info(f'goal ({goal[0]:.3f}, {goal[1]:.3f}, {goal[2]:.3f})')
-        self._log_plans()
+        self.reports.log_plans()
 
     def on_map(self, msg):
         """Take the supervisor's map (/map) for the law and the safety filter; a bad one: log."""
@@ -211,13 +148,6 @@ class LocalTeam:
         rows, cols = obstacles.obstacle.shape
         log.info(f'map from {MAP}: {cols} x {rows} cells of {obstacles.resolution:g} m, '
                  f'{int(obstacles.obstacle.sum())} of them obstacles')
-
-    def _log_plans(self):
-        for k, agent in enumerate(self.agents):
-            plan = self.loop.law.plan(k) if self.loop.has_goal[k] else ''
-            if plan and plan != self.plans[k]:
-                agent.get_logger().info(plan)
-            self.plans[k] = plan
 
     # -- the control step ----------------------------------------------------------------
     def step_if_complete(self):
@@ -252,9 +182,9 @@ class LocalTeam:
         if now_ns == self.last_step:
             return
         self.last_step = now_ns
-        self.ticks.tick(now_ns * 1e-9)
+        self.reports.ticks.tick(now_ns * 1e-9)
         current = self.plant.sample(now)
-        for k in np.flatnonzero(self.goal_due & self.plant.ever):
+        for k in np.flatnonzero(self.goal_due & self.plant.known):
             self.goal_due[k] = False
             self.on_goal_change(int(self.ids[k]))
         if self.t0 is None and self.cfg.lockstep:
@@ -268,60 +198,20 @@ class LocalTeam:
         t = 0.0 if self.t0 is None else (now - self.t0).nanoseconds * 1e-9
         nbrs, heard = self.table.neighbours(self.ids, poses[:, :2], now_ns,
                                             self.cfg.sensing_radius, self.reach)
-        self.sensed, self.heard = nbrs, heard
+        self.reports.sensed, self.reports.heard = nbrs, heard
         if self.replan_due:
             self.loop.set_known_goals(self.table.known_goals())
-            self._log_plans()
+            self.reports.log_plans()
             self.replan_due = False
         u = self.loop.control(t, nbrs)
-        self._log_nonfinite()
-        self._log_events()
-        mode = self.loop.law.mode
-        phi = self.loop.steering
-        sent = time.time()
-        for k in np.flatnonzero(current):
-            x, y, theta = poses[k]
-            self.agents[k].publish_telemetry(telemetry_values({
-                't': t, 'x': x, 'y': y, 'theta': theta, 'phi': phi[k], 'v': u[k, 0],
-                'omega': u[k, 1], 'peers_heard': heard[k], 'send_time': sent,
-                'mode': -1 if mode is None else mode[k], 'yields': self.yields[k]}))
+        self.reports.after_control(self.ids, self.row)
+        self.reports.telemetry(t, poses, u, current)
         self.plant.command(u, now)
 
     def report_health(self):
-        """Publish each robot's health on /diagnostics (levels and values: health.py)."""
+        """Publish each robot's health on /diagnostics (TeamReports.health)."""
         now = self.node.get_clock().now()
-        rate, late = self.ticks.close(now.nanoseconds * 1e-9)
-        ages = self.plant.odometry_age(now)
-        mode = self.loop.law.mode
-        for k, agent in enumerate(self.agents):
-            odom = None if ages is None else float(ages[k])
-            sensed = [] if self.sensed is None else \
-                self.sensed.age[k][self.sensed.mask[k]].tolist()
-            level, message = health.agent_level(rate, self.cfg.rate_hz, late, odom,
-                                                self.cfg.odom_timeout,
-                                                bool(self.loop.nonfinite[k]))
-            values = health.agent_values(
-                rate, late, self.ticks.late_total, odom, sensed, int(self.heard[k]),
-                _mode_name(mode, k, self.loop.has_goal[k]), self.loop.safety_cuts(k))
-            agent.publish_health(level, message, values, now.to_msg())
-
-    def _log_nonfinite(self):
-        """Say when a robot's input turns non-finite (it then holds still), once a stretch."""
-        started = self.loop.nonfinite & ~self.was_nonfinite
-        for k in np.flatnonzero(started):
-            self.agents[k].get_logger().error(
-                f'robot {self.ids[k]}: the law gave a non-finite input (a neighbour at the same '
-                'position, or two equal goals?): holding still until it is finite again')
-        self.was_nonfinite = self.loop.nonfinite.copy()
-
-    def _log_events(self):
-        law = self.loop.law
-        for when, rid, old, new in law.events:
-            k = self.row[rid]
-            if self.loop.has_goal[k]:
-                self.agents[k].get_logger().info(f't = {when:.2f} s: mode {old} -> {new}')
-                self.yields[k] += new == 'YIELD'
-        law.events.clear()
+        self.reports.health(now, self.plant.odometry_age(now))
 
     def close(self):
         """Close the plant as the process stops: it says what went wrong, stops external robots."""

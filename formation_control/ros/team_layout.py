@@ -18,16 +18,19 @@ How a team is laid out in processes, and the scenario options as node parameters
 One pure module, shared by formation-launch and launch/formation.launch.py so that both
 start the same processes.
 """
+import math
+
 from ..core import params
 
 # The launch file starts every node through this prefix: SIGINT and SIGTERM ignored until the
-# node's own handler is in (ros/cli.py, stop_request.py). An ignored signal stays ignored
+# node's own handler is in (ros/entry_points.py, stop_request.py). An ignored signal stays ignored
 # across exec and Python leaves it so: a Ctrl-C during Python's own start-up is dropped
 # instead of a KeyboardInterrupt traceback, and launch's SIGTERM 5 s later stops the node
 # cleanly. (formation-launch blocks the signals instead: a stop during start-up is delivered
 # once the handler is in.) Left: the shell's own start, until its trap.
 START_PREFIX = 'sh -c \'trap "" INT TERM; exec "$0" "$@"\''
 WORLDS = ('kinematic', 'bullet', 'none')     # what drives the cars of an external plant
+LOCALHOST_PROCESSES = 30  # with a test's or a benchmark's probe, under the ~32 of math S7
 # the scenario options both take (option / launch argument and parameter name)
 SCENARIO_OPTIONS = ('num_robots', 'seed', 'duration', 'controller', 'rate_hz', 'plant',
                     'lockstep', 'map', 'intruder', 'intruders')
@@ -89,3 +92,19 @@ def world_mode(cfg, world, use_sim_time):
                                  'world none (the world node owns /clock itself)')
     with_world = external and world != 'none'
     return with_world, with_world or use_sim_time
+
+
+def check_discovery(n, per_process, shm):
+    """
+    Refuse a layout that LOCALHOST discovery cannot serve.
+
+    LOCALHOST discovery finds only ~32 participants (math S7): a layout of more than
+    LOCALHOST_PROCESSES processes (the supervisor and a probe included) is refused.
+    """
+    processes = len(agent_units(n, per_process)) + 1
+    if shm or processes <= LOCALHOST_PROCESSES:
+        return
+    raise params.ConfigError(
+        f'--agents-per-process {per_process} is invalid for {n} robots: {processes} processes, '
+        f'LOCALHOST discovery finds about {LOCALHOST_PROCESSES}; allowed --agents-per-process '
+        f'>= {math.ceil(n / (LOCALHOST_PROCESSES - 1))}, or --shm')

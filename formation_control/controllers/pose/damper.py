@@ -28,15 +28,16 @@ class ChatterDamper:
     """
     rho (N,) of n robots and the speeds they last drove, ``last_v`` (N,).
 
-    ``g`` the law's gains, ``period`` T [s]; ``brakes``: the car brakes at a finite rate
+    ``gains`` the law's gains, ``period`` T [s]; ``brakes``: the car brakes at a finite rate
     (M1c): then a reversal from below rest_speed is no chatter, the car rolls through rest.
-    ``reach`` the barrier's outer radius b, ``team`` the team size (larger ids: intruders).
+    ``reach`` the barrier's outer radius b; ``first_intruder`` the least intruder id (the
+    team's size).
     """
 
-    def __init__(self, g, n, period, brakes, reach, team):
-        self.growth = g.rho_growth ** (period / g.rho_sample)
-        self.chatter_speed = g.rest_speed if brakes else 0.0
-        self.reach, self.team = reach, team
+    def __init__(self, gains, n, period, brakes, reach, first_intruder):
+        self.growth = gains.rho_growth ** (period / gains.rho_sample)
+        self.chatter_speed = gains.rest_speed if brakes else 0.0
+        self.reach, self.first_intruder = reach, first_intruder
         self.rho, self.last_v = np.ones(n), np.zeros(n)
 
     def reset(self, rows):
@@ -63,4 +64,4 @@ class ChatterDamper:
         """Return which robots sense an intruder within the barrier's reach b, (N,) bool."""
         gap = nbrs.pos - q[:, None, :2]
         close = np.hypot(gap[..., 0], gap[..., 1]) < self.reach
-        return np.any(nbrs.mask & (nbrs.ids >= self.team) & close, axis=1)
+        return np.any(nbrs.mask & (nbrs.ids >= self.first_intruder) & close, axis=1)

@@ -28,14 +28,14 @@ from ...core.chained_form import goal_frame
 
 class Docking:
     """
-    The docking paths of n robots (``ids``), in teams of ``team`` consecutive rows.
+    The docking paths of n robots (``ids``), in teams of ``team_size`` consecutive rows.
 
-    ``g`` the law's gains; ``max_curvature`` the car's; ``bump`` the barrier's radii (a, b):
+    ``gains`` the law's gains; ``max_curvature`` the car's; ``bump`` the barrier's radii (a, b):
     a goal closer than a to an obstacle is refused; ``reach`` the obstacle barrier's (M15).
     """
 
-    def __init__(self, g, n, ids, team, max_curvature, bump, reach):
-        self.g, self.ids, self.team = g, ids, team
+    def __init__(self, gains, n, ids, team_size, max_curvature, bump, reach):
+        self.gains, self.ids, self.team_size = gains, ids, team_size
         self.k_max = 0.5 * max_curvature     # bent paths leave half the steering for tracking
         self.bump_a, self.reach = bump[0], reach
         # the clearances a route tries, widest first; the last is the least a path keeps
@@ -59,7 +59,7 @@ class Docking:
         def choose(sigma):
             return np.concatenate([docking_path.choose_curvature(
                 goals[rows], sigma[rows], known_goals, self.k_max, self.obstacles,
-                self.g.staging_distance + self.g.approach_distance, self.reach)
+                self.gains.staging_distance + self.gains.approach_distance, self.reach)
                 for rows in self._teams()])
         self.k_dock = choose(self.sigma)
         if self.obstacles is not None:
@@ -74,32 +74,33 @@ class Docking:
 
     def _teams(self):
         """Return each team's rows, a slice each."""
-        return [slice(start, start + self.team) for start in range(0, len(self.sigma), self.team)]
+        size = self.team_size
+        return [slice(start, start + size) for start in range(0, len(self.sigma), size)]
 
     def clearance(self, goals, k=None, sigma=None, extra=0.0):
         """Return each docking path's clearance from the obstacles, staged ``extra`` further."""
         k = self.k_dock if k is None else k
         sigma = self.sigma if sigma is None else sigma
         return docking_path.obstacle_clearance(goals, k, sigma, self.obstacles,
-                                               self.g.staging_distance + extra)
+                                               self.gains.staging_distance + extra)
 
     def staging(self, goals):
         """Return the staging poses (N, 3): staging_distance + staging_extra behind the goals."""
-        back = self.g.staging_distance + self.staging_extra
+        back = self.gains.staging_distance + self.staging_extra
         return docking_path.point(goals, self.k_dock, self.sigma, -self.sigma * back)
 
     def approach(self, goals):
         """
-        Return the docking path's point g.approach_distance behind the staging pose (N, 3).
+        Return the docking path's point approach_distance behind the staging pose (N, 3).
 
         Nearer (half as far, or the staging pose) where that point lacks the routes' widest
         clearance; a route round the obstacles ends there.
         """
-        back = self.g.staging_distance + self.staging_extra
+        back = self.gains.staging_distance + self.staging_extra
         far, half, near = (docking_path.point(goals, self.k_dock, self.sigma,
                                               -self.sigma * (back + extra))
-                           for extra in (self.g.approach_distance,
-                                         0.5 * self.g.approach_distance, 0.0))
+                           for extra in (self.gains.approach_distance,
+                                         0.5 * self.gains.approach_distance, 0.0))
 
         def clear(p):
             return (self.obstacles.clearance(p[:, :2]) >= self.clearances[0])[:, None]
@@ -108,7 +109,7 @@ class Docking:
 
     def push_back(self, push, goals):
         """Stage ``push`` (N,) bool push_back further back where the map lets it; return them."""
-        g = self.g
+        g = self.gains
         push = push & (self.push_backs < g.max_push_backs)
         if np.any(push) and self.obstacles is not None:     # not into an obstacle's reach
             further = self.clearance(goals, extra=self.staging_extra + g.push_back)
@@ -128,7 +129,7 @@ class Docking:
                 why = (f'{at_goal[i]:.2f} m from an obstacle, closer than bump_a '
                        f'({self.bump_a:g} m), where the obstacle barrier holds it off')
             elif path[i] < self.clearances[-1]:
-                why = (f'its docking path ({self.g.staging_distance:g} m back, either side) '
+                why = (f'its docking path ({self.gains.staging_distance:g} m back, either side) '
                        f'passes {path[i]:.2f} m from an obstacle, closer than '
                        f'{self.clearances[-1]:g} m')
             else:

@@ -38,7 +38,7 @@ class SampleGeometry:
     nearest obstacle point (Points), for the right-hand rule and YIELD.
     """
 
-    def __init__(self, q, goals, nbrs, docking, ids, g, body):
+    def __init__(self, q, goals, nbrs, docking, ids, gains, body):
         self.nbrs, obstacles = nbrs, docking.obstacles
         self.s, self.y, self.dth_path, self.k_path = docking_path.frame(
             q, goals, docking.k_dock, docking.sigma)
@@ -49,16 +49,16 @@ class SampleGeometry:
         # "near" on the gap the barrier sees: the bodies' covers (M22)
         dist = np.where(nbrs.mask, body.cover_gaps(q[:, :3], nbrs.poses), np.inf)
         lower = nbrs.ids < ids[:, None]
-        self.near = np.any(dist < g.near, axis=1)
-        self.lower_near = np.any((dist < g.near) & lower, axis=1)
+        self.near = np.any(dist < gains.near, axis=1)
+        self.lower_near = np.any((dist < gains.near) & lower, axis=1)
         self.lower_in_range = np.any(nbrs.mask & lower, axis=1)
         self.sensed = np.any(nbrs.mask, axis=1)
         self.others = nbrs
         if obstacles is not None:       # an obstacle close by counts as a neighbour: YIELD
             clearance = obstacles.clearance(q[:, :2])
-            self.near = self.near | (clearance < g.near)
+            self.near = self.near | (clearance < gains.near)
             self.others = _with_obstacle_points(nbrs, obstacles, q, clearance,
-                                                g.right_hand_radii[1])
+                                                gains.right_hand_radii[1])
 
 
 @dataclass

@@ -47,12 +47,12 @@ class PoseController(Law):
 
     name = 'pose'
 
-    def __init__(self, cfg, n, ids=None, team=None):
-        super().__init__(cfg, n, ids, team)
+    def __init__(self, cfg, n, ids=None, team_size=None):
+        super().__init__(cfg, n, ids, team_size)
         self.ids = np.arange(n) if ids is None else np.asarray(ids)
-        self.g = g = for_car(cfg)
+        self.gains = g = for_car(cfg)
         self.braking = cfg.acceleration_limits[1]     # b of (M1c), inf: the car stops at once
-        self.docking = Docking(g, n, self.ids, self.team, cfg.max_curvature, cfg.bump[:2],
+        self.docking = Docking(g, n, self.ids, self.team_size, cfg.max_curvature, cfg.bump[:2],
                                cfg.obstacle_bump[1])
         self.modes = ModeMachine(g, n, self.ids, self.docking, self.events)
         self.damper = ChatterDamper(g, n, cfg.period, np.isfinite(self.braking), cfg.bump[1],
@@ -76,7 +76,7 @@ class PoseController(Law):
         return self.docking.unreachable
 
     @property
-    def planned(self):
+    def stages_on_paths(self):
         """
         Whether STAGE drives along planned paths: stage_path reeds_shepp, and no map.
 
@@ -116,7 +116,7 @@ class PoseController(Law):
         n = len(self.ids)
         self.routes = (None if obstacles is None else
                        RouteFollower(obstacles, n, self.docking.clearances,
-                                     self.g.route_lookahead))
+                                     self.gains.route_lookahead))
         self.modes.fresh = np.ones(n, dtype=bool)
         self.stretches.drop()
 
@@ -125,13 +125,13 @@ class PoseController(Law):
 
     def __call__(self, t, q, goals, nbrs):
         self.modes.timers.begin(t, q)
-        if self.planned:
+        if self.stages_on_paths:
             self.limiter.observe(t)
-        sample = SampleGeometry(q, goals, nbrs, self.docking, self.ids, self.g, self.cfg.body)
+        sample = SampleGeometry(q, goals, nbrs, self.docking, self.ids, self.gains, self.cfg.body)
         stage = self._stage(q, goals, sample)
         yielded = self.modes.switch(t, q, goals, sample, self.stretches.on_last,
-                                    np.abs(self.damper.last_v) < self.g.rest_speed,
-                                    self.planned)
+                                    np.abs(self.damper.last_v) < self.gains.rest_speed,
+                                    self.stages_on_paths)
         if self.obstacles is None:                 # the arc is a way out (controller.md)
             self.damper.release(yielded)
         return self._input(q, self._potential(q, goals, sample, stage), nbrs)
@@ -143,9 +143,9 @@ class PoseController(Law):
         if self.routes is not None:
             return self.routes.follow(q, self.modes.take_fresh(), staging, sample.staging,
                                       docking.approach(goals), docking.sigma)
-        if self.planned:
+        if self.stages_on_paths:
             self.stretches.follow(q, self.modes.take_fresh(), staging, goals, docking.k_dock,
-                                  docking.sigma, self.g.join_distance + docking.staging_extra)
+                                  docking.sigma, self.gains.join_distance + docking.staging_extra)
         return sample.staging, docking.sigma, np.zeros(len(q), dtype=bool)
 
     def _potential(self, q, goals, sample, stage):
@@ -156,7 +156,7 @@ class PoseController(Law):
                           self.stretches.segments)
         return ModePotential(q, sample, modes.mode, stage,
                              (modes.yield_target, modes.yield_sigma), paths, docking.sigma,
-                             self.barrier, self.g, self.cfg.max_steering)
+                             self.barrier, self.gains, self.cfg.max_steering)
 
     def _input(self, q, potential, nbrs):
         """Return the inputs (N, 2): V of the speed lemma, shrunk by rho, nu and mu; omega."""
@@ -166,10 +166,10 @@ class PoseController(Law):
         # a car that brakes still rolls the other way: steer for the way it rolls (M1c)
         phi_d = potential.steering(np.where(self.driven * v < 0.0, self.driven, v)
                                    if np.isfinite(self.braking) else v)
-        omega = steering_rate(phi_d, q[:, 3], cfg.gain_c, self.g.k_phi, cfg.hold_horizon)
-        if self.planned:
+        omega = steering_rate(phi_d, q[:, 3], cfg.gain_c, self.gains.k_phi, cfg.hold_horizon)
+        if self.stages_on_paths:
             v = np.where(potential.line, v * self._readiness(phi_d, q[:, 3]), v)
-        v = v * self.limiter(q, v, omega, s0, potential.speed_function, self.planned)
+        v = v * self.limiter(q, v, omega, s0, potential.speed_function, self.stages_on_paths)
         if np.isfinite(self.braking):
             v = self._brake_curve(v, potential)
         return np.column_stack([v, omega])
@@ -196,7 +196,7 @@ class PoseController(Law):
         planned paths (stage_path reeds_shepp) only.
         """
         lag = np.abs(phi_d - phi) / self.cfg.max_steering
-        return np.maximum(self.g.ready_floor, 1.0 - lag)
+        return np.maximum(self.gains.ready_floor, 1.0 - lag)
 
     def applied(self, t, u, speed=None):
         """

@@ -55,23 +55,24 @@ class ModePotential:
     ``sample`` its SampleGeometry; ``mode`` (N,) the modes; ``stage`` STAGE's (target poses
     (N, 3), drive directions (N,), routed (N,) bool) from a route or the staging pose;
     ``yield_to`` YIELD's (target poses, drive directions); ``paths`` LinePaths; ``sigma``
-    (N,) the docking directions; ``barrier`` a Barrier; ``g`` the law's gains;
+    (N,) the docking directions; ``barrier`` a Barrier; ``gains`` the law's gains;
     ``max_steering`` phi_max [rad].
     """
 
-    def __init__(self, q, sample, mode, stage, yield_to, paths, sigma, barrier, g,
+    def __init__(self, q, sample, mode, stage, yield_to, paths, sigma, barrier, gains,
                  max_steering):
         self.q, self.nbrs, self.others = q, sample.nbrs, sample.others
-        self.paths, self.barrier, self.g, self.max_steering = paths, barrier, g, max_steering
+        self.paths, self.barrier = paths, barrier
+        self.gains, self.max_steering = gains, max_steering
         self.line = (mode == DOCK) | (mode == BACKUP) | paths.tracked
         self.line_frame = paths.frame(q, (sample.s, sample.y, sample.dth_path, sample.k_path))
         target, stage_sigma, routed = stage
         self.polar_target = np.where((mode == YIELD)[:, None], yield_to[0], target)
         self.polar_sigma = np.where(mode == YIELD, yield_to[1],
                                     np.where(mode == STAGE, stage_sigma, sigma))
-        self.x_star = np.where(mode == BACKUP, -sigma * g.backup_distance, 0.0)
-        self.gain = np.where(self.line, g.g_line,
-                             np.where(routed & (mode == STAGE), g.g_route, g.g_polar))
+        self.x_star = np.where(mode == BACKUP, -sigma * gains.backup_distance, 0.0)
+        self.gain = np.where(self.line, gains.g_line,
+                             np.where(routed & (mode == STAGE), gains.g_route, gains.g_polar))
         self.sign = np.where(self.line, 1.0, self.polar_sigma)
         self.polar = (None if self.line.all()      # only the polar modes need it
                       else polar.polar(q, self.polar_target, self.polar_sigma))
@@ -99,7 +100,7 @@ class ModePotential:
             # exact wherever DOCK runs (|y| < 1 m, |k| <= 0.3 1/m: 1 - k y >= 0.7) and on a
             # tracked stretch (|y| < 1 m, |k| <= 1 / r_p = 0.41 1/m: 1 - k y >= 0.59);
             # lam = lam_d in DOCK and BACKUP, lam_t on a stretch (M18)
-            lam = np.where(self.paths.tracked, self.g.lam_track, self.g.lam_dock)
+            lam = np.where(self.paths.tracked, self.gains.lam_track, self.gains.lam_dock)
             return (lam * (along - self.x_star) * np.cos(dth)
                     / np.maximum(1.0 - k * lateral, 0.1)
                     + force[:, 0] * np.cos(q[:, 2]) + force[:, 1] * np.sin(q[:, 2]))
@@ -114,17 +115,17 @@ class ModePotential:
         def on_polar():
             return self.polar_sigma * polar.curvature(self.polar, v * self.polar_sigma,
                                                       q[:, :2], self.others,
-                                                      self.g.right_hand_radii)
+                                                      self.gains.right_hand_radii)
 
         def on_line():
             look = 0.25 + 0.2 * np.abs(v)
             heading_m = q[:, 2] + np.where(motion < 0, np.pi, 0.0)
             # keep right of neighbours ahead on the line: track a line shifted to the right
             _, lateral, dth, k_path = self.line_frame
-            y_m = motion * lateral + self.g.lane_shift * polar.right_hand(
-                q[:, :2], heading_m, self.others, self.g.right_hand_radii)
-            kappa_m = -self.g.kappa_max * np.tanh(
-                (y_m / look ** 2 + 2.0 * np.sin(dth) / look) / self.g.kappa_max)
+            y_m = motion * lateral + self.gains.lane_shift * polar.right_hand(
+                q[:, :2], heading_m, self.others, self.gains.right_hand_radii)
+            kappa_m = -self.gains.kappa_max * np.tanh(
+                (y_m / look ** 2 + 2.0 * np.sin(dth) / look) / self.gains.kappa_max)
             return k_path + motion * kappa_m
 
         kappa = _lazy(self.line, on_line, on_polar)

@@ -33,15 +33,15 @@ class ModeMachine:
     """
     The modes of n robots (``ids``), their clocks (``timers``) and YIELD's targets.
 
-    ``g`` the law's gains; ``docking`` the robots' Docking (a push-back moves its staging
+    ``gains`` the law's gains; ``docking`` the robots' Docking (a push-back moves its staging
     pose). ``events`` lists the switches (t, robot id, old, new) for the caller to log and
     clear; ``counts`` each robot's mode_switches, yields, backups and push_backs over the
     run; ``fresh`` marks the robots whose STAGE began anew since their route or plan.
     """
 
-    def __init__(self, g, n, ids, docking, events):
-        self.g, self.ids, self.docking, self.events = g, ids, docking, events
-        self.timers = Timers(g, n)
+    def __init__(self, gains, n, ids, docking, events):
+        self.gains, self.ids, self.docking, self.events = gains, ids, docking, events
+        self.timers = Timers(gains, n)
         self.mode, self.switches = np.full(n, STAGE), np.zeros(n, dtype=int)
         self.backups = np.zeros(n, dtype=int)
         self.yield_target, self.yield_sigma = np.zeros((n, 3)), np.ones(n)
@@ -65,14 +65,14 @@ class ModeMachine:
         self.fresh = self.fresh & ~due
         return due
 
-    def switch(self, t, q, goals, sample, on_last, at_rest, planned):
+    def switch(self, t, q, goals, sample, on_last, at_rest, on_paths):
         """
         Take each robot's switches at time t; return who entered YIELD, (N,) bool.
 
         ``sample`` the SampleGeometry; ``on_last`` (N,) bool: on no stretch or on its plan's
-        last; ``at_rest`` (N,) bool; ``planned``: STAGE drives along planned paths.
+        last; ``at_rest`` (N,) bool; ``on_paths``: STAGE drives along planned paths.
         """
-        g, docking, timers = self.g, self.docking, self.timers
+        g, docking, timers = self.gains, self.docking, self.timers
         free = self.switches < g.max_switches
         xi = docking.sigma * sample.s
         # STAGE -> DOCK inside the funnel behind the goal
@@ -115,7 +115,7 @@ class ModeMachine:
         # the creep clock: with a map (a pillar jam's key robot can be out of the pillar's
         # reach) and along planned paths (a tracking robot rocks against a neighbour it has
         # priority over); controller.md, "Switches"
-        slow = timers.stuck_for(t, q, docking.obstacles is not None or planned)
+        slow = timers.stuck_for(t, q, docking.obstacles is not None or on_paths)
         stuck = ((self.mode != YIELD) & (slow > g.stuck_s) & sample.near
                  & (self._distance_to_target(sample) > g.stuck_min_distance))
         give_way = stuck & (sample.lower_near | (slow > g.stuck_alone_s)) & free
@@ -126,13 +126,13 @@ class ModeMachine:
         give_way = give_way | stalled
         if not np.any(give_way):
             return np.zeros(len(q), dtype=bool)
-        return self._yield(give_way, q, sample, t, planned)
+        return self._yield(give_way, q, sample, t, on_paths)
 
     def _distance_to_target(self, sample):
         mode = self.mode
         return np.where(mode == STAGE, sample.e_stage, np.where(
             mode == DOCK, sample.e_goal, np.where(
-                mode == BACKUP, np.abs(sample.s + self.docking.sigma * self.g.backup_distance),
+                mode == BACKUP, np.abs(sample.s + self.docking.sigma * self.gains.backup_distance),
                 np.inf)))
 
     def enter(self, mask, mode, t):
@@ -151,7 +151,7 @@ class ModeMachine:
 
     def _push_back(self, t, goals, sample):
         """No progress for 4 s near the staging pose, no neighbour near: stage 2 m further back."""
-        g, staging = self.g, self.mode == STAGE
+        g, staging = self.gains, self.mode == STAGE
         stalled = self.timers.no_progress(t, staging, sample.e_stage) > g.no_progress_s
         push = self.docking.push_back(
             staging & stalled & (sample.e_stage < g.staging_near) & ~sample.near, goals)
@@ -160,23 +160,23 @@ class ModeMachine:
             self.counts['push_backs'] += push
             self.fresh = self.fresh | push
 
-    def _yield(self, mask, q, sample, t, planned):
+    def _yield(self, mask, q, sample, t, on_paths):
         """
         Yield: target the end of a circular arc to the right of the free direction.
 
         The free direction (free_direction) points away from the close neighbours and the
         nearest obstacle point, and off the heading line of a close robot the yielding one
-        stands on (45 degrees off with ``planned``); the arc has a chord of 3 m at -35 deg and
+        stands on (45 degrees off with ``on_paths``); the arc has a chord of 3 m at -35 deg and
         a heading change of -70 deg, driven forwards or in reverse, whichever starts closer
         to the free direction. Return who yields.
         """
-        free_dir = free_direction(q, sample.others, sample.nbrs, self.g.near, planned)
+        free_dir = free_direction(q, sample.others, sample.nbrs, self.gains.near, on_paths)
         sig = np.where(np.cos(free_dir - q[:, 2]) >= 0.0, 1.0, -1.0)
-        target = _arc_end(self.g, q, free_dir, sig, 1.0)
+        target = _arc_end(self.gains, q, free_dir, sig, 1.0)
         if self.docking.obstacles is not None:
             # the arc to the left where the right one runs into an obstacle's reach; else none
             right = self._arc_clear(q, target, mask)
-            left_target = _arc_end(self.g, q, free_dir, sig, -1.0)
+            left_target = _arc_end(self.gains, q, free_dir, sig, -1.0)
             left = self._arc_clear(q, left_target, mask & ~right)
             target = np.where(left[:, None], left_target, target)
             mask = mask & (right | left)

@@ -25,15 +25,15 @@ PROGRESS = 0.05     # m: a staging distance this much shorter counts as progress
 
 class Timers:
     """
-    The clocks of n robots; ``g`` the law's gains (stuck_speed, creep_distance, creep_s).
+    The clocks of n robots; ``gains`` the law's gains (stuck_speed, creep_distance, creep_s).
 
     t_mode: the time the mode began; fast_at: the last time |V| >= stuck_speed; moved_at: the
     last time the robot was creep_distance from ``anchor``, where it had been; best_stage:
     the least staging distance in this STAGE, reached at best_at.
     """
 
-    def __init__(self, g, n):
-        self.g = g
+    def __init__(self, gains, n):
+        self.gains = gains
         self.t_mode, self.fast_at, self.moved_at = np.zeros(n), np.zeros(n), np.zeros(n)
         self.anchor = np.zeros((n, 2))
         self.best_stage, self.best_at = np.zeros(n), np.zeros(n)
@@ -62,7 +62,7 @@ class Timers:
 
     def heard(self, t, v):
         """Hear the speeds ``v`` (N,) applied at t: the fast clock."""
-        self.fast_at = np.where(np.abs(v) >= self.g.stuck_speed, t, self.fast_at)
+        self.fast_at = np.where(np.abs(v) >= self.gains.stuck_speed, t, self.fast_at)
 
     def restart_speed(self, mask, t):
         """Restart the speed clock of ``mask`` at t (after waiting slow on purpose)."""
@@ -94,10 +94,10 @@ class Timers:
         map) the speed clock alone decides: in an open crowd a robot that waits while
         others pass rocks too, and counting it as stuck changed the tallies both ways.
         """
-        moved = np.hypot(*(q[:, :2] - self.anchor).T) > self.g.creep_distance
+        moved = np.hypot(*(q[:, :2] - self.anchor).T) > self.gains.creep_distance
         self.anchor = np.where(moved[:, None], q[:, :2], self.anchor)
         self.moved_at = np.where(moved, t, self.moved_at)
         stuck = t - self.fast_at
         if not creep_clock:
             return stuck
-        return np.maximum(stuck, t - np.maximum(self.moved_at, self.t_mode) - self.g.creep_s)
+        return np.maximum(stuck, t - np.maximum(self.moved_at, self.t_mode) - self.gains.creep_s)
