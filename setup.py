@@ -29,7 +29,7 @@ COMMANDS = {
     'formation-agent': 'ros.entry_points:agent',
     'formation-agent-group': 'ros.entry_points:agent_group',
     'formation-supervisor': 'ros.entry_points:supervisor',
-    'formation-launch': 'ros.launcher:main',
+    'formation-launch': 'ros.launching.launcher:main',
     'formation-world': 'ros.entry_points:world',
     'formation-intruder': 'ros.entry_points:intruder',
 }

@@ -50,7 +50,8 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), '..', 'test'))
 from ros_harness import Probe, processes_in_domain  # noqa: E402, I100
 
 from formation_control.ros.wire import TELEMETRY  # noqa: E402, I100
-from formation_control.ros.ros_env import private_domain_env, shipped_config  # noqa: E402, I100
+from formation_control.ros.launching.ros_env import (private_domain_env,  # noqa: E402, I100
+                                                     shipped_config)
 
 SEND = TELEMETRY.index('send_time')
 CLK_TCK = os.sysconf('SC_CLK_TCK')

@@ -33,7 +33,7 @@ import subprocess
 import sys
 import time
 
-from formation_control.ros.ros_env import private_domain_env
+from formation_control.ros.launching.ros_env import private_domain_env
 from formation_control.ros.spinning import make_executor
 from formation_control.ros.wire import POSE, POSE_QOS, robot_namespace, robot_topic, TELEMETRY
 from formation_control.ros.wire import TELEMETRY_TOPIC

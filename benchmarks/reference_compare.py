@@ -46,7 +46,7 @@ import sys
 import tempfile
 import time
 
-from formation_control.ros.ros_env import private_domain_env
+from formation_control.ros.launching.ros_env import private_domain_env
 
 REFERENCE = '20d7d38'
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -56,7 +56,7 @@ ENTRY = {'reference': {'sim': ('formation_control.sim_cli', 'main'),
                        'launch': ('formation_control.launcher', 'main')},
          'this': {'sim': ('formation_control.sim.cli', 'main'),
                   'agent': ('formation_control.ros.entry_points', 'agent'),
-                  'launch': ('formation_control.ros.launcher', 'main')},
+                  'launch': ('formation_control.ros.launching.launcher', 'main')},
          'floor': {'sim': ('law_floor', 'main')}}
 # runs the entry point, then prints the process's peak resident memory [KiB] on stderr
 WRAPPER = ('import importlib, resource, sys\n'

@@ -43,8 +43,8 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), '..', 'test'))
 import run_folder  # noqa: E402, I100
 from ros_harness import processes_in_domain  # noqa: E402, I100
 
-from formation_control.ros.ros_env import private_domain_env  # noqa: E402, I100
-from formation_control.ros.team_layout import START_PREFIX  # noqa: E402
+from formation_control.ros.launching.ros_env import private_domain_env  # noqa: E402, I100
+from formation_control.ros.launching.team_layout import START_PREFIX  # noqa: E402
 
 LAUNCH = shutil.which('formation-launch')
 EXIT_TIMEOUT = 180.0     # s a run gets from the signal to its exit
@@ -65,7 +65,7 @@ def launcher_run(out, env, sig, delay, robots, duration):
     time.sleep(delay)
     if sig == signal.SIGKILL:
         pids = [pid for pid, (argv, _) in processes_in_domain(env['ROS_DOMAIN_ID']).items()
-                if 'formation_control.ros.supervisor_node' in argv]
+                if 'formation_control.ros.supervisor.supervisor_node' in argv]
         for pid in pids:
             os.kill(pid, signal.SIGKILL)
     else:

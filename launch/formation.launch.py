@@ -19,7 +19,7 @@ The supervisor and N agent nodes (one process each, namespace /robot_<i>; with
 agents_per_process:=K, agent groups of K nodes per process; with plant:=external also the
 world node, which simulates the cars and owns /clock), every node reading the
 package's config/formation.yaml (or config:=FILE). The processes are those formation-launch
-starts (formation_control.ros.team_layout). The launch ends when the supervisor ends (its
+starts (formation_control.ros.launching.team_layout). The launch ends when the supervisor ends (its
 verdict is in its log and in summary.json): the agents then get SIGINT and exit cleanly,
 and `ros2 launch` exits with status 1 if the run failed (the supervisor's exit status).
 Set ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and a private ROS_DOMAIN_ID in the shell first
@@ -29,8 +29,9 @@ import os
 
 from ament_index_python.packages import get_package_share_directory
 from formation_control.core import param_tables, params, scenario
-from formation_control.ros.team_layout import (agent_units, robot_subset, scenario_overrides,
-                                               START_PREFIX, world_mode)
+from formation_control.ros.launching.team_layout import (agent_units, robot_subset,
+                                                         scenario_overrides, START_PREFIX,
+                                                         world_mode)
 from formation_control.ros.wire import intruder_namespace, robot_namespace
 from launch import LaunchDescription
 from launch.actions import (DeclareLaunchArgument, EmitEvent, OpaqueFunction,

@@ -24,5 +24,5 @@ os.environ.setdefault('ROS_DOMAIN_ID', str(100 + os.getpid() % 100))
 @pytest.fixture
 def ros_env(request):
     """Return an environment for a child process: LOCALHOST discovery, a domain of its own."""
-    from formation_control.ros.ros_env import private_domain_env
+    from formation_control.ros.launching.ros_env import private_domain_env
     return private_domain_env()

@@ -24,6 +24,9 @@ from pathlib import Path
 import shutil
 
 PACKAGE = 'formation_control'
+# the nodes' modules, for python -m
+AGENT_MODULE = 'formation_control.ros.agent.agent_node'
+SUPERVISOR_MODULE = 'formation_control.ros.supervisor.supervisor_node'
 
 
 def colcon_prefix():

@@ -109,7 +109,7 @@ def node_in_test(env, node_class, **parameters):
 
 def agent(env, robot_id, num_robots, initial_pose, **extra):
     """Start an agent process, /robot_<id>, with parameters as -p overrides."""
-    args = [sys.executable, '-m', 'formation_control.ros.agent_node', '--ros-args',
+    args = [sys.executable, '-m', 'formation_control.ros.agent.agent_node', '--ros-args',
             '-r', f'__ns:=/robot_{robot_id}', '-p', f'robot_id:={robot_id}',
             '-p', f'num_robots:={num_robots}',
             '-p', 'initial_pose:=[' + ','.join(str(float(v)) for v in initial_pose) + ']']

@@ -13,6 +13,7 @@
 # limitations under the License.
 
 """One agent process against test-side publishers and subscribers (topic level)."""
+from executables import SUPERVISOR_MODULE
 from geometry_msgs.msg import Pose2D
 import numpy as np
 import pytest
@@ -160,7 +161,7 @@ def test_an_agent_group_shares_one_subscription_per_peer_topic(ros_env, probe, t
     for i in range(3):
         probe.record(f'/robot_{i}/telemetry', Float64MultiArray)
     fake = probe.publisher('/robot_3/pose')
-    proc = subprocess.Popen([sys.executable, '-m', 'formation_control.ros.agent_group',
+    proc = subprocess.Popen([sys.executable, '-m', 'formation_control.ros.agent.agent_group',
                              '--robots', '0:3', '--poses', str(poses), '--ros-args',
                              '-p', 'num_robots:=4'], env=ros_env, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
@@ -202,7 +203,7 @@ def test_a_group_on_simulated_time_ticks_with_the_clock_topic(ros_env, probe, tm
     poses.write_text(json.dumps({'0': [0.0, 0.0, 0.0], '1': [0.0, 5.0, 0.0]}))
     probe.record('/robot_0/telemetry', Float64MultiArray)
     clock = probe.publisher('/clock', Clock)
-    proc = subprocess.Popen([sys.executable, '-m', 'formation_control.ros.agent_group',
+    proc = subprocess.Popen([sys.executable, '-m', 'formation_control.ros.agent.agent_group',
                              '--robots', '0:2', '--poses', str(poses), '--ros-args',
                              '-p', 'num_robots:=2', '-p', 'use_sim_time:=true'], env=ros_env,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -275,7 +276,7 @@ def test_ros2_param_dump_of_every_node_returns_every_declared_parameter(ros_env,
 
     from rcl_interfaces.msg import ParameterType
     from formation_control.core.param_tables import AGENT_TABLE, NODE_LAYERS, SUPERVISOR_TABLE
-    sup = subprocess.Popen([sys.executable, '-m', 'formation_control.ros.supervisor_node',
+    sup = subprocess.Popen([sys.executable, '-m', SUPERVISOR_MODULE,
                             '--ros-args', '-p', 'num_robots:=2', '-p', f'out_dir:={tmp_path}'],
                            env=ros_env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     proc = agent(ros_env, 0, 2, [0.0, 0.0, 0.0])
@@ -301,8 +302,8 @@ def test_a_tick_at_an_instant_already_stepped_steps_nothing(ros_env):
     """
     from rclpy.clock import ClockType
     from rclpy.time import Time
-    from formation_control.ros import local_team
-    from formation_control.ros.agent_node import AgentNode
+    from formation_control.ros.agent import local_team
+    from formation_control.ros.agent.agent_node import AgentNode
     from ros_harness import node_in_test
     sent = []
     with node_in_test(ros_env, AgentNode, num_robots=2, use_sim_time=True) as node:

@@ -23,8 +23,8 @@ import json
 from formation_control.core import params, scenario
 from formation_control.core.metrics import Metrics
 from formation_control.core.params import ConfigError
-from formation_control.ros.run_records import RunRecords
-from formation_control.ros.run_summary import from_csvs
+from formation_control.ros.records.run_records import RunRecords
+from formation_control.ros.records.run_summary import from_csvs
 import numpy as np
 import pytest
 from shapely import affinity, geometry

@@ -62,7 +62,7 @@ def last_poses(bag, n):
 
 @pytest.fixture(scope='module')
 def paper_run(tmp_path_factory):
-    from formation_control.ros.ros_env import private_domain_env
+    from formation_control.ros.launching.ros_env import private_domain_env
     out = tmp_path_factory.mktemp('paper') / 'run'
     proc = launch(private_domain_env(), out, '--num-robots', '8', '--seed', '0',
                   '--duration', '40')

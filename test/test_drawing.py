@@ -15,7 +15,7 @@
 """The bodies as the figures and RViz draw them."""
 from builtin_interfaces.msg import Time
 from formation_control.core.footprint import Body, parse
-from formation_control.ros.markers import team_markers
+from formation_control.ros.supervisor.markers import team_markers
 from formation_control.sim import figures
 import matplotlib.pyplot as plt
 import numpy as np

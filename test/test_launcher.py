@@ -21,7 +21,7 @@ import sys
 # take it, and the handler then runs at another moment).
 STOP_MID_START = """
 import os, signal, subprocess, sys, tempfile
-from formation_control.ros import launch_processes, launcher
+from formation_control.ros.launching import launcher, processes
 started, real_popen = [], subprocess.Popen
 
 
@@ -32,9 +32,9 @@ def popen(argv, **kwargs):
     return child
 
 
-launch_processes.subprocess.Popen = popen
+processes.subprocess.Popen = popen
 signal.signal(signal.SIGINT, launcher._raise_interrupted)
-team = launch_processes.ProcessGroup(dict(os.environ), tempfile.mkdtemp())
+team = processes.ProcessGroup(dict(os.environ), tempfile.mkdtemp())
 try:
     team.start('agent_0', ['agent'])
     print('no stop')
@@ -59,7 +59,7 @@ def test_a_lockstep_run_slower_than_real_time_is_not_cut_while_it_advances():
     8 racecars on the bullet engine stepped at ~0.35x real time, and the run was cut as
     'timed out' at 69 s of its 90 (all docked since 26 s).
     """
-    from formation_control.ros.launcher import Deadline
+    from formation_control.ros.launching.launcher import Deadline
     free = Deadline(90.0, 1.0, 120.0, lockstep=False, now=0.0)
     assert not free.passed(200.0, t=60.0) and free.passed(211.0, t=80.0)
     slow = Deadline(90.0, 1.0, 120.0, lockstep=True, now=0.0)

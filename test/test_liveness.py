@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """The supervisor's liveness watch: who is lost, and when, on its clock."""
-from formation_control.ros.liveness import Liveness
+from formation_control.ros.supervisor.liveness import Liveness
 
 
 def watch_every(live, t0, t1, step=0.1):

@@ -19,7 +19,7 @@ import sys
 from builtin_interfaces.msg import Time
 from formation_control.core import params
 from formation_control.core.occupancy_map import OccupancyMap
-from formation_control.ros.markers import obstacle_marker
+from formation_control.ros.supervisor.markers import obstacle_marker
 from formation_control.ros.wire import map_from_message, map_message
 from formation_control.sim import simulator
 from geometry_msgs.msg import Pose2D

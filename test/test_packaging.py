@@ -96,7 +96,7 @@ def test_package_xml_declares_exactly_what_the_code_imports():
 
 @pytest.mark.parametrize('module, function', [
     ('formation_control.sim.cli', 'main'), ('formation_control.ros.entry_points', 'agent'),
-    ('formation_control.ros.launcher', 'main')])
+    ('formation_control.ros.launching.launcher', 'main')])
 def test_help_loads_no_heavy_library(module, function):
     """--help imports neither scipy, matplotlib, rosbags nor rclpy: it answers at once."""
     probe = (f'import sys\nfrom {module} import {function}\ntry:\n    {function}(["--help"])\n'
@@ -305,7 +305,7 @@ def test_launch_file_describes_every_argument_and_ends_with_the_supervisor(monke
 
 def test_the_launch_file_starts_every_node_with_the_stop_signals_ignored(monkeypatch):
     """Every node (supervisor, world, intruder, agents, groups) through START_PREFIX."""
-    from formation_control.ros.team_layout import START_PREFIX
+    from formation_control.ros.launching.team_layout import START_PREFIX
     for args in ({'num_robots': '3'}, {'num_robots': '4', 'agents_per_process': '2',
                                        'plant': 'external', 'intruder': '-10,0,0,1'}):
         nodes, _ = launch_nodes(monkeypatch, **args)
@@ -354,7 +354,7 @@ def test_launch_file_groups_agents_per_process_as_the_launcher_does(monkeypatch)
 
     Both use team_layout: a robot left alone is an agent process.
     """
-    from formation_control.ros.team_layout import agent_units
+    from formation_control.ros.launching.team_layout import agent_units
     nodes, _ = launch_nodes(monkeypatch, num_robots='5', agents_per_process='2')
     groups = nodes[1:]
     assert [n.kwargs['executable'] for n in groups] == ['agent_group', 'agent_group', 'agent']
@@ -383,7 +383,7 @@ def test_a_bad_pose_file_for_an_agent_group_is_one_line(tmp_path, ros_env, conte
 
 def test_the_discovery_range_is_localhost_unless_the_environment_sets_one():
     """A team on several computers sets SUBNET (or LOCALHOST with ROS_STATIC_PEERS) itself."""
-    from formation_control.ros.ros_env import private_domain_env
+    from formation_control.ros.launching.ros_env import private_domain_env
     assert private_domain_env({}, domain=5)['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST'
     subnet = private_domain_env({'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET'}, domain=5)
     assert subnet['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'SUBNET' and subnet['ROS_DOMAIN_ID'] == '5'

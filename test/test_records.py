@@ -22,10 +22,10 @@ import json
 
 from formation_control.core import params
 from formation_control.core.metrics import goal_errors, Metrics
-from formation_control.ros.bag_recorder import BagRecorder, recover_bag
-from formation_control.ros.launch_report import complete_records
-from formation_control.ros.run_summary import from_csvs
-from formation_control.ros.team_sampler import TeamSampler
+from formation_control.ros.launching.report import complete_records
+from formation_control.ros.records.bag_recorder import BagRecorder, recover_bag
+from formation_control.ros.records.run_summary import from_csvs
+from formation_control.ros.supervisor.team_sampler import TeamSampler
 import numpy as np
 import pytest
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability
@@ -87,7 +87,7 @@ def test_the_summary_rebuilt_from_the_csvs_agrees_with_the_supervisors_metrics(t
     Two robots converge at t = 1.5 s: the CSVs the supervisor writes, read back, give the
     verdict its Metrics gave (a torn last row is dropped, as a kill leaves it).
     """
-    from formation_control.ros.run_records import RunRecords
+    from formation_control.ros.records.run_records import RunRecords
     cfg = params.validate({'num_robots': 2, 'formation': 'poses',
                            'formation_poses': [3.0, 0.0, 0.0, -3.0, 0.0, 0.0]})
     goals = np.array([[3.0, 0.0, 0.0], [-3.0, 0.0, 0.0]])

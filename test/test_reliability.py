@@ -21,6 +21,7 @@ import sys
 import time
 
 import executables
+from executables import AGENT_MODULE, SUPERVISOR_MODULE
 from geometry_msgs.msg import Pose2D
 import numpy as np
 import pytest
@@ -56,7 +57,7 @@ def agent_output(proc):
     (['-p', 'bump_p:=2.5'], "'bump_p'"),
 ])
 def test_a_bad_parameter_stops_the_node_with_one_line(ros_env, args, needle):
-    r = subprocess.run([sys.executable, '-m', 'formation_control.ros.agent_node', '--ros-args',
+    r = subprocess.run([sys.executable, '-m', AGENT_MODULE, '--ros-args',
                         *args], env=ros_env, capture_output=True, text=True, timeout=60)
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
@@ -175,7 +176,7 @@ def test_a_non_finite_goal_is_rejected_and_the_previous_goal_stays(ros_env, prob
 
 def test_two_agents_with_one_robot_id_are_reported(tmp_path, ros_env):
     params = ['-p', 'num_robots:=2', '-p', f"out_dir:={tmp_path / 'run'}", '-p', 'duration:=60.0']
-    sup = subprocess.Popen([sys.executable, '-m', 'formation_control.ros.supervisor_node',
+    sup = subprocess.Popen([sys.executable, '-m', SUPERVISOR_MODULE,
                             '--ros-args', *params], env=ros_env, stdout=subprocess.PIPE,
                            stderr=subprocess.STDOUT, text=True)
     twins = [agent(ros_env, 0, 2, [x, 0.0, 0.0]) for x in (-3.0, 3.0)]
@@ -272,7 +273,7 @@ def test_a_stalled_supervisor_does_not_report_robots_lost(tmp_path, ros_env):
     proc = launch(ros_env, out, '--num-robots', '3', '--duration', '10')
     try:
         assert wait_status(out, lambda s: s['started'] and s['t'] > 2.0, 60)
-        supervisor = pid_of(ros_env['ROS_DOMAIN_ID'], 'formation_control.ros.supervisor_node')
+        supervisor = pid_of(ros_env['ROS_DOMAIN_ID'], SUPERVISOR_MODULE)
         os.kill(supervisor, signal.SIGSTOP)
         time.sleep(1.5)
         os.kill(supervisor, signal.SIGCONT)
@@ -332,7 +333,7 @@ def test_sigterm_to_the_launcher_stops_cleanly_and_leaves_no_process(tmp_path, r
 
 def test_a_killed_supervisor_loses_no_record_and_a_new_one_records_anew(tmp_path, ros_env, probe):
     folder = tmp_path / 'run'
-    sup_args = [sys.executable, '-m', 'formation_control.ros.supervisor_node', '--ros-args',
+    sup_args = [sys.executable, '-m', SUPERVISOR_MODULE, '--ros-args',
                 '-p', 'num_robots:=2', '-p', f'out_dir:={folder}', '-p', 'duration:=60.0',
                 '-p', 'formation:=poses', '-p', 'formation_poses:=[4.0,0.0,0.0,-4.0,0.0,3.14159]']
     probe.record('/robot_0/pose')

@@ -29,7 +29,7 @@ import sys
 import time
 
 import executables
-from formation_control.ros.team_layout import START_PREFIX
+from formation_control.ros.launching.team_layout import START_PREFIX
 import pytest
 from ros_harness import processes_in_domain
 import run_folder
@@ -166,7 +166,8 @@ def test_the_supervisor_exits_with_its_verdict_before_it_draws(tmp_path, ros_env
     assert (out / 'fig2_trajectories.png').exists()
 
 
-# Runs an entry point of formation_control.ros.entry_points with a SIGINT sent to itself as it begins
+# Runs an entry point of formation_control.ros.entry_points with a SIGINT sent to itself as it
+# begins
 # to import the module named first on its command line.
 STOP_WHILE_IMPORTING = """
 import os, signal, sys
@@ -274,7 +275,7 @@ def test_a_killed_supervisor_leaves_the_launcher_to_complete_its_records(tmp_pat
         while time.monotonic() < deadline and not started_for(out, 3.0):
             time.sleep(0.1)
         sup = [pid for pid, (argv, _) in processes_in_domain(ros_env['ROS_DOMAIN_ID']).items()
-               if 'formation_control.ros.supervisor_node' in argv]
+               if 'formation_control.ros.supervisor.supervisor_node' in argv]
         assert len(sup) == 1
         os.kill(sup[0], signal.SIGKILL)
         killed_ns = time.time_ns()

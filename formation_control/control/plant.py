@@ -16,7 +16,7 @@
 What an agent's robots are (math S1.1): the plant contract and its parts free of ROS.
 
 A plant is what a team's control loop drives: the robots' own bicycles, integrated in the
-process (ros/plant.py InternalPlant), or robots outside it behind odometry and velocity
+process (ros/agent/plant.py InternalPlant), or robots outside it behind odometry and velocity
 commands (ExternalPlant). The contract LocalTeam drives either through:
 
 - ``sample(now)`` brings the loop's state to ``now`` and returns which robots' poses are

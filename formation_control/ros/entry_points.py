@@ -120,16 +120,16 @@ def agent_group(argv=None):
         poses = read_pose_file(args.poses) if args.poses else {}
     except ConfigError as exc:
         p.exit(2, f'{p.prog}: error: {exc}\n')
-    group = importlib.import_module('formation_control.ros.agent_group')
+    group = importlib.import_module('formation_control.ros.agent.agent_group')
     return group.main(robots, poses, [p.prog, *ros])
 
 
 def agent(argv=None):
-    return _node_main('formation-agent', AGENT_USAGE, 'agent_node', argv)
+    return _node_main('formation-agent', AGENT_USAGE, 'agent.agent_node', argv)
 
 
 def supervisor(argv=None):
-    return _node_main('formation-supervisor', SUPERVISOR_USAGE, 'supervisor_node', argv)
+    return _node_main('formation-supervisor', SUPERVISOR_USAGE, 'supervisor.supervisor_node', argv)
 
 
 def world(argv=None):

@@ -22,8 +22,8 @@ refused, naming the parameter) and then the goals are re-published.
 from geometry_msgs.msg import Pose2D
 from rcl_interfaces.msg import SetParametersResult
 
-from .wire import GOAL, GOAL_QOS, robot_topic
-from ..core import formations, params
+from ..wire import GOAL, GOAL_QOS, robot_topic
+from ...core import formations, params
 
 FORMATION_PARAMS = ('formation', 'formation_radius', 'formation_spacing', 'formation_poses')
 

@@ -31,12 +31,13 @@ from geometry_msgs.msg import Pose2D
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 
-from . import local_team, ros_params
-from .spinning import run
-from .wire import (diagnostic_array, DIAGNOSTICS, DIAGNOSTICS_QOS, POSE, POSE_QOS,
-                   robot_namespace, telemetry_qos, TELEMETRY_TOPIC)
-from ..core import params, scenario
-from ..core.param_tables import AGENT_TABLE, NODE_LAYERS
+from . import local_team
+from .. import ros_params
+from ..spinning import run
+from ..wire import (diagnostic_array, DIAGNOSTICS, DIAGNOSTICS_QOS, POSE, POSE_QOS,
+                    robot_namespace, telemetry_qos, TELEMETRY_TOPIC)
+from ...core import params, scenario
+from ...core.param_tables import AGENT_TABLE, NODE_LAYERS
 
 
 class AgentNode(Node):
@@ -104,5 +105,5 @@ def main(args=None):
 
 
 if __name__ == '__main__':
-    from .entry_points import agent
+    from ..entry_points import agent
     agent()

@@ -29,9 +29,9 @@ import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.time import Time
 
-from .wire import CMD_VEL, drive_qos, ODOM, odometry_pose, odometry_speed
-from ..control.plant import HeldInput, OdometryEstimate, Plant
-from ..core.peer_table import NEVER
+from ..wire import CMD_VEL, drive_qos, ODOM, odometry_pose, odometry_speed
+from ...control.plant import HeldInput, OdometryEstimate, Plant
+from ...core.peer_table import NEVER
 
 
 class InternalPlant(Plant):

@@ -23,7 +23,7 @@ import os
 
 import numpy as np
 
-from ..core.metrics import within_tolerance
+from ...core.metrics import within_tolerance
 
 REBUILT = 'formation-launch, from the CSVs, after the supervisor ended without a summary'
 

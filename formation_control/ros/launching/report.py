@@ -90,9 +90,9 @@ def complete_records(folder, cfg):
     supervisor that died before it recorded anything leaves an empty bag and a summary of
     no sample (``started`` false).
     """
-    from .bag_recorder import recover_bag
-    from .run_records import write_json
-    from .run_summary import from_csvs
+    from ..records.bag_recorder import recover_bag
+    from ..records.run_records import write_json
+    from ..records.run_summary import from_csvs
     bag = os.path.join(folder, 'bag')
     if not os.path.exists(bag):
         os.makedirs(bag + '.parts', exist_ok=True)
@@ -109,7 +109,7 @@ def complete_records(folder, cfg):
 
 
 def report(reason, lost, folder, wall):
-    from .run_summary import passed, verdict
+    from ..records.run_summary import passed, verdict
     summary = read_json(os.path.join(folder, 'summary.json'))
     for name in lost:
         print(f'formation-launch: {name} was lost; see {folder}/logs/{name}.log', file=sys.stderr)

@@ -30,7 +30,7 @@ from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
                                 QosReliability, QosTime)
 
 from .bag_recorder import BagRecorder, recover_bag
-from ..core.footprint import Body
+from ...core.footprint import Body
 
 
 def default_run_folder():

@@ -25,10 +25,10 @@ from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 from std_msgs.msg import String
 
-from . import health
-from .wire import (diagnostic_array, DIAGNOSTICS, DIAGNOSTICS_QOS, POSE, robot_topic, STATUS,
-                   VIEW_QOS)
-from ..core.metrics import within_tolerance
+from .. import health
+from ..wire import (diagnostic_array, DIAGNOSTICS, DIAGNOSTICS_QOS, POSE, robot_topic, STATUS,
+                    VIEW_QOS)
+from ...core.metrics import within_tolerance
 
 
 class StatusReport:

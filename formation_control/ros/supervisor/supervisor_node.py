@@ -35,22 +35,23 @@ from rclpy.time import Time
 from std_msgs.msg import Float64MultiArray
 from visualization_msgs.msg import MarkerArray
 
-from . import ros_params, run_summary
 from .formation_goals import FORMATION_PARAMS, FormationGoals
 from .last_heard import LastHeard
 from .liveness import Liveness
 from .markers import MarkerFeed
-from .run_records import default_run_folder, RunRecords
-from .slow_work import say_while
-from .spinning import run
 from .status_report import StatusReport
 from .team_sampler import TeamSampler
-from .wire import (DIAGNOSTICS, DIAGNOSTICS_PERIOD, DIAGNOSTICS_QOS, drive_qos,
-                   intruder_topic, MAP, map_message, MAP_QOS, MARKERS, ODOM, odometry_pose,
-                   POSE, pose_is_finite, POSE_QOS, recorded_topics, robot_topic, TELEMETRY,
-                   telemetry_is_valid, telemetry_qos, TELEMETRY_TOPIC, VIEW_QOS)
-from ..core import occupancy_map, params
-from ..core.param_tables import NODE_LAYERS, SUPERVISOR_TABLE
+from .. import ros_params
+from ..records import run_summary
+from ..records.run_records import default_run_folder, RunRecords
+from ..records.slow_work import say_while
+from ..spinning import run
+from ..wire import (DIAGNOSTICS, DIAGNOSTICS_PERIOD, DIAGNOSTICS_QOS, drive_qos,
+                    intruder_topic, MAP, map_message, MAP_QOS, MARKERS, ODOM, odometry_pose,
+                    POSE, pose_is_finite, POSE_QOS, recorded_topics, robot_topic, TELEMETRY,
+                    telemetry_is_valid, telemetry_qos, TELEMETRY_TOPIC, VIEW_QOS)
+from ...core import occupancy_map, params
+from ...core.param_tables import NODE_LAYERS, SUPERVISOR_TABLE
 
 
 class SupervisorNode(Node):
@@ -269,7 +270,7 @@ class SupervisorNode(Node):
         title = f"distributed, {summary['controller']}, N = {summary['num_robots']}"
 
         def draw():
-            from ..sim import figures  # matplotlib: imported only where figures are drawn
+            from ...sim import figures  # matplotlib: imported only where figures are drawn
             figures.write_all(self.records.folder, t, poses, self.formation.goals, title,
                               sampler.metrics.obstacles, intruders, cfg.safety_margin, cfg.body)
         say_while(self.get_logger(), 'drawing the figures', 'figures written', draw)
@@ -289,5 +290,5 @@ def main(args=None):
 
 if __name__ == '__main__':
     import sys
-    from .entry_points import supervisor
+    from ..entry_points import supervisor
     sys.exit(supervisor())

@@ -21,7 +21,7 @@ from geometry_msgs.msg import Pose2D
 from nav_msgs.msg import Odometry
 from rclpy.time import Time
 
-from .wire import BAD_POSE, GOAL_QOS, odometry_pose, pose_is_finite, POSE_QOS
+from ..wire import BAD_POSE, GOAL_QOS, odometry_pose, pose_is_finite, POSE_QOS
 
 
 class TableFeed:

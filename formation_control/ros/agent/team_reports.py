@@ -23,9 +23,9 @@ import time
 
 import numpy as np
 
-from . import health
-from .wire import telemetry_values
-from ..controllers.pose.modes import MODES
+from .. import health
+from ..wire import telemetry_values
+from ...controllers.pose.modes import MODES
 
 
 class TeamReports:

@@ -24,8 +24,8 @@ import math
 
 import numpy as np
 
-from ..core.metrics import goal_errors, Metrics
-from ..sim.recording import History
+from ...core.metrics import goal_errors, Metrics
+from ...sim.recording import History
 
 
 class TeamSampler:

@@ -33,8 +33,8 @@ from rclpy.parameter import Parameter
 
 from . import local_team
 from .agent_node import AgentNode
-from .spinning import run
-from .wire import robot_namespace
+from ..spinning import run
+from ..wire import robot_namespace
 
 PROGRAM = 'formation-agent-group'
 
@@ -61,5 +61,5 @@ def main(robots, poses, args):
 
 
 if __name__ == '__main__':
-    from .entry_points import agent_group
+    from ..entry_points import agent_group
     agent_group()

@@ -20,7 +20,7 @@ start the same processes.
 """
 import math
 
-from ..core import params
+from ...core import params
 
 # The launch file starts every node through this prefix: SIGINT and SIGTERM ignored until the
 # node's own handler is in (ros/entry_points.py, stop_request.py). An ignored signal stays ignored

@@ -33,16 +33,16 @@ import signal
 import sys
 import time
 
-from .launch_processes import (agent_command, intruder_command, ProcessGroup, ros_params_file,
-                               supervisor_command, world_command)
-from .launch_report import agents_line, finish, progress_line, read_json, supervisor_finished
+from .processes import (agent_command, intruder_command, ProcessGroup, ros_params_file,
+                        supervisor_command, world_command)
+from .report import agents_line, finish, progress_line, read_json, supervisor_finished
 from .ros_env import private_domain_env, shipped_config
-from .stop_request import STOP_SIGNALS
 from .team_layout import (agent_units, check_discovery, robot_subset, scenario_overrides,
                           world_mode, WORLDS)
-from ..arg_parser import numbers, OneLineParser
-from ..core import param_tables, params
-from ..core.param_tables import WORLD_TABLE
+from ..stop_request import STOP_SIGNALS
+from ...arg_parser import numbers, OneLineParser
+from ...core import param_tables, params
+from ...core.param_tables import WORLD_TABLE
 
 SUPERVISOR_SLACK = 60.0
 
@@ -206,9 +206,9 @@ def supervise(processes, folder, cfg, params_file, units, restart, slowdown=1.0)
 def main(argv=None):
     args = parser().parse_args(argv)
     # imported once the arguments parse: --help answers without loading scipy and rosbags
-    from .run_records import fresh_folder
-    from ..control.loop import ControlLoop, refuse_unreachable
-    from ..core import formations, occupancy_map, scenario
+    from ..records.run_records import fresh_folder
+    from ...control.loop import ControlLoop, refuse_unreachable
+    from ...core import formations, occupancy_map, scenario
     overrides = scenario_overrides(num_robots=args.num_robots, seed=args.seed,
                                    duration=args.duration, controller=args.controller,
                                    rate_hz=args.rate_hz, plant=args.plant,

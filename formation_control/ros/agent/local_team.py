@@ -32,11 +32,11 @@ from rclpy.time import Time
 from . import plant
 from .table_feed import TableFeed
 from .team_reports import TeamReports
-from .wire import (DIAGNOSTICS_PERIOD, drive_qos, GOAL, intruder_topic, MAP, map_from_message,
-                   MAP_QOS, ODOM, POSE, robot_topic)
-from ..control.loop import ControlLoop
-from ..core import occupancy_map, params
-from ..core.peer_table import NEVER, PeerTable
+from ..wire import (DIAGNOSTICS_PERIOD, drive_qos, GOAL, intruder_topic, MAP, map_from_message,
+                    MAP_QOS, ODOM, POSE, robot_topic)
+from ...control.loop import ControlLoop
+from ...core import occupancy_map, params
+from ...core.peer_table import NEVER, PeerTable
 
 
 def start(clock_node, agents):

@@ -28,7 +28,7 @@ import time
 
 import yaml
 
-from .stop_request import STOP_SIGNALS
+from ..stop_request import STOP_SIGNALS
 
 PR_SET_PDEATHSIG = 1
 STOP_GRACE = 5.0      # seconds an agent process gets between SIGINT and SIGKILL
@@ -44,7 +44,7 @@ def ros_params_file(path, values, sim_time=False):
 
 
 def supervisor_command(params_file, folder):
-    return [sys.executable, '-m', 'formation_control.ros.supervisor_node', '--ros-args',
+    return [sys.executable, '-m', 'formation_control.ros.supervisor.supervisor_node', '--ros-args',
             '-r', '__node:=supervisor', '--params-file', params_file, '-p', f'out_dir:={folder}']
 
 
@@ -57,23 +57,23 @@ def world_command(params_file, world):
 
 def intruder_command(params_file):
     """Return the command of the intruder node, /intruder_0 (the params file has its path)."""
-    from .wire import intruder_namespace  # rclpy: not for --help
+    from ..wire import intruder_namespace  # rclpy: not for --help
     return [sys.executable, '-m', 'formation_control.ros.intruder_node', '--ros-args',
             '-r', f'__ns:={intruder_namespace(0)}', '--params-file', params_file]
 
 
 def agent_command(params_file, folder, ids, poses):
     """One agent process for one robot, or an agent group (one executor) for several."""
-    from .wire import robot_namespace  # rclpy: not for --help
+    from ..wire import robot_namespace  # rclpy: not for --help
     if len(ids) == 1:
-        return [sys.executable, '-m', 'formation_control.ros.agent_node', '--ros-args',
+        return [sys.executable, '-m', 'formation_control.ros.agent.agent_node', '--ros-args',
                 '-r', f'__ns:={robot_namespace(ids[0])}', '--params-file', params_file,
                 '-p', f'robot_id:={ids[0]}',
                 '-p', 'initial_pose:=[' + ','.join(repr(float(v)) for v in poses[0]) + ']']
     pose_file = os.path.join(folder, f'poses_{ids[0]}_{ids[-1]}.json')
     with open(pose_file, 'w', encoding='utf-8') as fh:
         json.dump({str(i): [float(v) for v in p] for i, p in zip(ids, poses)}, fh)
-    return [sys.executable, '-m', 'formation_control.ros.agent_group', '--robots',
+    return [sys.executable, '-m', 'formation_control.ros.agent.agent_group', '--robots',
             f'{ids[0]}:{ids[-1] + 1}', '--poses', pose_file, '--ros-args',
             '--params-file', params_file]
 

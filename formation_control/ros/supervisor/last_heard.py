@@ -15,7 +15,7 @@
 """What the supervisor last heard of each robot and intruder: finite poses, valid telemetry."""
 import numpy as np
 
-from .wire import TELEMETRY
+from ..wire import TELEMETRY
 
 PEERS_HEARD = TELEMETRY.index('peers_heard')
 
