@@ -23,6 +23,7 @@ import itertools
 import json
 import math
 
+from formation_control.core.footprint import Body
 from formation_control.core.metrics import COLLISION_DISTANCE, Metrics
 import numpy as np
 import pytest
@@ -41,6 +42,19 @@ def test_two_robots_closer_than_the_collision_distance_are_a_collision(gap, coll
     poses = np.array([[1.0, 1.0, 0.0], [1.0 + gap, 1.0, 0.0], [4.0, 4.0, 0.0]])
     metrics.observe(0.0, poses)
     metrics.observe(0.1, poses + [0.0, 3.0, 0.0])      # further samples keep the count
+    summary = metrics.summary()
+    assert summary['collisions'] == collisions
+    assert summary['min_separation'] == pytest.approx(gap)
+
+
+@pytest.mark.parametrize('gap, collisions', [(0.05, 1), (COLLISION_DISTANCE - 1e-9, 1),
+                                             (COLLISION_DISTANCE + 1e-9, 0), (0.5, 0)])
+def test_two_bodies_closer_than_the_collision_distance_are_a_collision(gap, collisions):
+    """Two 0.6 x 0.3 m boxes side by side, ``gap`` apart (M19): the gap, not the axles."""
+    body = Body.of('[[0.45, 0.15], [0.45, -0.15], [-0.15, -0.15], [-0.15, 0.15]]', 0.0)
+    metrics = Metrics(GOALS, body=body)
+    poses = np.array([[1.0, 1.0, 0.0], [1.0, 1.3 + gap, 0.0], [4.0, 4.0, 0.0]])
+    metrics.observe(0.0, poses)
     summary = metrics.summary()
     assert summary['collisions'] == collisions
     assert summary['min_separation'] == pytest.approx(gap)
