@@ -122,8 +122,12 @@
     #   0.0 and <= 10.0
     debug_delay: 0.0
     # -- run: the run; read by the supervisor
-    # run length [s]; allowed a number > 0.0 and <= 1000000.0
+    # run length [s]: the longest a run lasts; allowed a number > 0.0 and <= 1000000.0
     duration: 60.0
+    # end the run once every robot has held its goal (within 1 cm and 1 degree) this long [s]
+    #   (summary.json's end: converged); 0: run the whole duration; allowed a number >= 0.0 and
+    #   <= 1000000.0
+    settle_time: 0.0
     # -- simulator: the in-process simulator (formation-sim) alone; read by no node (formation-
     #    sim only)
     # simulator: each input held a time drawn uniformly from 1 to this many control periods

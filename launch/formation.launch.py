@@ -47,6 +47,8 @@ ARGUMENTS = {
     'seed': ('0', 'seed of the initial poses (the seeded scenario)'),
     'controller': ('pose', f"control law: one of {', '.join(param_tables.CONTROLLERS)}"),
     'duration': ('60.0', 'run length [s] after the goals go out; the launch ends then'),
+    'settle_time': ('0.0', 'end the run once every robot has held its goal this long [s]; '
+                           '0: run the whole duration'),
     'rate_hz': ('', "control rate [Hz] (default: the parameter file's, 50)"),
     'out_dir': ('', "the supervisor's run folder (default: "
                     '$ROS_HOME/formation_control/run_<date>_<time>, ROS_HOME ~/.ros)'),
@@ -92,6 +94,7 @@ def team(context):
     overrides = scenario_overrides(
         num_robots=int(arg['num_robots']), seed=int(arg['seed']),
         controller=arg['controller'], duration=float(arg['duration']),
+        settle_time=float(arg['settle_time']),
         rate_hz=float(arg['rate_hz']) if arg['rate_hz'] else None, plant=arg['plant'],
         lockstep=arg['lockstep'] == 'true', map=map_file(arg['map']),
         intruder=[float(v) for v in arg['intruder'].split(',')] if arg['intruder'] else None,

@@ -18,4 +18,4 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install.sh
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
-formation-launch --num-robots 8 --seed 0 --duration 60 --out run_out "$@"
+formation-launch --num-robots 8 --seed 0 --duration 60 --settle-time 5 --out run_out "$@"

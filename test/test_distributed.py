@@ -196,13 +196,20 @@ def test_a_formation_change_at_run_time_re_forms_the_team(tmp_path, ros_env):
 
 
 def test_several_agents_per_process_converge(tmp_path, ros_env):
-    """--agents-per-process: two processes of two agent nodes each, one executor each."""
+    """
+    --agents-per-process: two processes of two agent nodes each, one executor each.
+
+    With --settle-time 3 the run ends 3 s after the team converged (within a record sample).
+    """
     cfg = write_config(tmp_path / 'four.yaml', {'num_robots': 4, 'formation_radius': 5.0})
     code, text = finish(launch(ros_env, tmp_path / 'run', '--config', str(cfg),
-                               '--agents-per-process', '2', '--duration', '30'))
+                               '--agents-per-process', '2', '--duration', '30',
+                               '--settle-time', '3'))
     assert code == 0, text
     assert '4 agents in 2 processes' in text
-    assert json.loads((tmp_path / 'run' / 'summary.json').read_text())['converged']
+    summary = json.loads((tmp_path / 'run' / 'summary.json').read_text())
+    assert summary['converged'] and summary['end'] == 'converged', summary
+    assert summary['t_conv'] + 3.0 <= summary['t_end'] < summary['t_conv'] + 3.5, summary
     logs = sorted(p.name for p in (tmp_path / 'run' / 'logs').iterdir())
     assert logs == ['agents_0_1.log', 'agents_2_3.log', 'supervisor.log']
 

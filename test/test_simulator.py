@@ -57,6 +57,16 @@ def test_run_writes_trajectory_summary_and_figures(pose_run):
     assert 't =' in r.stderr                                   # progress lines
 
 
+@pytest.mark.parametrize('settle, end', [(0.0, 'duration'), (2.0, 'converged')])
+def test_a_run_with_a_settle_time_ends_once_the_team_has_held_its_goals(settle, end):
+    """settle_time 2 s: seed 1 ends 2 s after t_conv (one sample at most later); 0: at 30 s."""
+    cfg = params.validate({'seed': 1, 'duration': 30.0, 'settle_time': settle})
+    summary = simulator.run(cfg)
+    assert summary['converged'] and summary['end'] == end
+    stop = cfg.duration if settle == 0.0 else summary['t_conv'] + settle
+    assert stop <= summary['t_end'] + 1e-9 < stop + cfg.period + 1e-9
+
+
 def test_summary_is_recomputed_from_the_trajectory(pose_run):
     """
     summary.json agrees with measures recomputed here from trajectory.csv alone.

@@ -201,7 +201,10 @@ MESSAGES = (
 )
 
 RUN = (
-    Param('duration', 60.0, float, 'run length [s]', 0.0, 1e6, True),
+    Param('duration', 60.0, float, 'run length [s]: the longest a run lasts', 0.0, 1e6, True),
+    Param('settle_time', 0.0, float, 'end the run once every robot has held its goal (within '
+          "1 cm and 1 degree) this long [s] (summary.json's end: converged); 0: run the whole "
+          'duration', 0.0, 1e6),
 )
 
 SIMULATOR = (

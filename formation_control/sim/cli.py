@@ -39,7 +39,11 @@ def parser():
     p.add_argument('--num-robots', type=int, help='number of robots N (default 8)')
     p.add_argument('--seed', type=int, help='random seed of the initial poses (default 0)')
     p.add_argument('--seeds', help='a batch of seeds A:B (A included, B excluded)')
-    p.add_argument('--duration', type=float, help='simulated time [s] (default 60)')
+    p.add_argument('--duration', type=float, help='simulated time [s] (default 60): the '
+                   'longest a run lasts')
+    p.add_argument('--settle-time', type=float, metavar='S',
+                   help='end a run once every robot has held its goal for S s (default 0: '
+                        'run the whole duration)')
     p.add_argument('--rate-hz', type=float, help='control rate [Hz] (default 50)')
     p.add_argument('--hold-jitter', type=float, metavar='J',
                    help='hold each input a time drawn from 1 to J control periods, as late '
@@ -68,9 +72,9 @@ def parser():
 
 
 def overrides(args):
-    names = ('controller', 'model', 'chain_states', 'num_robots', 'seed', 'duration', 'rate_hz',
-             'hold_jitter', 'formation', 'formation_radius', 'init_radius', 'safety_filter',
-             'map', 'intruder', 'stage_path')
+    names = ('controller', 'model', 'chain_states', 'num_robots', 'seed', 'duration',
+             'settle_time', 'rate_hz', 'hold_jitter', 'formation', 'formation_radius',
+             'init_radius', 'safety_filter', 'map', 'intruder', 'stage_path')
     return {n: getattr(args, n) for n in names if getattr(args, n) is not None}
 
 

@@ -60,6 +60,11 @@ class Simulation:
                                cfg.collision_distance)
         self.intruder = intruder.Path.of(cfg.intruder) if cfg.intruder else None
 
+    def settled(self, t):
+        """Whether every team has held its goals for settle_time by t (never with 0)."""
+        wait = self.cfg.settle_time
+        return wait > 0.0 and bool(np.all(t - self.metrics.since >= wait))
+
     def intruders(self, t):
         """Return the intruders' poses (K, 3) at time t; K = 0 without one."""
         return np.array([self.intruder.pose(t)]) if self.intruder else np.zeros((0, 3))
@@ -123,6 +128,8 @@ def run_seeds(cfg, seeds, out_dirs, progress=False, plots=True, animate=False):
     """
     Run the ``seeds`` (None: cfg.seed alone) as one batch (Simulation); return the summaries.
 
+    The batch ends at the duration, or (settle_time > 0) once every team has held its goals
+    that long (``end``: 'converged', else 'duration'; ``t_end`` the last sample's time).
     Each run's records go to its folder of ``out_dirs`` (one per run; None: no records), as
     run writes them; wall_time_s is the batch's.
     """
@@ -130,7 +137,7 @@ def run_seeds(cfg, seeds, out_dirs, progress=False, plots=True, animate=False):
     writers = [TrajectoryWriter(os.path.join(d, 'trajectory.csv')) if d else None
                for d in out_dirs]
     histories = [History(sim.steps + 1) for _ in out_dirs]
-    start = time.perf_counter()
+    start, end = time.perf_counter(), 'duration'
     try:
         for k in range(sim.steps + 1):
             t, poses, phi, u = sim.step(k)
@@ -140,6 +147,9 @@ def run_seeds(cfg, seeds, out_dirs, progress=False, plots=True, animate=False):
                     writer.write(t, poses[rows], phi[rows], u[rows])
             if progress and k % max(1, sim.steps // 10) == 0:
                 _progress(t, cfg.duration, sim.metrics)
+            if sim.settled(t):
+                end = 'converged'
+                break
     finally:
         for writer in writers:
             if writer:
@@ -147,8 +157,8 @@ def run_seeds(cfg, seeds, out_dirs, progress=False, plots=True, animate=False):
     wall = time.perf_counter() - start
     summaries = []
     for b, (out_dir, history) in enumerate(zip(out_dirs, histories)):
-        summary = {**sim.summary(b), 'wall_time_s': wall,
-                   'real_time_factor': cfg.duration / max(wall, 1e-9)}
+        summary = {**sim.summary(b), 'end': end, 't_end': t, 'wall_time_s': wall,
+                   'real_time_factor': t / max(wall, 1e-9)}
         if out_dir:
             _write_records(sim, b, out_dir, summary, history, plots, animate)
         summaries.append(summary)

@@ -52,7 +52,11 @@ def parser():
                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument('--num-robots', type=int, help='number of robots N (default 8)')
     p.add_argument('--seed', type=int, help='seed of the initial poses (default 0)')
-    p.add_argument('--duration', type=float, help='run length [s] after the goals go out')
+    p.add_argument('--duration', type=float, help='run length [s] after the goals go out: the '
+                   'longest the run lasts')
+    p.add_argument('--settle-time', type=float, metavar='S',
+                   help='end the run once every robot has held its goal for S s (default 0: '
+                        'run the whole duration)')
     p.add_argument('--out', default='run_out', help='run folder (default run_out)')
     p.add_argument('--config', help='YAML parameter file (config/formation.yaml format)')
     p.add_argument('--controller', choices=param_tables.CONTROLLER_CHOICES,
@@ -210,7 +214,8 @@ def main(argv=None):
     from ...control.loop import ControlLoop, refuse_unreachable
     from ...core import formations, occupancy_map, scenario
     overrides = scenario_overrides(num_robots=args.num_robots, seed=args.seed,
-                                   duration=args.duration, controller=args.controller,
+                                   duration=args.duration, settle_time=args.settle_time,
+                                   controller=args.controller,
                                    rate_hz=args.rate_hz, plant=args.plant,
                                    lockstep=True if args.lockstep else None,
                                    map=os.path.abspath(args.map) if args.map else None,

@@ -32,8 +32,8 @@ START_PREFIX = 'sh -c \'trap "" INT TERM; exec "$0" "$@"\''
 WORLDS = ('kinematic', 'bullet', 'none')     # what drives the cars of an external plant
 LOCALHOST_PROCESSES = 30  # with a test's or a benchmark's probe, under the ~32 of math S7
 # the scenario options both take (option / launch argument and parameter name)
-SCENARIO_OPTIONS = ('num_robots', 'seed', 'duration', 'controller', 'rate_hz', 'plant',
-                    'lockstep', 'map', 'intruder', 'intruders')
+SCENARIO_OPTIONS = ('num_robots', 'seed', 'duration', 'settle_time', 'controller', 'rate_hz',
+                    'plant', 'lockstep', 'map', 'intruder', 'intruders')
 
 
 def scenario_overrides(**given):

@@ -205,11 +205,19 @@ class SupervisorNode(Node):
             self.take_sample(self.elapsed(self.t0), poses)
 
     def take_sample(self, t, poses):
-        """Record the team at run time ``t``; the run is over at ``duration``."""
+        """
+        Record the team at run time ``t``.
+
+        The run is over at ``duration``, or (settle_time > 0) once every robot has held its
+        goal for settle_time: the end is 'converged'.
+        """
         if t >= self.cfg.duration:
             self.finish('completed')
             return
         self.sampler.take(t, poses, self.heard.intruders)
+        wait = self.cfg.settle_time
+        if wait > 0.0 and t - self.sampler.metrics.since[0] >= wait:
+            self.finish('converged')
 
     def status(self):
         return self.report.status(self.run_time(), self.t0 is not None, self.finished,
