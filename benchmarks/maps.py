@@ -215,6 +215,8 @@ def main(argv=None):
     p.add_argument('--density', type=float, default=1.0)
     p.add_argument('--num-robots', type=int, default=8)
     p.add_argument('--duration', type=float, default=90.0)
+    p.add_argument('--settle-time', type=float, default=5.0,
+                   help='a run ends this long after it converged (default 5 s)')
     p.add_argument('--jobs', type=int, default=2)
     p.add_argument('--out', default='bench_out/maps')
     args = p.parse_args(argv)
@@ -223,7 +225,8 @@ def main(argv=None):
     if unknown:
         p.error(f"--families {','.join(unknown)}: allowed {', '.join(FAMILIES)}")
     seeds = list(params.parse_range('--seeds', args.seeds))
-    base = params.validate({'num_robots': args.num_robots, 'duration': args.duration})
+    base = params.validate({'num_robots': args.num_robots, 'duration': args.duration,
+                            'settle_time': args.settle_time})
     maps = os.path.join(args.out, 'maps')
     os.makedirs(maps, exist_ok=True)
     plain = os.path.join(args.out, 'no_map')
