@@ -15,9 +15,9 @@
 # The `pose` law's figures in docs/controller.md ("Today's figures"): one seed sweep per row.
 #   bash benchmarks/pose_sweeps.sh              # every row, ~35 min on 2 cores
 #   bash benchmarks/pose_sweeps.sh n16 late     # the rows named
-# Rows: paper (seeds 0:1000), n16, n32, n64 (120 s), paper_10hz, n16_10hz, late (held inputs
-# jittered to 1-5 periods), four (4 robots, jitter 3, 30 s), pillars (the map, 90 s),
-# intruder (90 s), racecar and box (bodies, checked from the records by bodies.py).
+# Rows: paper (seeds 0:1000), n16, n32, n64 (120 s), paper_10hz, n16_10hz, paper_5hz, n16_5hz,
+# late (held inputs jittered to 1-5 periods), four (4 robots, jitter 3, 30 s), pillars (the
+# map, 90 s), intruder (90 s), racecar and box (bodies, checked from the records by bodies.py).
 # Each prints its tally line (converged, collisions, min separation, t_conv, path efficiency);
 # the run folders go under $OUT (default bench_out/pose_sweeps).
 set -euo pipefail
@@ -32,6 +32,8 @@ row_n64() {
 }
 row_paper_10hz() { sim --seeds 0:100 --rate-hz 10; }
 row_n16_10hz() { sim --seeds 0:100 "${n16[@]}" --rate-hz 10; }
+row_paper_5hz() { sim --seeds 0:100 --rate-hz 5; }
+row_n16_5hz() { sim --seeds 0:100 "${n16[@]}" --rate-hz 5; }
 row_late() { sim --seeds 0:100 --hold-jitter 5; }
 row_four() { sim --seeds 0:100 --num-robots 4 --formation-radius 5 --duration 30 --hold-jitter 3; }
 row_pillars() { sim --seeds 0:100 --map config/maps/pillars.yaml --duration 90; }
@@ -40,7 +42,8 @@ row_racecar() { python3 benchmarks/bodies.py --config config/racecar.yaml --seed
 row_box() { python3 benchmarks/bodies.py --config config/box_body.yaml --seeds 0:100; }
 rows=("$@")
 if [[ ${#rows[@]} -eq 0 ]]; then
-  rows=(paper n16 n32 n64 paper_10hz n16_10hz late four pillars intruder racecar box)
+  rows=(paper n16 n32 n64 paper_10hz n16_10hz paper_5hz n16_5hz late four pillars intruder racecar
+        box)
 fi
 for row in "${rows[@]}"; do
   if ! declare -F "row_$row" > /dev/null; then

@@ -25,6 +25,10 @@ reference first; the printed figure is the ratio reference / this (> 1: this is 
     python benchmarks/reference_compare.py --quick      # 10 s paper run, 10 seeds, ~4 min
     python benchmarks/reference_compare.py --agents-only     # the main job's layout only
     python benchmarks/reference_compare.py --sweep-only      # the 100-seed sweep only
+    python benchmarks/reference_compare.py --main-job-only   # the main job only
+
+The main job is compared against 89bf970 (MAIN_REFERENCE): each tree's own formation-launch
+line of scripts/main.sh, its wall time and its verdict.
 
 After each single run, the same command in this tree with the law at zero cost
 (law_floor.py): the most any faster law, a compiled kernel included, can gain.
@@ -39,6 +43,7 @@ docs/benchmarks.md.
 """
 import argparse
 import csv
+import json
 import os
 import pathlib
 import subprocess
@@ -49,6 +54,7 @@ import time
 from formation_control.ros.launching.ros_env import private_domain_env
 
 REFERENCE = '20d7d38'
+MAIN_REFERENCE = '89bf970'      # the main job ran the whole 60 s there
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 # the command-line entry points of each tree (module, function)
 ENTRY = {'reference': {'sim': ('formation_control.sim_cli', 'main'),
@@ -57,7 +63,12 @@ ENTRY = {'reference': {'sim': ('formation_control.sim_cli', 'main'),
          'this': {'sim': ('formation_control.sim.cli', 'main'),
                   'agent': ('formation_control.ros.entry_points', 'agent'),
                   'launch': ('formation_control.ros.launching.launcher', 'main')},
-         'floor': {'sim': ('law_floor', 'main')}}
+         'floor': {'sim': ('law_floor', 'main')},
+         'main reference': {'launch': ('formation_control.ros.launcher', 'main')}}
+# each tree's formation-launch line of scripts/main.sh (without --out)
+MAIN_JOB = {'main reference': ['--num-robots', '8', '--seed', '0', '--duration', '60'],
+            'this': ['--num-robots', '8', '--seed', '0', '--duration', '60',
+                     '--settle-time', '5']}
 # runs the entry point, then prints the process's peak resident memory [KiB] on stderr
 WRAPPER = ('import importlib, resource, sys\n'
            'module, function = sys.argv[1:3]\n'
@@ -71,9 +82,9 @@ WRAPPER = ('import importlib, resource, sys\n'
            'sys.exit(code or 0)\n')
 
 
-def export_reference(folder):
-    """Write the reference commit's tree into ``folder``."""
-    archive = subprocess.run(['git', '-C', str(ROOT), 'archive', REFERENCE],
+def export_reference(folder, commit=REFERENCE):
+    """Write the tree of ``commit`` (default the reference) into ``folder``."""
+    archive = subprocess.run(['git', '-C', str(ROOT), 'archive', commit],
                              capture_output=True, check=True).stdout
     subprocess.run(['tar', '-x', '-C', str(folder)], input=archive, check=True)
 
@@ -157,6 +168,29 @@ def compare_agents(trees, duration, workdir):
           f"(1/3 of the reference's agent: {ref['agent_cpu_pct'] / 3:.1f} %)", flush=True)
 
 
+def compare_main_job(workdir):
+    """
+    Run the main job's formation-launch line of MAIN_REFERENCE and of this tree, back to back.
+
+    Print both wall times, their ratio and both verdicts (converged, t_conv, collisions).
+    """
+    reference = pathlib.Path(workdir) / 'main_reference'
+    reference.mkdir()
+    export_reference(reference, MAIN_REFERENCE)
+    got = {}
+    for tree, path in (('main reference', reference), ('this', ROOT)):
+        out = folder(workdir, tree, 'main job')
+        out.mkdir()
+        wall = timed(tree, path, 'launch', [*MAIN_JOB[tree], '--out', str(out / 'run')], out,
+                     None)[0]
+        summary = json.loads((out / 'run' / 'summary.json').read_text())
+        got[tree] = wall, (f"converged {summary['converged']}, t_conv {summary['t_conv']:.2f} "
+                           f"s, collisions {summary['collisions']}")
+    (ref, ref_verdict), (this, verdict) = got['main reference'], got['this']
+    print(f"{'the main job (' + MAIN_REFERENCE + ' / this)':42s} {ref:8.2f} s {this:8.2f} s   "
+          f'x{ref / this:5.2f}   {ref_verdict} / {verdict}', flush=True)
+
+
 def folder(workdir, tree, name):
     """Return the output folder of one run: the tree and the run's name, alphanumerics only."""
     return pathlib.Path(workdir) / ''.join(c if c.isalnum() else '_' for c in f'{tree} {name}')
@@ -194,6 +228,8 @@ def main(argv=None):
                         'and the messaging floor')
     p.add_argument('--sweep-only', action='store_true',
                    help='only the seed sweep and whether both trees tally it alike')
+    p.add_argument('--main-job-only', action='store_true',
+                   help=f'only the main job, against {MAIN_REFERENCE}: wall time and verdict')
     args = p.parse_args(argv)
     duration, seeds = ('10', '0:10') if args.quick else ('60', '0:100')
     big = ['--num-robots', '1000', '--init-radius', '11.2', '--formation-radius', '625']
@@ -209,6 +245,9 @@ def main(argv=None):
         if args.sweep_only:
             compare_sweeps(trees, seeds, tmp)
             return 0
+        if args.main_job_only:
+            compare_main_job(tmp)
+            return 0
         for command in ('sim', 'agent', 'launch'):
             compare(f'{command} --help', trees, command, ['--help'], tmp, timeout=10.0)
         compare_with_floor(f'paper scenario, {duration} s, figures', trees,
@@ -219,6 +258,7 @@ def main(argv=None):
                     [*big, '--duration', '60', '--no-figures'], tmp)
         compare_sweeps(trees, seeds, tmp)
         compare_agents(trees, 20.0 if args.quick else 30.0, tmp)
+        compare_main_job(tmp)
     return 0
 
 

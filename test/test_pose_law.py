@@ -518,6 +518,22 @@ def test_racecars_that_brake_dock_without_spending_their_switches():
     assert sim.loop.law.modes.switches.max() < sim.loop.law.gains.max_switches
 
 
+def test_at_5_hz_every_car_docks_without_backing_up_again_and_again():
+    """
+    5 Hz, the paper's seed 0: every car docks by 30 s (M9c).
+
+    With |V| up to c on the docking line a sample moved a car 0.4 m, its heading swung about
+    the line, and it reached the goal 1.4 deg off: it backed up 1.5 m and docked again, the
+    same way, until its 30 mode switches were spent (0 of 4 seeds converged).
+    """
+    sim = Simulation(params.validate({'rate_hz': 5.0, 'seed': 0, 'duration': 30.0}))
+    for k in range(sim.steps + 1):
+        sim.step(k)
+    summary = sim.summary()
+    assert summary['converged'] and summary['collisions'] == 0, summary
+    assert summary['backups'] <= 1
+
+
 def test_a_reversal_from_rest_is_no_chatter():
     """
     The damper halves rho when the law reverses a braking car that moves, not one at rest.

@@ -98,6 +98,9 @@ class PoseGains:
     # on a path (DOCK, BACKUP, a tracked stretch) the speed shrinks while the wheels turn:
     # nu = max(ready_floor, 1 - |phi_d - phi| / phi_max)
     ready_floor: float = 0.05
+    # on a path a sample moves the car at most line_step (|V| <= line_step / T, M9c): below
+    # c / line_step (10 Hz at c = 2) the line's steering sees the car's steps as at that rate
+    line_step: float = 0.2              # m
     # the right-hand rule's weight: 1 within the first radius, 0 from the second (bump_b, R)
     right_hand_radii: tuple = (1.5, 2.0)
 

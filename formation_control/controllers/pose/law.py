@@ -159,7 +159,12 @@ class PoseController(Law):
                              self.barrier, self.gains, self.cfg.max_steering)
 
     def _input(self, q, potential, nbrs):
-        """Return the inputs (N, 2): V of the speed lemma, shrunk by rho, nu and mu; omega."""
+        """
+        Return the inputs (N, 2): V of the speed lemma, shrunk by rho, nu and mu; omega.
+
+        On a path |V| is also cut to line_step / T (M9c), and for a car that brakes to the
+        brake curve (M9b).
+        """
         cfg = self.cfg
         s0 = potential.speed_function(q, current=True)
         v = self.damper(potential.speed(cfg.gain_c, s0), q, nbrs)
@@ -170,6 +175,8 @@ class PoseController(Law):
         if self.stages_on_paths:
             v = np.where(potential.line, v * self._readiness(phi_d, q[:, 3]), v)
         v = v * self.limiter(q, v, omega, s0, potential.speed_function, self.stages_on_paths)
+        step = self.gains.line_step / self.limiter.period          # (M9c)
+        v = np.where(potential.line, np.clip(v, -step, step), v)
         if np.isfinite(self.braking):
             v = self._brake_curve(v, potential)
         return np.column_stack([v, omega])
