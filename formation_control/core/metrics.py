@@ -173,6 +173,10 @@ class Metrics:
             hit = pairs[gaps < self.collision_distance]
             self.collision_pairs[b].update(map(tuple, hit.tolist()))
 
+    def settled(self, t, wait):
+        """Whether every team has held its goals (within tolerance) for ``wait`` [s] by t."""
+        return bool(np.all(t - self.since >= wait))
+
     def bound(self, phi, u):
         """Take the largest |V|, |omega| and |phi| of each team (or of a few of its robots)."""
         for key, arr in (('v', u[..., 0]), ('omega', u[..., 1]), ('phi', phi)):

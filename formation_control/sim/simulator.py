@@ -63,7 +63,7 @@ class Simulation:
     def settled(self, t):
         """Whether every team has held its goals for settle_time by t (never with 0)."""
         wait = self.cfg.settle_time
-        return wait > 0.0 and bool(np.all(t - self.metrics.since >= wait))
+        return wait > 0.0 and self.metrics.settled(t, wait)
 
     def intruders(self, t):
         """Return the intruders' poses (K, 3) at time t; K = 0 without one."""

@@ -86,7 +86,11 @@ class Docking:
 
     def staging(self, goals):
         """Return the staging poses (N, 3): staging_distance + staging_extra behind the goals."""
-        back = self.gains.staging_distance + self.staging_extra
+        return self._behind_staging(goals, 0.0)
+
+    def _behind_staging(self, goals, extra):
+        """Return the docking paths' points (N, 3) ``extra`` [m] behind the staging poses."""
+        back = self.gains.staging_distance + self.staging_extra + extra
         return docking_path.point(goals, self.k_dock, self.sigma, -self.sigma * back)
 
     def approach(self, goals):
@@ -96,9 +100,7 @@ class Docking:
         Nearer (half as far, or the staging pose) where that point lacks the routes' widest
         clearance; a route round the obstacles ends there.
         """
-        back = self.gains.staging_distance + self.staging_extra
-        far, half, near = (docking_path.point(goals, self.k_dock, self.sigma,
-                                              -self.sigma * (back + extra))
+        far, half, near = (self._behind_staging(goals, extra)
                            for extra in (self.gains.approach_distance,
                                          0.5 * self.gains.approach_distance, 0.0))
 

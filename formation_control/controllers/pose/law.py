@@ -155,8 +155,8 @@ class PoseController(Law):
         paths = LinePaths(goals, docking.k_dock, docking.sigma, tracked,
                           self.stretches.segments)
         return ModePotential(q, sample, modes.mode, stage,
-                             (modes.yield_target, modes.yield_sigma), paths, docking.sigma,
-                             self.barrier, self.gains, self.cfg.max_steering)
+                             (modes.yield_target, modes.yield_sigma), paths, self.barrier,
+                             self.gains, self.cfg.max_steering)
 
     def _input(self, q, potential, nbrs):
         """

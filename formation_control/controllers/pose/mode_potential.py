@@ -54,19 +54,19 @@ class ModePotential:
 
     ``sample`` its SampleGeometry; ``mode`` (N,) the modes; ``stage`` STAGE's (target poses
     (N, 3), drive directions (N,), routed (N,) bool) from a route or the staging pose;
-    ``yield_to`` YIELD's (target poses, drive directions); ``paths`` LinePaths; ``sigma``
-    (N,) the docking directions; ``barrier`` a Barrier; ``gains`` the law's gains;
+    ``yield_to`` YIELD's (target poses, drive directions); ``paths`` LinePaths (their
+    ``sigma``: the docking directions); ``barrier`` a Barrier; ``gains`` the law's gains;
     ``max_steering`` phi_max [rad].
     """
 
-    def __init__(self, q, sample, mode, stage, yield_to, paths, sigma, barrier, gains,
-                 max_steering):
+    def __init__(self, q, sample, mode, stage, yield_to, paths, barrier, gains, max_steering):
         self.q, self.nbrs, self.others = q, sample.nbrs, sample.others
         self.paths, self.barrier = paths, barrier
         self.gains, self.max_steering = gains, max_steering
         self.line = (mode == DOCK) | (mode == BACKUP) | paths.tracked
         self.line_frame = paths.frame(q, (sample.s, sample.y, sample.dth_path, sample.k_path))
         target, stage_sigma, routed = stage
+        sigma = paths.sigma
         self.polar_target = np.where((mode == YIELD)[:, None], yield_to[0], target)
         self.polar_sigma = np.where(mode == YIELD, yield_to[1],
                                     np.where(mode == STAGE, stage_sigma, sigma))

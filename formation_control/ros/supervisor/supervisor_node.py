@@ -145,7 +145,7 @@ class SupervisorNode(Node):
         if not self.formation.apply(changed):
             return
         self.cfg = self.formation.cfg
-        self.sampler.set_goals(self.formation.goals)
+        self.sampler.metrics.set_goals(self.formation.goals)
         self.get_logger().info(f'new formation {self.cfg.formation}: goals re-published')
         if self.t0 is not None:
             self.formation.publish()
@@ -216,7 +216,7 @@ class SupervisorNode(Node):
             return
         self.sampler.take(t, poses, self.heard.intruders)
         wait = self.cfg.settle_time
-        if wait > 0.0 and t - self.sampler.metrics.since[0] >= wait:
+        if wait > 0.0 and self.sampler.metrics.settled(t, wait):
             self.finish('converged')
 
     def status(self):

@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from ...core.metrics import goal_errors, Metrics
+from ...core.metrics import Metrics
 from ...sim.recording import History
 
 
@@ -36,7 +36,7 @@ class TeamSampler:
     """
 
     def __init__(self, cfg, goals, obstacles, records, record_rate_hz):
-        n, self.records, self.goals = cfg.num_robots, records, goals
+        n, self.records = cfg.num_robots, records
         self.metrics = Metrics(goals, obstacles, (cfg.turning_radius, cfg.gain_c),
                                body=cfg.body, collision_distance=cfg.collision_distance)
         size = round(cfg.duration * record_rate_hz) + 1
@@ -44,11 +44,6 @@ class TeamSampler:
         self.rate_hz, self.steps_per_record = cfg.rate_hz, cfg.rate_hz / record_rate_hz
         self.step_poses, self.step_stamps = np.full((n, 3), np.nan), np.full(n, -1, np.int64)
         self.last_step = -1                  # the stamp [ns] of the last complete step
-
-    def set_goals(self, goals):
-        """Take a new formation's goals (N, 3)."""
-        self.goals = goals
-        self.metrics.set_goals(goals)
 
     def take(self, t, poses, intruders=()):
         """
@@ -63,8 +58,7 @@ class TeamSampler:
         self.history.add(t, poses)
         if len(intruders):        # an intruder not yet heard: NaN (not drawn)
             self.intruder_history.add(t, np.array([p or (np.nan,) * 3 for p in intruders]))
-        pos, head = goal_errors(poses, self.goals)
-        self.records.sample(t, poses, pos, head)
+        self.records.sample(t, poses, *self.metrics.final)      # the goal errors of observe
 
     def odometry(self, i, pose, stamp):
         """
