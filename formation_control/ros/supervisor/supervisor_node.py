@@ -259,10 +259,10 @@ class SupervisorNode(Node):
         if self.finished:
             return
         self.finished = True
-        summary = run_summary.of_run(self.sampler.metrics.summary(), self.cfg, self.status(),
-                                     end)
+        status = self.status()
+        summary = run_summary.of_run(self.sampler.metrics.summary(), self.cfg, status, end)
         self.records.write_summary(summary)
-        self.records.write_status(self.status())
+        self.records.write_status(status)
         self.exit_status = run_summary.exit_status(summary)
         log = self.get_logger()
         log.info(f'{end}: {run_summary.verdict(summary)}; {self.records.folder}')
