@@ -37,7 +37,9 @@ Each map is written as YAML + PGM under OUT/maps/; each run of seeds x maps goes
 formation-sim's batch (OUT/<family>/<map>/seed_K), and one tally line per family is printed:
 runs converged, with collision, with an obstacle contact, t_conv median (against the
 no-map median of the same seeds), path efficiency mean (driven / shortest car path with
-the obstacles ignored: a lower bound).
+the obstacles ignored: a lower bound), and beside it what the maps ask for: the mean of the
+law's planned clear car paths (M23) from each start to its goal over that bound. The law
+is tuned on maps from index 100 on (``--first-map 100``); the suite reports maps 0 to 24.
 """
 import argparse
 import os
@@ -45,7 +47,9 @@ import sys
 import zlib
 
 from formation_control.control.loop import ControlLoop, refuse_unreachable
-from formation_control.core import formations, occupancy_map, params, scenario
+from formation_control.controllers.pose import tracking
+from formation_control.core import (car_path, formations, occupancy_map, params,
+                                    reeds_shepp, scenario)
 from formation_control.core.route import Router
 from formation_control.sim import cli
 import numpy as np
@@ -187,13 +191,40 @@ def make_map(family, index, density, folder, base, seeds):
                      '--density')
 
 
+def detours(cfg, seeds):
+    """
+    Return, per robot of each seed, its planned clear car path's length over L_RS (M17).
+
+    The path the law's planner (M23) finds from the start to the goal on the map, against
+    the shortest car path with the obstacles ignored: how much of a run's path efficiency
+    the map itself asks for (the plans are not proved shortest: a lower bound's estimate).
+    """
+    obstacles = occupancy_map.of_config(cfg)
+    radius = tracking.PLAN_FACTOR * cfg.turning_radius
+    planner = car_path.CarPlanner(obstacles, cfg.body, radius, 0.5 * cfg.bump_a, cfg.bump_a)
+    ratios = []
+    for seed in seeds:
+        run = params.validate({'seed': seed}, cfg)
+        for start, goal in zip(scenario.from_config(run)[:, :3], formations.make(run)):
+            path = planner.plan(start, goal)
+            if path is not None:
+                ratios.append(sum(abs(length) for _, length in path)
+                              / reeds_shepp.shortest_length(start, goal,
+                                                            cfg.turning_radius)[0])
+    return ratios
+
+
 def median_t_conv(rows):
     t = [r['t_conv'] for r in rows if r['converged']]
     return float(np.median(t)) if t else None
 
 
-def family_line(family, rows, reference):
-    """One tally line of a family's runs; ``reference`` the no-map t_conv median."""
+def family_line(family, rows, reference, detour):
+    """
+    One tally line of a family's runs.
+
+    ``reference`` the no-map t_conv median, ``detour`` the ratios of detours().
+    """
     converged = sum(r['converged'] for r in rows)
     median = median_t_conv(rows)
     ratio = '-' if median is None or not reference else f'{median / reference:.2f}x'
@@ -204,13 +235,17 @@ def family_line(family, rows, reference):
             f"{sum(r['obstacle_contacts'] > 0 for r in rows)} with obstacle contact (min "
             f'clearance {clearance:.3f} m), t_conv median '
             f"{'-' if median is None else f'{median:.1f}'} s ({ratio} the no-map median), "
-            f'path efficiency mean {np.mean(efficiency):.2f}')
+            f'path efficiency mean {np.mean(efficiency):.2f} (the maps ask for '
+            f'{np.mean(detour):.2f}: planned clear car paths / L_RS)')
 
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     p.add_argument('--families', default=','.join(FAMILIES))
     p.add_argument('--maps', type=int, default=25, help='maps per family (default 25)')
+    p.add_argument('--first-map', type=int, default=0,
+                   help='index of the first map of each family (default 0; the law is tuned '
+                   'on maps from 100 on, and reported on 0 to 24)')
     p.add_argument('--seeds', default='0:4', help='seeds A:B of each map (default 0:4)')
     p.add_argument('--density', type=float, default=1.0)
     p.add_argument('--num-robots', type=int, default=8)
@@ -234,14 +269,15 @@ def main(argv=None):
     reference = median_t_conv(cli.batch(base, seeds, plain, args.jobs, False))
     lines = [f"{'no map':10s} t_conv median {reference:.1f} s"]
     for family in families:
-        rows = []
-        for index in range(args.maps):
+        rows, detour = [], []
+        for index in range(args.first_map, args.first_map + args.maps):
             path = make_map(family, index, args.density, maps, base, seeds)
             cfg = params.validate({'map': os.path.abspath(path)}, base)
             out = os.path.join(args.out, family, str(index))
             os.makedirs(out, exist_ok=True)
             rows += cli.batch(cfg, seeds, out, args.jobs, False)
-        lines.append(family_line(family, rows, reference))
+            detour += detours(cfg, seeds)
+        lines.append(family_line(family, rows, reference, detour))
         print(lines[-1], flush=True)
     print('\n'.join(['', f'N = {args.num_robots}, {args.duration:g} s, seeds {args.seeds}, '
                      f'{args.maps} maps a family, density {args.density:g}:', *lines]))

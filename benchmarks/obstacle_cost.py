@@ -18,12 +18,13 @@ What the obstacles cost a simulator step: N robots on a 1000 x 1000 cell map, ag
 The team of sim_speed.py (N = 1000: start disc sqrt(N/8), polygon radius 10 N / 8) on a map
 of 1000 x 1000 cells of 5 cm centred on the start, with 40 round pillars (radius 0.5 m)
 between 14 and 24 m out; the same team without a map, side by side in one run, in
-alternating blocks. The first step (where the routes are planned) is timed apart.
+alternating blocks. The first step (where the car paths are planned) is timed apart.
 
 The two runs drive differently (routes, more yields and step-limited robots among the
 pillars), so their ratio is not the price of the obstacle term alone: that is measured too,
 as the time (cProfile, callees included) inside the code that exists only for obstacles
-(the map's lookups, the obstacle barrier, route pursuit, the yield arcs' clearance checks)
+(the map's lookups, the obstacle barrier, the car paths' planning, route pursuit, the
+yield arcs' and DOCK's clearance checks)
 over 100 map steps after the blocks.
 
     python benchmarks/obstacle_cost.py                 # N = 1000; ~2 min on 2 cores
@@ -45,13 +46,12 @@ from sim_speed import team
 CELLS, RESOLUTION = 1000, 0.05
 # the code that exists only for obstacles: (file name ends with, function name or None: all)
 OBSTACLE_CODE = (('core/occupancy_map.py', None), ('core/route.py', None),
+                 ('core/car_path.py', None),
                  ('core/potentials.py', 'obstacle_force'),
                  ('core/potentials.py', 'obstacle_barrier'),
-                 ('controllers/pose/law.py', '_follow_routes'),
-                 ('controllers/pose/law.py', '_plan_routes'),
-                 ('controllers/pose/law.py', '_route'),
+                 ('controllers/pose/route_follower.py', None),
+                 ('controllers/pose/docking.py', 'clear_ahead'),
                  ('controllers/pose/modes.py', '_arc_clear'),
-                 ('controllers/pose/geometry.py', '_approach'),
                  ('controllers/pose/geometry.py', '_with_obstacle_points'))
 
 
@@ -120,11 +120,11 @@ def compare(n, obstacles, seconds, blocks):
             rate, next_step[name] = steps_per_second(loop, cfg, goals, seconds, next_step[name])
             rates[name].append(rate)
     bare, mapped = np.median(rates['no map']), np.median(rates['map'])
-    routed = sum(r is not None for r in loops['map'].law.routes.routes)
+    plans = int(loops['map'].law.stretches.plans.sum())
     share, barrier = obstacle_share(loops['map'], cfg, goals, next_step['map'], 100)
     print(f'N = {n:5d}: {bare:6.1f} steps/s without a map, {mapped:6.1f} with it: the map run '
           f'costs {100 * (bare / mapped - 1):5.1f} % more per step; first step '
-          f"{first['no map']:.2f} s / {first['map']:.2f} s ({routed} robots routed)\n"
+          f"{first['no map']:.2f} s / {first['map']:.2f} s ({plans} car paths planned)\n"
           f'          the obstacle code: {100 * share:.1f} % of a map step (100 steps profiled, '
           f'callees included): it adds {100 * share / (1 - share):.1f} % to a step\n'
           f'          of which the obstacle barrier (its force): {100 * barrier:.1f} % of a step, '

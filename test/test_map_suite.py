@@ -19,6 +19,7 @@ from pathlib import Path
 
 from formation_control.core import formations, params
 from formation_control.core.occupancy_map import OccupancyMap
+from formation_control.sim.simulator import Simulation
 import numpy as np
 import pytest
 
@@ -51,3 +52,20 @@ def test_a_map_that_walls_the_starts_in_is_refused(tmp_path):
     assert not maps.accepted(params.validate({'map': path}, BASE), [0])
     goals = formations.make(BASE)
     assert OccupancyMap.load(path).clearance(goals[:, :2]).min() > 2.0     # the goals are free
+
+
+def test_a_robot_boxed_in_at_a_doorway_post_plans_anew_from_where_it_stands(tmp_path):
+    """
+    Doorways map 100 (a map the law is tuned on), seed 1: a robot strays to 0.4 m of a post.
+
+    There its stretch's pull and the obstacle barrier balance (V = 0), and neither yield arc
+    keeps a_o: it stood there to the end of the run. Boxed in, it stages anew from where it
+    stands (a new plan, which never comes closer to the post) and the team converges.
+    """
+    path = maps.make_map('doorways', 100, 1.0, str(tmp_path), BASE, [0, 1])
+    sim = Simulation(params.validate({'map': path, 'seed': 1, 'duration': 40.0}, BASE))
+    for k in range(sim.steps + 1):
+        sim.step(k)
+    assert any(old == new == 'STAGE' for _, _, old, new in sim.loop.law.events)
+    summary = sim.summary()
+    assert summary['converged'] and summary['obstacle_contacts'] == 0, summary

@@ -47,6 +47,19 @@ def wall_map_file(tmp_path):
     return str(tmp_path / 'wall.yaml')
 
 
+def door_map_file(tmp_path):
+    """Write a 16 x 12 m map from (-8, -6) at 5 cm: a wall along x = 0, one 2.2 m door at y = 0."""
+    x = -8.0 + (np.arange(320) + 0.5) * 0.05
+    y = 6.0 - (np.arange(240) + 0.5) * 0.05                      # row centres, top first
+    gx, gy = np.meshgrid(x, y)
+    image = np.where((np.abs(gx) <= 0.1) & (np.abs(gy) >= 1.1), 0, 254).astype(np.uint8)
+    Image.fromarray(image).save(tmp_path / 'door.pgm')
+    meta = {'image': 'door.pgm', 'resolution': 0.05, 'origin': [-8.0, -6.0, 0.0],
+            'occupied_thresh': 0.65, 'free_thresh': 0.196, 'negate': 0}
+    (tmp_path / 'door.yaml').write_text(yaml.safe_dump(meta))
+    return str(tmp_path / 'door.yaml')
+
+
 def two_robots(map_file, goal, start, duration=40.0):
     """Robot 0 from ``start`` to ``goal``; robot 1 parked far off at its own goal."""
     return params.validate({'map': map_file, 'duration': duration, 'num_robots': 2,
@@ -62,22 +75,51 @@ def test_a_robot_docks_beside_a_wall_after_driving_round_it(tmp_path):
     assert summary['min_obstacle_clearance'] >= 0.5
 
 
+def test_two_cars_head_on_through_one_door_pass_in_turn_and_dock(tmp_path):
+    """
+    Each starts on the other's goal, 5 m either side of the door: their paths share it.
+
+    The higher id yields to the lower one near it (the tie-break every robot computes from
+    what it senses), then drives through. DOCK is taken only where the car and its docking
+    path ahead keep their clearance: entered at the door, 0.56 m from a post, the weak pull
+    of DOCK stalled against the barrier, and the car yielded and docked again till its
+    switches ran out.
+    """
+    cfg = params.validate({'map': door_map_file(tmp_path), 'duration': 40.0, 'num_robots': 2,
+                           'formation': 'poses',
+                           'formation_poses': [5.0, 0.0, 0.0, -5.0, 0.0, np.pi],
+                           'initial_poses': [-5.0, 0.0, 0.0, 5.0, 0.0, np.pi]})
+    sim = simulator.Simulation(cfg)
+    for k in range(sim.steps + 1):
+        sim.step(k)
+    summary = sim.summary()
+    assert summary['converged'] and summary['collisions'] == 0, summary
+    assert summary['obstacle_contacts'] == 0
+    assert (1, 'YIELD') in [(e[1], e[3]) for e in sim.loop.law.events]
+
+
 def test_the_pillars_scenario_converges_clear_of_every_obstacle():
     summary = simulator.run(params.validate({'map': PILLARS, 'duration': 90.0}))
     assert summary['converged'] and summary['collisions'] == 0
     assert summary['min_obstacle_clearance'] > 0.1 and summary['obstacle_contacts'] == 0
 
 
-def test_with_the_safety_filter_off_the_obstacle_barrier_alone_keeps_the_robots_off():
+def test_the_obstacle_barrier_alone_holds_a_car_off_the_wall_its_path_runs_into(tmp_path):
     """
-    The law's obstacle barrier (M15) does its job where the routes cut a pillar's corner.
+    The law's obstacle barrier (M15) does its job where neither plan nor filter does.
 
-    Seed 2, filter off: 0.94 m from every obstacle with the barrier; without it a robot
-    drives into a pillar by 20 s.
+    The goal straight behind the wall; the law plans blind to the map (the shortest car path,
+    through the wall) and the safety filter is off: the barrier holds the car 0.48 m off the
+    wall; zeroed, the car drives through it.
     """
-    summary = simulator.run(params.validate({'map': PILLARS, 'seed': 2, 'duration': 20.0,
-                                             'safety_filter': 'off'}), plots=False)
-    assert summary['obstacle_contacts'] == 0 and summary['min_obstacle_clearance'] > 0.5
+    cfg = two_robots(wall_map_file(tmp_path), goal=(0.0, 4.0, np.pi / 2),
+                     start=(0.0, 0.0, np.pi / 2), duration=15.0)
+    sim = simulator.Simulation(params.validate({'safety_filter': 'off'}, cfg))
+    sim.loop.law.stretches.planner = None              # plans ignore the map
+    for k in range(sim.steps + 1):
+        sim.step(k)
+    assert not sim.metrics.obstacle.contacts[0] and sim.metrics.obstacle.least[0] > 0.4
+    assert sim.loop.poses[0, 1] < 1.9                  # held short of the wall
 
 
 def test_a_law_blind_to_the_map_is_held_at_the_obstacles():

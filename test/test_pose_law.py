@@ -278,12 +278,14 @@ def test_a_robot_with_priority_that_rocks_against_a_neighbour_yields_in_open_spa
 
 def test_a_robot_rocking_at_a_pillars_barrier_edge_yields_and_arrives():
     """
-    Pillars seed 93: robot 0, alone by a pillar, rocked at S ~ 0 with |V| up to 0.15.
+    Pillars seed 93, STAGE along routes: robot 0, alone by a pillar, rocked at S ~ 0.
 
-    The speed clock alone never ran out: it was still there at 90 s, never having switched
-    mode; with the creep clock it yields and the team converges by 31 s.
+    Its |V| reached 0.15 at times, and the speed clock alone never ran out: it was still
+    there at 90 s, never having switched mode; with the creep clock it yields and the team
+    converges by 31 s.
     """
-    sim = simulate({'seed': 93, 'duration': 32.0, 'map': 'config/maps/pillars.yaml'})
+    sim = simulate({'seed': 93, 'duration': 32.0, 'map': 'config/maps/pillars.yaml',
+                    'stage_path': 'polar'})
     s = sim.summary()
     assert any(e[1] == 0 and e[3] == MODES[YIELD] for e in sim.loop.law.events)
     assert s['converged'] and s['collisions'] == 0 and s['obstacle_contacts'] == 0, s
@@ -291,14 +293,14 @@ def test_a_robot_rocking_at_a_pillars_barrier_edge_yields_and_arrives():
 
 def test_with_a_map_a_robot_out_of_every_obstacles_reach_that_rocks_yields_too():
     """
-    Pillars seed 37: robot 0 stood 2.3 m from the north-east pillar, out of its reach.
+    Pillars seed 37, STAGE along routes: robot 0 stood 2.3 m from the north-east pillar.
 
     With the creep clock for robots by an obstacle only it rocked there with |V| above
     stuck_speed at times, never switched mode, and the team had not converged at 90 s; with
     the clock for every robot of a law with a map, robot 6 yields at 5 s while out of every
     obstacle's reach and before its speed clock runs out, and the team converges by 39 s.
     """
-    sim = Simulation(params.validate({'seed': 37, 'duration': 39.0,
+    sim = Simulation(params.validate({'seed': 37, 'duration': 39.0, 'stage_path': 'polar',
                                       'map': 'config/maps/pillars.yaml'}))
     law = sim.loop.law
     crept_out_of_reach = []

@@ -90,11 +90,15 @@ def segment_clear(obstacles, a, b, clearance):
 
 
 class Router:
-    """Routes on one OccupancyMap; the planning graph of each clearance is built once."""
+    """
+    Routes on one OccupancyMap; the planning graph of each clearance is built once.
 
-    def __init__(self, obstacles):
+    ``cell`` [m]: the planning grid's cell (rounded to whole map cells).
+    """
+
+    def __init__(self, obstacles, cell=CELL):
         self.map = obstacles
-        self.stride = max(1, int(round(CELL / obstacles.resolution)))
+        self.stride = max(1, int(round(cell / obstacles.resolution)))
         field = obstacles.field[::self.stride, ::self.stride]
         self.shape = field.shape
         self.clearance = field - 0.5 * obstacles.resolution      # at the coarse cell centres
@@ -107,7 +111,7 @@ class Router:
         step = np.column_stack([i, j]) * self.stride + 0.5
         return self.map.origin + step * self.map.resolution
 
-    def _graph(self, clearance):
+    def graph(self, clearance):
         """Return the 8-connected graph of the free cells, their flat indices and middles."""
         if clearance not in self._graphs:
             from scipy.sparse import coo_matrix     # only with a map: ~0.1 s to import
@@ -142,7 +146,7 @@ class Router:
         own = min(clearance, *self.map.clearance(np.array([start, end])))
         if segment_clear(self.map, start, end, own):
             return end[None, :]
-        graph, free, middles = self._graph(clearance)
+        graph, free, middles = self.graph(clearance)
         if not free.size:
             return None
         a, b = (free[np.argmin(np.sum((middles - p) ** 2, axis=1))] for p in (start, end))

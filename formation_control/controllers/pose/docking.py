@@ -63,12 +63,14 @@ class Docking:
                 for rows in self._teams()])
         self.k_dock = choose(self.sigma)
         if self.obstacles is not None:
-            # a docking path into an obstacle's reach: dock from the other side if that is clear
-            blocked = self.clearance(goals) < self.clearances[-1]
+            # a docking path within the obstacle barrier's reach (there DOCK's pull is weak
+            # against it): dock from the other side if that keeps more clearance, and enough
+            own = self.clearance(goals)
+            blocked = own < self.reach
             if np.any(blocked):
                 k_other = choose(-self.sigma)
-                better = blocked & (self.clearance(goals, k_other, -self.sigma)
-                                    >= self.clearances[-1])
+                other = self.clearance(goals, k_other, -self.sigma)
+                better = blocked & (other > own) & (other >= self.clearances[-1])
                 self.sigma = np.where(better, -self.sigma, self.sigma)
                 self.k_dock = np.where(better, k_other, self.k_dock)
 
@@ -83,6 +85,26 @@ class Docking:
         sigma = self.sigma if sigma is None else sigma
         return docking_path.obstacle_clearance(goals, k, sigma, self.obstacles,
                                                self.gains.staging_distance + extra)
+
+    def clear_ahead(self, goals, xi, q, rows):
+        """
+        Return which robots ``rows`` (N,) bool see their way along the docking path clear.
+
+        The robot at ``q`` (N, >= 2) and its docking path from xi = sigma s (N,) on to the
+        goal keep the clearance of the path's last staging_distance (at most the obstacle
+        barrier's reach): in DOCK the line potential's pull, lam_d |s|, is weak against the
+        barrier, so a robot beside an obstacle tracks its stretch on. Everyone without a map.
+        """
+        clear = np.ones(len(xi), dtype=bool)
+        if self.obstacles is None or not np.any(rows):
+            return clear
+        wanted = np.minimum(self.clearance(goals[rows], self.k_dock[rows], self.sigma[rows]),
+                            self.reach) - 1e-9
+        ahead = docking_path.obstacle_clearance(goals[rows], self.k_dock[rows],
+                                                self.sigma[rows], self.obstacles,
+                                                np.abs(xi[rows]))
+        clear[rows] = (ahead >= wanted) & (self.obstacles.clearance(q[rows, :2]) >= wanted)
+        return clear
 
     def staging(self, goals):
         """Return the staging poses (N, 3): staging_distance + staging_extra behind the goals."""

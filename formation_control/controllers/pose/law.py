@@ -29,6 +29,7 @@ geometry.py's, the gains gains.py's. STAGE drives along the shortest car path
 """
 import numpy as np
 
+from . import tracking
 from .barrier import Barrier
 from .damper import ChatterDamper
 from .docking import Docking
@@ -40,6 +41,7 @@ from .route_follower import RouteFollower
 from .step_limit import StepLimiter
 from .tracking import StretchTracker
 from ..base import Law
+from ...core.car_path import CarPlanner
 
 
 class PoseController(Law):
@@ -78,14 +80,14 @@ class PoseController(Law):
     @property
     def stages_on_paths(self):
         """
-        Whether STAGE drives along planned paths: stage_path reeds_shepp, and no map.
+        Whether STAGE drives along planned paths (stage_path reeds_shepp).
 
         The steering readiness nu on a path, the creep clock for every robot, the 45-degree
         step-off and the step limiter's recent-hold horizon (M9a) go with it. With a map
-        STAGE follows a route round the obstacles (M16) by the polar law, whatever
-        stage_path says, and the map may come later (use_map: an agent's map topic).
+        the paths keep clear of its obstacles (M23); with stage_path polar STAGE follows a
+        route round them (M16) by the polar law.
         """
-        return self.cfg.stage_path == 'reeds_shepp' and self.obstacles is None
+        return self.cfg.stage_path == 'reeds_shepp'
 
     def reset(self, q, goals, known_goals=None, rows=None):
         """
@@ -109,14 +111,17 @@ class PoseController(Law):
         """
         Take a (new) map: every STAGE robot routes anew; replan redoes the docking paths.
 
-        A stretch of a shortest car path planned before the map came is dropped: it may run
-        through an obstacle, and STAGE follows routes from now on.
+        A stretch planned before the map came is dropped: it may run through an obstacle.
+        The map's obstacles may come later (an agent's map topic).
         """
         self.obstacles = self.docking.obstacles = self.barrier.obstacles = obstacles
-        n = len(self.ids)
-        self.routes = (None if obstacles is None else
-                       RouteFollower(obstacles, n, self.docking.clearances,
-                                     self.gains.route_lookahead))
+        n, clearances = len(self.ids), self.docking.clearances
+        self.routes = (None if obstacles is None or self.stages_on_paths else
+                       RouteFollower(obstacles, n, clearances, self.gains.route_lookahead))
+        self.stretches.planner = (None if obstacles is None or not self.stages_on_paths else
+                                  CarPlanner(obstacles, self.cfg.body,
+                                             tracking.PLAN_FACTOR * self.cfg.turning_radius,
+                                             clearances[-1], clearances[1]))
         self.modes.fresh = np.ones(n, dtype=bool)
         self.stretches.drop()
 

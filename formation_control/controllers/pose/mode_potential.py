@@ -121,9 +121,10 @@ class ModePotential:
             look = 0.25 + 0.2 * np.abs(v)
             heading_m = q[:, 2] + np.where(motion < 0, np.pi, 0.0)
             # keep right of neighbours ahead on the line: track a line shifted to the right
+            # (of robots only: a path keeps its clearance from the obstacles, M23)
             _, lateral, dth, k_path = self.line_frame
             y_m = motion * lateral + self.gains.lane_shift * polar.right_hand(
-                q[:, :2], heading_m, self.others, self.gains.right_hand_radii)
+                q[:, :2], heading_m, self.nbrs, self.gains.right_hand_radii)
             kappa_m = -self.gains.kappa_max * np.tanh(
                 (y_m / look ** 2 + 2.0 * np.sin(dth) / look) / self.gains.kappa_max)
             return k_path + motion * kappa_m

@@ -81,7 +81,8 @@ class ModeMachine:
                   & (np.abs(sample.dth_path)
                      < np.minimum(g.funnel_turn, g.funnel_turn_per_m * np.abs(xi))))
         # along the shortest car path: only from its last stretch, the docking path itself
-        self.enter((self.mode == STAGE) & funnel & on_last & free, DOCK, t)
+        enter = (self.mode == STAGE) & funnel & on_last & free
+        self.enter(enter & docking.clear_ahead(goals, xi, q, enter), DOCK, t)
         self._push_back(t, goals, sample)
         # DOCK: a cusp when at rest on the goal but not yet within tolerance; off the line
         on_goal = ((sample.e_goal < g.dock_position_tol)
@@ -168,7 +169,9 @@ class ModeMachine:
         nearest obstacle point, and off the heading line of a close robot the yielding one
         stands on (45 degrees off with ``on_paths``); the arc has a chord of 3 m at -35 deg and
         a heading change of -70 deg, driven forwards or in reverse, whichever starts closer
-        to the free direction. Return who yields.
+        to the free direction; with a map the arc to the left where the right one lacks the
+        clearance, and where both do the robot stages anew from where it is. Return who
+        yields.
         """
         free_dir = free_direction(q, sample.others, sample.nbrs, self.gains.near, on_paths)
         sig = np.where(np.cos(free_dir - q[:, 2]) >= 0.0, 1.0, -1.0)
@@ -179,6 +182,10 @@ class ModeMachine:
             left_target = _arc_end(self.gains, q, free_dir, sig, -1.0)
             left = self._arc_clear(q, left_target, mask & ~right)
             target = np.where(left[:, None], left_target, target)
+            # boxed in by an obstacle: stage anew from here (a new plan or route)
+            boxed = mask & ~(right | left)
+            self.enter(boxed, STAGE, t)
+            self.timers.restart_speed(boxed, t)
             mask = mask & (right | left)
         self.yield_target = np.where(mask[:, None], target, self.yield_target)
         self.yield_sigma = np.where(mask, sig, self.yield_sigma)

@@ -58,7 +58,7 @@ class StretchTracker:
     """
 
     def __init__(self, n, turning_radius):
-        self.turning_radius = turning_radius
+        self.turning_radius, self.planner = turning_radius, None
         self.tracking, self.direction = np.zeros(n, dtype=bool), np.ones(n)
         self.segments, self.remaining = np.zeros((n, 1, 5)), np.zeros(n, dtype=int)
         self.queued, self.replans = [[] for _ in range(n)], np.zeros(n, dtype=int)
@@ -105,7 +105,7 @@ class StretchTracker:
         if not len(rows):
             return []
         found = plans(q[rows, :3], goals[rows], k_dock[rows], sigma[rows], join[rows],
-                      self.turning_radius)
+                      self.turning_radius, self.planner)
         self.plans[rows] += 1
         firsts = []
         for i, stretches in zip(rows, found):
@@ -135,17 +135,26 @@ def plan(pose, goal, k_dock, sigma, join, turning_radius):
                  turning_radius)[0]
 
 
-def plans(poses, goals, k_dock, sigma, join, turning_radius):
+def plans(poses, goals, k_dock, sigma, join, turning_radius, planner=None):
     """
     Return the stretches of each robot (plan), its shortest car paths found in one pass.
 
-    ``poses``, ``goals`` (M, 3); ``k_dock``, ``sigma``, ``join`` (M,) each robot's.
+    ``poses``, ``goals`` (M, 3); ``k_dock``, ``sigma``, ``join`` (M,) each robot's. With a
+    map's ``planner`` (car_path.CarPlanner, at the planning radius) the car paths keep clear
+    of its obstacles; where it finds none, the shortest car path is the plan.
     """
     radius = PLAN_FACTOR * turning_radius
     docks = [docking_path.segments(g, k, d, back) for g, k, d, back in zip(goals, k_dock, sigma,
                                                                            join)]
     joins = np.array([dock[0, :3] for dock in docks])
-    paths = reeds_shepp.shortest_paths(np.asarray(poses, dtype=float)[:, :3], joins, radius)
+    poses = np.asarray(poses, dtype=float)[:, :3]
+    paths = [None] * len(poses)
+    if planner is not None:
+        paths = [planner.plan(pose, end) for pose, end in zip(poses, joins)]
+    lost = [i for i, path in enumerate(paths) if path is None]
+    if lost:
+        for i, path in zip(lost, reeds_shepp.shortest_paths(poses[lost], joins[lost], radius)):
+            paths[i] = path
     return [_stretches(pose, path, dock, radius) for pose, path, dock in zip(poses, paths, docks)]
 
 
