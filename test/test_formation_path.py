@@ -1,0 +1,148 @@
+# Copyright 2026 formation_control developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""A moving formation's reference (M24): the smoothed path and its slots, by brute force."""
+import math
+
+from formation_control.core import formation_path as fp
+from formation_control.core import formations
+from formation_control.core.params import ConfigError
+from formation_control.core.potentials import wrap_angle
+import numpy as np
+import pytest
+from shapely.geometry import LineString, Point
+
+WAYPOINTS = [0.0, 0.0, 30.0, 0.0, 30.0, 30.0, 10.0, 40.0]
+TURNING_RADIUS = 1.0 / math.tan(0.55)                 # the reference car's
+
+
+def sampled(path, step=0.01):
+    """Return the centre's poses (K, 3) every ``step`` m along ``path``, by its clock."""
+    times = np.linspace(0.0, path.length, int(round(path.length / step)) + 1) / path.speed
+    return np.array([path.centre(t)[0] for t in times])
+
+
+def test_the_smoothed_path_is_g1_from_first_to_last_waypoint_and_bounded_in_curvature():
+    path = fp.FormationPath.of(WAYPOINTS, 1.0)
+    poses = sampled(path)
+    points = np.reshape(WAYPOINTS, (-1, 2))
+    assert np.allclose(poses[0, :2], points[0]) and np.allclose(poses[-1, :2], points[-1])
+    steps = np.hypot(*np.diff(poses[:, :2], axis=0).T)
+    assert steps.max() < 0.0101                        # no jump in position
+    turn = np.abs(wrap_angle(np.diff(poses[:, 2])))
+    k_max = np.abs(path.pieces[:, 3]).max()
+    # the brute-force curvature (heading change per metre) never exceeds the fillets' own
+    assert np.max(turn / steps) <= k_max * (1.0 + 1e-6)
+    # the heading is the direction of travel (G1): the chord's direction matches it
+    chord = np.arctan2(*np.diff(poses[:, :2], axis=0).T[::-1])
+    assert np.abs(wrap_angle(chord - poses[:-1, 2])).max() < 0.01 * k_max
+
+
+def test_each_fillet_is_tangent_to_both_segments_at_half_the_shorter_one():
+    """Corner k's arc comes within rho_k (1 / cos(delta_k / 2) - 1) of it (closed form)."""
+    path = fp.FormationPath.of(WAYPOINTS, 1.0)
+    points = np.reshape(WAYPOINTS, (-1, 2))
+    curve = LineString(sampled(path, 0.005)[:, :2])
+    polyline = LineString(points)
+    lengths = np.hypot(*np.diff(points, axis=0).T)
+    headings = np.arctan2(*np.diff(points, axis=0).T[::-1])
+    cuts = []
+    for k in range(1, len(points) - 1):
+        delta = abs(wrap_angle(headings[k] - headings[k - 1]))
+        rho = min(lengths[k - 1], lengths[k]) / 2 / math.tan(delta / 2)
+        cuts.append(rho * (1 / math.cos(delta / 2) - 1))
+        assert curve.distance(Point(points[k])) == pytest.approx(cuts[-1], abs=2e-4)
+    # nowhere farther from the waypoints' polyline than at the deepest corner cut
+    assert curve.hausdorff_distance(polyline) == pytest.approx(max(cuts), abs=2e-4)
+
+
+def test_slots_move_with_their_speeds_and_turn_rates_and_keep_the_shape():
+    """Finite differences of the slots' poses against their speeds and turn rates."""
+    path = fp.FormationPath.of(WAYPOINTS, 0.8)
+    offsets = formations.polygon(8, 5.0)[:, :2]
+    h = 1e-4
+    for t in np.linspace(0.5, path.length / path.speed - 0.5, 37):
+        poses, speeds, rates = path.slots(t, offsets)
+        before, after = path.slots(t - h, offsets)[0], path.slots(t + h, offsets)[0]
+        velocity = (after[:, :2] - before[:, :2]) / (2 * h)
+        if np.isclose(path.centre(t - h)[1], path.centre(t + h)[1]):   # not at a join
+            assert np.allclose(velocity, speeds[:, None] * np.column_stack(
+                [np.cos(poses[:, 2]), np.sin(poses[:, 2])]), atol=1e-5)
+            assert np.allclose(wrap_angle(after[:, 2] - before[:, 2]) / (2 * h), rates,
+                               atol=1e-6)
+        gaps = np.hypot(*(poses[:, None, :2] - poses[None, :, :2]).transpose(2, 0, 1))
+        shape = np.hypot(*(offsets[:, None] - offsets[None]).transpose(2, 0, 1))
+        assert np.allclose(gaps, shape)                     # rigid
+
+
+def test_at_the_end_the_slots_stand_still_on_the_shape_turned_to_the_last_heading():
+    path = fp.FormationPath.of(WAYPOINTS, 1.0)
+    offsets = formations.line(4, 3.0)[:, :2]
+    poses, speeds, rates = path.slots(1e6, offsets)
+    last = math.atan2(40.0 - 30.0, 10.0 - 30.0)
+    along = np.array([math.cos(last), math.sin(last)])
+    assert np.allclose(poses[:, :2], [10.0, 40.0] + offsets[:, :1] * along, atol=1e-9)
+    assert np.allclose(poses[:, 2], last) and not speeds.any() and not rates.any()
+    assert np.allclose(path.end_slots(offsets), poses)
+
+
+@pytest.mark.parametrize('flat, needle', [
+    ([0.0, 0.0, 1.0], "'formation_path' = [0.0, 0.0, 1.0] is invalid: allowed an even number"),
+    ([0.0, 0.0, 5.0, 0.0, 5.0, 0.0], 'waypoints 1 and 2 are the same point (5, 0)'),
+    ([0.0, 0.0, 5.0, 0.0, 0.0, 0.0], 'it turns back at waypoint 1 (5, 0)'),
+])
+def test_a_path_that_is_no_path_is_refused_naming_the_parameter(flat, needle):
+    with pytest.raises(ConfigError) as error:
+        fp.FormationPath.of(flat, 1.0)
+    assert needle in str(error.value)
+
+
+def test_a_turn_too_tight_for_a_slot_is_refused_with_the_radius_that_works():
+    offsets = formations.polygon(8, 5.0)[:, :2]
+    tight = fp.FormationPath.of([0.0, 0.0, 6.0, 0.0, 6.0, 6.0], 0.5)      # radius 3 m
+    with pytest.raises(ConfigError) as error:
+        fp.check(tight, offsets, TURNING_RADIUS, 2.0)
+    line = str(error.value)
+    assert "'formation_path' is invalid: its turn from (3.00, 0.00) has radius 3.00 m" in line
+    needed = float(line.split('allowed turns of radius >= ')[1].split(' m')[0])
+    # the radius it names works: a corner of that radius (rounded up) is accepted
+    half = math.ceil(needed * 100) / 100
+    fp.check(fp.FormationPath.of([0.0, 0.0, 2 * half, 0.0, 2 * half, 2 * half], 0.5), offsets,
+             TURNING_RADIUS, 2.0)
+    with pytest.raises(ConfigError):
+        fp.check(fp.FormationPath.of([0.0, 0.0, 2 * half - 0.05, 0.0, 2 * half - 0.05,
+                                      2 * half], 0.5), offsets, TURNING_RADIUS, 2.0)
+
+
+def test_a_speed_too_fast_for_the_outer_slots_on_the_turns_is_refused_with_the_speed_that_works():
+    offsets = formations.polygon(8, 5.0)[:, :2]
+    path = fp.FormationPath.of([0.0, 0.0, 30.0, 0.0, 30.0, 30.0], 1.5)   # radius 15 m
+    with pytest.raises(ConfigError) as error:
+        fp.check(path, offsets, TURNING_RADIUS, 2.0)
+    line = str(error.value)
+    assert "'formation_speed' = 1.5 is invalid" in line and 'past 0.8 gain_c = 1.60' in line
+    fastest = float(line.split('allowed <= ')[1])
+    assert fastest == pytest.approx(1.6 / (1 + 5 / 15), abs=0.01)       # the outer slot
+    fp.check(fp.FormationPath.of([0.0, 0.0, 30.0, 0.0, 30.0, 30.0], fastest), offsets,
+             TURNING_RADIUS, 2.0)
+
+
+def test_a_slot_far_ahead_turns_wider_than_its_lateral_offset_says():
+    """Slot (3, 1) on a left turn of radius rho circles at sqrt((rho - 1)^2 + 9) >= 3 m."""
+    offsets = np.array([[3.0, 1.0], [0.0, 0.0]])
+    tight = fp.FormationPath.of([0.0, 0.0, 2.0, 0.0, 2.0, 2.0], 0.5)       # radius 1 m
+    with pytest.raises(ConfigError) as error:
+        fp.check(tight, offsets, TURNING_RADIUS, 2.0)
+    needed = float(str(error.value).split('allowed turns of radius >= ')[1].split(' m')[0])
+    assert needed == pytest.approx(fp.PLAN_FACTOR * TURNING_RADIUS, abs=0.005)  # the centre's
