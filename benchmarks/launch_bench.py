@@ -91,19 +91,30 @@ def peak_rss_mb(pid):
     return float('nan')
 
 
-def scaled_config(folder, n):
-    """Return the scaled team: goals on radius max(10, 0.625 N), starts in radius sqrt(N/8)."""
+def scaled_config(folder, n, telemetry_hz=None):
+    """
+    Return the scaled team: goals on radius max(10, 0.625 N), starts in radius sqrt(N/8).
+
+    ``telemetry_hz``: the agents' telemetry_rate_hz, the control rate, where they have one
+    (a reference commit's agents publish it every tick): the rate and the jitter are
+    measured from it.
+    """
+    values = {'formation_radius': max(10.0, 0.625 * n), 'init_radius': math.sqrt(n / 8.0)}
+    if telemetry_hz is not None:
+        values['telemetry_rate_hz'] = float(telemetry_hz)
     path = os.path.join(folder, 'team.yaml')
     with open(path, 'w', encoding='utf-8') as fh:
-        yaml.safe_dump({'/**': {'ros__parameters': {
-            'formation_radius': max(10.0, 0.625 * n), 'init_radius': math.sqrt(n / 8.0)}}}, fh)
+        yaml.safe_dump({'/**': {'ros__parameters': values}}, fh)
     return path
 
 
 def run(n, duration, rate_hz, per_process=1, shm=False, launcher=None, extra_env=None,
-        cwd=None):
+        cwd=None, telemetry=True):
     """
     Run one team through ``launcher`` (argv; default formation-launch) and measure it.
+
+    ``telemetry``: set the agents' telemetry_rate_hz to the control rate (False for a tree
+    whose agents have no such parameter and publish it every tick).
 
     ``extra_env`` is added to the team's environment, and the launcher runs in ``cwd``
     (reference_compare.py: PYTHONPATH, and a folder without a formation_control package).
@@ -113,12 +124,13 @@ def run(n, duration, rate_hz, per_process=1, shm=False, launcher=None, extra_env
     env = {**env, **(extra_env or {})}
     out = tempfile.mkdtemp(prefix=f'bench{n}_')
     listener = Listener(env, n)
+    config = scaled_config(out, n, rate_hz if telemetry else None)
     with open(os.path.join(out, 'stderr.txt'), 'w', encoding='utf-8') as err:
         proc = subprocess.Popen([*(launcher or [shutil.which('formation-launch')]),
                                  '--num-robots', str(n),
                                  '--duration', str(duration), '--rate-hz', str(rate_hz),
                                  '--agents-per-process', str(per_process),
-                                 '--config', scaled_config(out, n), *(['--shm'] if shm else []),
+                                 '--config', config, *(['--shm'] if shm else []),
                                  '--out', os.path.join(out, 'run')], env=env, cwd=cwd,
                                 stdout=subprocess.DEVNULL, stderr=err)
     cpu0, t_cpu0, peak, cpu = {}, None, {}, None

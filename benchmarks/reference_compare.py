@@ -153,7 +153,8 @@ def compare_agents(trees, duration, workdir):
     import launch_bench
     got = {tree: launch_bench.run(8, duration, 50.0, 1,
                                   launcher=[sys.executable, '-m', ENTRY[tree]['launch'][0]],
-                                  extra_env={'PYTHONPATH': str(path)}, cwd=workdir)
+                                  extra_env={'PYTHONPATH': str(path)}, cwd=workdir,
+                                  telemetry=tree == 'this')
            for tree, path in trees.items()}
     ref, this = got['reference'], got['this']
     print(f"{'N = 8, one agent per process, 50 Hz':42s} CPU per agent process "

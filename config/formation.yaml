@@ -115,6 +115,9 @@
     # agent: a neighbour silent this long [s] is forgotten; until then its last pose is kept as
     #   an obstacle; allowed a number > 0.0 and <= 3600.0
     peer_timeout: 10.0
+    # agent: how often [Hz] it publishes its /robot_<i>/telemetry, on its clock (at most once a
+    #   control tick); allowed a number > 0.0 and <= 1000.0
+    telemetry_rate_hz: 10.0
     # agent, test harness: fraction of neighbour pose messages dropped; allowed a number >= 0.0
     #   and <= 1.0
     debug_drop_fraction: 0.0

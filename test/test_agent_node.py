@@ -190,7 +190,8 @@ def test_a_group_on_simulated_time_ticks_with_the_clock_topic(ros_env, probe, tm
     """
     With use_sim_time:=true the group's timer and dynamics follow /clock, not the wall.
 
-    No tick while /clock is silent, 50 ticks per simulated second while it runs at 2x.
+    No tick while /clock is silent, 50 ticks per simulated second while it runs at 2x; the
+    telemetry at its own rate of that clock, 25 Hz (every second tick).
     """
     import json
     import subprocess
@@ -205,7 +206,8 @@ def test_a_group_on_simulated_time_ticks_with_the_clock_topic(ros_env, probe, tm
     clock = probe.publisher('/clock', Clock)
     proc = subprocess.Popen([sys.executable, '-m', 'formation_control.ros.agent.agent_group',
                              '--robots', '0:2', '--poses', str(poses), '--ros-args',
-                             '-p', 'num_robots:=2', '-p', 'use_sim_time:=true'], env=ros_env,
+                             '-p', 'num_robots:=2', '-p', 'use_sim_time:=true',
+                             '-p', 'telemetry_rate_hz:=25.0'], env=ros_env,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
     def tick_clock(seconds, start_ns):
@@ -233,8 +235,9 @@ def test_a_group_on_simulated_time_ticks_with_the_clock_topic(ros_env, probe, tm
     finally:
         stop(proc)
     assert 1.5 < wall < 3.5                                     # ~2 s of wall for 4 s of clock
-    assert 0.85 * 200 < len(got) < 1.1 * 200, len(got)          # 50 Hz of simulated time
+    assert 0.85 * 100 < len(got) < 1.1 * 100, len(got)          # 25 Hz of simulated time
     t = np.array([m.data[0] for _, m in got])
+    assert np.diff(t).min() > 0.04 - 1e-6                        # never faster than 25 Hz
     x = np.array([m.data[1] for _, m in got])
     assert 3.5 < t[-1] - t[0] <= 4.0 + 1e-9                     # the law's t is clock time
     assert 0.0 < x[-1] - x[0] <= 2.0 * (t[-1] - t[0]) + 1e-9    # |V| <= c over clock time

@@ -194,6 +194,9 @@ MESSAGES = (
           'stops the robot (zero velocity) until it returns', 0.0, 60.0, True),
     Param('peer_timeout', 10.0, float, 'agent: a neighbour silent this long [s] is forgotten; '
           'until then its last pose is kept as an obstacle', 0.0, 3600.0, True),
+    Param('telemetry_rate_hz', 10.0, float, 'agent: how often [Hz] it publishes its '
+          '/robot_<i>/telemetry, on its clock (at most once a control tick)', 0.0, 1000.0,
+          True),
     Param('debug_drop_fraction', 0.0, float,
           'agent, test harness: fraction of neighbour pose messages dropped', 0.0, 1.0),
     Param('debug_delay', 0.0, float,

@@ -205,7 +205,7 @@ class LocalTeam:
             self.replan_due = False
         u = self.loop.control(t, nbrs)
         self.reports.after_control(self.ids, self.row)
-        self.reports.telemetry(t, poses, u, current)
+        self.reports.telemetry(t, poses, u, current, now.nanoseconds * 1e-9)
         self.plant.command(u, now)
 
     def report_health(self):

@@ -43,6 +43,7 @@ class TeamReports:
         self.was_nonfinite = np.zeros(len(agents), dtype=bool)
         self.ticks = health.TickWindow(self.cfg.period)
         self.sensed, self.heard = None, np.zeros(len(agents), dtype=int)
+        self.telemetry_due = np.full(len(agents), -np.inf)       # clock time [s]
 
     def log_plans(self):
         """Log each robot's plan (law.plan) where it changed."""
@@ -68,10 +69,21 @@ class TeamReports:
                 self.yields[k] += new == 'YIELD'
         law.events.clear()
 
-    def telemetry(self, t, poses, u, current):
-        """Publish the telemetry of the robots ``current`` at run time ``t``, inputs ``u``."""
+    def telemetry(self, t, poses, u, current, now):
+        """
+        Publish the telemetry of the robots ``current`` due at clock time ``now`` [s].
+
+        At run time ``t``, inputs ``u``; each robot's next is due 1 / telemetry_rate_hz
+        later (less half a control period, so that a rate that divides the control rate
+        keeps its ticks), and at once if the clock went back.
+        """
+        every = 1.0 / self.cfg.telemetry_rate_hz
+        # due, or the clock went back (a simulation restarted its /clock)
+        due = current & ((now >= self.telemetry_due) | (now < self.telemetry_due - every))
+        self.telemetry_due = np.where(due, now + every - 0.5 * self.cfg.period,
+                                      self.telemetry_due)
         mode, phi, sent = self.loop.law.mode, self.loop.steering, time.time()
-        for k in np.flatnonzero(current):
+        for k in np.flatnonzero(due):
             x, y, theta = poses[k]
             self.agents[k].publish_telemetry(telemetry_values({
                 't': t, 'x': x, 'y': y, 'theta': theta, 'phi': phi[k], 'v': u[k, 0],
