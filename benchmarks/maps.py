@@ -15,7 +15,7 @@
 """
 A map suite no one tuned on: seeded nav2 maps of four families, and a sweep over them.
 
-    python3 benchmarks/maps.py --maps 25 --seeds 0:4                 # the whole suite
+    python3 benchmarks/maps.py --first-map 25 --maps 25 --seeds 0:4  # the whole suite
     python3 benchmarks/maps.py --families pillars --maps 3 --seeds 0:2 --density 1.5
 
 Families (each map 28 m x 28 m at 5 cm round the paper's scenario; no family draws within
@@ -39,7 +39,9 @@ runs converged, with collision, with an obstacle contact, t_conv median (against
 no-map median of the same seeds), path efficiency mean (driven / shortest car path with
 the obstacles ignored: a lower bound), and beside it what the maps ask for: the mean of the
 law's planned clear car paths (M23) from each start to its goal over that bound. The law
-is tuned on maps from index 100 on (``--first-map 100``); the suite reports maps 0 to 24.
+is tuned on maps from index 100 on (``--first-map 100``); map 0 of each family was looked
+at while the planner was built, so docs/controller.md's figure is maps 25 to 49
+(``--first-map 25``), which no one looked at before.
 """
 import argparse
 import os
@@ -245,7 +247,7 @@ def main(argv=None):
     p.add_argument('--maps', type=int, default=25, help='maps per family (default 25)')
     p.add_argument('--first-map', type=int, default=0,
                    help='index of the first map of each family (default 0; the law is tuned '
-                   'on maps from 100 on, and reported on 0 to 24)')
+                   'on maps from 100 on)')
     p.add_argument('--seeds', default='0:4', help='seeds A:B of each map (default 0:4)')
     p.add_argument('--density', type=float, default=1.0)
     p.add_argument('--num-robots', type=int, default=8)

@@ -122,3 +122,15 @@ def test_a_goal_walled_in_has_no_path():
 ])
 def test_pieces_of_one_turn_and_direction_are_merged(path, merged):
     assert car_path._joined(path) == merged
+
+
+def test_a_start_that_keeps_the_clearance_in_a_heuristic_cell_that_does_not_has_a_path():
+    """0.515 m from the wall: its nearest 0.5 m cell's middle lies 0.45 m from it."""
+    obstacles, cells = room([(5.0, 2.0, 5.2, 8.0)])
+    start, goal = (4.46, 5.025, np.pi), (2.0, 9.5, np.pi)
+    assert planner(obstacles).clearance(start) >= 0.5
+    path = planner(obstacles).plan(start, goal)
+    assert path is not None
+    poses, end = samples(start, path)
+    assert np.allclose(end, goal, atol=1e-9)
+    assert cells.distance(MultiPoint(poses[:, :2])) >= 0.5 - RES

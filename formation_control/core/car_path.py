@@ -176,13 +176,27 @@ class CarPlanner:
         return low
 
     def _distances(self, goal):
-        """Return the planning grid's route lengths to ``goal`` (flat, inf where cut off)."""
+        """
+        Return the planning grid's route lengths to ``goal`` (flat, inf where cut off).
+
+        A cell that is not free itself takes its best free neighbour's length plus the step
+        to it: a pose that keeps ``least`` may lie in a cell whose middle does not (a door
+        narrower than two cells), and its route starts next door.
+        """
         from scipy.sparse.csgraph import dijkstra   # only with a map: ~0.1 s to import
         graph, free, middles = self.router.graph(self.least)
         if not free.size:
             return np.full(int(np.prod(self.router.shape)), np.inf)
         nearest = free[np.argmin(np.sum((middles - goal[:2]) ** 2, axis=1))]
-        return dijkstra(graph, indices=nearest)
+        grid = dijkstra(graph, indices=nearest).reshape(self.router.shape)
+        padded = np.pad(grid, 1, constant_values=np.inf)
+        rows, cols = grid.shape
+        best = grid.copy()
+        for di in (-1, 0, 1):
+            for dj in (-1, 0, 1):
+                step = np.hypot(di, dj) * self.router.cell
+                best = np.minimum(best, padded[1 + di:1 + di + rows, 1 + dj:1 + dj + cols] + step)
+        return best.ravel()
 
     def _route_length(self, distance, pose):
         """Return the grid's route length [m] from ``pose`` to the goal (inf: none)."""
