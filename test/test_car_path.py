@@ -54,6 +54,21 @@ def planner(obstacles, body=Body(), least=0.5, prefer=1.0):
     return car_path.CarPlanner(obstacles, body, RADIUS, least, prefer)
 
 
+def planned_clear(obstacles, cells, start, goal):
+    """
+    Return the plan from ``start`` to ``goal`` and its sampled poses, checked.
+
+    It exists, ends on the goal pose and keeps 0.5 m from the walls' cells by shapely's
+    exact distance (not the map's distance field).
+    """
+    path = planner(obstacles).plan(start, goal)
+    assert path is not None
+    poses, end = samples(start, path)
+    assert np.allclose(end, goal, atol=1e-9)
+    assert cells.distance(MultiPoint(poses[:, :2])) >= 0.5 - RES
+    return path, poses
+
+
 def test_where_the_shortest_car_path_keeps_the_clearance_it_is_the_plan():
     obstacles, _ = room([(0.0, 11.0, 16.0, 12.0)])            # a wall far off
     start, goal = (3.0, 3.0, 0.3), (9.0, 5.0, -2.0)
@@ -65,12 +80,7 @@ def test_a_path_round_a_wall_keeps_its_clearance_and_ends_on_the_goal_pose():
     """A 6 m wall between start and goal: the shortest car path runs through it."""
     obstacles, cells = room([(5.0, 2.0, 5.2, 8.0)])
     start, goal = (2.0, 5.0, 0.0), (9.0, 5.0, 0.0)
-    path = planner(obstacles).plan(start, goal)
-    assert path is not None
-    poses, end = samples(start, path)
-    assert np.allclose(end, goal, atol=1e-9)
-    # shapely's exact distance to the wall's cells, not the map's distance field
-    assert cells.distance(MultiPoint(poses[:, :2])) >= 0.5 - RES
+    path, _ = planned_clear(obstacles, cells, start, goal)
     rs = reeds_shepp.shortest_length(start, goal, RADIUS)[0]
     length = sum(abs(v) for _, v in path)
     assert rs < length < 1.6 * (2.0 * np.hypot(3.5, 3.0 + 0.5))   # round one end of it
@@ -79,12 +89,7 @@ def test_a_path_round_a_wall_keeps_its_clearance_and_ends_on_the_goal_pose():
 def test_a_path_through_a_doorway_keeps_off_its_posts():
     """A wall across the room with a 2.2 m doorway away from the straight line."""
     obstacles, cells = room([(7.0, 0.0, 7.2, 7.4), (7.0, 9.6, 7.2, 12.0)])
-    start, goal = (2.0, 3.0, 0.0), (12.0, 3.0, 0.0)
-    path = planner(obstacles).plan(start, goal)
-    assert path is not None
-    poses, end = samples(start, path)
-    assert np.allclose(end, goal, atol=1e-9)
-    assert cells.distance(MultiPoint(poses[:, :2])) >= 0.5 - RES
+    _, poses = planned_clear(obstacles, cells, (2.0, 3.0, 0.0), (12.0, 3.0, 0.0))
     assert np.any((np.abs(poses[:, 0] - 7.1) < 0.2) & (poses[:, 1] > 7.4))    # the door
 
 
@@ -129,8 +134,4 @@ def test_a_start_that_keeps_the_clearance_in_a_heuristic_cell_that_does_not_has_
     obstacles, cells = room([(5.0, 2.0, 5.2, 8.0)])
     start, goal = (4.46, 5.025, np.pi), (2.0, 9.5, np.pi)
     assert planner(obstacles).clearance(start) >= 0.5
-    path = planner(obstacles).plan(start, goal)
-    assert path is not None
-    poses, end = samples(start, path)
-    assert np.allclose(end, goal, atol=1e-9)
-    assert cells.distance(MultiPoint(poses[:, :2])) >= 0.5 - RES
+    planned_clear(obstacles, cells, start, goal)

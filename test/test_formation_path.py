@@ -108,29 +108,30 @@ def test_a_path_that_is_no_path_is_refused_naming_the_parameter(flat, needle):
     assert needle in str(error.value)
 
 
+def refusal(path, offsets):
+    """Return the line ``check`` refuses ``path`` with (the reference car, gain_c 2)."""
+    with pytest.raises(ConfigError) as error:
+        fp.check(path, offsets, TURNING_RADIUS, 2.0)
+    return str(error.value)
+
+
 def test_a_turn_too_tight_for_a_slot_is_refused_with_the_radius_that_works():
     offsets = formations.polygon(8, 5.0)[:, :2]
     tight = fp.FormationPath.of([0.0, 0.0, 6.0, 0.0, 6.0, 6.0], 0.5)      # radius 3 m
-    with pytest.raises(ConfigError) as error:
-        fp.check(tight, offsets, TURNING_RADIUS, 2.0)
-    line = str(error.value)
+    line = refusal(tight, offsets)
     assert "'formation_path' is invalid: its turn from (3.00, 0.00) has radius 3.00 m" in line
     needed = float(line.split('allowed turns of radius >= ')[1].split(' m')[0])
     # the radius it names works: a corner of that radius (rounded up) is accepted
     half = math.ceil(needed * 100) / 100
     fp.check(fp.FormationPath.of([0.0, 0.0, 2 * half, 0.0, 2 * half, 2 * half], 0.5), offsets,
              TURNING_RADIUS, 2.0)
-    with pytest.raises(ConfigError):
-        fp.check(fp.FormationPath.of([0.0, 0.0, 2 * half - 0.05, 0.0, 2 * half - 0.05,
-                                      2 * half], 0.5), offsets, TURNING_RADIUS, 2.0)
+    refusal(fp.FormationPath.of([0.0, 0.0, 2 * half - 0.05, 0.0, 2 * half - 0.05, 2 * half],
+                                0.5), offsets)
 
 
 def test_a_speed_too_fast_for_the_outer_slots_on_the_turns_is_refused_with_the_speed_that_works():
     offsets = formations.polygon(8, 5.0)[:, :2]
-    path = fp.FormationPath.of([0.0, 0.0, 30.0, 0.0, 30.0, 30.0], 1.5)   # radius 15 m
-    with pytest.raises(ConfigError) as error:
-        fp.check(path, offsets, TURNING_RADIUS, 2.0)
-    line = str(error.value)
+    line = refusal(fp.FormationPath.of([0.0, 0.0, 30.0, 0.0, 30.0, 30.0], 1.5), offsets)
     assert "'formation_speed' = 1.5 is invalid" in line and 'past 0.8 gain_c = 1.60' in line
     fastest = float(line.split('allowed <= ')[1])
     assert fastest == pytest.approx(1.6 / (1 + 5 / 15), abs=0.01)       # the outer slot
@@ -142,7 +143,5 @@ def test_a_slot_far_ahead_turns_wider_than_its_lateral_offset_says():
     """Slot (3, 1) on a left turn of radius rho circles at sqrt((rho - 1)^2 + 9) >= 3 m."""
     offsets = np.array([[3.0, 1.0], [0.0, 0.0]])
     tight = fp.FormationPath.of([0.0, 0.0, 2.0, 0.0, 2.0, 2.0], 0.5)       # radius 1 m
-    with pytest.raises(ConfigError) as error:
-        fp.check(tight, offsets, TURNING_RADIUS, 2.0)
-    needed = float(str(error.value).split('allowed turns of radius >= ')[1].split(' m')[0])
+    needed = float(refusal(tight, offsets).split('allowed turns of radius >= ')[1].split(' m')[0])
     assert needed == pytest.approx(fp.PLAN_FACTOR * TURNING_RADIUS, abs=0.005)  # the centre's
