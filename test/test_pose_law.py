@@ -424,16 +424,18 @@ def test_the_speed_function_is_the_derivative_of_the_mode_potential(monkeypatch,
     """
     S (M9) is dPhi_m/dt per unit speed in the driving frame, at every sample, in every mode.
 
-    Central differences of Phi_m (mode_potential) along the car's own motion, 1e-5 s either
-    way at unit speed in the mode's drive direction, steering held: so V = -c tanh(g S)
-    makes Phi_m fall at every sample whatever rho and mu do (the speed lemma). With a body
-    the barrier is on the covers' gap (M22), which gets down to ~0.13 m, where the barrier's
-    third derivative makes central differences at 1e-5 s err by ~1e-6 (1e-4 s: 3e-3, 1e-6 s:
-    1e-6, the rounding floor), so the tolerance there is 1e-5.
+    Central differences of Phi_m (mode_potential) along the car's own motion, dt either way
+    at unit speed in the mode's drive direction, steering held: so V = -c tanh(g S) makes
+    Phi_m fall at every sample whatever rho and mu do (the speed lemma). dt = 3e-6 s: a
+    stretch's lam_t s^2 / 2 on an arc (the pillars map's planned paths) makes central
+    differences at 1e-5 s err by 2.2e-6, at 3e-6 s by 1.3e-7 (the error of the differences,
+    falling as dt^2). With a body the barrier is on the covers' gap (M22), which gets down
+    to ~0.13 m, where the barrier's third derivative makes them err by ~1e-6 at 1e-5 s (1e-4
+    s: 3e-3, 1e-6 s: 1e-6, the rounding floor): there dt = 1e-5 s, the tolerance 1e-5.
     """
     sim = Simulation(params.validate({'duration': 30, **over}))
     law, cfg = sim.loop.law, sim.loop.cfg
-    tolerance = 1e-6 if cfg.body.is_point else 1e-5
+    tolerance, dt = (1e-6, 3e-6) if cfg.body.is_point else (1e-5, 1e-5)
     original = law._potential
     seen, worst = set(), [0.0]
 
@@ -443,7 +445,7 @@ def test_the_speed_function_is_the_derivative_of_the_mode_potential(monkeypatch,
 
     def check(q, goals, sample, stage):
         potential = original(q, goals, sample, stage)
-        s0, dt = potential.speed_function(q, current=True), 1e-5
+        s0 = potential.speed_function(q, current=True)
         rate = (mode_potential(law, potential, moved(q, potential, 1.0, dt))
                 - mode_potential(law, potential, moved(q, potential, -1.0, dt))) / (2.0 * dt)
         g = polar.polar(q, potential.polar_target, potential.polar_sigma)
@@ -467,7 +469,8 @@ def test_after_a_late_tick_the_step_limiter_predicts_over_the_longer_hold(monkey
 
     With STAGE along planned paths, at 50 Hz (H = 3 T): a tick 4 T late makes the limiter
     predict over H, then over less and less as the even ticks come again, and over T once
-    the late hold is a second old. With the polar STAGE it stays T.
+    the late hold is a second old; a map that comes then keeps it (STAGE plans round it,
+    along paths still). With the polar STAGE it stays T.
     """
     q, goal = np.array([[-6.0, 0.0, 0.0, 0.0]]), np.array([[0.0, 0.0, 0.0]])
     polar_law = PoseController(params.validate({'stage_path': 'polar'}), 1)
@@ -500,7 +503,8 @@ def test_after_a_late_tick_the_step_limiter_predicts_over_the_longer_hold(monkey
     assert np.all(np.diff(after) <= 0.0) and after[-1] == cfg.period
     tick(late + 151 * cfg.period + 0.08)                  # late again, then a map arrives
     law.use_map(occupancy_map.OccupancyMap.load('config/maps/pillars.yaml'))
-    assert law.limiter.horizon(law.stages_on_paths) == cfg.period     # STAGE follows routes: polar
+    # STAGE plans round the map (M23), along paths still: the late hold (at most H) is kept
+    assert law.limiter.horizon(law.stages_on_paths) == cfg.hold_horizon
 
 
 def test_racecars_that_brake_dock_without_spending_their_switches():

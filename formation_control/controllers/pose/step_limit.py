@@ -52,10 +52,10 @@ class StepLimiter:
         Return the hold it predicts over: the longest recent, in [T, H].
 
         T itself while the holds are T (to rounding: t_k - t_(k-1) differs from T by ulps),
-        and always T unless the holds are ``observed`` (STAGE along planned paths; the polar
-        STAGE, with or without a map, observes none, and a map that arrives after a late
-        tick must not keep its hold): there the longer horizon cost a four-robot team three
-        of 100 seeds under late ticks (docs/controller.md, "Design choices").
+        and always T unless the holds are ``observed`` (STAGE along planned paths, with or
+        without a map; the polar STAGE observes none): there the longer horizon cost a
+        four-robot team three of 100 seeds under late ticks (docs/controller.md, "Design
+        choices").
         """
         if not observed or self.recent_hold <= self.period * (1.0 + 1e-6):
             return self.period
