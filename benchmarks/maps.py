@@ -49,7 +49,6 @@ import sys
 import zlib
 
 from formation_control.control.loop import ControlLoop, refuse_unreachable
-from formation_control.controllers.pose import tracking
 from formation_control.core import (car_path, formations, occupancy_map, params,
                                     reeds_shepp, scenario)
 from formation_control.core.route import Router
@@ -202,7 +201,7 @@ def detours(cfg, seeds):
     the map itself asks for (the plans are not proved shortest: a lower bound's estimate).
     """
     obstacles = occupancy_map.of_config(cfg)
-    radius = tracking.PLAN_FACTOR * cfg.turning_radius
+    radius = reeds_shepp.PLAN_FACTOR * cfg.turning_radius
     planner = car_path.CarPlanner(obstacles, cfg.body, radius, 0.5 * cfg.bump_a, cfg.bump_a)
     ratios = []
     for seed in seeds:

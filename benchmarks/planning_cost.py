@@ -32,7 +32,7 @@ import argparse
 import time
 
 from formation_control.control.loop import ControlLoop
-from formation_control.controllers.pose import tracking
+from formation_control.controllers import docking_path
 from formation_control.core import formations, params, reeds_shepp, scenario
 from formation_control.core.neighbours import sense
 from formation_control.core.occupancy_map import OccupancyMap
@@ -89,9 +89,9 @@ def main():
     first = time.perf_counter() - t0
     law = loop.law
     planner = law.stretches.planner
-    radius = tracking.PLAN_FACTOR * cfg.turning_radius
+    radius = reeds_shepp.PLAN_FACTOR * cfg.turning_radius
     join = law.gains.join_distance + law.docking.staging_extra
-    joins = np.array([tracking.docking_path.segments(g, k, s, b)[0, :3] for g, k, s, b in
+    joins = np.array([docking_path.segments(g, k, s, b)[0, :3] for g, k, s, b in
                       zip(goals, law.docking.k_dock, law.docking.sigma, join)])
     alone, detours = [], 0
     for pose, end in zip(start[:, :3], joins):

@@ -16,7 +16,7 @@
 import math
 
 from formation_control.core import formation_path as fp
-from formation_control.core import formations
+from formation_control.core import formations, reeds_shepp
 from formation_control.core.params import ConfigError
 from formation_control.core.potentials import wrap_angle
 import numpy as np
@@ -144,4 +144,4 @@ def test_a_slot_far_ahead_turns_wider_than_its_lateral_offset_says():
     offsets = np.array([[3.0, 1.0], [0.0, 0.0]])
     tight = fp.FormationPath.of([0.0, 0.0, 2.0, 0.0, 2.0, 2.0], 0.5)       # radius 1 m
     needed = float(refusal(tight, offsets).split('allowed turns of radius >= ')[1].split(' m')[0])
-    assert needed == pytest.approx(fp.PLAN_FACTOR * TURNING_RADIUS, abs=0.005)  # the centre's
+    assert needed == pytest.approx(reeds_shepp.PLAN_FACTOR * TURNING_RADIUS, abs=0.005)

@@ -65,8 +65,8 @@ class CarPlanner:
         self.least, self.prefer = least, prefer
         self.router = Router(obstacles, HEURISTIC_CELL)
         self.spacing = 0.5 * obstacles.resolution
-        fraction = np.arange(1, int(np.ceil(STEP / self.spacing)) + 1) / np.ceil(
-            STEP / self.spacing)
+        count = int(np.ceil(STEP / self.spacing))
+        fraction = np.arange(1, count + 1) / count
         turns, directions = np.array(PIECES).T
         self.piece_k = np.repeat(turns / radius, len(fraction))
         self.piece_s = (directions[:, None] * STEP * fraction[None, :]).ravel()

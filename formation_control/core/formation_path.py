@@ -38,7 +38,6 @@ from .params import ConfigError
 from .potentials import wrap_angle
 
 SPEED_SHARE = 0.8     # a slot's speed at most this share of gain_c: the rest corrects errors
-PLAN_FACTOR = 1.5     # a slot turns no tighter than this times the car's turning radius
 
 
 def waypoints_of(flat):
@@ -144,12 +143,13 @@ def check(path, offsets, turning_radius, gain_c):
     """
     Refuse a path some slot cannot follow: ConfigError with one line, else return None.
 
-    A slot may turn no tighter than PLAN_FACTOR times the car's ``turning_radius`` and drive
+    A slot may turn no tighter than reeds_shepp.PLAN_FACTOR times the car's ``turning_radius``
+    (as planned paths, M18) and drive
     no faster than SPEED_SHARE ``gain_c``; the line names the turn and the smallest turn
     radius of the centre, or the largest formation_speed, that works.
     """
     a, b = np.asarray(offsets, dtype=float).T
-    least = PLAN_FACTOR * turning_radius
+    least = reeds_shepp.PLAN_FACTOR * turning_radius
     reach = np.sqrt(np.maximum(0.0, least ** 2 - a ** 2))
     factor = 1.0                                  # the fastest slot's speed / the centre's
     for x0, y0, _, k, _ in path.pieces:
@@ -161,8 +161,8 @@ def check(path, offsets, turning_radius, gain_c):
             raise ConfigError(
                 f"parameter 'formation_path' is invalid: its turn from ({x0:.2f}, {y0:.2f}) has "
                 f'radius {radius:.2f} m, where a slot would turn tighter than {least:.2f} m '
-                f"({PLAN_FACTOR:g} x the car's turning radius); allowed turns of radius >= "
-                f'{needed:.2f} m (waypoints farther apart, or gentler corners)')
+                f"({reeds_shepp.PLAN_FACTOR:g} x the car's turning radius); allowed turns of "
+                f'radius >= {needed:.2f} m (waypoints farther apart, or gentler corners)')
         factor = max(factor, float(np.max(np.hypot(1.0 - k * b, k * a))))
     fastest = SPEED_SHARE * gain_c / factor
     if path.speed > fastest + 1e-9:

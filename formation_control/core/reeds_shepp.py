@@ -26,6 +26,8 @@ Vectorised over pose pairs: shapes (N, 3) in, (N,) out.
 import numpy as np
 
 TOL = 1e-10       # a segment length this far on the wrong side of 0 still counts as 0
+# planned paths turn no tighter than PLAN_FACTOR r: the rest of the steering is for tracking
+PLAN_FACTOR = 1.5
 
 
 def shortest_length(start, goal, radius):

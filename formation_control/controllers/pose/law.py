@@ -29,7 +29,6 @@ geometry.py's, the gains gains.py's. STAGE drives along the shortest car path
 """
 import numpy as np
 
-from . import tracking
 from .barrier import Barrier
 from .damper import ChatterDamper
 from .docking import Docking
@@ -41,7 +40,6 @@ from .route_follower import RouteFollower
 from .step_limit import StepLimiter
 from .tracking import StretchTracker
 from ..base import Law
-from ...core.car_path import CarPlanner
 
 
 class PoseController(Law):
@@ -118,12 +116,9 @@ class PoseController(Law):
         n, clearances = len(self.ids), self.docking.clearances
         self.routes = (None if obstacles is None or self.stages_on_paths else
                        RouteFollower(obstacles, n, clearances, self.gains.route_lookahead))
-        self.stretches.planner = (None if obstacles is None or not self.stages_on_paths else
-                                  CarPlanner(obstacles, self.cfg.body,
-                                             tracking.PLAN_FACTOR * self.cfg.turning_radius,
-                                             clearances[-1], clearances[1]))
+        self.stretches.use_map(obstacles if self.stages_on_paths else None, self.cfg.body,
+                               clearances[-1], clearances[1])
         self.modes.fresh = np.ones(n, dtype=bool)
-        self.stretches.drop()
 
     def plan(self, i=0):
         return self.docking.describe(i)

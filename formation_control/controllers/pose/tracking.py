@@ -16,7 +16,8 @@
 STAGE along the shortest car path (`stage_path: reeds_shepp`; controller.md, math M18).
 
 A robot in STAGE plans the Reeds-Shepp path (M17) from its pose onto its docking path, at
-the join distance behind the goal, at a planning radius r_p = PLAN_FACTOR r, continued along
+the join distance behind the goal, at a planning radius r_p = PLAN_FACTOR r
+(reeds_shepp.PLAN_FACTOR), continued along
 the docking path to the goal, and cuts it at the cusps into stretches, each driven in one
 direction; DOCK takes over in its funnel on the last stretch. It tracks one stretch at a
 time with the path potential of DOCK, lam_d s^2 / 2, s the signed arc length to the
@@ -32,9 +33,9 @@ import numpy as np
 
 from .. import docking_path
 from ...core import reeds_shepp
+from ...core.car_path import CarPlanner
 from ...core.potentials import wrap_angle
 
-PLAN_FACTOR = 1.5       # r_p / r: the rest of the steering range is for tracking
 SKIP = 1.0              # m: a path shorter than this to the join is a wiggle: not driven
 END_REACH = 0.1         # m: a stretch is driven when its end is this near
 OFF_PATH = 1.0          # m: pushed this far off its stretch, a robot plans again
@@ -69,9 +70,16 @@ class StretchTracker:
         """Return which robots track no stretch or the last of their plan, (N,) bool."""
         return ~self.tracking | (self.remaining == 0)
 
-    def drop(self):
-        """Track nothing (a map came: STAGE follows routes round it)."""
+    def use_map(self, obstacles, body, least, prefer):
+        """
+        Plan round ``obstacles`` (an OccupancyMap, or None) from now on; track nothing.
+
+        A stretch planned before may run through an obstacle. The plans keep ``least`` [m]
+        of the ``body``'s cover, preferring ``prefer`` (car_path.CarPlanner).
+        """
         self.tracking = np.zeros_like(self.tracking)
+        self.planner = (None if obstacles is None else CarPlanner(
+            obstacles, body, reeds_shepp.PLAN_FACTOR * self.turning_radius, least, prefer))
 
     def follow(self, q, fresh, staging, goals, k_dock, sigma, join):
         """
@@ -143,19 +151,22 @@ def plans(poses, goals, k_dock, sigma, join, turning_radius, planner=None):
     map's ``planner`` (car_path.CarPlanner, at the planning radius) the car paths keep clear
     of its obstacles; where it finds none, the shortest car path is the plan.
     """
-    radius = PLAN_FACTOR * turning_radius
+    radius = reeds_shepp.PLAN_FACTOR * turning_radius
     docks = [docking_path.segments(g, k, d, back) for g, k, d, back in zip(goals, k_dock, sigma,
                                                                            join)]
     joins = np.array([dock[0, :3] for dock in docks])
     poses = np.asarray(poses, dtype=float)[:, :3]
-    paths = [None] * len(poses)
-    if planner is not None:
-        paths = [planner.plan(pose, end) for pose, end in zip(poses, joins)]
-    lost = [i for i, path in enumerate(paths) if path is None]
-    if lost:
-        for i, path in zip(lost, reeds_shepp.shortest_paths(poses[lost], joins[lost], radius)):
-            paths[i] = path
+    if planner is None:
+        paths = reeds_shepp.shortest_paths(poses, joins, radius)
+    else:
+        paths = [_or_shortest(planner.plan(pose, end), pose, end, radius)
+                 for pose, end in zip(poses, joins)]
     return [_stretches(pose, path, dock, radius) for pose, path, dock in zip(poses, paths, docks)]
+
+
+def _or_shortest(path, pose, end, radius):
+    """Return ``path``, or where there is none the shortest car path from pose to end."""
+    return reeds_shepp.shortest_path(pose, end, radius) if path is None else path
 
 
 def _stretches(pose, path, dock, radius):
