@@ -67,7 +67,7 @@ def test_each_fillet_is_tangent_to_both_segments_at_half_the_shorter_one():
     assert curve.hausdorff_distance(polyline) == pytest.approx(max(cuts), abs=2e-4)
 
 
-def test_slots_move_with_their_speeds_and_turn_rates_and_keep_the_shape():
+def test_slots_move_with_their_speeds_and_turn_rates():
     """Finite differences of the slots' poses against their speeds and turn rates."""
     path = fp.FormationPath.of(WAYPOINTS, 0.8)
     offsets = formations.polygon(8, 5.0)[:, :2]
@@ -76,14 +76,31 @@ def test_slots_move_with_their_speeds_and_turn_rates_and_keep_the_shape():
         poses, speeds, rates = path.slots(t, offsets)
         before, after = path.slots(t - h, offsets)[0], path.slots(t + h, offsets)[0]
         velocity = (after[:, :2] - before[:, :2]) / (2 * h)
-        if np.isclose(path.centre(t - h)[1], path.centre(t + h)[1]):   # not at a join
-            assert np.allclose(velocity, speeds[:, None] * np.column_stack(
-                [np.cos(poses[:, 2]), np.sin(poses[:, 2])]), atol=1e-5)
-            assert np.allclose(wrap_angle(after[:, 2] - before[:, 2]) / (2 * h), rates,
-                               atol=1e-6)
-        gaps = np.hypot(*(poses[:, None, :2] - poses[None, :, :2]).transpose(2, 0, 1))
-        shape = np.hypot(*(offsets[:, None] - offsets[None]).transpose(2, 0, 1))
-        assert np.allclose(gaps, shape)                     # rigid
+        # each slot's arc length s + a on one piece at t - h and t + h: not at a join
+        at = path.arc_length(t)[0] + offsets[:, 0]
+        smooth = np.abs(at[:, None] - path.ends[None, :]).min(axis=1) > 2 * h * path.speed
+        assert np.allclose(velocity[smooth], (speeds[:, None] * np.column_stack(
+            [np.cos(poses[:, 2]), np.sin(poses[:, 2])]))[smooth], atol=1e-5)
+        assert np.allclose((wrap_angle(after[:, 2] - before[:, 2]) / (2 * h))[smooth],
+                           rates[smooth], atol=1e-6)
+
+
+def test_each_slot_sits_its_offset_along_and_across_the_path():
+    """Against shapely: slot i projects onto the path at s + a_i, |b_i| from it."""
+    path = fp.FormationPath.of(WAYPOINTS, 0.8, start=2.0)
+    offsets = formations.polygon(8, 5.0)[:, :2]
+    ahead = np.abs(offsets[:, 0]).max() + 1.0        # the path continued straight both ways
+    first, last = path.at([-ahead, path.length + ahead])[0]
+    curve = LineString([first[:2], *sampled(path, 0.002)[:, :2], last[:2]])
+    for t in np.linspace(2.0, 2.0 + path.length / path.speed - 0.1, 23):
+        s = path.arc_length(t)[0]
+        for (x, y, _), (a, b) in zip(path.slots(t, offsets)[0], offsets):
+            point = Point(x, y)
+            assert curve.distance(point) == pytest.approx(abs(b), abs=1e-3)
+            assert curve.project(point) - ahead == pytest.approx(s + a, abs=1e-3)
+    # on a straight part the shape is the rigid one
+    poses = path.slots(2.0 + 1.0 / path.speed, offsets)[0]
+    assert np.allclose(poses[:, :2], offsets + [1.0, 0.0], atol=1e-9)
 
 
 def test_at_the_end_the_slots_stand_still_on_the_shape_turned_to_the_last_heading():
@@ -139,9 +156,28 @@ def test_a_speed_too_fast_for_the_outer_slots_on_the_turns_is_refused_with_the_s
              TURNING_RADIUS, 2.0)
 
 
-def test_a_slot_far_ahead_turns_wider_than_its_lateral_offset_says():
-    """Slot (3, 1) on a left turn of radius rho circles at sqrt((rho - 1)^2 + 9) >= 3 m."""
-    offsets = np.array([[3.0, 1.0], [0.0, 0.0]])
-    tight = fp.FormationPath.of([0.0, 0.0, 2.0, 0.0, 2.0, 2.0], 0.5)       # radius 1 m
-    needed = float(refusal(tight, offsets).split('allowed turns of radius >= ')[1].split(' m')[0])
-    assert needed == pytest.approx(reeds_shepp.PLAN_FACTOR * TURNING_RADIUS, abs=0.005)
+def test_a_slot_turns_on_the_parallel_curve_whatever_its_place_along():
+    """Slots (a, +-1) circle at rho - 1 on the turn of radius rho they are inside, any a."""
+    least = reeds_shepp.PLAN_FACTOR * TURNING_RADIUS
+    for side in (1.0, -1.0):                                  # a left turn, a right turn
+        tight = fp.FormationPath.of([0.0, 0.0, 2.0, 0.0, 2.0, 2.0 * side], 0.5)   # 1 m
+        for ahead in (-3.0, 0.0, 3.0):
+            offsets = np.array([[ahead, side], [ahead, -2.0 * side]])
+            line = refusal(tight, offsets)
+            needed = float(line.split('allowed turns of radius >= ')[1].split(' m')[0])
+            assert needed == pytest.approx(least + 1.0, abs=0.005)
+
+
+def test_slots_that_come_too_close_on_a_turn_are_refused_naming_them():
+    """(0, 0) and (1, 1.2) are 1.56 m apart; on a left turn of radius 3.65 m, 1.45 m."""
+    offsets = np.array([[0.0, 0.0], [1.0, 1.2]])
+    spacing = (1.5, 'the barrier reach bump_b of the pose law')
+    corner = 3.65 * math.tan(math.pi / 4)                 # a right-angle fillet of 3.65 m
+    turn = fp.FormationPath.of([0.0, 0.0, 2 * corner, 0.0, 2 * corner, 2 * corner], 0.5)
+    with pytest.raises(ConfigError) as error:
+        fp.check(turn, offsets, TURNING_RADIUS, 2.0, spacing)
+    line = str(error.value)
+    assert "'formation_path' is invalid: slots 0 and 1 come 1.45" in line
+    assert 'closer than 1.5 m (the barrier reach bump_b of the pose law)' in line
+    wide = fp.FormationPath.of([0.0, 0.0, 20.0, 0.0, 20.0, 20.0], 0.5)
+    fp.check(wide, offsets, TURNING_RADIUS, 2.0, spacing)

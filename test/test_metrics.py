@@ -24,7 +24,8 @@ import json
 import math
 
 from formation_control.core.footprint import Body
-from formation_control.core.metrics import COLLISION_DISTANCE, Metrics
+from formation_control.core.metrics import (CAPTURE_DISTANCE, COLLISION_DISTANCE, Metrics,
+                                            SlotErrors)
 import numpy as np
 import pytest
 
@@ -87,3 +88,36 @@ def test_a_simulated_runs_summary_agrees_with_its_trajectory_read_back(tmp_path)
             for pair in itertools.combinations(range(len(points)), 2)
             if math.dist(points[min(pair)], points[max(pair)]) < COLLISION_DISTANCE}
     assert summary['collisions'] == len(near)
+
+
+def test_slot_errors_capture_once_every_error_stays_below_the_capture_distance():
+    """Two teams of two; robot 1 of team 0 leaves its slot once, at t = 2 (closed forms)."""
+    errors = SlotErrors(2)
+    slots = np.array([[0.0, 0.0], [0.0, 3.0], [10.0, 0.0], [10.0, 3.0]])
+    for t in range(6):
+        off = np.zeros((4, 2))
+        off[1] = [0.0, 1.0 if t <= 2 else 0.1 * (t - 1)]    # 1 m off until t = 2, then less
+        off[3] = [0.2, 0.0]                            # team 1: 0.2 m off, always
+        errors.observe(float(t), slots + off, slots)
+    first = errors.summary(0)
+    assert first['capture_time'] == 3.0 and first['capture_distance'] == CAPTURE_DISTANCE
+    after = np.array([0.0, 0.2, 0.0, 0.3, 0.0, 0.4])           # t = 3, 4, 5
+    assert first['slot']['max'] == pytest.approx(0.4, abs=1e-6)
+    assert first['slot']['median'] == pytest.approx(np.median(after), abs=1e-6)
+    assert first['slot']['p95'] == pytest.approx(np.percentile(after, 95), abs=1e-6)
+    # the shape: |3 + 0.1 (t - 1) - 3| for t = 3, 4, 5
+    assert first['shape']['max'] == pytest.approx(0.4)
+    assert first['shape']['median'] == pytest.approx(0.3)
+    second = errors.summary(1)
+    assert second['capture_time'] == 0.0 and second['slot']['max'] == pytest.approx(0.2)
+    # 0.2 m off along x, beside a slot 3 m away along y: sqrt(9.04) - 3
+    assert second['shape']['max'] == pytest.approx(math.hypot(3.0, 0.2) - 3.0)
+
+
+def test_a_team_that_ends_off_its_slots_was_never_captured():
+    errors = SlotErrors(2)
+    slots = np.array([[0.0, 0.0], [0.0, 3.0]])
+    errors.observe(0.0, slots, slots)
+    errors.observe(1.0, slots + [[0.0, 0.0], [CAPTURE_DISTANCE, 0.0]], slots)
+    assert errors.summary(0) == {'capture_time': None, 'capture_distance': CAPTURE_DISTANCE}
+    assert SlotErrors(2).summary(0) is None

@@ -24,6 +24,7 @@ import numpy as np
 
 from .. import controllers
 from ..controllers.safety_filter import SafetyFilter
+from ..controllers.slot_tracking import SlotTracker
 from ..core import models, twist
 from ..core.metrics import goal_errors, within_tolerance
 from ..core.params import ConfigError
@@ -53,7 +54,7 @@ class ControlLoop:
         self.safety = SafetyFilter(cfg, obstacles) if cfg.safety_on else None
         # an external car steers only while it moves (math S1.1): it creeps the way it drove
         self.direction = np.ones(len(self.state)) if cfg.plant == 'external' else None
-        self.goals = None
+        self.goals, self.path = None, None
         self.has_goal = np.zeros(len(self.state), dtype=bool)
         self.nonfinite = np.zeros(len(self.state), dtype=bool)
         self.nonfinite_count = np.zeros(len(self.state), dtype=int)
@@ -89,6 +90,37 @@ class ControlLoop:
         self.law.reset(self.model.configuration(self.state), self.goals, known_goals, rows)
         return self.law.unreachable
 
+    def set_path(self, path, offsets, known_offsets=None):
+        """
+        Drive in formation along ``path`` (formation_path.FormationPath) from now on.
+
+        Row i's slot sits at ``offsets[i]`` (a, b) in the path's frame; ``known_offsets``
+        (M, 2) every slot the law may know, the own included (default: the rows'). Before
+        the path's start the robots dock at their first slots, while the centre moves they
+        track their slots (slot_tracking.py, M25), once it stops they dock at their last
+        slots: the pose law's goals switch at those instants (set_goals). Returns set_goals'
+        ``unreachable`` for the last slots, the goals until the path says otherwise.
+        """
+        self.path, self.offsets = path, np.asarray(offsets, dtype=float)
+        self.known_offsets = known_offsets
+        self.tracker, self.phase = SlotTracker(self.cfg, self.law.barrier), None
+        return self._slot_goals(np.inf)
+
+    def _slot_goals(self, t):
+        """Take the slots at time t as the pose law's goals (set_goals)."""
+        known = self.known_offsets
+        return self.set_goals(self.path.slots(t, self.offsets)[0],
+                              None if known is None else self.path.slots(t, known)[0][:, :2])
+
+    def _follow_path(self, t):
+        """Switch the pose law's goals where the path's phase changes; whether it moves."""
+        path = self.path
+        phase = 'before' if t < path.start else 'moving' if path.arc_length(t)[1] else 'end'
+        if phase != self.phase and phase != 'moving':
+            self._slot_goals(path.start if phase == 'before' else np.inf)
+        self.phase = phase
+        return phase == 'moving'
+
     def set_known_goals(self, known_goals):
         """Other robots' goal positions (M, 2) changed; the own goals are kept."""
         if self.goals is not None:
@@ -119,10 +151,13 @@ class ControlLoop:
         on, cuts the speeds (M13), and the law hears what is applied, but no faster than it
         asked: a creeping car is at rest for the law's rest test.
         """
+        moving = self.path is not None and self._follow_path(t)
         if self.goals is None:
             return np.zeros((len(self.state), 2))
+        q = self.model.configuration(self.state)
         with np.errstate(divide='ignore', invalid='ignore', over='ignore'):
-            u = self.law(t, self.model.configuration(self.state), self.goals, nbrs)
+            u = (self.tracker(q, *self.path.slots(t, self.offsets), nbrs) if moving
+                 else self.law(t, q, self.goals, nbrs))
         u = np.where(self.has_goal[:, None], u, 0.0)
         self.nonfinite = ~np.all(np.isfinite(u), axis=1)
         self.nonfinite_count += self.nonfinite

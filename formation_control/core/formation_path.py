@@ -23,17 +23,21 @@ radius rho_k = t_k / tan(|delta_k| / 2). The path is G1 (position and heading co
 its curvature piecewise constant, and it starts and ends on a straight part.
 
 The centre drives it at ``speed`` v from the start time on and stops at its end. The
-formation's shape is rigid in the path's frame (x along the tangent): slot i, at offset
-(a_i, b_i), is p_i = c + R(th) (a_i, b_i); on a piece of curvature k its velocity is
-v (1 - k b_i, k a_i) in that frame, so its heading is th + atan2(k a_i, 1 - k b_i) (the
-path's on straight parts and at the end), its speed v |(1 - k b_i, k a_i)| and its turn
-rate k v. Pieces are rows (x0, y0, th0, k, length) as tracking.py's stretches.
+formation's shape is rigid in the path's own (Frenet) frame: slot i, at offset (a_i, b_i),
+sits a_i along the path from the centre and b_i to its left, p_i = P(s + a_i) + b_i n(s + a_i)
+(the path continued straight past both ends), heading the path's th(s + a_i). On a piece of
+curvature k its speed is v (1 - k b_i) and its turn rate k v: every slot drives a parallel
+curve of the path, G1 like it. (The rigid shape p_i = c + R(th) (a_i, b_i) would turn a slot
+off the centre's tangent by atan(k a_i) wherever the curvature jumps: no car follows that.)
+At the end the slots are the shape itself turned to the last heading. Pieces are rows
+(x0, y0, th0, k, length) as tracking.py's stretches.
 """
 import math
 
 import numpy as np
 
-from . import reeds_shepp
+from . import formations, reeds_shepp
+from .metrics import closest_pair
 from .params import ConfigError
 from .potentials import wrap_angle
 
@@ -111,62 +115,113 @@ class FormationPath:
         """Return the path of ``formation_path`` ``flat`` at ``formation_speed``."""
         return cls(smooth(waypoints_of(flat)), speed, start)
 
+    def arc_length(self, t):
+        """Return the centre's arc length s(t) along the path and whether it still moves."""
+        s = min(max(self.speed * (t - self.start), 0.0), self.length)
+        return s, s < self.length
+
+    def at(self, s):
+        """
+        Return the poses (M, 3) and curvatures (M,) at arc lengths ``s`` (M,).
+
+        Past either end the path runs on straight (its first and last pieces are straight).
+        """
+        s = np.asarray(s, dtype=float)
+        j = np.clip(np.searchsorted(self.ends, s, side='right') - 1, 0, len(self.pieces) - 1)
+        piece = self.pieces[j]
+        return reeds_shepp.drive(piece[:, :3], piece[:, 3], s - self.ends[j]), piece[:, 3]
+
     def centre(self, t):
         """Return the centre's pose (3,), the curvature there and whether it moves, at t."""
-        s = min(max(self.speed * (t - self.start), 0.0), self.length)
-        j = min(int(np.searchsorted(self.ends, s, side='right')) - 1, len(self.pieces) - 1)
-        piece = self.pieces[j]
-        pose = reeds_shepp.drive(piece[:3], piece[3], s - self.ends[j])
-        return pose, float(piece[3]), s < self.length
+        s, moving = self.arc_length(t)
+        poses, k = self.at([s])
+        return poses[0], float(k[0]), moving
 
     def slots(self, t, offsets):
         """
         Return the slots' poses (N, 3), speeds (N,) and turn rates (N,) at time t.
 
-        ``offsets`` (N, 2): each slot's (a, b) in the path's frame (x along the tangent).
+        ``offsets`` (N, 2): each slot's (a, b) in the path's frame (a along it, b to its
+        left). Once the centre stands still these are end_slots, at rest.
         """
-        (x, y, th), k, moving = self.centre(t)
+        s, moving = self.arc_length(t)
         a, b = np.asarray(offsets, dtype=float).T
-        c, s = math.cos(th), math.sin(th)
-        along, across = (1.0 - k * b, k * a) if moving else (np.ones_like(a), np.zeros_like(a))
-        heading = wrap_angle(th + np.arctan2(across, along))
-        poses = np.column_stack([x + c * a - s * b, y + s * a + c * b, heading])
-        v = self.speed if moving else 0.0
-        return poses, v * np.hypot(along, across), np.full(len(a), k * v)
+        if not moving:
+            return self.end_slots(offsets), np.zeros(len(a)), np.zeros(len(a))
+        poses, k = self.at(s + a)
+        normal = np.column_stack([-np.sin(poses[:, 2]), np.cos(poses[:, 2])])
+        poses[:, :2] += b[:, None] * normal
+        return poses, self.speed * (1.0 - k * b), k * self.speed
 
     def end_slots(self, offsets):
-        """Return the slots' poses (N, 3) where the centre stops: the final goals."""
-        return self.slots(math.inf, offsets)[0]
+        """Return the slots' poses (N, 3) where the centre stops: the shape at the last pose."""
+        (x, y, th), a, b = self.at([self.length])[0][0], *np.asarray(offsets, dtype=float).T
+        c, s = math.cos(th), math.sin(th)
+        return np.column_stack([x + c * a - s * b, y + s * a + c * b, np.full(len(a), th)])
+
+    def closest_slots(self, offsets, step=0.5):
+        """
+        Return the least distance [m] between two slots anywhere on the path, and where.
+
+        Sampled every ``step`` m of the centre's way, its end included: (gap, i, j, s).
+        """
+        best = (math.inf, 0, 1, 0.0)
+        for s in [*np.arange(0.0, self.length, step), self.length]:
+            t = self.start + s / self.speed if s < self.length else math.inf
+            i, j, gap = closest_pair(self.slots(t, offsets)[0][:, :2])
+            best = min(best, (gap, i, j, s))
+        return best
 
 
-def check(path, offsets, turning_radius, gain_c):
+def check(path, offsets, turning_radius, gain_c, spacing=(0.0, '')):
     """
     Refuse a path some slot cannot follow: ConfigError with one line, else return None.
 
     A slot may turn no tighter than reeds_shepp.PLAN_FACTOR times the car's ``turning_radius``
-    (as planned paths, M18) and drive
-    no faster than SPEED_SHARE ``gain_c``; the line names the turn and the smallest turn
-    radius of the centre, or the largest formation_speed, that works.
+    (as planned paths, M18), drive no faster than SPEED_SHARE ``gain_c`` and come no closer
+    to another than ``spacing`` (the least distance and why, formations.goal_spacing). The
+    line names the turn and the smallest radius of the centre's turn, the largest
+    formation_speed, or the two slots, that works.
     """
-    a, b = np.asarray(offsets, dtype=float).T
+    b = np.asarray(offsets, dtype=float)[:, 1]
     least = reeds_shepp.PLAN_FACTOR * turning_radius
-    reach = np.sqrt(np.maximum(0.0, least ** 2 - a ** 2))
     factor = 1.0                                  # the fastest slot's speed / the centre's
     for x0, y0, _, k, _ in path.pieces:
         if k == 0.0:
             continue
-        radius, side = 1.0 / abs(k), math.copysign(1.0, k)
-        needed = float(np.max(side * b + reach))
-        if radius < needed - 1e-9:
+        needed = least + float(np.max(math.copysign(1.0, k) * b))
+        if 1.0 / abs(k) < needed - 1e-9:
             raise ConfigError(
                 f"parameter 'formation_path' is invalid: its turn from ({x0:.2f}, {y0:.2f}) has "
-                f'radius {radius:.2f} m, where a slot would turn tighter than {least:.2f} m '
+                f'radius {1.0 / abs(k):.2f} m, where a slot would turn tighter than {least:.2f} m '
                 f"({reeds_shepp.PLAN_FACTOR:g} x the car's turning radius); allowed turns of "
                 f'radius >= {needed:.2f} m (waypoints farther apart, or gentler corners)')
-        factor = max(factor, float(np.max(np.hypot(1.0 - k * b, k * a))))
+        factor = max(factor, float(np.max(1.0 - k * b)))
     fastest = SPEED_SHARE * gain_c / factor
     if path.speed > fastest + 1e-9:
         raise ConfigError(
             f"parameter 'formation_speed' = {path.speed:g} is invalid: a slot would drive "
             f'{path.speed * factor:.2f} m/s on the turns, past {SPEED_SHARE:g} gain_c = '
             f'{SPEED_SHARE * gain_c:.2f} m/s; allowed <= {math.floor(fastest * 100) / 100:.2f}')
+    need, why = spacing
+    gap, i, j, s = path.closest_slots(offsets) if len(b) > 1 else (math.inf, 0, 0, 0.0)
+    if gap < need:
+        raise ConfigError(
+            f"parameter 'formation_path' is invalid: slots {i} and {j} come {gap:.3f} m apart "
+            f'{s:.1f} m along it, closer than {need:g} m ({why}); allowed turns that keep them '
+            'apart (wider turns, or a wider formation)')
+
+
+def of_config(cfg, shape):
+    """
+    Return the configured FormationPath (starting at formation_start) and its offsets, or None.
+
+    ``shape`` (N, >= 2): the formation's goals, whose positions are the offsets (a, b).
+    Raises ConfigError for a path some slot cannot follow (check).
+    """
+    if not cfg.formation_path:
+        return None
+    path = FormationPath.of(cfg.formation_path, cfg.formation_speed, cfg.formation_start)
+    offsets = np.asarray(shape, dtype=float)[:, :2]
+    check(path, offsets, cfg.turning_radius, cfg.gain_c, formations.goal_spacing(cfg))
+    return path, offsets

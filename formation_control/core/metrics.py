@@ -24,6 +24,7 @@ from .reeds_shepp import shortest_length
 POSITION_TOL = 0.01        # m
 HEADING_TOL_DEG = 1.0      # degrees
 COLLISION_DISTANCE = 0.1   # m
+CAPTURE_DISTANCE = 0.5     # m: a moving formation is captured once every slot error stays below
 
 
 def goal_errors(poses, goals):
@@ -236,3 +237,53 @@ class Metrics:
                                 {'mean': float(ratio.mean()), 'max': float(ratio.max())}),
             't_conv_lower_bound': lower_bound,
         }
+
+
+class SlotErrors:
+    """
+    A moving formation's errors while its centre moves (S6): slot errors and shape errors.
+
+    Per sample and robot the distance to its slot; per sample and team the shape error, the
+    largest |s_ij - s^r_ij| over its pairs (s the robots' distances, s^r the slots'). The
+    capture time: from the first sample after which every slot error of the team stays below
+    CAPTURE_DISTANCE. Teams of ``team_size`` consecutive rows, as Metrics.
+    """
+
+    def __init__(self, team_size):
+        self.team_size, self.t, self.slot, self.shape = team_size, [], [], []
+
+    def observe(self, t, poses, slots):
+        """Take the poses (N, >= 2) and the slots (N, >= 2) at time t."""
+        xy, ref = (np.asarray(a, dtype=float)[:, :2].reshape(-1, self.team_size, 2)
+                   for a in (poses, slots))
+        self.t.append(t)
+        self.slot.append(np.hypot(*(xy - ref).transpose(2, 0, 1)).astype(np.float32))
+        self.shape.append(np.abs(_distances(xy) - _distances(ref)).max(axis=(1, 2)))
+
+    def summary(self, b=0):
+        """
+        Return team b's formation_error: the capture time and the errors after it [m].
+
+        None before the first sample; after a run the team never stayed captured in, the
+        capture time and the statistics are None.
+        """
+        if not self.t:
+            return None
+        slot = np.array([e[b] for e in self.slot])
+        outside = np.flatnonzero(slot.max(axis=1) >= CAPTURE_DISTANCE)
+        first = 0 if not len(outside) else int(outside[-1]) + 1
+        if first == len(slot):
+            return {'capture_time': None, 'capture_distance': CAPTURE_DISTANCE}
+        shape = np.array([e[b] for e in self.shape[first:]])
+        return {'capture_time': float(self.t[first]), 'capture_distance': CAPTURE_DISTANCE,
+                'slot': _stats(slot[first:].ravel()), 'shape': _stats(shape)}
+
+
+def _distances(xy):
+    """Return the teams' pairwise distances (B, n, n) of points ``xy`` (B, n, 2)."""
+    return np.hypot(*(xy[:, :, None] - xy[:, None]).transpose(3, 0, 1, 2))
+
+
+def _stats(values):
+    return {'median': float(np.median(values)), 'p95': float(np.percentile(values, 95.0)),
+            'max': float(values.max())}

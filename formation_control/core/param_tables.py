@@ -127,6 +127,13 @@ FORMATION = (
     Param('formation_radius', 10.0, float, 'polygon radius R_f [m]', 0.0, 1e5, True),
     Param('formation_spacing', 3.0, float, 'line and grid spacing [m]', 0.0, 1e4, True),
     Param('formation_poses', [], list, 'goal poses, flattened [x0, y0, th0, x1, ...]'),
+    Param('formation_path', [], list, "the formation centre's waypoints, flattened [x0, y0, "
+          "x1, y1, ...] [m]: the shape drives along it in the path's frame, then docks at its "
+          'end (math S4.6); empty: fixed goals'),
+    Param('formation_speed', 0.5, float, "the formation centre's speed along formation_path "
+          '[m/s]', 0.0, 100.0, True),
+    Param('formation_start', 15.0, float, 'how long after the run starts the centre sets off '
+          'along formation_path [s]: the team first docks at its first slots', 0.0, 1e5),
 )
 
 CAR = (

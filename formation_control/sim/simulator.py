@@ -22,8 +22,8 @@ import numpy as np
 
 from .recording import History, TrajectoryWriter
 from ..control.loop import ControlLoop, refuse_unreachable
-from ..core import formations, intruder, occupancy_map, params, scenario
-from ..core.metrics import Metrics, within_tolerance
+from ..core import formation_path, formations, intruder, occupancy_map, params, scenario
+from ..core.metrics import Metrics, SlotErrors, within_tolerance
 from ..core.neighbours import sense
 
 
@@ -52,7 +52,14 @@ class Simulation:
         starts = np.vstack([scenario.from_config(c) for c in self.cfgs])
         self.loop = ControlLoop(cfg, starts, ids=np.tile(np.arange(team), len(self.cfgs)),
                                 obstacles=self.obstacles, team_size=team)
-        refuse_unreachable(cfg, self.loop.set_goals(self.goals))
+        self.path = formation_path.of_config(cfg, formations.make(cfg))
+        if self.path is None:
+            refuse_unreachable(cfg, self.loop.set_goals(self.goals))
+        else:                                   # the goals: the slots where the path ends
+            path, offsets = self.path
+            self.path = (path, np.tile(offsets, (len(self.cfgs), 1)))
+            refuse_unreachable(cfg, self.loop.set_path(*self.path))
+            self.goals, self.slot_errors = self.loop.goals.copy(), SlotErrors(team)
         self.times, self.holds = sample_times(cfg)
         self.steps = len(self.times) - 1
         car = (cfg.turning_radius, cfg.gain_c)
@@ -83,6 +90,8 @@ class Simulation:
                                   cfg.num_robots, speeds))
         phi = loop.steering
         self.metrics.update(t, poses, phi, u, others)
+        if self.path is not None and loop.phase == 'moving':
+            self.slot_errors.observe(t, poses, self.path[0].slots(t, self.path[1])[0])
         loop.advance(u, self.holds[k])
         return t, poses, phi, (u if speeds is None else np.column_stack([speeds, u[:, 1]]))
 
@@ -95,7 +104,9 @@ class Simulation:
                 'nonfinite_inputs': int(loop.nonfinite_count[rows].sum()),
                 'safety_filter': cfg.safety_on, 'safety_cuts': loop.safety_cuts(rows),
                 'map': cfg.map or None, 'batch': len(self.cfgs),
-                **loop.law.stats(rows)}
+                **loop.law.stats(rows),
+                **({} if self.path is None else
+                   {'formation_error': self.slot_errors.summary(b)})}
 
 
 def sample_times(cfg):

@@ -32,7 +32,7 @@ class Barrier:
         self.obstacles = obstacles          # an OccupancyMap, or None
 
     def force(self, q, nbrs):
-        """Return -grad of the barrier at the states ``q`` (N, >= 3), (N, 2)."""
+        """Return the barrier's gradient in position at the states ``q`` (N, >= 3), (N, 2)."""
         if self.body.is_point:
             return (collision_force(q[:, :2], nbrs, self.bump, s_goal=float('inf'))
                     + obstacle_force(q[:, :2], self.obstacles, self.obstacle_bump))
