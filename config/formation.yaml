@@ -40,6 +40,16 @@
     formation_spacing: 3.0
     # goal poses, flattened [x0, y0, th0, x1, ...]; allowed a list of finite numbers
     # formation_poses: [...]    (default: empty; leave out, or give values)
+    # the formation centre's waypoints, flattened [x0, y0, x1, y1, ...] [m]: the shape drives
+    #   along it in the path's frame, then docks at its end (math S4.6); empty: fixed goals;
+    #   allowed a list of finite numbers
+    # formation_path: [...]    (default: empty; leave out, or give values)
+    # the formation centre's speed along formation_path [m/s]; allowed a number > 0.0 and <=
+    #   100.0
+    formation_speed: 0.5
+    # how long after the run starts the centre sets off along formation_path [s]: the team first
+    #   docks at its first slots; allowed a number >= 0.0 and <= 100000.0
+    formation_start: 15.0
     # -- car: the robot: its kinematics, body and brakes; read by the agent, supervisor and world
     # robot model: car (eq. 23) or n-state chained system (eq. 9); allowed one of car, chained
     model: car

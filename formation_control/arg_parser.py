@@ -32,3 +32,17 @@ def numbers(option):
             raise argparse.ArgumentTypeError(f'{option} {text!r} is invalid: allowed numbers '
                                              'separated by commas') from None
     return parse
+
+
+def waypoints(option):
+    """Return an argparse type: points "x0,y0;x1,y1;..." flattened; a bad one names ``option``."""
+    def parse(text):
+        try:
+            points = [[float(v) for v in point.split(',')] for point in text.split(';')]
+        except ValueError:
+            points = []
+        if not points or any(len(point) != 2 for point in points):
+            raise argparse.ArgumentTypeError(f'{option} {text!r} is invalid: allowed points '
+                                             '"x0,y0;x1,y1;..." [m]')
+        return [v for point in points for v in point]
+    return parse

@@ -49,12 +49,26 @@ def test_run_writes_trajectory_summary_and_figures(pose_run):
                 'controller', 'seed', 'num_robots'):
         assert key in summary
     assert summary['controller'] == 'pose' and summary['seed'] == 2 and summary['num_robots'] == 8
+    assert 'formation_error' not in summary and not (out / 'fig6_formation_error.png').exists()
     for fig in ('fig2_trajectories.png', 'fig3_inter_robot_distances.png',
                 'fig4_goal_distances.png'):
         assert (out / fig).read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
     assert summary['converged'] and summary['collisions'] == 0       # seed 2 docks in 40 s
     assert r.stdout.startswith('pose: 1/1 converged')
     assert 't =' in r.stderr                                   # progress lines
+
+
+def test_a_moving_formation_reports_its_slot_errors_and_draws_them(tmp_path):
+    r = sim('--formation-path', '0,0;20,0;20,20', '--formation-speed', '0.8',
+            '--formation-radius', '5', '--num-robots', '4', '--duration', '70',
+            '--settle-time', '1', '--out', str(tmp_path))
+    assert r.returncode == 0, r.stderr
+    summary = json.loads((tmp_path / 'summary.json').read_text())
+    error = summary['formation_error']
+    assert summary['converged'] and summary['collisions'] == 0
+    assert 15.0 <= error['capture_time'] < 40.0 and error['slot']['p95'] < 0.15
+    assert error['slot']['max'] < error['capture_distance'] and error['shape']['max'] < 1.0
+    assert (tmp_path / 'fig6_formation_error.png').read_bytes()[:4] == b'\x89PNG'
 
 
 @pytest.mark.parametrize('settle, end', [(0.0, 'duration'), (2.0, 'converged')])
@@ -174,6 +188,10 @@ def test_chained_model_from_the_command_line(tmp_path):
     (['--seeds', '5:2'], '--seeds'),
     (['--model', 'chained', '--controller', 'pose'], 'controller'),
     (['--num-robots', '64'], 'formation_radius'),     # goals 0.98 m apart: unreachable
+    (['--formation-path', '0,0;5'], '--formation-path'),
+    (['--formation-path', '0,0;6,0;6,6', '--formation-radius', '5'], "'formation_path'"),
+    (['--formation-path', '0,0;30,0;30,30', '--formation-radius', '5', '--formation-speed',
+      '1.5'], "'formation_speed'"),
 ])
 def test_bad_input_is_one_clear_line(tmp_path, args, needle):
     r = sim(*args, '--out', str(tmp_path))
@@ -255,7 +273,10 @@ PILLARS = str(ROOT / 'config' / 'maps' / 'pillars.yaml')
     ({'duration': 8.0, 'intruder': [-10.0, 0.0, 0.0, 1.0]}, [0, 4]),
     ({'duration': 8.0, 'map': PILLARS, 'num_robots': 4}, [0, 1]),
     ({'duration': 2.0, 'num_robots': 32, 'formation_radius': 20.0, 'init_radius': 2.0}, [0, 1]),
-], ids=['paper', 'shortest car path', 'intruder', 'map', 'teams of 32 (k-d tree)'])
+    ({'duration': 12.0, 'num_robots': 4, 'formation_radius': 5.0, 'formation_start': 2.0,
+      'formation_path': [0.0, 0.0, 20.0, 0.0, 20.0, 20.0]}, [0, 1]),
+], ids=['paper', 'shortest car path', 'intruder', 'map', 'teams of 32 (k-d tree)',
+        'moving formation'])
 def test_a_batch_drives_each_seed_exactly_as_it_runs_alone(tmp_path, over, seeds):
     """Teams stepped together (Simulation with seeds) never sense each other: bit for bit."""
     cfg = params.validate(over)

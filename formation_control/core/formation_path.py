@@ -159,6 +159,16 @@ class FormationPath:
         c, s = math.cos(th), math.sin(th)
         return np.column_stack([x + c * a - s * b, y + s * a + c * b, np.full(len(a), th)])
 
+    def polyline(self, step=0.2):
+        """Return the centre's path as points (M, 2) at most ``step`` m apart, both ends in."""
+        count = max(2, int(math.ceil(self.length / step)) + 1)
+        return self.at(np.linspace(0.0, self.length, count))[0][:, :2]
+
+    def trace(self, times, offsets):
+        """Return the slots (T, N, 3) at ``times`` (T,) and whether the centre moves (T,)."""
+        moving = np.array([self.start <= t and self.arc_length(t)[1] for t in times])
+        return np.array([self.slots(t, offsets)[0] for t in times]), moving
+
     def closest_slots(self, offsets, step=0.5):
         """
         Return the least distance [m] between two slots anywhere on the path, and where.

@@ -124,6 +124,9 @@ def validate(overrides=None, base=None):
                      and (len(path) == 4 or path[4] != 0.0)):
         raise ConfigError(f"parameter 'intruder' = {path} is invalid: allowed [x0, y0, heading, "
                           'speed >= 0] or [x0, y0, heading, speed >= 0, turn_radius != 0]')
+    if values['formation_path'] and values['controller'] != 'pose':
+        raise ConfigError(f"parameter 'formation_path' is invalid for controller "
+                          f"{values['controller']!r}: allowed with controller 'pose' (or empty)")
     starts = values['initial_poses']
     if starts and len(starts) != 3 * values['num_robots']:
         raise ConfigError(f"parameter 'initial_poses' has {len(starts)} numbers: allowed "

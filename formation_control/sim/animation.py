@@ -39,15 +39,18 @@ def frames(t, speedup=SPEEDUP, fps=FPS):
     return np.unique(np.minimum(np.searchsorted(t, wanted), len(t) - 1))
 
 
-def animate(out_dir, t, poses, goals, obstacles=None, intruders=None, title='', body=None):
+def animate(out_dir, t, poses, goals, obstacles=None, intruders=None, title='', body=None,
+            trace=None):
     """
     Write run.mp4 (ffmpeg) or run.gif (Pillow) into ``out_dir``; return its path.
 
-    With a ``body`` (footprint.Body, not a point) each car is drawn as its outline too.
+    With a ``body`` (footprint.Body, not a point) each car is drawn as its outline too; with
+    a moving formation's ``trace`` (figures.SlotTrace) its path and the moving slots (x).
     """
     fig, ax = plt.subplots(figsize=(5.6, 5.2), dpi=80)
     draw_map(ax, obstacles)
-    everything = np.concatenate([poses[:, :, :2].reshape(-1, 2), goals[:, :2]])
+    everything = np.concatenate([poses[:, :, :2].reshape(-1, 2), goals[:, :2]]
+                                + ([] if trace is None else [trace.centre]))
     low, high = everything.min(axis=0) - 1.5, everything.max(axis=0) + 1.5
     ax.set_xlim(low[0], high[0])
     ax.set_ylim(low[1], high[1])
@@ -64,6 +67,10 @@ def animate(out_dir, t, poses, goals, obstacles=None, intruders=None, title='', 
     if body is not None and not body.is_point:
         bodies = ax.add_collection(LineCollection(body.closed_outlines(poses[0]), colors=colours,
                                                   linewidths=0.8))
+    slots = None
+    if trace is not None:
+        ax.plot(*trace.centre.T, color='0.6', ls='--', lw=0.8)
+        slots = ax.plot([], [], 'kx', ms=4)[0]
     clock = ax.text(0.02, 0.97, '', transform=ax.transAxes, va='top', fontsize=8)
     ax.set_title(title, fontsize=9)
     ax.set_xlabel('x [m]')
@@ -81,6 +88,8 @@ def animate(out_dir, t, poses, goals, obstacles=None, intruders=None, title='', 
             intruder.set_data(intruders[k, :, 0], intruders[k, :, 1])
         if bodies is not None:
             bodies.set_segments(body.closed_outlines(poses[k]))
+        if slots is not None:
+            slots.set_data(trace.slots[k, :, 0], trace.slots[k, :, 1])
         clock.set_text(f't = {t[k]:5.1f} s')
         return trails + [cars, clock]
 

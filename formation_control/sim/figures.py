@@ -18,6 +18,7 @@ The paper's three figures (section 5) from a run's pose history, and what a map 
 Arrays: ``t`` (T,) sample times, ``poses`` (T, N, 3) the robots', ``goals`` (N, 3),
 ``intruders`` (T, K, 3) or None, ``obstacles`` an OccupancyMap or None.
 """
+from dataclasses import dataclass
 import os
 
 import matplotlib
@@ -30,6 +31,23 @@ import numpy as np  # noqa: E402
 from ..core.metrics import COLLISION_DISTANCE, nearest_distances  # noqa: E402
 
 PAIRWISE_LIMIT = 16  # above this, Fig. 3 shows each robot's nearest-neighbour distance
+
+
+@dataclass(frozen=True)
+class SlotTrace:
+    """
+    A moving formation along a run, for the figures and the animation.
+
+    ``centre`` (M, 2) the centre's path; ``slots`` (T, N, 3) each robot's slot at each
+    sample of the pose history, ``moving`` (T,) whether the centre moved then; the capture
+    time [s] (None: never) and distance [m] of the summary's formation_error.
+    """
+
+    centre: np.ndarray
+    slots: np.ndarray
+    moving: np.ndarray
+    capture_time: float = None
+    capture_distance: float = 0.5
 
 
 def draw_map(ax, obstacles):
@@ -85,6 +103,44 @@ def trajectories(ax, poses, goals, obstacles=None, intruders=None, body=None):
     ax.legend(loc='upper right', fontsize=7)
 
 
+def team_on_path(ax, t, poses, trace, instants=4):
+    """
+    Fig. 2 of a moving formation: the centre's path and the team at a few instants.
+
+    ``trace`` a SlotTrace; the team (dots joined in order) and its slots (x) at ``instants``
+    samples spread over the centre's drive.
+    """
+    ax.plot(*trace.centre.T, color='0.5', ls='--', lw=1, label="the centre's path")
+    driving = np.flatnonzero(trace.moving)
+    if not len(driving):
+        return
+    for j, k in enumerate(driving[np.linspace(0, len(driving) - 1, instants).astype(int)]):
+        closed = np.vstack([poses[k, :, :2], poses[k, :1, :2]])
+        ax.plot(*closed.T, color='tab:blue', lw=0.6, marker='o', ms=2.5,
+                label='the team' if j == 0 else None)
+        ax.plot(*trace.slots[k, :, :2].T, 'kx', ms=4, label='slots' if j == 0 else None)
+        ax.annotate(f'{t[k]:.0f} s', poses[k, 0, :2], fontsize=6, xytext=(3, 3),
+                    textcoords='offset points')
+
+
+def formation_error(ax, t, poses, trace):
+    """Fig. 6: each robot's distance to its moving slot while the centre moves."""
+    driving = trace.moving
+    error = np.linalg.norm(poses[:, :, :2] - trace.slots[:, :, :2], axis=-1)
+    lines(ax, t[driving], error[driving], lw=0.8)
+    ax.axhline(trace.capture_distance, color='orange', ls=':', lw=1,
+               label=f'capture distance ({trace.capture_distance:g} m)')
+    if trace.capture_time is not None:
+        ax.axvline(trace.capture_time, color='k', ls='--', lw=0.8,
+                   label=f'captured ({trace.capture_time:.1f} s)')
+    ax.set_yscale('symlog', linthresh=0.01)
+    ax.set_ylim(bottom=0.0)
+    ax.set_xlabel('t [s]')
+    ax.set_ylabel('distance to the slot [m]')
+    ax.set_title('Slot errors of a moving formation (Fig. 6)')
+    ax.legend(fontsize=7)
+
+
 def inter_robot(ax, t, poses, body=None):
     """Fig. 3: inter-robot distances over time; with a ``body``, the gaps between bodies (M19)."""
     xy = poses[:, :, :2]
@@ -129,21 +185,31 @@ def obstacle_clearance(ax, t, poses, obstacles, margin):
 
 
 def write_all(out_dir, t, poses, goals, title='', obstacles=None, intruders=None, margin=0.12,
-              body=None):
+              body=None, trace=None):
     """
     Write fig2_trajectories.png, fig3_inter_robot_distances.png, fig4_goal_distances.png.
 
     With a map also fig5_obstacle_clearance.png; with a ``body`` (footprint.Body) Fig. 2
-    draws it and Fig. 3 shows the gaps between bodies. Returns the paths written.
+    draws it and Fig. 3 shows the gaps between bodies; with a moving formation's ``trace``
+    (SlotTrace) Fig. 2 draws its path and the team on it, and fig6_formation_error.png
+    the slot errors. Returns the paths written.
     """
+    def fig2(ax):
+        trajectories(ax, poses, goals, obstacles, intruders, body)
+        if trace is not None:
+            team_on_path(ax, t, poses, trace)
+            ax.legend(loc='upper right', fontsize=7)
+
     paths = []
-    figures = [('fig2_trajectories.png',
-                lambda ax: trajectories(ax, poses, goals, obstacles, intruders, body)),
+    figures = [('fig2_trajectories.png', fig2),
                ('fig3_inter_robot_distances.png', lambda ax: inter_robot(ax, t, poses, body)),
                ('fig4_goal_distances.png', lambda ax: goal_distance(ax, t, poses, goals))]
     if obstacles is not None:
         figures.append(('fig5_obstacle_clearance.png',
                         lambda ax: obstacle_clearance(ax, t, poses, obstacles, margin)))
+    if trace is not None:
+        figures.append(('fig6_formation_error.png',
+                        lambda ax: formation_error(ax, t, poses, trace)))
     for name, draw in figures:
         fig, ax = plt.subplots(figsize=(6.4, 5.2), dpi=110)
         draw(ax)
