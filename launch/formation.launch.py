@@ -28,6 +28,7 @@ Set ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and a private ROS_DOMAIN_ID in the s
 import os
 
 from ament_index_python.packages import get_package_share_directory
+from formation_control.arg_parser import waypoints
 from formation_control.core import param_tables, params, scenario
 from formation_control.ros.launching.team_layout import (agent_units, robot_subset,
                                                          scenario_overrides, START_PREFIX,
@@ -73,6 +74,10 @@ ARGUMENTS = {
                 'publishes it on /map'),
     'intruder': ('', 'X0,Y0,HEADING,SPEED[,R]: start an intruder with the supervisor, a robot '
                      'that ignores the team on a line (or a circle); the agents sense it'),
+    'formation_path': ('', "X0,Y0;X1,Y1;...: the formation centre's waypoints [m], driven "
+                           "in formation, then the team docks; default: the parameter file's"),
+    'formation_speed': ('', "the centre's speed along formation_path [m/s] (default: the "
+                            "parameter file's, 0.5)"),
     'supervisor': ('true', 'true: start the supervisor here too; false: it runs elsewhere; '
                            'only: start only the supervisor'),
 }
@@ -98,7 +103,10 @@ def team(context):
         rate_hz=float(arg['rate_hz']) if arg['rate_hz'] else None, plant=arg['plant'],
         lockstep=arg['lockstep'] == 'true', map=map_file(arg['map']),
         intruder=[float(v) for v in arg['intruder'].split(',')] if arg['intruder'] else None,
-        intruders=1 if arg['intruder'] else None)
+        intruders=1 if arg['intruder'] else None,
+        formation_path=waypoints('formation_path:=')(arg['formation_path'])
+        if arg['formation_path'] else None,
+        formation_speed=float(arg['formation_speed']) if arg['formation_speed'] else None)
     cfg = params.load(config, overrides)
     with_world, sim_time = world_mode(cfg, arg['world'], arg['use_sim_time'] == 'true')
     if sim_time:

@@ -22,7 +22,8 @@ import signal
 import subprocess
 
 import executables
-from formation_control.core import params
+from formation_control.core import formations, params
+from formation_control.core.formation_path import FormationPath
 from formation_control.sim import simulator
 import numpy as np
 import pytest
@@ -152,7 +153,8 @@ def set_formation(probe, **values):
                                       '/supervisor/set_parameters_atomically')
     assert client.wait_for_service(timeout_sec=20)
     kinds = {str: (ParameterType.PARAMETER_STRING, 'string_value'),
-             float: (ParameterType.PARAMETER_DOUBLE, 'double_value')}
+             float: (ParameterType.PARAMETER_DOUBLE, 'double_value'),
+             list: (ParameterType.PARAMETER_DOUBLE_ARRAY, 'double_array_value')}
     req = SetParametersAtomically.Request(parameters=[
         Parameter(name=k, value=ParameterValue(type=kinds[type(v)][0], **{kinds[type(v)][1]: v}))
         for k, v in values.items()])
@@ -193,6 +195,43 @@ def test_a_formation_change_at_run_time_re_forms_the_team(tmp_path, ros_env):
     final, _ = last_poses(tmp_path / 'run' / 'bag', 4)
     np.testing.assert_allclose(np.sort(final[:, 0]), [-4.5, -1.5, 1.5, 4.5], atol=0.02)
     np.testing.assert_allclose(final[:, 1], 0.0, atol=0.02)
+
+
+def test_a_path_changed_at_run_time_is_followed_from_where_the_team_is(tmp_path, ros_env):
+    """A moving formation turned left mid-path; a turn too tight is refused by name."""
+    cfg = write_config(tmp_path / 'moving.yaml', {
+        'num_robots': 3, 'formation_radius': 5.0, 'formation_start': 3.0,
+        'formation_path': [0.0, 0.0, 60.0, 0.0], 'formation_speed': 0.8})
+    proc = launch(ros_env, tmp_path / 'run', '--config', str(cfg), '--duration', '90',
+                  '--settle-time', '1')
+    probe = Probe(ros_env)
+    try:
+        status = tmp_path / 'run' / 'status.json'
+
+        def under_way():
+            try:
+                return json.loads(status.read_text()).get('t', 0.0) > 12.0
+            except (OSError, ValueError):
+                return False
+        assert probe.wait_for(under_way, 60), 'the run did not start'
+        tight = set_formation(probe, formation_path=[8.0, 0.0, 14.0, 0.0, 14.0, 6.0])
+        assert not tight.successful and "'formation_path' is invalid: its turn" in tight.reason
+        ok = set_formation(probe, formation_path=[8.0, 0.0, 28.0, 0.0, 28.0, 20.0])
+        assert ok.successful, ok.reason
+        code, text = finish(proc)
+    finally:
+        probe.close()
+        if proc.poll() is None:
+            proc.kill()
+    summary = json.loads((tmp_path / 'run' / 'summary.json').read_text())
+    assert code == 0, text
+    assert summary['converged'] and summary['collisions'] == 0, summary
+    final, counts = last_poses(tmp_path / 'run' / 'bag', 3)
+    turned = FormationPath.of([8.0, 0.0, 28.0, 0.0, 28.0, 20.0], 0.8)
+    ends = turned.end_slots(formations.polygon(3, 5.0)[:, :2])
+    np.testing.assert_allclose(final[:, :2], ends[:, :2], atol=0.02)
+    assert counts['/formation/path'] == 2          # the path, then the changed one
+    assert summary['formation_error']['capture_time'] is not None
 
 
 def test_several_agents_per_process_converge(tmp_path, ros_env):

@@ -114,6 +114,13 @@ def test_at_the_end_the_slots_stand_still_on_the_shape_turned_to_the_last_headin
     assert np.allclose(path.end_slots(offsets), poses)
 
 
+def test_the_offsets_of_the_last_slots_are_the_shape():
+    """An agent takes its offset from its goal, the slot where the path ends."""
+    path = fp.FormationPath.of(WAYPOINTS, 1.0)
+    offsets = formations.polygon(8, 5.0)[:, :2]
+    assert np.allclose(path.offsets_of(path.end_slots(offsets)), offsets, atol=1e-12)
+
+
 @pytest.mark.parametrize('flat, needle', [
     ([0.0, 0.0, 1.0], "'formation_path' = [0.0, 0.0, 1.0] is invalid: allowed an even number"),
     ([0.0, 0.0, 5.0, 0.0, 5.0, 0.0], 'waypoints 1 and 2 are the same point (5, 0)'),

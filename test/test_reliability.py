@@ -308,6 +308,29 @@ def test_with_restart_a_killed_agent_rejoins_and_the_team_converges(tmp_path, ro
     assert all(4.0 < e[0] for e in events)
 
 
+def test_an_agent_killed_mid_path_and_restarted_takes_its_moving_slot_again(tmp_path, ros_env):
+    """A moving formation: the restarted agent hears the latched path and its goal anew."""
+    out, config = tmp_path / 'run', tmp_path / 'moving.yaml'
+    config.write_text(yaml.safe_dump({'/**': {'ros__parameters': {
+        'num_robots': 3, 'formation_radius': 5.0, 'formation_start': 5.0,
+        'formation_path': [0.0, 0.0, 30.0, 0.0], 'formation_speed': 0.8}}}))
+    proc = launch(ros_env, out, '--config', str(config), '--duration', '80', '--settle-time',
+                  '1', '--restart')
+    try:
+        assert wait_status(out, lambda s: s['started'] and s['t'] > 15.0, 60)
+        os.kill(agent_pid(ros_env['ROS_DOMAIN_ID'], 2), signal.SIGKILL)
+        text, _ = proc.communicate(timeout=150)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert 'restarting agent_2' in text
+    assert proc.returncode == 0, text
+    summary = json.loads((out / 'summary.json').read_text())
+    assert summary['converged'] and summary['collisions'] == 0
+    error = summary['formation_error']
+    assert error['capture_time'] is not None and error['slot']['p95'] < 0.15, error
+
+
 def test_sigterm_to_the_launcher_stops_cleanly_and_leaves_no_process(tmp_path, ros_env):
     out = tmp_path / 'run'
     proc = launch(ros_env, out, '--num-robots', '3', '--duration', '60')

@@ -159,6 +159,13 @@ class FormationPath:
         c, s = math.cos(th), math.sin(th)
         return np.column_stack([x + c * a - s * b, y + s * a + c * b, np.full(len(a), th)])
 
+    def offsets_of(self, goals):
+        """Return the offsets (N, 2) whose end_slots are ``goals`` (N, >= 2)' positions."""
+        (x, y, th), rel = self.at([self.length])[0][0], np.asarray(goals, dtype=float)[:, :2]
+        dx, dy = rel[:, 0] - x, rel[:, 1] - y
+        c, s = math.cos(th), math.sin(th)
+        return np.column_stack([c * dx + s * dy, -s * dx + c * dy])
+
     def polyline(self, step=0.2):
         """Return the centre's path as points (M, 2) at most ``step`` m apart, both ends in."""
         count = max(2, int(math.ceil(self.length / step)) + 1)

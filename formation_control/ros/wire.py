@@ -21,17 +21,24 @@ passes. Every robot's topics live under its namespace /robot_<i>: ``pose`` and
 an external robot's ``odom`` (in) and ``cmd_vel`` (out, TwistStamped).
 The supervisor also publishes ``/formation/markers`` and ``/formation/status``, and with a
 map ``/map`` (nav_msgs/OccupancyGrid, latched, frame ``map``), which every agent takes in.
+A moving formation's centre path is ``/formation/path`` (nav_msgs/Path, latched, frame
+``map``): its waypoints, each stamped with the time the centre passes it, the header with
+the start; the goals are then the slots where it ends.
 Every agent and the supervisor report their health on ``/diagnostics`` once a second
 (diagnostic_msgs/DiagnosticArray, as ROS diagnostic tools read it; levels: health.py).
 """
 import math
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import Point, Pose
-from nav_msgs.msg import MapMetaData, OccupancyGrid
+from geometry_msgs.msg import Point, Pose, PoseStamped, Quaternion
+from nav_msgs.msg import MapMetaData, OccupancyGrid, Path
+import numpy as np
+from rclpy.duration import Duration
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.time import Time
 from std_msgs.msg import Header
 
+from ..core.formation_path import FormationPath
 from ..core.occupancy_map import OccupancyMap
 from ..core.params import ConfigError
 from ..core.twist import yaw_from_quaternion
@@ -42,6 +49,7 @@ CLOCK = '/clock'
 MARKERS = '/formation/markers'
 STATUS = '/formation/status'
 MAP = '/map'
+PATH = '/formation/path'
 MAP_FRAME = 'map'
 DIAGNOSTICS = '/diagnostics'      # global by ROS convention, as diagnostic_updater's
 DIAGNOSTICS_PERIOD = 1.0          # s between two reports of a node
@@ -60,6 +68,9 @@ GOAL_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
 # The map: latched like map_server's (reliable, transient local, keep the last 1), so an agent
 # that starts late still gets it.
 MAP_QOS = GOAL_QOS
+
+# A moving formation's path: latched like the goals, so a late agent still drives it.
+PATH_QOS = GOAL_QOS
 
 # Odometry and velocity commands: ROS's default profile, as nav2 and ros2_control use them
 # (reliable, keep the last 10, volatile).
@@ -183,6 +194,55 @@ def map_from_message(msg):
                                   (p.x, p.y))
 
 
+def path_message(path, waypoints, stamp):
+    """
+    Return the nav_msgs/Path of a FormationPath through ``waypoints`` (K + 1, 2).
+
+    ``stamp`` (builtin_interfaces/Time) the start, ``path.start`` on the path's clock. Each
+    waypoint is stamped with the time the centre passes its nearest point of the smoothed
+    path and turned to the heading there, so the last stamp less the first is the drive's
+    duration: its length over its speed.
+    """
+    start = Time.from_msg(stamp)
+    line = path.polyline(0.05)
+    step = path.length / (len(line) - 1)
+    msg = Path(header=Header(frame_id=MAP_FRAME, stamp=stamp))
+    for k, point in enumerate(waypoints):
+        nearest = int(np.argmin(np.hypot(*(line - point).T)))
+        s = 0.0 if k == 0 else path.length if k == len(waypoints) - 1 else nearest * step
+        heading = float(path.at([s])[0][0, 2])
+        when = start + Duration(nanoseconds=round(s / path.speed * 1e9))
+        msg.poses.append(PoseStamped(
+            header=Header(frame_id=MAP_FRAME, stamp=when.to_msg()),
+            pose=Pose(position=Point(x=float(point[0]), y=float(point[1])),
+                      orientation=Quaternion(z=math.sin(heading / 2), w=math.cos(heading / 2)))))
+    return msg
+
+
+def path_from_message(msg):
+    """
+    Return (waypoints flattened, speed [m/s], start [s]) of a /formation/path, None if empty.
+
+    The start is the header's stamp, the speed the smoothed path's length over the time to
+    the last waypoint's stamp. A path in another frame, with fewer than two waypoints, a
+    value not finite or within POSE_LIMIT, or its last stamp not after the header's is a
+    ConfigError naming the topic.
+    """
+    if not msg.poses:
+        return None
+    flat = [v for p in msg.poses for v in (p.pose.position.x, p.pose.position.y)]
+    first, last = Time.from_msg(msg.header.stamp), Time.from_msg(msg.poses[-1].header.stamp)
+    why = (f'frame {msg.header.frame_id!r}, allowed {MAP_FRAME!r}'
+           if msg.header.frame_id != MAP_FRAME else
+           'one waypoint, allowed at least two' if len(msg.poses) < 2 else
+           BAD_POSE if not all(math.isfinite(v) and abs(v) <= POSE_LIMIT for v in flat) else
+           "its last waypoint's stamp not after the header's" if last <= first else '')
+    if why:
+        raise ConfigError(f'{PATH} is invalid: {why}')
+    duration = (last - first).nanoseconds * 1e-9
+    return flat, FormationPath.of(flat, 1.0).length / duration, first.nanoseconds * 1e-9
+
+
 def diagnostic_array(stamp, statuses):
     """
     Return a DiagnosticArray of ``statuses``: (level, name, message, hardware_id, values).
@@ -208,4 +268,5 @@ def recorded_topics(n, intruders=0):
     return robots + [(MARKERS, 'visualization_msgs/msg/MarkerArray', VIEW_QOS),
                      (STATUS, 'std_msgs/msg/String', VIEW_QOS),
                      (MAP, 'nav_msgs/msg/OccupancyGrid', MAP_QOS),
+                     (PATH, 'nav_msgs/msg/Path', PATH_QOS),
                      (DIAGNOSTICS, 'diagnostic_msgs/msg/DiagnosticArray', DIAGNOSTICS_QOS)]

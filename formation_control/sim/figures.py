@@ -28,7 +28,8 @@ from matplotlib.collections import LineCollection  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ..core.metrics import COLLISION_DISTANCE, nearest_distances  # noqa: E402
+from ..core.metrics import (  # noqa: E402
+    CAPTURE_DISTANCE, COLLISION_DISTANCE, nearest_distances)
 
 PAIRWISE_LIMIT = 16  # above this, Fig. 3 shows each robot's nearest-neighbour distance
 
@@ -47,7 +48,14 @@ class SlotTrace:
     slots: np.ndarray
     moving: np.ndarray
     capture_time: float = None
-    capture_distance: float = 0.5
+    capture_distance: float = CAPTURE_DISTANCE
+
+    @classmethod
+    def of(cls, path, offsets, t, error):
+        """Return the trace of FormationPath ``path`` at times ``t``, ``error`` the summary's."""
+        slots, moving = path.trace(t, offsets)
+        return cls(path.polyline(), slots, moving, error and error['capture_time'],
+                   error['capture_distance'] if error else CAPTURE_DISTANCE)
 
 
 def draw_map(ax, obstacles):

@@ -23,7 +23,7 @@ import numpy as np
 from .recording import History, TrajectoryWriter
 from ..control.loop import ControlLoop, refuse_unreachable
 from ..core import formation_path, formations, intruder, occupancy_map, params, scenario
-from ..core.metrics import CAPTURE_DISTANCE, Metrics, SlotErrors, within_tolerance
+from ..core.metrics import Metrics, SlotErrors, within_tolerance
 from ..core.neighbours import sense
 
 
@@ -187,22 +187,14 @@ def _write_records(sim, b, out_dir, summary, history, plots, animate):
     if not (plots or animate):
         return
     from . import figures  # matplotlib: imported only where figures are drawn
-    trace = None if sim.path is None else _trace(sim, b, t, summary['formation_error'])
+    trace = (None if sim.path is None else figures.SlotTrace.of(
+        sim.path[0], sim.path[1][sim.rows[b]], t, summary['formation_error']))
     if plots:
         figures.write_all(out_dir, t, poses, goals, title, sim.obstacles, intruders,
                           cfg.safety_margin, cfg.body, trace)
     if animate:
         from .animation import animate as movie
         movie(out_dir, t, poses, goals, sim.obstacles, intruders, title, cfg.body, trace)
-
-
-def _trace(sim, b, t, error):
-    """Return team b's figures.SlotTrace at the history's times ``t``."""
-    from .figures import SlotTrace
-    path, offsets = sim.path[0], sim.path[1][sim.rows[b]]
-    slots, moving = path.trace(t, offsets)
-    return SlotTrace(path.polyline(), slots, moving, error and error['capture_time'],
-                     error['capture_distance'] if error else CAPTURE_DISTANCE)
 
 
 def _progress(t, duration, metrics):

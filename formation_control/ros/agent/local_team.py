@@ -24,7 +24,7 @@ and telemetry through that robot's node and logs through its logger.
 """
 import math
 
-from nav_msgs.msg import OccupancyGrid
+from nav_msgs.msg import OccupancyGrid, Path
 import numpy as np
 from rclpy.clock import ClockType
 from rclpy.time import Time
@@ -33,9 +33,10 @@ from . import plant
 from .table_feed import TableFeed
 from .team_reports import TeamReports
 from ..wire import (DIAGNOSTICS_PERIOD, drive_qos, GOAL, intruder_topic, MAP, map_from_message,
-                    MAP_QOS, ODOM, POSE, robot_topic)
+                    MAP_QOS, ODOM, PATH, path_from_message, PATH_QOS, POSE, robot_topic)
 from ...control.loop import ControlLoop
 from ...core import occupancy_map, params
+from ...core.formation_path import FormationPath
 from ...core.peer_table import NEVER, PeerTable
 
 
@@ -88,6 +89,9 @@ class LocalTeam:
         self.plant = plant.make(clock_node, agents, self.loop)
         table.goal_listeners.append(self.on_goal_change)
         clock_node.create_subscription(OccupancyGrid, MAP, self.on_map, MAP_QOS)
+        clock_node.create_subscription(Path, PATH, self.on_path, PATH_QOS)
+        self.path = None                # /formation/path: (waypoints, speed, start [s])
+        self.path_due = False           # a path (or its end) that waits for the goals
         self.replan_due = False
         self.goal_due = np.zeros(len(agents), dtype=bool)   # a goal that waits for a pose
         self.t0 = None
@@ -118,6 +122,8 @@ class LocalTeam:
         paths (math S4.3): the others are replanned at the next tick.
         """
         k = self.row.get(j)
+        if self.path is not None:       # the goals give the shape: the slots move on
+            self.path_due = True
         if k is None:
             self.replan_due = self.replan_due or bool(self.loop.has_goal.any())
             return
@@ -134,6 +140,42 @@ class LocalTeam:
         goal = self.table.goals[j]
         self.agents[k].get_logger().info(f'goal ({goal[0]:.3f}, {goal[1]:.3f}, {goal[2]:.3f})')
         self.reports.log_plans()
+
+    def on_path(self, msg):
+        """Take the supervisor's /formation/path (empty: fixed goals); a bad one: log."""
+        try:
+            self.path = path_from_message(msg)
+        except params.ConfigError as exc:
+            self.agents[0].get_logger().error(f'{PATH} ignored: {exc}')
+            return
+        self.path_due = True
+
+    def follow_path(self):
+        """
+        Drive the path heard, once the run started and every own goal is known.
+
+        Each robot's slot offset is its goal's, the slot where the path ends; its start is
+        taken to the run's clock (t = 0 at the first goal). An empty path leaves the team
+        with its goals as they are.
+        """
+        goals = self.table.goals[self.ids]
+        if self.t0 is None or np.any(np.isnan(goals[:, 0])):
+            return
+        self.path_due = False
+        if self.path is None:
+            if self.loop.path is not None:
+                self.loop.path = None
+                self.loop.set_goals(goals, self.table.known_goals())
+            return
+        waypoints, speed, start = self.path
+        try:
+            path = FormationPath.of(waypoints, speed, start - self.t0.nanoseconds * 1e-9)
+        except params.ConfigError as exc:
+            self.agents[0].get_logger().error(f'{PATH} ignored: {exc}')
+            return
+        self.loop.set_path(path, path.offsets_of(goals), path.offsets_of(self.table.known_goals()))
+        self.agents[0].get_logger().info(
+            f'path of {path.length:.1f} m at {speed:.3g} m/s from t = {path.start:.2f} s')
 
     def on_map(self, msg):
         """Take the supervisor's map (/map) for the law and the safety filter; a bad one: log."""
@@ -189,6 +231,8 @@ class LocalTeam:
             self.on_goal_change(int(self.ids[k]))
         if self.t0 is None and self.cfg.lockstep:
             self.t0 = now                   # lockstep: the run starts at its first step
+        if self.path_due:
+            self.follow_path()
         poses, model = self.loop.poses, self.loop.model
         speeds = model.speed(self.loop.state) if model.inertia else [None] * len(poses)
         for agent, rid, pose, speed, ok in zip(self.agents, self.ids, poses, speeds, current):

@@ -40,7 +40,7 @@ from .ros_env import private_domain_env, shipped_config
 from .team_layout import (agent_units, check_discovery, robot_subset, scenario_overrides,
                           world_mode, WORLDS)
 from ..stop_request import STOP_SIGNALS
-from ...arg_parser import numbers, OneLineParser
+from ...arg_parser import numbers, OneLineParser, waypoints
 from ...core import param_tables, params
 from ...core.param_tables import WORLD_TABLE
 
@@ -78,6 +78,13 @@ def parser():
     p.add_argument('--intruder', type=numbers('--intruder'), metavar='X0,Y0,HEADING,SPEED[,R]',
                    help='start formation-intruder (with the supervisor): a robot that ignores '
                         'the team on a line (or a circle of turn radius R); agents sense it')
+    p.add_argument('--formation-path', type=waypoints('--formation-path'),
+                   metavar='X0,Y0;X1,Y1;...', help="the formation centre's waypoints [m]: "
+                   'the team drives them in formation, then docks (docs/math.md S4.6)')
+    p.add_argument('--formation-speed', type=float, help="the centre's speed along the path "
+                   '[m/s] (default 0.5)')
+    p.add_argument('--formation-start', type=float, help='when the centre sets off [s] after '
+                   'the goals go out (default 15: the team first docks at its first slots)')
     p.add_argument('--lockstep', action='store_true',
                    help='with --plant external: the world steps only once every robot sent its '
                         'command for the step; two runs of one seed write identical records')
@@ -212,14 +219,17 @@ def main(argv=None):
     # imported once the arguments parse: --help answers without loading scipy and rosbags
     from ..records.run_records import fresh_folder
     from ...control.loop import ControlLoop, refuse_unreachable
-    from ...core import formations, occupancy_map, scenario
+    from ...core import formation_path, formations, occupancy_map, scenario
     overrides = scenario_overrides(num_robots=args.num_robots, seed=args.seed,
                                    duration=args.duration, settle_time=args.settle_time,
                                    controller=args.controller,
                                    rate_hz=args.rate_hz, plant=args.plant,
                                    lockstep=True if args.lockstep else None,
                                    map=os.path.abspath(args.map) if args.map else None,
-                                   intruder=args.intruder, intruders=1 if args.intruder else None)
+                                   intruder=args.intruder, intruders=1 if args.intruder else None,
+                                   formation_path=args.formation_path,
+                                   formation_speed=args.formation_speed,
+                                   formation_start=args.formation_start)
     try:
         cfg = params.load(args.config, overrides)
         if cfg.model != 'car':
@@ -227,6 +237,7 @@ def main(argv=None):
                                      'distributed system: allowed car')
         poses = scenario.from_config(cfg)
         goals = formations.make(cfg)
+        formation_path.of_config(cfg, goals)        # a path some slot cannot follow: refused
         if cfg.map:     # a bad map, or a goal it leaves no room at: refused before any start
             loop = ControlLoop(cfg, poses, obstacles=occupancy_map.of_config(cfg))
             refuse_unreachable(cfg, loop.set_goals(goals))

@@ -33,7 +33,8 @@ WORLDS = ('kinematic', 'bullet', 'none')     # what drives the cars of an extern
 LOCALHOST_PROCESSES = 30  # with a test's or a benchmark's probe, under the ~32 of math S7
 # the scenario options both take (option / launch argument and parameter name)
 SCENARIO_OPTIONS = ('num_robots', 'seed', 'duration', 'settle_time', 'controller', 'rate_hz',
-                    'plant', 'lockstep', 'map', 'intruder', 'intruders')
+                    'plant', 'lockstep', 'map', 'intruder', 'intruders', 'formation_path',
+                    'formation_speed', 'formation_start')
 
 
 def scenario_overrides(**given):

@@ -73,7 +73,7 @@ class SupervisorNode(Node):
         obstacles = occupancy_map.of_config(cfg)
         self.formation = FormationGoals(self, cfg, self.record)
         self.sampler = TeamSampler(cfg, self.formation.goals, obstacles, self.records,
-                                   self.settings['record_rate_hz'])
+                                   self.settings['record_rate_hz'], self.formation.path)
         if obstacles is not None:       # latched: every agent, late or not, takes it in
             self.map_pub = self.create_publisher(OccupancyGrid, MAP, MAP_QOS)
             grid = map_message(obstacles, self.get_clock().now().to_msg())
@@ -139,16 +139,20 @@ class SupervisorNode(Node):
         """Start the run at ``t0``: the goals go out, and silence counts from then."""
         self.t0 = t0
         self.liveness.start(self.seconds())
-        self.formation.publish()
+        self.formation.publish(t0)
 
     def apply_formation(self, changed):
-        if not self.formation.apply(changed):
+        started = self.t0 is not None
+        if not self.formation.apply(changed, self.run_time() if started
+                                    else self.cfg.formation_start):
             return
         self.cfg = self.formation.cfg
-        self.sampler.metrics.set_goals(self.formation.goals)
-        self.get_logger().info(f'new formation {self.cfg.formation}: goals re-published')
-        if self.t0 is not None:
-            self.formation.publish()
+        self.sampler.set_goals(self.formation.goals, self.formation.path)
+        moving = ', the path from where the team is' if self.formation.path else ''
+        self.get_logger().info(f'new formation {self.cfg.formation}: goals re-published'
+                               f'{moving}')
+        if started:
+            self.formation.publish(self.t0)
 
     # -- messages in ---------------------------------------------------------------------
     def on_pose(self, i, msg):
@@ -260,7 +264,7 @@ class SupervisorNode(Node):
             return
         self.finished = True
         status = self.status()
-        summary = run_summary.of_run(self.sampler.metrics.summary(), self.cfg, status, end)
+        summary = run_summary.of_run(self.sampler.measures(), self.cfg, status, end)
         self.records.write_summary(summary)
         self.records.write_status(status)
         self.exit_status = run_summary.exit_status(summary)
@@ -280,7 +284,8 @@ class SupervisorNode(Node):
         def draw():
             from ...sim import figures  # matplotlib: imported only where figures are drawn
             figures.write_all(self.records.folder, t, poses, self.formation.goals, title,
-                              sampler.metrics.obstacles, intruders, cfg.safety_margin, cfg.body)
+                              sampler.metrics.obstacles, intruders, cfg.safety_margin, cfg.body,
+                              sampler.trace(t, summary.get('formation_error')))
         say_while(self.get_logger(), 'drawing the figures', 'figures written', draw)
 
 

@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from ...core.metrics import Metrics
+from ...core.metrics import Metrics, SlotErrors
 from ...sim.recording import History
 
 
@@ -32,13 +32,15 @@ class TeamSampler:
     """
     Samples of ``cfg``'s team with ``goals`` (N, 3) among ``obstacles``, into ``records``.
 
-    ``record_rate_hz``: how often a sample is taken.
+    ``record_rate_hz``: how often a sample is taken; ``path`` a moving formation
+    (FormationPath, offsets (N, 2)) or None: its slot errors are measured too (SlotErrors).
     """
 
-    def __init__(self, cfg, goals, obstacles, records, record_rate_hz):
+    def __init__(self, cfg, goals, obstacles, records, record_rate_hz, path=None):
         n, self.records = cfg.num_robots, records
         self.metrics = Metrics(goals, obstacles, (cfg.turning_radius, cfg.gain_c),
                                body=cfg.body, collision_distance=cfg.collision_distance)
+        self.path, self.slot_errors = path, SlotErrors(n)
         size = round(cfg.duration * record_rate_hz) + 1
         self.history, self.intruder_history = History(size), History(size)
         self.rate_hz, self.steps_per_record = cfg.rate_hz, cfg.rate_hz / record_rate_hz
@@ -52,6 +54,10 @@ class TeamSampler:
         ``intruders``: each intruder's last pose (x, y, theta), or None if not heard yet.
         """
         self.metrics.observe(t, poses)
+        if self.path is not None:
+            path, offsets = self.path
+            if path.start <= t and path.arc_length(t)[1]:
+                self.slot_errors.observe(t, poses, path.slots(t, offsets)[0])
         heard = [p for p in intruders if p is not None]
         if heard:
             self.metrics.observe_intruders(poses, np.array(heard))
@@ -59,6 +65,25 @@ class TeamSampler:
         if len(intruders):        # an intruder not yet heard: NaN (not drawn)
             self.intruder_history.add(t, np.array([p or (np.nan,) * 3 for p in intruders]))
         self.records.sample(t, poses, *self.metrics.final)      # the goal errors of observe
+
+    def set_goals(self, goals, path=None):
+        """Measure afresh against new ``goals`` and ``path`` (as __init__'s)."""
+        self.metrics.set_goals(goals)
+        self.path, self.slot_errors = path, SlotErrors(len(goals))
+
+    def measures(self):
+        """Return the Metrics' summary, with a path its formation_error too."""
+        summary = self.metrics.summary()
+        if self.path is not None:
+            summary['formation_error'] = self.slot_errors.summary()
+        return summary
+
+    def trace(self, t, error):
+        """Return the figures' SlotTrace at the history's times ``t``, None without a path."""
+        if self.path is None:
+            return None
+        from ...sim.figures import SlotTrace      # matplotlib: only where figures are drawn
+        return SlotTrace.of(*self.path, t, error)
 
     def odometry(self, i, pose, stamp):
         """
