@@ -13,9 +13,10 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 # The README's numbers and figures, from runs of the current code: the tallies of the
-# paper's and the chained law (20 seeds), their figures (seed 0), and the main job's
-# distributed run. Prints the lines the README quotes; copies the figures to docs/figures/.
-#   bash scripts/readme_figures.sh          (~3 min on 2 cores; needs the package installed)
+# paper's and the chained law (20 seeds), their figures (seed 0), the main job's
+# distributed run and a moving formation (config/escort.yaml). Prints the lines the README
+# quotes; copies the figures to docs/figures/.
+#   bash scripts/readme_figures.sh          (~4 min on 2 cores; needs the package installed)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
@@ -31,6 +32,10 @@ done
 formation-launch --num-robots 8 --seed 0 --duration 60 --out "$work/launch" | tail -n 1
 for fig in fig2_trajectories fig3_inter_robot_distances fig4_goal_distances; do
   cp "$work/launch/$fig.png" "docs/figures/launch_$fig.png"
+done
+formation-sim --config config/escort.yaml --out "$work/escort" 2>/dev/null
+for fig in fig2_trajectories fig6_formation_error; do
+  cp "$work/escort/$fig.png" "docs/figures/escort_$fig.png"
 done
 python3 - "$work/launch/distances.csv" <<'PY'
 import csv, sys

@@ -27,7 +27,8 @@ SUMMARY_COLUMNS = ('seed', 'converged', 't_conv', 'min_separation', 'collisions'
                    'max_position_error', 'max_heading_error_deg', 'max_abs_v', 'max_abs_omega',
                    'max_abs_phi', 'safety_cuts', 'path_efficiency_mean', 'path_efficiency_max',
                    't_conv_lower_bound', 'min_obstacle_clearance', 'obstacle_contacts',
-                   'min_intruder_distance', 'intruder_contacts')
+                   'min_intruder_distance', 'intruder_contacts', 'capture_time',
+                   'slot_error_p95', 'slot_error_max', 'shape_error_max')
 
 
 def parser():
@@ -133,13 +134,36 @@ def batch(cfg, seeds, out, jobs, plots, animate=False):
             for s in (s for done in pool.map(_chunk, work) for s in done):
                 efficiency = s['path_efficiency'] or {}
                 w.writerow({**s, 'path_efficiency_mean': efficiency.get('mean'),
-                            'path_efficiency_max': efficiency.get('max')})
+                            'path_efficiency_max': efficiency.get('max'), **_slot_columns(s)})
                 fh.flush()
                 rows.append(s)
                 t_conv = '-' if s['t_conv'] is None else f"{s['t_conv']:.2f} s"
                 print(f"  seed {s['seed']}: converged={s['converged']} t_conv={t_conv} "
                       f"min_sep={s['min_separation']:.3f}", file=sys.stderr, flush=True)
     return rows
+
+
+def _slot_columns(summary):
+    """Return a moving formation's seeds.csv columns of ``summary``, {} for fixed goals."""
+    error = summary.get('formation_error') or {}
+    slot, shape = error.get('slot', {}), error.get('shape', {})
+    return ({} if not error else
+            {'capture_time': error['capture_time'], 'slot_error_p95': slot.get('p95'),
+             'slot_error_max': slot.get('max'), 'shape_error_max': shape.get('max')})
+
+
+def _moving(rows):
+    """Return ', captured K/N, slot error p95 ...' of a moving formation's runs, else ''."""
+    errors = [r['formation_error'] for r in rows if 'formation_error' in r]
+    if not errors:
+        return ''
+    caught = [e for e in errors if e and e['capture_time'] is not None]
+    if not caught:
+        return f', captured 0/{len(errors)}'
+    p95 = [e['slot']['p95'] for e in caught]
+    return (f', captured {len(caught)}/{len(errors)} (capture time median '
+            f"{np.median([e['capture_time'] for e in caught]):.1f} s), slot error p95 "
+            f'median {np.median(p95):.3f} m worst {max(p95):.3f} m')
 
 
 def tally(rows, cfg):
@@ -149,7 +173,8 @@ def tally(rows, cfg):
     Path efficiency (M17): the mean over robots and runs of distance driven / shortest car
     path, the worst robot's; t_conv over its lower bound (the longest shortest path at full
     speed), median over the converged runs. With a map, the least clearance to it and the
-    runs with a contact; with an intruder, the same of the distance to it.
+    runs with a contact; with an intruder, the same of the distance to it; with a moving
+    formation, the runs captured and their slot errors (the 95th percentile of each run).
     """
     conv = [r for r in rows if r['converged']]
     t = sorted(r['t_conv'] for r in conv)
@@ -170,7 +195,8 @@ def tally(rows, cfg):
             f"max |phi| {max(r['max_abs_phi'] for r in rows):.3f}, "
             f'path efficiency {paths}, t_conv / lower bound median {slowdown}'
             + _nearest('obstacle', 'min_obstacle_clearance', 'obstacle_contacts', rows)
-            + _nearest('intruder', 'min_intruder_distance', 'intruder_contacts', rows))
+            + _nearest('intruder', 'min_intruder_distance', 'intruder_contacts', rows)
+            + _moving(rows))
 
 
 def _nearest(what, distance, contacts, rows):

@@ -115,7 +115,7 @@ def team_on_path(ax, t, poses, trace, instants=4):
     """
     Fig. 2 of a moving formation: the centre's path and the team at a few instants.
 
-    ``trace`` a SlotTrace; the team (dots joined in order) and its slots (x) at ``instants``
+    ``trace`` a SlotTrace; the team (dots joined in id order) and its slots (x) at ``instants``
     samples spread over the centre's drive.
     """
     ax.plot(*trace.centre.T, color='0.5', ls='--', lw=1, label="the centre's path")
@@ -123,8 +123,7 @@ def team_on_path(ax, t, poses, trace, instants=4):
     if not len(driving):
         return
     for j, k in enumerate(driving[np.linspace(0, len(driving) - 1, instants).astype(int)]):
-        closed = np.vstack([poses[k, :, :2], poses[k, :1, :2]])
-        ax.plot(*closed.T, color='tab:blue', lw=0.6, marker='o', ms=2.5,
+        ax.plot(*poses[k, :, :2].T, color='tab:blue', lw=0.6, marker='o', ms=2.5,
                 label='the team' if j == 0 else None)
         ax.plot(*trace.slots[k, :, :2].T, 'kx', ms=4, label='slots' if j == 0 else None)
         ax.annotate(f'{t[k]:.0f} s', poses[k, 0, :2], fontsize=6, xytext=(3, 3),

@@ -62,7 +62,8 @@ class Simulation:
             self.goals, self.slot_errors = self.loop.goals.copy(), SlotErrors(team)
         self.times, self.holds = sample_times(cfg)
         self.steps = len(self.times) - 1
-        car = (cfg.turning_radius, cfg.gain_c)
+        # the shortest car path to the goal bounds a drive to a fixed goal only
+        car = (cfg.turning_radius, cfg.gain_c) if self.path is None else None
         self.metrics = Metrics(self.goals, self.obstacles, car, team, cfg.body,
                                cfg.collision_distance)
         self.intruder = intruder.Path.of(cfg.intruder) if cfg.intruder else None

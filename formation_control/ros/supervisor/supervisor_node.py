@@ -15,15 +15,18 @@
 """
 The supervisor node: the formation's goals, the run's records, the verdict.
 
-It publishes each robot's goal (the formation), records what the team does, and reports
-convergence, minimum separation, collisions and robots gone silent.
+It publishes each robot's goal (the formation; with a formation_path the slots where it
+ends, and the path on /formation/path), records what the team does, and reports
+convergence, minimum separation, collisions, robots gone silent and a moving formation's
+slot errors.
 
     ros2 run formation_control supervisor --ros-args -p out_dir:=run_out \
         --params-file config/formation.yaml            # or: formation-supervisor --ros-args ...
 
 The formation can be changed at run time through its parameters (formation,
-formation_radius, formation_spacing, formation_poses), e.g. with
-`ros2 param set /supervisor formation line`: the goals are re-published and the team re-forms.
+formation_radius, formation_spacing, formation_poses, formation_path, formation_speed), e.g.
+with `ros2 param set /supervisor formation line`: the goals are re-published and the team
+re-forms; a new path starts at once, from where the team is.
 """
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Pose2D

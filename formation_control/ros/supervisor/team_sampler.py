@@ -38,9 +38,10 @@ class TeamSampler:
 
     def __init__(self, cfg, goals, obstacles, records, record_rate_hz, path=None):
         n, self.records = cfg.num_robots, records
-        self.metrics = Metrics(goals, obstacles, (cfg.turning_radius, cfg.gain_c),
-                               body=cfg.body, collision_distance=cfg.collision_distance)
-        self.path, self.slot_errors = path, SlotErrors(n)
+        self.car = (cfg.turning_radius, cfg.gain_c)
+        self.metrics = Metrics(goals, obstacles, self.car, body=cfg.body,
+                               collision_distance=cfg.collision_distance)
+        self.set_goals(goals, path)
         size = round(cfg.duration * record_rate_hz) + 1
         self.history, self.intruder_history = History(size), History(size)
         self.rate_hz, self.steps_per_record = cfg.rate_hz, cfg.rate_hz / record_rate_hz
@@ -67,8 +68,13 @@ class TeamSampler:
         self.records.sample(t, poses, *self.metrics.final)      # the goal errors of observe
 
     def set_goals(self, goals, path=None):
-        """Measure afresh against new ``goals`` and ``path`` (as __init__'s)."""
+        """
+        Measure afresh against new ``goals`` and ``path`` (as __init__'s).
+
+        With a path no path efficiency: the shortest car path bounds a drive to fixed goals.
+        """
         self.metrics.set_goals(goals)
+        self.metrics.car = self.car if path is None else None
         self.path, self.slot_errors = path, SlotErrors(len(goals))
 
     def measures(self):
