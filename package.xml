@@ -24,8 +24,9 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-pil</exec_depend>
-  <!-- the bag recorder; a pip key: rosdep/formation_control.yaml -->
+  <!-- the bag recorder; pip keys: rosdep/formation_control.yaml -->
   <exec_depend>python3-rosbags-pip</exec_depend>
+  <exec_depend>python3-mcap-pip</exec_depend>
   <!-- formation-world's bullet engine (engine: bullet); a pip key: rosdep/formation_control.yaml -->
   <exec_depend>python3-pybullet-pip</exec_depend>
 
@@ -33,7 +34,6 @@
   <test_depend>builtin_interfaces</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
-  <test_depend>python3-mcap-pip</test_depend>
   <test_depend>python3-mcap-ros2-support-pip</test_depend>
   <!-- the independent reference of core/reeds_shepp.py -->
   <test_depend>python3-ompl-pip</test_depend>

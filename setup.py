@@ -53,7 +53,7 @@ setup(
         (f'share/{PACKAGE}/config/maps', glob('config/maps/*')),
     ],
     install_requires=['setuptools', 'numpy', 'scipy', 'matplotlib', 'pillow', 'pyyaml',
-                      'rosbags'],
+                      'rosbags', 'mcap'],
     extras_require={
         # ROS 2 Jazzy from PyPI wheels, where there is no system ROS (a colcon workspace has it)
         'ros': ['ros-jazzy-rclpy[fastrtps]', 'ros-jazzy-geometry-msgs', 'ros-jazzy-std-msgs',
@@ -62,7 +62,7 @@ setup(
         # the bullet engine of formation-world (control/bullet_world.py)
         'physics': ['pybullet'],
         'test': ['pytest', 'hypothesis', 'pybullet', 'colcon-common-extensions',
-                 'ros-jazzy-ament-package', 'mcap', 'mcap-ros2-support', 'ompl', 'shapely',
+                 'ros-jazzy-ament-package', 'mcap-ros2-support', 'ompl', 'shapely',
                  'flake8', 'flake8-builtins', 'flake8-comprehensions', 'flake8-docstrings',
                  'flake8-import-order', 'flake8-quotes', 'pydocstyle'],
     },

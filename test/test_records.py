@@ -57,6 +57,41 @@ def test_a_bag_killed_before_its_first_part_closed_is_still_a_bag(tmp_path):
     assert not (tmp_path / 'bag.parts').exists()
 
 
+def write_parts(path, parts=5, per_part=40):
+    """Record ``parts`` full parts of goals and status; return the recorder, the messages."""
+    from geometry_msgs.msg import Pose2D
+    from rclpy.serialization import serialize_message
+    from std_msgs.msg import String
+    recorder, sent = BagRecorder(path, TOPICS, part_seconds=1e9), []
+    for k in range(parts * per_part):
+        topic, msg = (('/robot_0/goal', Pose2D(x=float(k))) if k % 3 else
+                      ('/formation/status', String(data=f'status {k}')))
+        sent.append((topic, 10_000 + k, serialize_message(msg)))
+        recorder.write(topic, sent[-1][2], sent[-1][1])
+        if k % per_part == per_part - 1:
+            recorder._rotate()                      # as part_seconds passing does
+    return recorder, sent
+
+
+def read_bag(path):
+    from rosbags.highlevel import AnyReader
+    with AnyReader([path]) as reader:
+        qos = {c.topic: c.ext.offered_qos_profiles for c in reader.connections}
+        return [(c.topic, t, bytes(raw)) for c, t, raw in reader.messages()], qos
+
+
+@pytest.mark.parametrize('crash', [False, True], ids=['closed', 'recovered after a crash'])
+def test_the_parts_merge_into_one_bag_in_order_with_their_qos(tmp_path, crash):
+    recorder, sent = write_parts(str(tmp_path / 'bag'))
+    if crash:
+        assert recover_bag(str(tmp_path / 'bag'))
+    else:
+        recorder.close()
+    got, qos = read_bag(tmp_path / 'bag')
+    assert got == sent and not (tmp_path / 'bag.parts').exists()
+    assert qos['/robot_0/goal'] == [LATCHED] and qos['/formation/status'] == [LATCHED]
+
+
 def test_a_bag_killed_while_its_first_part_opened_is_an_empty_bag(tmp_path):
     """Killed inside the writer's open: part 0 an empty file and no metadata; still a bag."""
     part = tmp_path / 'bag.parts' / 'part_00000'

@@ -26,6 +26,7 @@ from pathlib import Path
 import shutil
 import time
 
+from mcap.reader import make_reader
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import get_typestore, Stores
@@ -94,15 +95,25 @@ def merge(parts_dir, path):
 
 
 def _copy(parts, path):
-    """Write every message of the bags ``parts`` into one new bag at ``path``."""
-    with AnyReader(parts) as reader:
+    """
+    Write every message of the bags ``parts`` into one new bag at ``path``.
+
+    Every part has the recorder's topics: their types and QoS come from the first part's
+    metadata; the messages are copied as they are stored, part by part, from the parts'
+    MCAP files (parsing each part's metadata cost ~0.1 s a part, 5 s for a 30 s run).
+    """
+    with AnyReader(parts[:1]) as reader:
         topics = {c.topic: (c.msgtype, c.ext.offered_qos_profiles) for c in reader.connections}
-        writer, connections = _writer(path, topics)
-        try:
-            for conn, t_ns, raw in reader.messages():
-                writer.write(connections[conn.topic], t_ns, raw)
-        finally:
-            writer.close()
+    writer, connections = _writer(path, topics)
+    try:
+        for part in parts:
+            for storage in sorted(part.glob('*.mcap')):
+                with open(storage, 'rb') as fh:
+                    for _, channel, message in make_reader(fh).iter_messages():
+                        writer.write(connections[channel.topic], message.log_time,
+                                     message.data)
+    finally:
+        writer.close()
 
 
 def _set_distro(path):
