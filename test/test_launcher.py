@@ -67,3 +67,36 @@ def test_a_lockstep_run_slower_than_real_time_is_not_cut_while_it_advances():
         assert not slow.passed(float(wall), t=0.35 * wall)
     assert not slow.passed(300.0, t=90.0)
     assert slow.passed(300.0 + 121.0, t=90.0)        # stood still for the slack: overran
+
+
+class FakeTeam:
+    """A ProcessGroup stand-in: its supervisor exits once the agents stop, or after a while."""
+
+    def __init__(self):
+        self.children = {'supervisor': None, 'agent_0': None, 'agent_1': None}
+        self.done, self.events, self.polls = set(), [], 0
+
+    def dead(self):
+        self.polls += 1
+        if {'agent_0', 'agent_1'} <= self.done or self.polls > 20:
+            self.done.add('supervisor')
+        return {name: 0 for name in self.done}
+
+    def stop(self, names=None, grace=None, sig=None):
+        self.events.append(('stop', tuple(names)))
+        self.done.update(names)
+
+    def start(self, name, argv):
+        self.events.append(('start', name))
+
+
+def test_once_the_verdict_is_out_the_team_stops_while_the_supervisor_ends(tmp_path):
+    """Its bag and figures then have the machine; the stopped agents are not lost."""
+    from formation_control.core import params
+    from formation_control.ros.launching import launcher
+    (tmp_path / 'summary.json').write_text('{"written_by": "supervisor"}')
+    team = FakeTeam()
+    reason, lost = launcher.supervise(team, str(tmp_path), params.validate({'duration': 5.0}),
+                                      'params.yaml', {'agent_0': [0], 'agent_1': [1]}, True)
+    assert (reason, lost) == ('finished', [])
+    assert team.events == [('stop', ('agent_0', 'agent_1'))]      # stopped, not restarted

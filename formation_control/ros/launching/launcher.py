@@ -166,11 +166,24 @@ class Deadline:
         return now > self.end
 
 
+def _stop_the_team(processes, handled):
+    """
+    Stop every child but the supervisor, now: its verdict is out (summary.json).
+
+    The supervisor still merges its bag and draws the figures; with the team stopped they
+    have the machine to themselves. The stopped children are ``handled``: not lost.
+    """
+    team = sorted(set(processes.children) - {'supervisor'} - handled)
+    handled.update(team)
+    processes.stop(team)
+
+
 def supervise(processes, folder, cfg, params_file, units, restart, slowdown=1.0):
     """
     Wait for the supervisor to finish (without one here: for a stop, or every agent gone).
 
-    An agent process that dies is reported at once and, with ``restart``, started again from
+    Once its verdict is written the rest of the team is stopped (_stop_the_team). An agent
+    process that dies is reported at once and, with ``restart``, started again from
     its robots' last recorded poses; a world that dies ends the run. ``slowdown``: wall
     seconds per simulated second. Returns (reason, lost agent processes).
     """
@@ -185,6 +198,10 @@ def supervise(processes, folder, cfg, params_file, units, restart, slowdown=1.0)
         if 'supervisor' in dead:
             return ('finished' if supervisor_finished(dead['supervisor'], folder)
                     else 'supervisor failed'), lost
+        if here and os.path.exists(os.path.join(folder, 'summary.json')) and \
+                not handled.issuperset(set(processes.children) - {'supervisor'}):
+            _stop_the_team(processes, handled)
+            continue
         if 'world' in dead:
             return f"world failed (exit status {dead['world']})", lost
         if not here and len(lost) == len(units):
