@@ -80,7 +80,7 @@ class FakeTeam:
         self.polls += 1
         if {'agent_0', 'agent_1'} <= self.done or self.polls > 20:
             self.done.add('supervisor')
-        return {name: 0 for name in self.done}
+        return dict.fromkeys(self.done, 0)
 
     def stop(self, names=None, grace=None, sig=None):
         self.events.append(('stop', tuple(names)))
