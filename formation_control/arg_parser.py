@@ -46,3 +46,14 @@ def waypoints(option):
                                              '"x0,y0;x1,y1;..." [m]')
         return [v for point in points for v in point]
     return parse
+
+
+def add_formation_path(parser, start_help):
+    """Add --formation-path, --formation-speed and --formation-start to ``parser``."""
+    parser.add_argument('--formation-path', type=waypoints('--formation-path'),
+                        metavar='X0,Y0;X1,Y1;...', help="the formation centre's waypoints "
+                        '[m]: the team drives them in formation, then docks (docs/math.md '
+                        'S4.6)')
+    parser.add_argument('--formation-speed', type=float, help="the centre's speed along the "
+                        'path [m/s] (default 0.5)')
+    parser.add_argument('--formation-start', type=float, help=start_help)

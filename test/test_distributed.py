@@ -17,6 +17,7 @@ The distributed system through `formation-launch`: real processes, topic level.
 
 Each test runs in its own ROS_DOMAIN_ID on loopback-only discovery.
 """
+import contextlib
 import json
 import signal
 import subprocess
@@ -163,20 +164,32 @@ def set_formation(probe, **values):
     return future.result().result
 
 
+@contextlib.contextmanager
+def launched(ros_env, out, *args):
+    """Yield formation-launch's process and a probe node; both end with the block."""
+    proc, probe = launch(ros_env, out, *args), Probe(ros_env)
+    try:
+        yield proc, probe
+    finally:
+        probe.close()
+        if proc.poll() is None:
+            proc.kill()
+
+
+def status_of(folder):
+    """Return the run's status.json, {} while there is none (or it is being written)."""
+    try:
+        return json.loads((folder / 'status.json').read_text())
+    except (OSError, ValueError):
+        return {}
+
+
 def test_a_formation_change_at_run_time_re_forms_the_team(tmp_path, ros_env):
     cfg = write_config(tmp_path / 'four.yaml', {'num_robots': 4, 'formation_radius': 5.0})
-    proc = launch(ros_env, tmp_path / 'run', '--config', str(cfg), '--duration', '60')
-    probe = Probe(ros_env)
-    try:
-        status = tmp_path / 'run' / 'status.json'
-
-        def polygon_reached():
-            try:
-                s = json.loads(status.read_text())
-            except (OSError, ValueError):
-                return False
-            return s.get('converged_robots') == 4
-        assert probe.wait_for(polygon_reached, 50), 'the polygon was not reached'
+    run = tmp_path / 'run'
+    with launched(ros_env, run, '--config', str(cfg), '--duration', '60') as (proc, probe):
+        assert probe.wait_for(lambda: status_of(run).get('converged_robots') == 4, 50), \
+            'the polygon was not reached'
         bad = set_formation(probe, formation='magic')
         assert not bad.successful and 'formation' in bad.reason
         close = set_formation(probe, formation='line', formation_spacing=1.0)  # < bump_b
@@ -185,14 +198,10 @@ def test_a_formation_change_at_run_time_re_forms_the_team(tmp_path, ros_env):
         ok = set_formation(probe, formation='line', formation_spacing=3.0)
         assert ok.successful, ok.reason
         code, text = finish(proc)
-    finally:
-        probe.close()
-        if proc.poll() is None:
-            proc.kill()
-    summary = json.loads((tmp_path / 'run' / 'summary.json').read_text())
+    summary = json.loads((run / 'summary.json').read_text())
     assert code == 0, text
     assert summary['formation'] == 'line' and summary['converged'], summary
-    final, _ = last_poses(tmp_path / 'run' / 'bag', 4)
+    final, _ = last_poses(run / 'bag', 4)
     np.testing.assert_allclose(np.sort(final[:, 0]), [-4.5, -1.5, 1.5, 4.5], atol=0.02)
     np.testing.assert_allclose(final[:, 1], 0.0, atol=0.02)
 
@@ -202,31 +211,20 @@ def test_a_path_changed_at_run_time_is_followed_from_where_the_team_is(tmp_path,
     cfg = write_config(tmp_path / 'moving.yaml', {
         'num_robots': 3, 'formation_radius': 5.0, 'formation_start': 3.0,
         'formation_path': [0.0, 0.0, 60.0, 0.0], 'formation_speed': 0.8})
-    proc = launch(ros_env, tmp_path / 'run', '--config', str(cfg), '--duration', '90',
-                  '--settle-time', '1')
-    probe = Probe(ros_env)
-    try:
-        status = tmp_path / 'run' / 'status.json'
-
-        def under_way():
-            try:
-                return json.loads(status.read_text()).get('t', 0.0) > 12.0
-            except (OSError, ValueError):
-                return False
-        assert probe.wait_for(under_way, 60), 'the run did not start'
+    run = tmp_path / 'run'
+    with launched(ros_env, run, '--config', str(cfg), '--duration', '90', '--settle-time',
+                  '1') as (proc, probe):
+        assert probe.wait_for(lambda: status_of(run).get('t', 0.0) > 12.0, 60), \
+            'the run did not start'
         tight = set_formation(probe, formation_path=[8.0, 0.0, 14.0, 0.0, 14.0, 6.0])
         assert not tight.successful and "'formation_path' is invalid: its turn" in tight.reason
         ok = set_formation(probe, formation_path=[8.0, 0.0, 28.0, 0.0, 28.0, 20.0])
         assert ok.successful, ok.reason
         code, text = finish(proc)
-    finally:
-        probe.close()
-        if proc.poll() is None:
-            proc.kill()
-    summary = json.loads((tmp_path / 'run' / 'summary.json').read_text())
+    summary = json.loads((run / 'summary.json').read_text())
     assert code == 0, text
     assert summary['converged'] and summary['collisions'] == 0, summary
-    final, counts = last_poses(tmp_path / 'run' / 'bag', 3)
+    final, counts = last_poses(run / 'bag', 3)
     turned = FormationPath.of([8.0, 0.0, 28.0, 0.0, 28.0, 20.0], 0.8)
     ends = turned.end_slots(formations.polygon(3, 5.0)[:, :2])
     np.testing.assert_allclose(final[:, :2], ends[:, :2], atol=0.02)

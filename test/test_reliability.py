@@ -287,16 +287,22 @@ def test_a_stalled_supervisor_does_not_report_robots_lost(tmp_path, ros_env):
     assert 'went silent' not in text
 
 
-def test_with_restart_a_killed_agent_rejoins_and_the_team_converges(tmp_path, ros_env):
-    out = tmp_path / 'run'
-    proc = launch(ros_env, out, '--num-robots', '3', '--duration', '40', '--restart')
+def kill_agent_2_at(ros_env, out, t, timeout, *args):
+    """Launch with --restart, SIGKILL agent 2 once the run passed ``t`` [s]; the output."""
+    proc = launch(ros_env, out, *args, '--restart')
     try:
-        assert wait_status(out, lambda s: s['started'] and s['t'] > 4.0, 60)
+        assert wait_status(out, lambda s: s['started'] and s['t'] > t, 60)
         os.kill(agent_pid(ros_env['ROS_DOMAIN_ID'], 2), signal.SIGKILL)
-        text, _ = proc.communicate(timeout=120)
+        text, _ = proc.communicate(timeout=timeout)
     finally:
         if proc.poll() is None:
             proc.kill()
+    return proc, text
+
+
+def test_with_restart_a_killed_agent_rejoins_and_the_team_converges(tmp_path, ros_env):
+    out = tmp_path / 'run'
+    proc, text = kill_agent_2_at(ros_env, out, 4.0, 120, '--num-robots', '3', '--duration', '40')
     assert 'restarting agent_2' in text
     assert proc.returncode == 0, text
     summary = json.loads((out / 'summary.json').read_text())
@@ -314,15 +320,8 @@ def test_an_agent_killed_mid_path_and_restarted_takes_its_moving_slot_again(tmp_
     config.write_text(yaml.safe_dump({'/**': {'ros__parameters': {
         'num_robots': 3, 'formation_radius': 5.0, 'formation_start': 5.0,
         'formation_path': [0.0, 0.0, 30.0, 0.0], 'formation_speed': 0.8}}}))
-    proc = launch(ros_env, out, '--config', str(config), '--duration', '80', '--settle-time',
-                  '1', '--restart')
-    try:
-        assert wait_status(out, lambda s: s['started'] and s['t'] > 15.0, 60)
-        os.kill(agent_pid(ros_env['ROS_DOMAIN_ID'], 2), signal.SIGKILL)
-        text, _ = proc.communicate(timeout=150)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
+    proc, text = kill_agent_2_at(ros_env, out, 15.0, 150, '--config', str(config),
+                                 '--duration', '80', '--settle-time', '1')
     assert 'restarting agent_2' in text
     assert proc.returncode == 0, text
     summary = json.loads((out / 'summary.json').read_text())

@@ -20,7 +20,7 @@ import sys
 
 import numpy as np
 
-from ..arg_parser import numbers, OneLineParser, waypoints
+from ..arg_parser import add_formation_path, numbers, OneLineParser
 from ..core import param_tables, params
 
 SUMMARY_COLUMNS = ('seed', 'converged', 't_conv', 'min_separation', 'collisions',
@@ -51,13 +51,8 @@ def parser():
                         'ticks do (default 1: none)')
     p.add_argument('--formation', choices=param_tables.FORMATIONS, help='goal formation')
     p.add_argument('--formation-radius', type=float, help='polygon radius R_f [m]')
-    p.add_argument('--formation-path', type=waypoints('--formation-path'),
-                   metavar='X0,Y0;X1,Y1;...', help="the formation centre's waypoints [m]: "
-                   'the team drives them in formation, then docks (docs/math.md S4.6)')
-    p.add_argument('--formation-speed', type=float, help="the centre's speed along the path "
-                   '[m/s] (default 0.5)')
-    p.add_argument('--formation-start', type=float, help='when the centre sets off [s] '
-                   '(default 15: the team first docks at its first slots)')
+    add_formation_path(p, 'when the centre sets off [s] (default 15: the team first docks '
+                       'at its first slots)')
     p.add_argument('--init-radius', type=float, help='initial disc radius [m]')
     p.add_argument('--stage-path', choices=param_tables.STAGE_PATHS,
                    help='pose law: STAGE along the shortest car path (reeds_shepp, default) '

@@ -40,7 +40,7 @@ from .ros_env import private_domain_env, shipped_config
 from .team_layout import (agent_units, check_discovery, robot_subset, scenario_overrides,
                           world_mode, WORLDS)
 from ..stop_request import STOP_SIGNALS
-from ...arg_parser import numbers, OneLineParser, waypoints
+from ...arg_parser import add_formation_path, numbers, OneLineParser
 from ...core import param_tables, params
 from ...core.param_tables import WORLD_TABLE
 
@@ -78,13 +78,8 @@ def parser():
     p.add_argument('--intruder', type=numbers('--intruder'), metavar='X0,Y0,HEADING,SPEED[,R]',
                    help='start formation-intruder (with the supervisor): a robot that ignores '
                         'the team on a line (or a circle of turn radius R); agents sense it')
-    p.add_argument('--formation-path', type=waypoints('--formation-path'),
-                   metavar='X0,Y0;X1,Y1;...', help="the formation centre's waypoints [m]: "
-                   'the team drives them in formation, then docks (docs/math.md S4.6)')
-    p.add_argument('--formation-speed', type=float, help="the centre's speed along the path "
-                   '[m/s] (default 0.5)')
-    p.add_argument('--formation-start', type=float, help='when the centre sets off [s] after '
-                   'the goals go out (default 15: the team first docks at its first slots)')
+    add_formation_path(p, 'when the centre sets off [s] after the goals go out (default 15: '
+                       'the team first docks at its first slots)')
     p.add_argument('--lockstep', action='store_true',
                    help='with --plant external: the world steps only once every robot sent its '
                         'command for the step; two runs of one seed write identical records')
