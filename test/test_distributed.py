@@ -230,6 +230,15 @@ def test_a_path_changed_at_run_time_is_followed_from_where_the_team_is(tmp_path,
     np.testing.assert_allclose(final[:, :2], ends[:, :2], atol=0.02)
     assert counts['/formation/path'] == 2          # the path, then the changed one
     assert summary['formation_error']['capture_time'] is not None
+    assert {'path', 'slots'} <= marker_namespaces(run / 'bag')       # RViz draws them
+
+
+def marker_namespaces(bag):
+    """Return every marker namespace of the last /formation/markers array in ``bag``."""
+    with AnyReader([bag]) as reader:
+        conns = [c for c in reader.connections if c.topic == '/formation/markers']
+        *_, (conn, _, raw) = reader.messages(connections=conns)
+        return {m.ns for m in reader.deserialize(raw, conn.msgtype).markers}
 
 
 def test_several_agents_per_process_converge(tmp_path, ros_env):

@@ -15,10 +15,11 @@
 """The bodies as the figures and RViz draw them."""
 from builtin_interfaces.msg import Time
 from formation_control.core.footprint import Body, parse
-from formation_control.ros.supervisor.markers import team_markers
+from formation_control.ros.supervisor.markers import path_markers, team_markers
 from formation_control.sim import figures
 import matplotlib.pyplot as plt
 import numpy as np
+import pytest
 from shapely import affinity, geometry
 
 RACECAR = '[[0.41, 0.15], [0.41, -0.15], [-0.05, -0.15], [-0.05, 0.15]]'
@@ -68,3 +69,18 @@ def test_fig3_shows_the_gaps_between_bodies_and_fig2_their_outlines():
              and len(c.get_segments()) == 3 and len(c.get_segments()[0]) == 5]
     assert len(drawn) == 2                     # at the goals and at the final poses
     plt.close(fig)
+
+
+def test_a_moving_formation_draws_its_path_and_where_its_slots_are():
+    from formation_control.core.formation_path import FormationPath
+    path = FormationPath.of([0.0, 0.0, 20.0, 0.0, 20.0, 20.0], 0.5, start=1.0)
+    offsets = np.array([[0.0, 2.0], [0.0, -2.0]])
+    centre, slots = path.polyline(0.5), path.slots(11.0, offsets)[0]
+    line, *arrows = path_markers(centre, slots, Time())
+    assert line.ns == 'path' and line.type == line.LINE_STRIP and line.header.frame_id == 'map'
+    assert [(p.x, p.y) for p in line.points] == [tuple(c) for c in centre]
+    assert [a.ns for a in arrows] == ['slots', 'slots'] and [a.id for a in arrows] == [0, 1]
+    for arrow, (x, y, th) in zip(arrows, slots):
+        o = arrow.pose.orientation
+        assert (arrow.pose.position.x, arrow.pose.position.y) == (x, y)
+        assert 2 * np.arctan2(o.z, o.w) == pytest.approx(th)

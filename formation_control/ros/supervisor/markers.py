@@ -12,7 +12,12 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""RViz markers: a car arrow and a body per robot, the goals, sensing-range edges, obstacles."""
+"""
+RViz markers: a car arrow and a body per robot, the goals, sensing-range edges, obstacles.
+
+A moving formation adds its centre's path (ns 'path') and the slots where they are now
+(ns 'slots').
+"""
 import math
 
 from geometry_msgs.msg import Point, Pose, Quaternion, Vector3
@@ -26,6 +31,7 @@ ROBOT = ColorRGBA(r=0.1, g=0.4, b=0.9, a=1.0)
 GOAL = ColorRGBA(r=0.1, g=0.7, b=0.2, a=0.6)
 EDGE = ColorRGBA(r=0.9, g=0.5, b=0.1, a=0.8)
 OBSTACLE = ColorRGBA(r=0.3, g=0.3, b=0.3, a=1.0)
+SLOT = ColorRGBA(r=0.6, g=0.2, b=0.7, a=0.8)
 
 
 def _pose(x, y, theta):
@@ -71,6 +77,15 @@ def team_markers(poses, goals, sensing_radius, stamp, body=None):
     return out
 
 
+def path_markers(centre, slots, stamp):
+    """Return a moving formation's markers: a LINE_STRIP of ``centre`` (M, 2), slot arrows."""
+    header = Header(frame_id=FRAME, stamp=stamp)
+    line = Marker(header=header, ns='path', id=0, type=Marker.LINE_STRIP, action=Marker.ADD,
+                  pose=_pose(0, 0, 0), scale=Vector3(x=0.05), color=SLOT,
+                  points=[Point(x=float(x), y=float(y)) for x, y in centre])
+    return [line] + [_arrow(header, 'slots', i, slot, SLOT) for i, slot in enumerate(slots)]
+
+
 def obstacle_marker(occupancy_map, stamp):
     """Return a CUBE_LIST of the map's obstacle cells (ns 'obstacles'), one cube per cell."""
     rows, cols = np.nonzero(occupancy_map.obstacle[::-1])       # rows from the bottom
@@ -96,9 +111,15 @@ class MarkerFeed:
         self.sensing_radius, self.body = sensing_radius, body
         self.sent = 0
 
-    def publish(self, poses, goals, stamp):
-        """Publish and return the markers of ``poses`` (team_markers) and ``goals``."""
+    def publish(self, poses, goals, stamp, moving=None):
+        """
+        Publish and return the markers of ``poses`` (team_markers) and ``goals``.
+
+        ``moving``: a moving formation's (centre (M, 2), slots (N, 3)) now, or None.
+        """
         msg = team_markers(poses, goals, self.sensing_radius, stamp, self.body)
+        if moving is not None:
+            msg.markers += path_markers(*moving, stamp)
         self.sent += 1
         if self.obstacles is not None and self.sent % OBSTACLES_EVERY == 1:
             msg.markers.append(obstacle_marker(self.obstacles, stamp))

@@ -250,8 +250,12 @@ class SupervisorNode(Node):
         self.report.publish(status, self.elapsed(self.created))
 
     def publish_markers(self):
+        moving = None
+        if self.formation.path is not None:
+            path, offsets = self.formation.path
+            moving = (path.polyline(0.5), path.slots(self.run_time(), offsets)[0])
         msg = self.markers.publish(self.heard.poses, self.formation.goals,
-                                   self.get_clock().now().to_msg())
+                                   self.get_clock().now().to_msg(), moving)
         self.record(MARKERS, msg)
 
     # -- the end -------------------------------------------------------------------------
