@@ -70,21 +70,26 @@ def test_a_lockstep_run_slower_than_real_time_is_not_cut_while_it_advances():
 
 
 class FakeTeam:
-    """A ProcessGroup stand-in: its supervisor exits once the agents stop, or after a while."""
+    """
+    A ProcessGroup stand-in: its supervisor exits a few polls after the rest stopped.
+
+    (It merges its bag and draws the figures meanwhile.) Or after 20 polls, stopped or not.
+    """
 
     def __init__(self):
-        self.children = {'supervisor': None, 'agent_0': None, 'agent_1': None}
-        self.done, self.events, self.polls = set(), [], 0
+        self.children = {'supervisor': None, 'agent_0': None, 'agent_1': None, 'world': None}
+        self.done, self.events, self.polls, self.stopped_at = set(), [], 0, None
 
     def dead(self):
         self.polls += 1
-        if {'agent_0', 'agent_1'} <= self.done or self.polls > 20:
+        if self.polls > min(20, (self.stopped_at or 20) + 3):
             self.done.add('supervisor')
         return dict.fromkeys(self.done, 0)
 
     def stop(self, names=None, grace=None, sig=None):
         self.events.append(('stop', tuple(names)))
         self.done.update(names)
+        self.stopped_at = self.polls
 
     def start(self, name, argv):
         self.events.append(('start', name))
@@ -98,5 +103,5 @@ def test_once_the_verdict_is_out_the_team_stops_while_the_supervisor_ends(tmp_pa
     team = FakeTeam()
     reason, lost = launcher.supervise(team, str(tmp_path), params.validate({'duration': 5.0}),
                                       'params.yaml', {'agent_0': [0], 'agent_1': [1]}, True)
-    assert (reason, lost) == ('finished', [])
-    assert team.events == [('stop', ('agent_0', 'agent_1'))]      # stopped, not restarted
+    assert (reason, lost) == ('finished', [])           # the world stopped, not failed
+    assert team.events == [('stop', ('agent_0', 'agent_1', 'world'))]   # not restarted

@@ -197,7 +197,7 @@ def supervise(processes, folder, cfg, params_file, units, restart, slowdown=1.0)
                 not handled.issuperset(set(processes.children) - {'supervisor'}):
             _stop_the_team(processes, handled)
             continue
-        if 'world' in dead:
+        if 'world' in dead and 'world' not in handled:
             return f"world failed (exit status {dead['world']})", lost
         if not here and len(lost) == len(units):
             return 'every agent exited', lost
