@@ -70,11 +70,11 @@ def test_inputs_are_bounded_and_a_car_behind_its_slot_drives_on():
     slots = np.array([[3.0, 0.0, 0.0], [97.5, 0.0, 0.0]])
     u = law(q, slots, np.array([0.5, 0.5]), np.zeros(2), alone(q))
     assert u[0, 0] > 1.0 and u[1, 0] < 0.0          # ... and the one ahead backs to it
-    # the slot 1 m to the left, the car on its heading: it steers left, by k_n l tanh(1 / l)
-    slots = np.array([[0.0, 1.0, 0.0], [100.0, -1.0, 0.0]])
+    # the slot 0.3 m to the left, the car on its heading: it steers left, k_n l tanh(0.3 / l)
+    slots = np.array([[0.0, 0.3, 0.0], [100.0, -0.3, 0.0]])
     u = law(q, slots, np.array([0.5, 0.5]), np.zeros(2), alone(q))
     g = law.gains
-    phi_d = np.arctan(cfg.wheelbase * g.k_n * g.reach * np.tanh(1.0 / g.reach))
+    phi_d = np.arctan(cfg.wheelbase * g.k_n * g.reach * np.tanh(0.3 / g.reach))
     steer = cfg.gain_c * np.tanh(g.k_phi * phi_d)
     assert u[:, 1] == pytest.approx([steer, -steer], rel=1e-9)
 

@@ -50,8 +50,8 @@ from ..core.potentials import wrap_angle
 @dataclass(frozen=True)
 class TrackGains:
     reach: float = 1.0          # l [m]: the lateral pull saturates beyond this
-    k_n: float = 0.25           # k_n [1/m^2]: curvature per metre across
-    k_th: float = 1.0           # k_th [1/m]: curvature per radian of heading (2 sqrt(k_n))
+    k_n: float = 1.0            # k_n [1/m^2]: curvature per metre across
+    k_th: float = 2.0           # k_th [1/m]: curvature per radian of heading (2 sqrt(k_n))
     k_b: float = 1.0            # k_b: the barrier's turn per unit of its push
     g_a: float = 0.5            # g_a [1/m]: speed (in atanh units) per metre behind
     g_b: float = 0.5            # g_b: speed (atanh units) per unit of its push along h
