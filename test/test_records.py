@@ -183,3 +183,31 @@ def test_lockstep_samples_are_whole_steps_at_the_record_rate():
             assert due[1][0, 0] == pytest.approx(0.1 * k)
     assert all(completed) and sampled == [0, 5, 10]
     assert log.times == pytest.approx([0.0, 0.1, 0.2])
+
+
+def test_slot_errors_take_each_robot_where_it_said_it_was_when():
+    """Poses heard 50 ms late at 0.8 m/s: 4 cm off the slots now, 0 at their own stamps."""
+    from formation_control.core.formation_path import FormationPath
+    cfg = params.validate({'num_robots': 2, 'duration': 30.0})
+    path = FormationPath.of([0.0, 0.0, 50.0, 0.0], 0.8, start=1.0)
+    offsets = np.array([[0.0, 2.0], [0.0, -2.0]])
+    late, exact = (TeamSampler(cfg, path.end_slots(offsets), None, SampleLog(), 10.0,
+                               (path, offsets)) for _ in range(2))
+    for t in np.arange(2.0, 10.0, 0.1):
+        said = path.slots(t - 0.05, offsets)[0]            # where they were 50 ms ago
+        late.take(t, said)
+        exact.take(t, said, stamped=np.column_stack([np.full(2, t - 0.05), said[:, :2]]))
+    assert late.measures()['formation_error']['slot']['median'] == pytest.approx(0.04)
+    assert exact.measures()['formation_error']['slot']['max'] < 1e-6
+
+
+def test_the_last_telemetry_says_where_each_robot_was_and_when():
+    from formation_control.ros.supervisor.last_heard import LastHeard
+    from formation_control.ros.wire import telemetry_values, TELEMETRY
+    heard = LastHeard(2, 0)
+    assert heard.stamped(100.0) is None                     # robot 1 not heard yet
+    for i in range(2):
+        fields = dict.fromkeys(TELEMETRY, 0.0)
+        fields.update(send_time=103.5 + i, x=1.0 + i, y=-2.0)
+        heard.telemetry[i] = telemetry_values(fields)
+    assert heard.stamped(100.0).tolist() == [[3.5, 1.0, -2.0], [4.5, 2.0, -2.0]]

@@ -18,6 +18,7 @@ import numpy as np
 from ..wire import TELEMETRY
 
 PEERS_HEARD = TELEMETRY.index('peers_heard')
+STAMPED = [TELEMETRY.index(name) for name in ('send_time', 'x', 'y')]
 
 
 class LastHeard:
@@ -41,3 +42,16 @@ class LastHeard:
         if any(p is None for p in self.poses):
             return None
         return np.array(self.poses)
+
+    def stamped(self, since):
+        """
+        Return each robot's last telemetry position with its time, (N, 3), or None.
+
+        Rows (t, x, y), t the agent's stamp less ``since`` [s] (the run's start on the same
+        clock): where the robot was when it said so, not when it was heard.
+        """
+        if any(t is None for t in self.telemetry):
+            return None
+        rows = np.array([[t[k] for k in STAMPED] for t in self.telemetry], dtype=float)
+        rows[:, 0] -= since
+        return rows

@@ -221,7 +221,8 @@ class SupervisorNode(Node):
         if t >= self.cfg.duration:
             self.finish('completed')
             return
-        self.sampler.take(t, poses, self.heard.intruders)
+        stamped = None if self.cfg.lockstep else self.heard.stamped(self.t0.nanoseconds * 1e-9)
+        self.sampler.take(t, poses, self.heard.intruders, stamped)
         wait = self.cfg.settle_time
         if wait > 0.0 and self.sampler.metrics.settled(t, wait):
             self.finish('converged')

@@ -48,17 +48,20 @@ class TeamSampler:
         self.step_poses, self.step_stamps = np.full((n, 3), np.nan), np.full(n, -1, np.int64)
         self.last_step = -1                  # the stamp [ns] of the last complete step
 
-    def take(self, t, poses, intruders=()):
+    def take(self, t, poses, intruders=(), stamped=None):
         """
         Take the team's ``poses`` (N, 3) at run time ``t`` [s].
 
-        ``intruders``: each intruder's last pose (x, y, theta), or None if not heard yet.
+        ``intruders``: each intruder's last pose (x, y, theta), or None if not heard yet;
+        ``stamped`` (N, 3): rows (t_i, x_i, y_i), where each robot was at its own time t_i
+        (its telemetry), or None: a moving formation's slot errors are taken there, each
+        robot against its slot at t_i (a pose heard 20 ms late at 0.5 m/s is 1 cm off).
         """
         self.metrics.observe(t, poses)
         if self.path is not None:
             path, offsets = self.path
             if path.start <= t and path.arc_length(t)[1]:
-                self.slot_errors.observe(t, poses, path.slots(t, offsets)[0])
+                self.slot_errors.observe(t, *self._slot_pairs(t, poses, stamped))
         heard = [p for p in intruders if p is not None]
         if heard:
             self.metrics.observe_intruders(poses, np.array(heard))
@@ -66,6 +69,14 @@ class TeamSampler:
         if len(intruders):        # an intruder not yet heard: NaN (not drawn)
             self.intruder_history.add(t, np.array([p or (np.nan,) * 3 for p in intruders]))
         self.records.sample(t, poses, *self.metrics.final)      # the goal errors of observe
+
+    def _slot_pairs(self, t, poses, stamped):
+        """Return the positions (N, 2) and their slots (N, 2) the slot errors compare."""
+        path, offsets = self.path
+        if stamped is None:
+            return poses[:, :2], path.slots(t, offsets)[0][:, :2]
+        slots = [path.slots(t_i, offsets)[0][i, :2] for i, t_i in enumerate(stamped[:, 0])]
+        return stamped[:, 1:], np.array(slots)
 
     def set_goals(self, goals, path=None):
         """
