@@ -55,6 +55,7 @@ class ControlLoop:
         # an external car steers only while it moves (math S1.1): it creeps the way it drove
         self.direction = np.ones(len(self.state)) if cfg.plant == 'external' else None
         self.goals, self.path = None, None
+        self.slots = None           # with a path: the slots (N, 3) tracked at this sample
         self.has_goal = np.zeros(len(self.state), dtype=bool)
         self.nonfinite = np.zeros(len(self.state), dtype=bool)
         self.nonfinite_count = np.zeros(len(self.state), dtype=int)
@@ -115,7 +116,7 @@ class ControlLoop:
     def _follow_path(self, t):
         """Switch the pose law's goals where the path's phase changes; whether it moves."""
         path = self.path
-        phase = 'before' if t < path.start else 'moving' if path.arc_length(t)[1] else 'end'
+        phase = 'moving' if path.moving(t) else 'before' if t < path.start else 'end'
         if phase != self.phase and phase != 'moving':
             self._slot_goals(path.start if phase == 'before' else np.inf)
         self.phase = phase
@@ -145,7 +146,9 @@ class ControlLoop:
 
         A robot whose input is not finite (two robots at one position, s = 0, or two equal
         goals, s_f = 0, make the potentials' gradient NaN) holds still instead: no
-        non-finite value leaves the loop. ``nonfinite`` marks those robots at this sample;
+        non-finite value leaves the loop. While a path's centre moves the input is TRACK's
+        and ``slots`` (N, 3) the slots it tracked at this sample (else None). ``nonfinite``
+        marks those robots at this sample;
         ``nonfinite_count`` counts each robot's over the run. A car behind a twist (plant:
         external) that must steer at rest creeps (twist.creep). Then the safety filter, if
         on, cuts the speeds (M13), and the law hears what is applied, but no faster than it
@@ -156,8 +159,11 @@ class ControlLoop:
             return np.zeros((len(self.state), 2))
         q = self.model.configuration(self.state)
         with np.errstate(divide='ignore', invalid='ignore', over='ignore'):
-            u = (self.tracker(q, *self.path.slots(t, self.offsets), nbrs) if moving
-                 else self.law(t, q, self.goals, nbrs))
+            if moving:
+                self.slots, speeds, rates = self.path.slots(t, self.offsets)
+                u = self.tracker(q, self.slots, speeds, rates, nbrs)
+            else:
+                self.slots, u = None, self.law(t, q, self.goals, nbrs)
         u = np.where(self.has_goal[:, None], u, 0.0)
         self.nonfinite = ~np.all(np.isfinite(u), axis=1)
         self.nonfinite_count += self.nonfinite

@@ -120,6 +120,10 @@ class FormationPath:
         s = min(max(self.speed * (t - self.start), 0.0), self.length)
         return s, s < self.length
 
+    def moving(self, t):
+        """Tell whether the centre drives at time t: set off, and not yet at the end."""
+        return self.start <= t and self.arc_length(t)[1]
+
     def at(self, s):
         """
         Return the poses (M, 3) and curvatures (M,) at arc lengths ``s`` (M,).
@@ -173,7 +177,7 @@ class FormationPath:
 
     def trace(self, times, offsets):
         """Return the slots (T, N, 3) at ``times`` (T,) and whether the centre moves (T,)."""
-        moving = np.array([self.start <= t and self.arc_length(t)[1] for t in times])
+        moving = np.array([self.moving(t) for t in times])
         return np.array([self.slots(t, offsets)[0] for t in times]), moving
 
     def closest_slots(self, offsets, step=0.5):

@@ -91,8 +91,8 @@ class Simulation:
                                   cfg.num_robots, speeds))
         phi = loop.steering
         self.metrics.update(t, poses, phi, u, others)
-        if self.path is not None and loop.phase == 'moving':
-            self.slot_errors.observe(t, poses, self.path[0].slots(t, self.path[1])[0])
+        if loop.slots is not None:                 # a moving formation, under way
+            self.slot_errors.observe(t, poses, loop.slots)
         loop.advance(u, self.holds[k])
         return t, poses, phi, (u if speeds is None else np.column_stack([speeds, u[:, 1]]))
 

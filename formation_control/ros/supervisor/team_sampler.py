@@ -58,10 +58,8 @@ class TeamSampler:
         robot against its slot at t_i (a pose heard 20 ms late at 0.5 m/s is 1 cm off).
         """
         self.metrics.observe(t, poses)
-        if self.path is not None:
-            path, offsets = self.path
-            if path.start <= t and path.arc_length(t)[1]:
-                self.slot_errors.observe(t, *self._slot_pairs(t, poses, stamped))
+        if self.path is not None and self.path[0].moving(t):
+            self.slot_errors.observe(t, *self._slot_pairs(t, poses, stamped))
         heard = [p for p in intruders if p is not None]
         if heard:
             self.metrics.observe_intruders(poses, np.array(heard))
