@@ -200,6 +200,7 @@ def test_a_group_on_simulated_time_ticks_with_the_clock_topic(ros_env, probe, tm
     from builtin_interfaces.msg import Time
     from rosgraph_msgs.msg import Clock
     from std_msgs.msg import Float64MultiArray
+    from formation_control.ros.wire import TELEMETRY
     poses = tmp_path / 'poses.json'
     poses.write_text(json.dumps({'0': [0.0, 0.0, 0.0], '1': [0.0, 5.0, 0.0]}))
     probe.record('/robot_0/telemetry', Float64MultiArray)
@@ -240,6 +241,9 @@ def test_a_group_on_simulated_time_ticks_with_the_clock_topic(ros_env, probe, tm
     assert np.diff(t).min() > 0.04 - 1e-6                        # never faster than 25 Hz
     x = np.array([m.data[1] for _, m in got])
     assert 3.5 < t[-1] - t[0] <= 4.0 + 1e-9                     # the law's t is clock time
+    stamp = np.array([m.data[TELEMETRY.index('pose_time')] for _, m in got])
+    assert 1.0 < stamp[0] and stamp[-1] <= now * 1e-9           # the poses' times on /clock
+    assert stamp - t == pytest.approx(np.full(len(t), stamp[0] - t[0]), abs=1e-6)
     assert 0.0 < x[-1] - x[0] <= 2.0 * (t[-1] - t[0]) + 1e-9    # |V| <= c over clock time
 
 

@@ -208,6 +208,6 @@ def test_the_last_telemetry_says_where_each_robot_was_and_when():
     assert heard.stamped(100.0) is None                     # robot 1 not heard yet
     for i in range(2):
         fields = dict.fromkeys(TELEMETRY, 0.0)
-        fields.update(send_time=103.5 + i, x=1.0 + i, y=-2.0)
+        fields.update(pose_time=103.5 + i, send_time=110.0, x=1.0 + i, y=-2.0)
         heard.telemetry[i] = telemetry_values(fields)
     assert heard.stamped(100.0).tolist() == [[3.5, 1.0, -2.0], [4.5, 2.0, -2.0]]

@@ -86,8 +86,8 @@ class TeamReports:
         for k in np.flatnonzero(due):
             x, y, theta = poses[k]
             self.agents[k].publish_telemetry(telemetry_values({
-                't': t, 'x': x, 'y': y, 'theta': theta, 'phi': phi[k], 'v': u[k, 0],
-                'omega': u[k, 1], 'peers_heard': self.heard[k], 'send_time': sent,
+                't': t, 'x': x, 'y': y, 'theta': theta, 'pose_time': now, 'phi': phi[k],
+                'v': u[k, 0], 'omega': u[k, 1], 'peers_heard': self.heard[k], 'send_time': sent,
                 'mode': -1 if mode is None else mode[k], 'yields': self.yields[k]}))
 
     def health(self, now, odometry_ages):

@@ -18,7 +18,7 @@ import numpy as np
 from ..wire import TELEMETRY
 
 PEERS_HEARD = TELEMETRY.index('peers_heard')
-STAMPED = [TELEMETRY.index(name) for name in ('send_time', 'x', 'y')]
+STAMPED = [TELEMETRY.index(name) for name in ('pose_time', 'x', 'y')]
 
 
 class LastHeard:
