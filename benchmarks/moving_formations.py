@@ -126,14 +126,21 @@ def distributed(out):
     for label, kill in (('formation-launch', None), ('formation-launch --restart, agent 3 '
                                                      'killed at t = 25 s', 25.0)):
         summary = launch(overrides, os.path.join(out, 'restart' if kill else 'plain'), kill)
-        sim_p95 = alone['formation_error']['slot']['p95']
         error = summary.get('formation_error') or {}
-        p95 = error.get('slot', {}).get('p95')
-        ratio = f'{p95 / sim_p95:.2f}' if p95 is not None else '-'
         print(f'{label}: converged {summary["converged"]}, collisions '
-              f'{summary["collisions"]}, capture {error.get("capture_time")}, slot error p95 '
-              f"{p95} m against the simulator's {sim_p95:.4f} m: x{ratio} (target <= 1.5)",
+              f'{summary["collisions"]}; {_against(error, alone["formation_error"])}',
               flush=True)
+
+
+def _against(error, sim):
+    """Return a distributed run's capture time and slot errors beside the simulator's."""
+    if not error.get('slot'):
+        return 'no slot error measured'
+    slot, ref = error['slot'], sim['slot']
+    return (f"capture {error['capture_time']:.1f} s (the simulator {sim['capture_time']:.1f} "
+            f"s), slot error median / p95 {1e3 * slot['median']:.3f} / {1e3 * slot['p95']:.2f}"
+            f" mm against the simulator's {1e3 * ref['median']:.3f} / {1e3 * ref['p95']:.2f} "
+            f"mm: p95 x{slot['p95'] / ref['p95']:.2f} (target <= 1.5)")
 
 
 def main(argv=None):
