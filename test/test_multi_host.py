@@ -156,7 +156,7 @@ def test_a_five_second_partition_of_an_agent_host(network, ros_env, tmp_path):
     events = summary['lost_events']
     assert sorted({e[1] for e in events if e[2] == 'lost'}) == [4, 5, 6, 7]
     assert sum(e[2] == 'back' for e in events) == 4
-    assert 'robots 4, 5, 6, 7 went silent, 4 came back' in (tmp_path / 'sup.log').read_text()
+    assert 'robots 4, 5, 6, 7 went silent and all came back' in (tmp_path / 'sup.log').read_text()
 
 
 def test_a_five_second_partition_of_the_supervisor_host(network, ros_env, tmp_path):

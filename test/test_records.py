@@ -24,7 +24,7 @@ from formation_control.core import params
 from formation_control.core.metrics import goal_errors, Metrics
 from formation_control.ros.launching.report import complete_records
 from formation_control.ros.records.bag_recorder import BagRecorder, recover_bag
-from formation_control.ros.records.run_summary import from_csvs
+from formation_control.ros.records.run_summary import from_csvs, verdict
 from formation_control.ros.supervisor.team_sampler import TeamSampler
 import numpy as np
 import pytest
@@ -211,3 +211,16 @@ def test_the_last_telemetry_says_where_each_robot_was_and_when():
         fields.update(pose_time=103.5 + i, send_time=110.0, x=1.0 + i, y=-2.0)
         heard.telemetry[i] = telemetry_values(fields)
     assert heard.stamped(100.0).tolist() == [[3.5, 1.0, -2.0], [4.5, 2.0, -2.0]]
+
+
+@pytest.mark.parametrize('events, said', [
+    ([[5.0, 1, 'lost'], [5.0, 2, 'lost'], [6.0, 2, 'back']],
+     'robots 1, 2 went silent, robot 2 came back'),
+    ([[5.0, 1, 'lost'], [5.0, 2, 'lost'], [6.0, 1, 'back'], [6.0, 2, 'back']],
+     'robots 1, 2 went silent and all came back'),
+    ([[5.0, 3, 'lost'], [6.0, 3, 'back'], [7.0, 3, 'lost']], 'robot 3 went silent, none came'),
+])
+def test_the_verdict_names_the_robots_that_went_silent_and_those_heard_again(events, said):
+    summary = {'t_conv': None, 'min_separation': None, 'converged': False, 'collisions': 0,
+               'lost_robots': [], 'lost_events': events}
+    assert f'(during the run: {said}' in verdict(summary)

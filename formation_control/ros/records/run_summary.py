@@ -28,6 +28,19 @@ from ...core.metrics import within_tolerance
 REBUILT = 'formation-launch, from the CSVs, after the supervisor ended without a summary'
 
 
+def _gaps(events):
+    """Say which robots went silent and which of them were heard again after their last."""
+    last = {rid: change for _, rid, change in events}
+    lost, back = sorted(last), [rid for rid in sorted(last) if last[rid] == 'back']
+    if back == lost:
+        return f"{_robots(lost)} went silent and {'all ' * (len(lost) > 1)}came back"
+    return f"{_robots(lost)} went silent, {_robots(back) if back else 'none'} came back"
+
+
+def _robots(ids):
+    return f"robot{'s' * (len(ids) > 1)} {', '.join(map(str, ids))}"
+
+
 def verdict(summary):
     """One line of a run's summary."""
     t_conv = 'none' if summary['t_conv'] is None else f"{summary['t_conv']:.2f} s"
@@ -36,10 +49,7 @@ def verdict(summary):
     events = summary.get('lost_events') or []
     gaps = ''
     if events:
-        lost = sorted({e[1] for e in events if e[2] == 'lost'})
-        back = sum(e[2] == 'back' for e in events)
-        gaps = (f" (during the run: robots {', '.join(map(str, lost))} went silent, "
-                f'{back} came back; lost_events in summary.json)')
+        gaps = f' (during the run: {_gaps(events)}; lost_events in summary.json)'
     clear = summary.get('min_obstacle_clearance')
     obstacles = ('' if clear is None else f', min obstacle clearance {clear:.3f} m, '
                  f"obstacle contacts {summary['obstacle_contacts']}")
