@@ -14,6 +14,7 @@
 
 """The supervisor's liveness watch: who is lost, and when, on its clock."""
 from formation_control.ros.supervisor.liveness import Liveness
+import numpy as np
 
 
 def watch_every(live, t0, t1, step=0.1):
@@ -75,3 +76,48 @@ def test_a_stalled_watch_judges_no_one_and_counts_from_the_stall_end():
     assert live.watch(2.2) == []           # silence counted from 2.1
     assert live.watch(2.7) == []           # 0.6 s after the last watch: a stall again
     assert watch_every(live, 2.8, 3.3) == [(3.2, 0, 'lost')]
+
+
+def test_the_robots_lost_or_back_lately_are_silent_since():
+    live = Liveness(3, 0.45)
+    live.start(0.0)
+    for t in np.arange(0.0, 3.01, 0.1):
+        live.heard(0, t)
+        if t < 0.5 or t > 2.0:
+            live.heard(1, t)
+        if t < 1.5:
+            live.heard(2, t)
+        live.watch(t)
+    assert live.lost == {2}
+    assert live.silent_since(1.0) == {1, 2}         # robot 1 lost at ~1.0 s, back at ~2.1 s
+    assert live.silent_since(2.5) == {2}
+
+
+class _Graph:
+    """A node's stand-in: publishers counted per topic, errors logged, publishers made."""
+
+    def __init__(self, publishers):
+        self.publishers, self.errors = publishers, []
+
+    def create_publisher(self, *_):
+        return None
+
+    def count_publishers(self, topic):
+        return self.publishers.get(topic, 1)
+
+    def get_logger(self):
+        return self
+
+    def error(self, line):
+        self.errors.append(line)
+
+
+def test_a_restarted_agent_beside_its_dead_publisher_is_no_duplicate():
+    """Robots 1 and 2 each have two pose publishers; robot 1 came back lately: only 2 counts."""
+    from formation_control.ros.supervisor.status_report import StatusReport
+    graph = _Graph({'/robot_1/pose': 2, '/robot_2/pose': 2})
+    report = StatusReport(graph, None, 10.0)
+    report.find_duplicates(3, returned={1})
+    report.find_duplicates(3, returned={1})
+    assert report.duplicates == {2}
+    assert graph.errors == ['two publishers on /robot_2/pose: duplicate robot_id 2']

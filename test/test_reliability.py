@@ -308,6 +308,7 @@ def test_with_restart_a_killed_agent_rejoins_and_the_team_converges(tmp_path, ro
     summary = json.loads((out / 'summary.json').read_text())
     assert summary['converged'] and summary['collisions'] == 0
     assert summary['lost_robots'] == []                      # back by the end
+    assert summary['duplicate_ids'] == []                    # its dead publisher lingers
     # on record if the restart took longer than lost_after (0.5 s), as it may or may not
     events = summary['lost_events']
     assert_silent_and_back(events, [0, 1, 2])

@@ -30,13 +30,14 @@ class Liveness:
     """
     The last time each of ``n`` robots was heard, and who is lost.
 
-    ``events`` lists every change [t, robot, 'lost' | 'back'], t the run time watch was given.
+    ``events`` lists every change [t, robot, 'lost' | 'back'], t the run time watch was given;
+    ``back_at`` {robot: the time it was last heard again}.
     """
 
     def __init__(self, n, lost_after):
         self.lost_after = lost_after
         self.heard_at = [None] * n
-        self.lost, self.events = set(), []
+        self.lost, self.events, self.back_at = set(), [], {}
         self.started_at = None
         self.watched_at = None
         self.resumed_at = None
@@ -71,6 +72,7 @@ class Liveness:
             if i in self.lost:        # back only when heard again
                 if heard is not None and now - heard <= self.lost_after:
                     self.lost.discard(i)
+                    self.back_at[i] = now
                     changes.append((i, 'back'))
                 continue
             since = max(t for t in (heard, self.started_at, self.resumed_at) if t is not None)
@@ -78,3 +80,7 @@ class Liveness:
                 self.lost.add(i)
                 changes.append((i, 'lost'))
         return changes
+
+    def silent_since(self, since):
+        """Return the robots lost now or heard again after going silent at ``since`` or later."""
+        return self.lost | {i for i, at in self.back_at.items() if at >= since}

@@ -31,6 +31,11 @@ from ..wire import (diagnostic_array, DIAGNOSTICS, DIAGNOSTICS_QOS, POSE, robot_
 from ...core.metrics import within_tolerance
 
 
+# s: how long a killed process's endpoints stay in the ROS graph (Fast DDS's participant
+# lease, 20 s by default, measured 19.7 s), with a margin
+ENDPOINT_LINGER = 25.0
+
+
 class StatusReport:
     """``node``'s status and health publishers; ``record(topic, msg)`` keeps each message."""
 
@@ -40,11 +45,17 @@ class StatusReport:
         self.health_pub = node.create_publisher(DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
         self.duplicates = set()          # robot ids with two publishers
 
-    def find_duplicates(self, n):
-        """Log each robot id of n whose pose topic has two publishers, once."""
-        for i in range(n):
+    def find_duplicates(self, n, returned=()):
+        """
+        Log each robot id of n whose pose topic has two publishers, once.
+
+        Not the robots ``returned`` (lost, or heard again within ENDPOINT_LINGER after going
+        silent): a killed agent's publisher stays in the graph until its DDS lease runs out,
+        and beside its restarted self it would count twice.
+        """
+        for i in set(range(n)) - set(returned) - self.duplicates:
             topic = robot_topic(i, POSE)
-            if self.node.count_publishers(topic) > 1 and i not in self.duplicates:
+            if self.node.count_publishers(topic) > 1:
                 self.node.get_logger().error(f'two publishers on {topic}: duplicate robot_id '
                                              f'{i}')
                 self.duplicates.add(i)

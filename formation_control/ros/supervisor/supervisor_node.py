@@ -42,7 +42,7 @@ from .formation_goals import FORMATION_PARAMS, FormationGoals
 from .last_heard import LastHeard
 from .liveness import Liveness
 from .markers import MarkerFeed
-from .status_report import StatusReport
+from .status_report import ENDPOINT_LINGER, StatusReport
 from .team_sampler import TeamSampler
 from .. import ros_params
 from ..records import run_summary
@@ -245,7 +245,8 @@ class SupervisorNode(Node):
 
     def publish_status(self):
         """Publish the status on /formation_status, status.json and /diagnostics; log a line."""
-        self.report.find_duplicates(self.cfg.num_robots)
+        self.report.find_duplicates(self.cfg.num_robots,
+                                    self.liveness.silent_since(self.seconds() - ENDPOINT_LINGER))
         status = self.status()
         self.records.write_status(status)
         self.report.publish(status, self.elapsed(self.created))
