@@ -96,33 +96,43 @@ def _candidates(start, goal, radius):
     x, y = c * dx + s * dy, -s * dx + c * dy
     phi = goal[:, 2] - start[:, 2]
     back_x, back_y = x * np.cos(phi) + y * np.sin(phi), x * np.sin(phi) - y * np.cos(phi)
-    words = []
-    for word in (_csc_same, _csc_opposite, _cccc_equal, _cccc_opposite, _ccscc):
-        words += _symmetric(word, x, y, phi, backwards=False)
+    ahead, behind = _readings(x, y, phi), _readings(back_x, back_y, phi)
+    plain = (_csc_same, _csc_opposite, _cccc_equal, _cccc_opposite, _ccscc)
+    found = [_symmetric(word, ahead, False) for word in plain]
     for word in (_ccc, _ccsc_same, _ccsc_opposite):
-        words += _symmetric(word, x, y, phi, backwards=False)
-        words += _symmetric(word, back_x, back_y, phi, backwards=True)
-    lengths = np.array([np.where(valid, sum(np.abs(seg) for seg in segments), np.inf)
-                        for valid, _, segments in words])
-    return lengths, [(turns, segments) for _, turns, segments in words]
+        found += [_symmetric(word, ahead, False), _symmetric(word, behind, True)]
+    return (np.concatenate([lengths for lengths, _ in found]),
+            [each for _, words in found for each in words])
 
 
-def _symmetric(word, x, y, phi, backwards):
+SYMMETRIES = ((1.0, 1), (-1.0, 1), (1.0, -1), (-1.0, -1))     # (flip, mirror)
+FLIP, MIRROR = np.array(SYMMETRIES).T
+
+
+def _readings(x, y, phi):
+    """Return the goal (x, y, phi) (N,) each and its timeflip, reflection and both: (4N,)."""
+    n = len(x)
+    flips, mirrors = np.repeat(FLIP, n), np.repeat(MIRROR, n)
+    return flips * np.tile(x, 4), mirrors * np.tile(y, 4), flips * mirrors * np.tile(phi, 4)
+
+
+def _symmetric(word, readings, backwards):
     """
-    Return ``word`` of the goal and of its timeflip, reflection and both: (valid, turns, segs).
+    Return ``word`` of the goal and of its timeflip, reflection and both.
 
-    Timeflip drives every segment the other way (lengths negated), reflection turns the
-    other way (turns negated); ``backwards`` (the goal's backward reading) reverses the order.
+    ``readings`` the four as _readings gives them, through ``word`` in one pass. Returns
+    their lengths (4, N) in units of r (inf where the word does not reach the goal) and
+    the four (turns, signed segments). Timeflip drives every segment the other way (lengths
+    negated), reflection turns the other way (turns negated); ``backwards`` (the goal's
+    backward reading) reverses the order.
     """
-    out = []
-    for flip, mirror in ((1.0, 1), (-1.0, 1), (1.0, -1), (-1.0, -1)):
-        valid, turns, segments = word(flip * x, mirror * y, flip * mirror * phi)
-        turns = [mirror * turn for turn in turns]
-        segments = [flip * seg for seg in segments]
-        if backwards:
-            turns, segments = turns[::-1], segments[::-1]
-        out.append((valid, turns, segments))
-    return out
+    valid, turns, segments = word(*readings)
+    if backwards:
+        turns, segments = turns[::-1], segments[::-1]
+    lengths = np.where(valid, sum(np.abs(seg) for seg in segments), np.inf).reshape(4, -1)
+    signed = np.reshape(segments, (len(segments), *lengths.shape)) * FLIP[:, None]
+    return lengths, [([mirror * turn for turn in turns], signed[:, k])
+                     for k, (_, mirror) in enumerate(SYMMETRIES)]
 
 
 def _mod2pi(a):
