@@ -88,11 +88,11 @@ class CarPlanner:
         start, goal = np.asarray(start, dtype=float)[:3], np.asarray(goal, dtype=float)[:3]
         distance = self._distances(goal)
         floor = min(self.least, float(self.clearance(start)))
-        if floor >= self.least and not np.isfinite(self._route_length(distance, start)):
+        if floor >= self.least and not np.isfinite(self._route_length(distance, [start])[0]):
             return None
         tree = _Tree(start, floor)
         goal_floor = min(self.least, float(self.clearance(goal)))
-        heap, closed, batch = [(self._heuristic(distance, start), 0)], set(), []
+        heap, closed, batch = [(self._heuristic(distance, [start])[0], 0)], set(), []
         while heap and len(closed) < MAX_EXPANSIONS:
             _, node = heapq.heappop(heap)
             key = self._key(tree.poses[node], tree.moves[node])
@@ -100,11 +100,12 @@ class CarPlanner:
                 continue
             closed.add(key)
             batch.append(node)
-            for pose, move, cost, low in self._children(tree.poses[node], tree.moves[node],
-                                                        tree.floors[node]):
+            children = list(self._children(tree.poses[node], tree.moves[node],
+                                           tree.floors[node]))
+            ahead = self._heuristic(distance, [pose for pose, *_ in children])
+            for (pose, move, cost, low), h in zip(children, ahead):
                 child = tree.add(node, pose, move, cost, low)
-                heapq.heappush(heap, (tree.costs[child] + self._heuristic(distance, pose),
-                                      child))
+                heapq.heappush(heap, (tree.costs[child] + h, child))
             if len(batch) == 1 + SHOTS * (len(closed) > 1) or not heap:
                 shot = self._shots(tree, batch, goal, goal_floor)
                 if shot is not None:
@@ -198,18 +199,18 @@ class CarPlanner:
                 best = np.minimum(best, padded[1 + di:1 + di + rows, 1 + dj:1 + dj + cols] + step)
         return best.ravel()
 
-    def _route_length(self, distance, pose):
-        """Return the grid's route length [m] from ``pose`` to the goal (inf: none)."""
+    def _route_length(self, distance, poses):
+        """Return the grid's route lengths [m] from ``poses`` (K, 3) to the goal (inf: none)."""
         router, origin, resolution = self.router, self.map.origin, self.map.resolution
         rows, cols = router.shape
-        i = round(((pose[0] - origin[0]) / resolution - 0.5) / router.stride)
-        j = round(((pose[1] - origin[1]) / resolution - 0.5) / router.stride)
-        return distance[min(max(i, 0), rows - 1) * cols + min(max(j, 0), cols - 1)]
+        xy = np.asarray(poses, dtype=float).reshape(-1, 3)[:, :2]
+        i, j = np.rint(((xy - origin) / resolution - 0.5) / router.stride).astype(int).T
+        return distance[np.clip(i, 0, rows - 1) * cols + np.clip(j, 0, cols - 1)]
 
-    def _heuristic(self, distance, pose):
-        """Return WEIGHT times the grid's route length from ``pose``, 0 where it has none."""
-        value = self._route_length(distance, pose)
-        return WEIGHT * value if np.isfinite(value) else 0.0
+    def _heuristic(self, distance, poses):
+        """Return WEIGHT times the grid's route lengths from ``poses``, 0 where it has none."""
+        value = self._route_length(distance, poses)
+        return np.where(np.isfinite(value), WEIGHT * value, 0.0)
 
     def _key(self, pose, move):
         """Return the search bin of ``pose`` reached by ``move``."""
