@@ -205,7 +205,9 @@ class CarPlanner:
         rows, cols = router.shape
         xy = np.asarray(poses, dtype=float).reshape(-1, 3)[:, :2]
         i, j = np.rint(((xy - origin) / resolution - 0.5) / router.stride).astype(int).T
-        return distance[np.clip(i, 0, rows - 1) * cols + np.clip(j, 0, cols - 1)]
+        # np.minimum / np.maximum: np.clip checks an int array's limits at every call
+        return distance[np.minimum(np.maximum(i, 0), rows - 1) * cols
+                        + np.minimum(np.maximum(j, 0), cols - 1)]
 
     def _heuristic(self, distance, poses):
         """Return WEIGHT times the grid's route lengths from ``poses``, 0 where it has none."""

@@ -149,7 +149,7 @@ class OccupancyMap:
     def _bilinear(self, xy):
         u = self._cell(xy)
         hi = np.array(self.field.shape) - 1
-        u = np.clip(u, 0.0, hi)
+        u = np.minimum(np.maximum(u, 0.0), hi)           # np.clip, without its limit checks
         i0 = np.minimum(np.floor(u).astype(int), np.maximum(hi - 1, 0))
         f = u - i0
         i1 = np.minimum(i0 + 1, hi)
