@@ -82,6 +82,7 @@ class OccupancyMap:
         self.empty = not grid.any()
         from scipy import ndimage     # only with a map: its import costs ~0.1 s
         self.field = ndimage.distance_transform_edt(~grid) * self.resolution
+        self._flat, self._last = self.field.ravel(), np.array(self.field.shape) - 1
 
     @classmethod
     def load(cls, path):
@@ -147,16 +148,16 @@ class OccupancyMap:
         return (np.asarray(xy, dtype=float) - self.origin) / self.resolution - 0.5
 
     def _bilinear(self, xy):
-        u = self._cell(xy)
-        hi = np.array(self.field.shape) - 1
-        u = np.minimum(np.maximum(u, 0.0), hi)           # np.clip, without its limit checks
+        """Return the fractions (N, 2) and D at the four cells round each point, (N,) each."""
+        hi = self._last
+        u = np.minimum(np.maximum(self._cell(xy), 0.0), hi)   # np.clip, without its checks
         i0 = np.minimum(np.floor(u).astype(int), np.maximum(hi - 1, 0))
-        f = u - i0
         i1 = np.minimum(i0 + 1, hi)
-        d = self.field
-        d00, d10 = d[i0[:, 0], i0[:, 1]], d[i1[:, 0], i0[:, 1]]
-        d01, d11 = d[i0[:, 0], i1[:, 1]], d[i1[:, 0], i1[:, 1]]
-        return f, d00, d10, d01, d11
+        cols = self.field.shape[1]
+        row0, row1 = i0[:, 0] * cols, i1[:, 0] * cols
+        d = self._flat
+        return (u - i0, d[row0 + i0[:, 1]], d[row1 + i0[:, 1]], d[row0 + i1[:, 1]],
+                d[row1 + i1[:, 1]])
 
     def clearance(self, xy):
         """Return the distance [m] from each point (N, 2) to the obstacle cells."""

@@ -81,7 +81,9 @@ def drive(pose, curvature, s):
     kk = np.where(bent, k, 1.0)
     dx = np.where(bent, (np.sin(heading) - np.sin(th)) / kk, s * np.cos(th))
     dy = np.where(bent, (np.cos(th) - np.cos(heading)) / kk, s * np.sin(th))
-    return np.stack(np.broadcast_arrays(x + dx, y + dy, heading), axis=-1)
+    out = np.empty(np.broadcast_shapes(np.shape(x), np.shape(dx), np.shape(heading)) + (3,))
+    out[..., 0], out[..., 1], out[..., 2] = x + dx, y + dy, heading
+    return out
 
 
 def _candidates(start, goal, radius):
