@@ -22,7 +22,7 @@ distance field, the team's first control step (where every robot plans its path,
 planning grid built once), and each robot's plan alone (median, max), with how many
 plans are not the plain shortest car path.
 
-    python benchmarks/planning_cost.py                  # N = 64; ~1 min on 2 cores
+    python benchmarks/planning_cost.py                  # N = 64, 3 first steps; ~1 min
     python benchmarks/planning_cost.py --num-robots 16 --obstacles 300
 
 Figures only, no pass/fail: a recorded run is in docs/benchmarks.md (target: the first
@@ -70,6 +70,8 @@ def main():
     p.add_argument('--num-robots', type=int, default=64)
     p.add_argument('--obstacles', type=int, default=200)
     p.add_argument('--seed', type=int, default=0)
+    p.add_argument('--repeat', type=int, default=3,
+                   help='first steps timed, each of a new team (the first with imports)')
     args = p.parse_args()
     n = args.num_robots
     cfg = params.validate({'num_robots': n, 'seed': args.seed, 'init_radius': np.sqrt(n / 8),
@@ -80,13 +82,15 @@ def main():
     t0 = time.perf_counter()
     obstacles = OccupancyMap(cells, RESOLUTION, (-half, -half))
     field = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    loop = ControlLoop(cfg, start, goals, obstacles=obstacles)
-    loop.set_goals(goals)
-    made = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    loop.control(0.0, sense(loop.poses, cfg.sensing_radius, goals))
-    first = time.perf_counter() - t0
+    firsts = []
+    for _ in range(args.repeat):
+        t0 = time.perf_counter()
+        loop = ControlLoop(cfg, start, goals, obstacles=obstacles)
+        loop.set_goals(goals)
+        made = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        loop.control(0.0, sense(loop.poses, cfg.sensing_radius, goals))
+        firsts.append(time.perf_counter() - t0)
     law = loop.law
     planner = law.stretches.planner
     radius = reeds_shepp.PLAN_FACTOR * cfg.turning_radius
@@ -102,7 +106,9 @@ def main():
     print(f'map: {CELLS} x {CELLS} cells of {RESOLUTION:g} m, {int(obstacles.obstacle.sum())} '
           f'obstacle cells, distance field {field:.2f} s; the law and its docking paths '
           f'{made:.2f} s')
-    print(f'N = {n}: first control step (every robot plans) {first:.2f} s of wall time; a plan '
+    each = ', '.join(f'{t:.2f}' for t in firsts)
+    print(f'N = {n}: first control step (every robot plans) {each} s of wall time (median '
+          f'{np.median(firsts):.2f} s); a plan '
           f'alone median {1000 * np.median(alone):.0f} ms, max {1000 * max(alone):.0f} ms; '
           f'{detours} of {n} plans round an obstacle (not the plain shortest car path)')
 
