@@ -27,8 +27,9 @@ reference first; the printed figure is the ratio reference / this (> 1: this is 
     python benchmarks/reference_compare.py --sweep-only      # the 100-seed sweep only
     python benchmarks/reference_compare.py --main-job-only   # the main job only
 
-The main job is compared against 89bf970 (MAIN_REFERENCE): each tree's own formation-launch
-line of scripts/main.sh, its wall time and its verdict.
+The main job and its layout are compared against 89bf970 (MAIN_REFERENCE), as their targets
+name it: each tree's own formation-launch line of scripts/main.sh, its wall time and its
+verdict; and the agents' CPU.
 
 After each single run, the same command in this tree with the law at zero cost
 (law_floor.py): the most any faster law, a compiled kernel included, can gain.
@@ -145,28 +146,35 @@ def compare_with_floor(name, trees, args, workdir):
           f'x{ref[0] / floor[0]:5.2f}   (the most any law can reach)', flush=True)
 
 
-def compare_agents(trees, duration, workdir):
-    """Run the main job's layout for each tree; print CPU per agent process, rates, pose age."""
+def compare_agents(duration, workdir):
+    """
+    Run the main job's layout for MAIN_REFERENCE and this tree, back to back.
+
+    Print CPU per agent process, rates and the p99 pose age of each, then the messaging floor.
+    """
     # imported here: rclpy in this process would raise every later child's ru_maxrss (a
     # child's high-water mark starts from its parent's at the fork)
     sys.path.insert(0, os.path.dirname(__file__))
     import launch_bench
+    reference = pathlib.Path(workdir) / 'agents_reference'
+    reference.mkdir()
+    export_reference(reference, MAIN_REFERENCE)
     got = {tree: launch_bench.run(8, duration, 50.0, 1,
                                   launcher=[sys.executable, '-m', ENTRY[tree]['launch'][0]],
                                   extra_env={'PYTHONPATH': str(path)}, cwd=workdir,
                                   telemetry=tree == 'this')
-           for tree, path in trees.items()}
-    ref, this = got['reference'], got['this']
+           for tree, path in (('main reference', reference), ('this', ROOT))}
+    ref, this = got['main reference'], got['this']
     print(f"{'N = 8, one agent per process, 50 Hz':42s} CPU per agent process "
-          f"{ref['agent_cpu_pct']:.1f} / {this['agent_cpu_pct']:.1f} % "
-          f"(this / reference {this['agent_cpu_pct'] / ref['agent_cpu_pct']:.2f}); "
+          f"{ref['agent_cpu_pct']:.1f} / {this['agent_cpu_pct']:.1f} % ({MAIN_REFERENCE} / "
+          f"this; this / {MAIN_REFERENCE} {this['agent_cpu_pct'] / ref['agent_cpu_pct']:.2f}); "
           f"rate mean/min {ref['rate_mean']:.1f}/{ref['rate_min']:.1f} / "
           f"{this['rate_mean']:.1f}/{this['rate_min']:.1f} Hz; p99 pose age "
           f"{ref['age_p99_ms']:.1f} / {this['age_p99_ms']:.1f} ms", flush=True)
     import messaging_floor
     floor, _ = messaging_floor.measure(8, 50.0, duration)
     print(f"{'  the messaging floor (no law, no plant)':42s} CPU per robot process {floor:.1f} % "
-          f"(1/3 of the reference's agent: {ref['agent_cpu_pct'] / 3:.1f} %)", flush=True)
+          f"(1/2 of {MAIN_REFERENCE}'s agent: {ref['agent_cpu_pct'] / 2:.1f} %)", flush=True)
 
 
 def compare_main_job(workdir):
@@ -241,7 +249,7 @@ def main(argv=None):
         trees = {'reference': reference, 'this': ROOT}
         print(f'reference {REFERENCE} / this checkout, side by side:', flush=True)
         if args.agents_only:
-            compare_agents(trees, 20.0 if args.quick else 30.0, tmp)
+            compare_agents(20.0 if args.quick else 30.0, tmp)
             return 0
         if args.sweep_only:
             compare_sweeps(trees, seeds, tmp)
@@ -258,7 +266,7 @@ def main(argv=None):
             compare('N = 1000, 60 s (peak memory)', trees, 'sim',
                     [*big, '--duration', '60', '--no-figures'], tmp)
         compare_sweeps(trees, seeds, tmp)
-        compare_agents(trees, 20.0 if args.quick else 30.0, tmp)
+        compare_agents(20.0 if args.quick else 30.0, tmp)
         compare_main_job(tmp)
     return 0
 

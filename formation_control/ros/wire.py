@@ -105,10 +105,10 @@ DIAGNOSTICS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                              durability=DurabilityPolicy.VOLATILE)
 
 # std_msgs/Float64MultiArray on /robot_<i>/telemetry, in this order: t the run's time [s];
-# pose_time the clock time [s] at which x, y, theta held (the control step's sample);
-# send_time the system time [s] of sending
-TELEMETRY = ('t', 'x', 'y', 'theta', 'pose_time', 'phi', 'v', 'omega', 'peers_heard',
-             'send_time', 'mode', 'yields')
+# send_time the system time [s] of sending; pose_time the clock time [s] at which x, y,
+# theta held (the control step's sample), last, so the older fields keep their places
+TELEMETRY = ('t', 'x', 'y', 'theta', 'phi', 'v', 'omega', 'peers_heard', 'send_time', 'mode',
+             'yields', 'pose_time')
 
 
 def telemetry_values(fields):
