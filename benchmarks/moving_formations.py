@@ -137,10 +137,17 @@ def _against(error, sim):
     if not error.get('slot'):
         return 'no slot error measured'
     slot, ref = error['slot'], sim['slot']
-    return (f"capture {error['capture_time']:.1f} s (the simulator {sim['capture_time']:.1f} "
+    said = (f"capture {error['capture_time']:.1f} s (the simulator {sim['capture_time']:.1f} "
             f"s), slot error median / p95 {1e3 * slot['median']:.3f} / {1e3 * slot['p95']:.2f}"
             f" mm against the simulator's {1e3 * ref['median']:.3f} / {1e3 * ref['p95']:.2f} "
-            f"mm: p95 x{slot['p95'] / ref['p95']:.2f} (target <= 1.5)")
+            f"mm: p95 x{slot['p95'] / ref['p95']:.2f}")
+    track, ref_track = error.get('tracking'), sim.get('tracking')
+    if not (track and ref_track):
+        return said + '; never tracked within 5 cm'
+    return (said + f"; tracking (within 5 cm from {track['time']:.1f} s, the simulator "
+            f"{ref_track['time']:.1f} s) p95 {1e3 * track['slot']['p95']:.2f} against "
+            f"{1e3 * ref_track['slot']['p95']:.2f} mm: x"
+            f"{track['slot']['p95'] / ref_track['slot']['p95']:.2f} (target <= 1.5)")
 
 
 def main(argv=None):

@@ -25,7 +25,7 @@ import math
 
 from formation_control.core.footprint import Body
 from formation_control.core.metrics import (CAPTURE_DISTANCE, COLLISION_DISTANCE, Metrics,
-                                            SlotErrors)
+                                            SlotErrors, TRACKING_DISTANCE)
 import numpy as np
 import pytest
 
@@ -112,6 +112,25 @@ def test_slot_errors_capture_once_every_error_stays_below_the_capture_distance()
     assert second['capture_time'] == 0.0 and second['slot']['max'] == pytest.approx(0.2)
     # 0.2 m off along x, beside a slot 3 m away along y: sqrt(9.04) - 3
     assert second['shape']['max'] == pytest.approx(math.hypot(3.0, 0.2) - 3.0)
+
+
+def test_the_tracking_statistics_leave_the_capture_transient_out():
+    """Robot 1 closes 1.0, 0.3, 0.04, 0.03, 0.02 m: captured at t = 1, tracking from t = 2."""
+    errors = SlotErrors(2)
+    slots = np.array([[0.0, 0.0], [0.0, 3.0]])
+    for t, off in enumerate([1.0, 0.3, 0.04, 0.03, 0.02]):
+        errors.observe(float(t), slots + [[0.0, 0.0], [off, 0.0]], slots)
+    summary = errors.summary(0)
+    assert summary['capture_time'] == 1.0
+    assert summary['slot']['max'] == pytest.approx(0.3)
+    tracking = summary['tracking']
+    assert tracking['time'] == 2.0 and tracking['distance'] == TRACKING_DISTANCE
+    after = [0.0, 0.04, 0.0, 0.03, 0.0, 0.02]
+    assert tracking['slot']['max'] == pytest.approx(0.04)
+    assert tracking['slot']['p95'] == pytest.approx(np.percentile(after, 95), abs=1e-6)
+    assert tracking['slot']['median'] == pytest.approx(np.median(after), abs=1e-6)
+    errors.observe(5.0, slots + [[0.0, 0.0], [0.2, 0.0]], slots)     # off again, captured
+    assert errors.summary(0)['tracking'] is None
 
 
 def test_a_team_that_ends_off_its_slots_was_never_captured():

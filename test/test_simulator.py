@@ -68,6 +68,8 @@ def test_a_moving_formation_reports_its_slot_errors_and_draws_them(tmp_path):
     assert summary['converged'] and summary['collisions'] == 0
     assert 15.0 <= error['capture_time'] < 40.0 and error['slot']['p95'] < 0.15
     assert error['slot']['max'] < error['capture_distance'] and error['shape']['max'] < 1.0
+    tracking = error['tracking']
+    assert error['capture_time'] <= tracking['time'] and tracking['slot']['max'] < 0.05
     assert (tmp_path / 'fig6_formation_error.png').read_bytes()[:4] == b'\x89PNG'
 
 

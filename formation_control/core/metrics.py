@@ -25,6 +25,7 @@ POSITION_TOL = 0.01        # m
 HEADING_TOL_DEG = 1.0      # degrees
 COLLISION_DISTANCE = 0.1   # m
 CAPTURE_DISTANCE = 0.5     # m: a moving formation is captured once every slot error stays below
+TRACKING_DISTANCE = 0.05   # m: ... and tracks once every slot error stays below
 
 
 def goal_errors(poses, goals):
@@ -264,19 +265,32 @@ class SlotErrors:
         """
         Return team b's formation_error: the capture time and the errors after it [m].
 
-        None before the first sample; after a run the team never stayed captured in, the
-        capture time and the statistics are None.
+        Also ``tracking``: from the first sample after which every slot error stays below
+        TRACKING_DISTANCE, its time and the slot errors after it (the capture's transient
+        left out). None before the first sample; after a run the team never stayed captured
+        in, the capture time and the statistics are None (and tracking, where it never
+        tracked).
         """
         if not self.t:
             return None
         slot = np.array([e[b] for e in self.slot])
-        outside = np.flatnonzero(slot.max(axis=1) >= CAPTURE_DISTANCE)
-        first = 0 if not len(outside) else int(outside[-1]) + 1
-        if first == len(slot):
+        first = _stays_below(slot, CAPTURE_DISTANCE)
+        if first is None:
             return {'capture_time': None, 'capture_distance': CAPTURE_DISTANCE}
         shape = np.array([e[b] for e in self.shape[first:]])
+        tracking = _stays_below(slot, TRACKING_DISTANCE)
         return {'capture_time': float(self.t[first]), 'capture_distance': CAPTURE_DISTANCE,
-                'slot': _stats(slot[first:].ravel()), 'shape': _stats(shape)}
+                'slot': _stats(slot[first:].ravel()), 'shape': _stats(shape),
+                'tracking': None if tracking is None else {
+                    'time': float(self.t[tracking]), 'distance': TRACKING_DISTANCE,
+                    'slot': _stats(slot[tracking:].ravel())}}
+
+
+def _stays_below(errors, bound):
+    """Return the first row of ``errors`` (T, N) from which every one stays below ``bound``."""
+    outside = np.flatnonzero(errors.max(axis=1) >= bound)
+    first = 0 if not len(outside) else int(outside[-1]) + 1
+    return None if first == len(errors) else first
 
 
 def _distances(xy):
