@@ -243,19 +243,20 @@ def main(argv=None):
     duration, seeds = ('10', '0:10') if args.quick else ('60', '0:100')
     big = ['--num-robots', '1000', '--init-radius', '11.2', '--formation-radius', '625']
     with tempfile.TemporaryDirectory() as tmp:
+        if args.agents_only or args.main_job_only:     # against MAIN_REFERENCE alone
+            print(f'{MAIN_REFERENCE} / this checkout, side by side:', flush=True)
+            if args.agents_only:
+                compare_agents(20.0 if args.quick else 30.0, tmp)
+            else:
+                compare_main_job(tmp)
+            return 0
         reference = pathlib.Path(tmp) / 'reference'
         reference.mkdir()
         export_reference(reference)
         trees = {'reference': reference, 'this': ROOT}
         print(f'reference {REFERENCE} / this checkout, side by side:', flush=True)
-        if args.agents_only:
-            compare_agents(20.0 if args.quick else 30.0, tmp)
-            return 0
         if args.sweep_only:
             compare_sweeps(trees, seeds, tmp)
-            return 0
-        if args.main_job_only:
-            compare_main_job(tmp)
             return 0
         for command in ('sim', 'agent', 'launch'):
             compare(f'{command} --help', trees, command, ['--help'], tmp, timeout=10.0)
