@@ -135,3 +135,21 @@ def test_a_start_that_keeps_the_clearance_in_a_heuristic_cell_that_does_not_has_
     start, goal = (4.46, 5.025, np.pi), (2.0, 9.5, np.pi)
     assert planner(obstacles).clearance(start) >= 0.5
     planned_clear(obstacles, cells, start, goal)
+
+
+def test_the_heuristic_found_out_to_a_reach_gives_the_whole_grids_lengths_everywhere():
+    """Lengths beyond the reach (or none, in a closed room) are looked up as the whole grid's."""
+    obstacles, _ = room([(5.0, 0.0, 5.2, 9.0), (9.0, 3.0, 9.2, 12.0),
+                         (12.0, 5.0, 16.0, 5.2), (12.0, 5.0, 12.2, 12.0)])   # and a closed room
+    router = planner(obstacles).router
+    goal = np.array([2.0, 2.0, 0.0])
+    whole = car_path._RouteField(router, 0.5, goal, np.inf)
+    rng = np.random.default_rng(0)
+    poses = np.column_stack([rng.uniform(-1.0, 17.0, (400, 2)), np.zeros(400)])
+    expected = whole.lengths(poses)
+    assert np.isfinite(expected).any() and np.isinf(expected).any()
+    for reach in (3.0, 12.0, 40.0):
+        near = car_path._RouteField(router, 0.5, goal, reach)
+        assert near.lengths(np.empty((0, 3))).shape == (0,)     # a pose with no pieces out
+        for pose, length in zip(poses, expected):
+            assert near.lengths([pose])[0] == length

@@ -64,6 +64,27 @@ def test_a_straight_line_is_its_own_route_and_an_enclosed_goal_has_none():
     assert route.Router(room).route(inside, [2.0, 2.0], 0.3) is not None
 
 
+def test_the_nearest_free_cell_is_the_first_argmin_over_every_free_cell():
+    rng = np.random.default_rng(3)
+    x, y = np.meshgrid(np.arange(90) * RES, np.arange(120) * RES)
+    pockets = rng.uniform(0.0, 6.0, (5, 2))                  # free discs in a filled map
+    m = OccupancyMap(np.all(np.hypot(x[..., None] - pockets[:, 0], y[..., None] - pockets[:, 1])
+                            > 0.6, axis=-1), RES, (-1.0, 0.5))
+    router = route.Router(m)
+    _, free, _ = router.graph(0.1)
+    middles = router.centres(free)
+    corner = middles[0]
+    points = np.vstack([rng.uniform([-3.0, -2.0], [6.0, 9.0], (300, 2)),   # some off the map
+                        corner + router.cell * rng.integers(-3, 8, (100, 2)) / 2])   # ties
+    for p in points:
+        assert router.nearest(p, 0.1) == free[np.argmin(np.sum((middles - p) ** 2, axis=1))]
+    filled = np.ones((30, 30), dtype=bool)              # 1 m cells: distances exact
+    for i, j in ((7, 12), (16, 15)):                     # both 5 m from cell (12, 12); the
+        filled[29 - j, i] = False                        # first in flat order is the answer
+    router = route.Router(OccupancyMap(filled, 1.0), 1.0)
+    assert router.nearest([12.5, 12.5], 0.4) == 7 * 30 + 12
+
+
 def test_segments_are_judged_at_every_sample_as_one_at_a_time_and_by_brute_force():
     m = wall_map()
     rng = np.random.default_rng(3)

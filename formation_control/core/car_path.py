@@ -22,10 +22,11 @@ direction they were reached in. A piece costs its length, (1 + CROWD (prefer - c
 times where its least clearance c is below ``prefer``, and CUSP m more where it changes the
 direction of travel. The heuristic is WEIGHT times the shortest 8-connected route of a
 planning grid of HEURISTIC_CELL that keeps ``least`` (Dijkstra from the goal, once per
-plan): a weighted A*, trading a few per cent of length for far fewer expanded poses. From
-the start, then from every SHOTS expanded poses together, the shortest Reeds-Shepp path to
-the goal (M17) is tried: the cheapest that keeps the clearance ends the search. So where
-the shortest car path from the start keeps it, it is the plan, as in the open plane.
+plan, out to a reach and further only when looked up beyond it: _RouteField): a weighted
+A*, trading a few per cent of length for far fewer expanded poses. From the start, then
+from every SHOTS expanded poses together, the shortest Reeds-Shepp path to the goal (M17)
+is tried: the cheapest that keeps the clearance ends the search. So where the shortest car
+path from the start keeps it, it is the plan, as in the open plane.
 
 A piece keeps the clearance when the body's cover keeps ``least`` at samples at most half
 a map cell apart; starting closer than ``least`` (a robot pressed to a wall), a piece keeps
@@ -49,6 +50,8 @@ SHOTS = 16              # the expanded poses whose Reeds-Shepp shots are tried t
 HEURISTIC_CELL = 0.5    # m, the heuristic's grid
 WEIGHT = 1.5            # the heuristic's weight (planning_cost.py: 3 % longer, 3x faster)
 COARSE = 0.5            # m, a shot's samples looked up first
+REACH = 1.2             # the heuristic's Dijkstra first reaches REACH times the straight
+REACH_MARGIN = 2.0      # line start - goal, plus REACH_MARGIN m (further when looked up)
 PIECES = [(turn, direction) for direction in (1.0, -1.0) for turn in (0, 1, -1)]
 
 
@@ -86,13 +89,14 @@ class CarPlanner:
         is found within MAX_EXPANSIONS expanded poses.
         """
         start, goal = np.asarray(start, dtype=float)[:3], np.asarray(goal, dtype=float)[:3]
-        distance = self._distances(goal)
+        reach = REACH * float(np.hypot(*(start[:2] - goal[:2]))) + REACH_MARGIN
+        distance = _RouteField(self.router, self.least, goal, reach)
         floor = min(self.least, float(self.clearance(start)))
-        if floor >= self.least and not np.isfinite(self._route_length(distance, [start])[0]):
+        if floor >= self.least and not np.isfinite(distance.lengths([start])[0]):
             return None
         tree = _Tree(start, floor)
         goal_floor = min(self.least, float(self.clearance(goal)))
-        heap, closed, batch = [(self._heuristic(distance, [start])[0], 0)], set(), []
+        heap, closed, batch = [(_heuristic(distance, [start])[0], 0)], set(), []
         while heap and len(closed) < MAX_EXPANSIONS:
             _, node = heapq.heappop(heap)
             key = self._key(tree.poses[node], tree.moves[node])
@@ -102,7 +106,7 @@ class CarPlanner:
             batch.append(node)
             children = list(self._children(tree.poses[node], tree.moves[node],
                                            tree.floors[node]))
-            ahead = self._heuristic(distance, [pose for pose, *_ in children])
+            ahead = _heuristic(distance, [pose for pose, *_ in children])
             for (pose, move, cost, low), h in zip(children, ahead):
                 child = tree.add(node, pose, move, cost, low)
                 heapq.heappush(heap, (tree.costs[child] + h, child))
@@ -176,49 +180,66 @@ class CarPlanner:
         np.minimum.at(low, owner, self.clearance(samples))
         return low
 
-    def _distances(self, goal):
-        """
-        Return the planning grid's route lengths to ``goal`` (flat, inf where cut off).
-
-        A cell that is not free itself takes its best free neighbour's length plus the step
-        to it: a pose that keeps ``least`` may lie in a cell whose middle does not (a door
-        narrower than two cells), and its route starts next door.
-        """
-        from scipy.sparse.csgraph import dijkstra   # only with a map: ~0.1 s to import
-        graph, free, middles = self.router.graph(self.least)
-        if not free.size:
-            return np.full(int(np.prod(self.router.shape)), np.inf)
-        nearest = free[np.argmin(np.sum((middles - goal[:2]) ** 2, axis=1))]
-        grid = dijkstra(graph, indices=nearest).reshape(self.router.shape)
-        padded = np.pad(grid, 1, constant_values=np.inf)
-        rows, cols = grid.shape
-        best = grid.copy()
-        for di in (-1, 0, 1):
-            for dj in (-1, 0, 1):
-                step = np.hypot(di, dj) * self.router.cell
-                best = np.minimum(best, padded[1 + di:1 + di + rows, 1 + dj:1 + dj + cols] + step)
-        return best.ravel()
-
-    def _route_length(self, distance, poses):
-        """Return the grid's route lengths [m] from ``poses`` (K, 3) to the goal (inf: none)."""
-        router, origin, resolution = self.router, self.map.origin, self.map.resolution
-        rows, cols = router.shape
-        xy = np.asarray(poses, dtype=float).reshape(-1, 3)[:, :2]
-        i, j = np.rint(((xy - origin) / resolution - 0.5) / router.stride).astype(int).T
-        # np.minimum / np.maximum: np.clip checks an int array's limits at every call
-        return distance[np.minimum(np.maximum(i, 0), rows - 1) * cols
-                        + np.minimum(np.maximum(j, 0), cols - 1)]
-
-    def _heuristic(self, distance, poses):
-        """Return WEIGHT times the grid's route lengths from ``poses``, 0 where it has none."""
-        value = self._route_length(distance, poses)
-        return np.where(np.isfinite(value), WEIGHT * value, 0.0)
-
     def _key(self, pose, move):
         """Return the search bin of ``pose`` reached by ``move``."""
         heading = int(np.floor(pose[2] % (2.0 * np.pi) / (2.0 * np.pi) * HEADINGS)) % HEADINGS
         return (int(np.floor(pose[0] / BIN)), int(np.floor(pose[1] / BIN)), heading,
                 0 if move is None else int(np.sign(move[1])))
+
+
+def _heuristic(distance, poses):
+    """Return WEIGHT times the route lengths (_RouteField) from ``poses``, 0 where none."""
+    value = distance.lengths(poses)
+    return np.where(np.isfinite(value), WEIGHT * value, 0.0)
+
+
+class _RouteField:
+    """
+    The planning grid's route lengths to one goal: Dijkstra from it, out to a reach.
+
+    A cell that is not free itself takes its best free neighbour's length plus the step to
+    it: a pose that keeps ``least`` may lie in a cell whose middle does not (a door narrower
+    than two cells), and its route starts next door. Lengths up to the reach [m] are those
+    of the whole grid; a lookup that meets a longer one (or none) has the field found again
+    without a limit, so every length looked up is the whole grid's.
+    """
+
+    def __init__(self, router, least, goal, reach):
+        self.router, self.least, self.goal = router, least, goal
+        self._search(reach)
+
+    def _search(self, reach):
+        """Find the grid's lengths to the goal up to ``reach`` [m] (inf beyond and cut off)."""
+        from scipy.sparse.csgraph import dijkstra   # only with a map: ~0.1 s to import
+        graph, free, _ = self.router.graph(self.least)
+        self.reach = reach if free.size else np.inf
+        if not free.size:
+            self.grid = np.full(int(np.prod(self.router.shape)), np.inf)
+            return
+        nearest = self.router.nearest(self.goal, self.least)
+        grid = dijkstra(graph, indices=nearest, limit=reach).reshape(self.router.shape)
+        padded = np.pad(grid, 1, constant_values=np.inf)
+        rows, cols = grid.shape
+        for di in (-1, 0, 1):
+            for dj in (-1, 0, 1):
+                step = np.hypot(di, dj) * self.router.cell
+                grid = np.minimum(grid, padded[1 + di:1 + di + rows, 1 + dj:1 + dj + cols] + step)
+        self.grid = grid.ravel()
+
+    def lengths(self, poses):
+        """Return the route lengths [m] from ``poses`` (K, 3) to the goal (inf: none)."""
+        router = self.router
+        rows, cols = router.shape
+        xy = np.asarray(poses, dtype=float).reshape(-1, 3)[:, :2]
+        i, j = np.rint(((xy - router.map.origin) / router.map.resolution - 0.5)
+                       / router.stride).astype(int).T
+        # np.minimum / np.maximum: np.clip checks an int array's limits at every call
+        value = self.grid[np.minimum(np.maximum(i, 0), rows - 1) * cols
+                          + np.minimum(np.maximum(j, 0), cols - 1)]
+        if value.size and value.max() > self.reach:
+            self._search(np.inf)
+            return self.lengths(poses)
+        return value
 
 
 class _Tree:

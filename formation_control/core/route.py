@@ -112,7 +112,7 @@ class Router:
         return self.map.origin + step * self.map.resolution
 
     def graph(self, clearance):
-        """Return the 8-connected graph of the free cells, their flat indices and middles."""
+        """Return the 8-connected graph of the free cells, their flat indices and the mask."""
         if clearance not in self._graphs:
             from scipy.sparse import coo_matrix     # only with a map: ~0.1 s to import
             free = (self.clearance >= clearance).ravel()
@@ -132,8 +132,42 @@ class Router:
                                shape=(free.size, free.size))
             graph = (graph + graph.T).tocsr()            # both ways, once
             index = np.flatnonzero(free)
-            self._graphs[clearance] = graph, index, self.centres(index)
+            self._graphs[clearance] = graph, index, free.reshape(self.shape)
         return self._graphs[clearance]
+
+    def nearest(self, point, clearance):
+        """
+        Return the flat index of the free cell whose middle is nearest ``point`` (2,).
+
+        The first in flat order among equals, as an argmin over all free cells gives it; the
+        cells looked at are a window round the point, grown until no cell outside it can be
+        as near.
+        """
+        mask = self.graph(clearance)[2]
+        point = np.asarray(point, dtype=float)[:2]
+        shape = np.array(self.shape)
+        at = ((point - self.map.origin) / self.map.resolution - 0.5) / self.stride
+        centre = np.minimum(np.maximum(np.rint(at).astype(int), 0), shape - 1)
+        width = 2
+        while True:
+            lo, hi = np.maximum(centre - width, 0), np.minimum(centre + width + 1, shape)
+            i, j = np.nonzero(mask[lo[0]:hi[0], lo[1]:hi[1]])
+            index = (lo[0] + i) * self.shape[1] + lo[1] + j         # ascending flat order
+            outside = [k for a in (0, 1) for k in ((a, lo[a] - 1), (a, hi[a])) if
+                       0 <= k[1] < shape[a]]
+            if index.size:
+                gap = np.sum((self.centres(index) - point) ** 2, axis=1)
+                best = int(np.argmin(gap))
+                if all(gap[best] < self._line_gap(point, a, k) for a, k in outside):
+                    return int(index[best])
+            if not outside:
+                raise ValueError('the planning grid has no free cell')
+            width *= 2
+
+    def _line_gap(self, point, axis, k):
+        """Return the squared distance from ``point`` to the middles of grid line ``k``."""
+        middle = self.map.origin[axis] + (k * self.stride + 0.5) * self.map.resolution
+        return (middle - point[axis]) ** 2
 
     def route(self, start, end, clearance):
         """
@@ -146,10 +180,10 @@ class Router:
         own = min(clearance, *self.map.clearance(np.array([start, end])))
         if segment_clear(self.map, start, end, own):
             return end[None, :]
-        graph, free, middles = self.graph(clearance)
+        graph, free, _ = self.graph(clearance)
         if not free.size:
             return None
-        a, b = (free[np.argmin(np.sum((middles - p) ** 2, axis=1))] for p in (start, end))
+        a, b = (self.nearest(p, clearance) for p in (start, end))
         from scipy.sparse.csgraph import dijkstra
         dist, pred = dijkstra(graph, indices=a, return_predecessors=True)
         if not np.isfinite(dist[b]):
