@@ -185,8 +185,8 @@ def test_lockstep_samples_are_whole_steps_at_the_record_rate():
     assert log.times == pytest.approx([0.0, 0.1, 0.2])
 
 
-def test_slot_errors_take_each_robot_where_it_said_it_was_when():
-    """Poses heard 50 ms late at 0.8 m/s: 4 cm off the slots now, 0 at their own stamps."""
+def late_and_exact_samplers():
+    """Two samplers of poses heard 50 ms late at 0.8 m/s: without and with their stamps."""
     from formation_control.core.formation_path import FormationPath
     cfg = params.validate({'num_robots': 2, 'duration': 30.0})
     path = FormationPath.of([0.0, 0.0, 50.0, 0.0], 0.8, start=1.0)
@@ -197,8 +197,26 @@ def test_slot_errors_take_each_robot_where_it_said_it_was_when():
         said = path.slots(t - 0.05, offsets)[0]            # where they were 50 ms ago
         late.take(t, said)
         exact.take(t, said, stamped=np.column_stack([np.full(2, t - 0.05), said[:, :2]]))
+    return late, exact
+
+
+def test_slot_errors_take_each_robot_where_it_said_it_was_when():
+    """4 cm off the slots now, 0 at their own stamps."""
+    late, exact = late_and_exact_samplers()
     assert late.measures()['formation_error']['slot']['median'] == pytest.approx(0.04)
     assert exact.measures()['formation_error']['slot']['max'] < 1e-6
+
+
+def test_fig6_draws_the_slot_errors_as_measured():
+    import matplotlib.pyplot as plt
+    from formation_control.sim.figures import formation_error
+    for sampler, expected in zip(late_and_exact_samplers(), (0.04, 0.0)):
+        t = sampler.history.arrays()[0]
+        _, ax = plt.subplots()
+        formation_error(ax, sampler.trace(t, sampler.measures()['formation_error']))
+        drawn = np.concatenate([segment[:, 1] for segment in ax.collections[0].get_segments()])
+        assert len(drawn) == 2 * 80 and np.allclose(drawn, expected, atol=1e-6)
+        plt.close('all')
 
 
 def test_the_last_telemetry_says_where_each_robot_was_and_when():

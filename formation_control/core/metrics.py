@@ -261,6 +261,10 @@ class SlotErrors:
         self.slot.append(np.hypot(*(xy - ref).transpose(2, 0, 1)).astype(np.float32))
         self.shape.append(np.abs(_distances(xy) - _distances(ref)).max(axis=(1, 2)))
 
+    def errors(self, b=0):
+        """Return team b's sample times [s], (T,), and the slot errors measured [m], (T, n)."""
+        return np.array(self.t), np.array([e[b] for e in self.slot]).reshape(len(self.t), -1)
+
     def summary(self, b=0):
         """
         Return team b's formation_error: the capture time and the errors after it [m].
@@ -273,7 +277,7 @@ class SlotErrors:
         """
         if not self.t:
             return None
-        slot = np.array([e[b] for e in self.slot])
+        slot = self.errors(b)[1]
         first = _stays_below(slot, CAPTURE_DISTANCE)
         if first is None:
             return {'capture_time': None, 'capture_distance': CAPTURE_DISTANCE}

@@ -40,21 +40,30 @@ class SlotTrace:
     A moving formation along a run, for the figures and the animation.
 
     ``centre`` (M, 2) the centre's path; ``slots`` (T, N, 3) each robot's slot at each
-    sample of the pose history, ``moving`` (T,) whether the centre moved then; the capture
-    time [s] (None: never) and distance [m] of the summary's formation_error.
+    sample of the pose history, ``moving`` (T,) whether the centre moved then; the slot
+    errors as the run measured them (metrics.SlotErrors: where the supervisor heard each
+    robot was, against its slot then), ``error_t`` (K,) [s] and ``errors`` (K, N) [m]; the
+    capture time [s] (None: never) and distance [m] of the summary's formation_error.
     """
 
     centre: np.ndarray
     slots: np.ndarray
     moving: np.ndarray
+    error_t: np.ndarray
+    errors: np.ndarray
     capture_time: float = None
     capture_distance: float = CAPTURE_DISTANCE
 
     @classmethod
-    def of(cls, path, offsets, t, error):
-        """Return the trace of FormationPath ``path`` at times ``t``, ``error`` the summary's."""
+    def of(cls, path, offsets, t, measured, error):
+        """
+        Return the trace of FormationPath ``path`` at times ``t``.
+
+        ``measured``: the run's (sample times, slot errors) (SlotErrors.errors); ``error``
+        the summary's formation_error.
+        """
         slots, moving = path.trace(t, offsets)
-        return cls(path.polyline(), slots, moving, error and error['capture_time'],
+        return cls(path.polyline(), slots, moving, *measured, error and error['capture_time'],
                    error['capture_distance'] if error else CAPTURE_DISTANCE)
 
 
@@ -130,11 +139,10 @@ def team_on_path(ax, t, poses, trace, instants=4):
                     textcoords='offset points')
 
 
-def formation_error(ax, t, poses, trace):
-    """Fig. 6: each robot's distance to its moving slot while the centre moves."""
-    driving = trace.moving
-    error = np.linalg.norm(poses[:, :, :2] - trace.slots[:, :, :2], axis=-1)
-    lines(ax, t[driving], error[driving], lw=0.8)
+def formation_error(ax, trace):
+    """Fig. 6: each robot's distance to its moving slot while the centre moves, as measured."""
+    if len(trace.error_t):
+        lines(ax, trace.error_t, trace.errors, lw=0.8)
     ax.axhline(trace.capture_distance, color='orange', ls=':', lw=1,
                label=f'capture distance ({trace.capture_distance:g} m)')
     if trace.capture_time is not None:
@@ -216,7 +224,7 @@ def write_all(out_dir, t, poses, goals, title='', obstacles=None, intruders=None
                         lambda ax: obstacle_clearance(ax, t, poses, obstacles, margin)))
     if trace is not None:
         figures.append(('fig6_formation_error.png',
-                        lambda ax: formation_error(ax, t, poses, trace)))
+                        lambda ax: formation_error(ax, trace)))
     for name, draw in figures:
         fig, ax = plt.subplots(figsize=(6.4, 5.2), dpi=110)
         draw(ax)

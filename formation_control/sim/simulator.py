@@ -189,7 +189,8 @@ def _write_records(sim, b, out_dir, summary, history, plots, animate):
         return
     from . import figures  # matplotlib: imported only where figures are drawn
     trace = (None if sim.path is None else figures.SlotTrace.of(
-        sim.path[0], sim.path[1][sim.rows[b]], t, summary['formation_error']))
+        sim.path[0], sim.path[1][sim.rows[b]], t, sim.slot_errors.errors(b),
+        summary['formation_error']))
     if plots:
         figures.write_all(out_dir, t, poses, goals, title, sim.obstacles, intruders,
                           cfg.safety_margin, cfg.body, trace)

@@ -98,7 +98,7 @@ class TeamSampler:
         if self.path is None:
             return None
         from ...sim.figures import SlotTrace      # matplotlib: only where figures are drawn
-        return SlotTrace.of(*self.path, t, error)
+        return SlotTrace.of(*self.path, t, self.slot_errors.errors(), error)
 
     def odometry(self, i, pose, stamp):
         """
