@@ -174,8 +174,10 @@ class LocalTeam:
             self.agents[0].get_logger().error(f'{PATH} ignored: {exc}')
             return
         self.loop.set_path(path, path.offsets_of(goals), path.offsets_of(self.table.known_goals()))
+        when = (f'from t = {path.start:.2f} s' if path.start >= 0.0 else
+                f'under way since {-path.start:.2f} s before this agent took its goal')
         self.agents[0].get_logger().info(
-            f'path of {path.length:.1f} m at {speed:.3g} m/s from t = {path.start:.2f} s')
+            f'path of {path.length:.1f} m at {speed:.3g} m/s {when} (t = 0 at the first goal)')
 
     def on_map(self, msg):
         """Take the supervisor's map (/map) for the law and the safety filter; a bad one: log."""
