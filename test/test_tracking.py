@@ -60,6 +60,24 @@ def test_the_frame_on_an_arc_and_on_a_line():
     assert s[0] == pytest.approx(1.0)
 
 
+def test_the_frame_follow_found_is_taken_again_only_at_its_pose_and_on_its_stretches():
+    tracker = tracking.StretchTracker(1, RADIUS)
+    path = (np.array([GOAL]), np.zeros(1), -np.ones(1), np.full(1, 4.5))   # as in the law
+    start = np.array([[0.0, 0.0, -1.5, 0.0]])
+    tracker.follow(start, np.ones(1, dtype=bool), np.ones(1, dtype=bool), *path)
+    first = tracker.segments
+    beside = start + [[0.1, -0.2, 0.05, 0.0]]
+    tracker.follow(beside, np.zeros(1, dtype=bool), np.ones(1, dtype=bool), *path)
+    assert tracker.segments is first                  # still on its first stretch
+    for q in (beside, beside.copy() + [[0.3, 0.0, 0.0, 0.0]]):
+        assert tracker.frame_at(q) == pytest.approx(tracking.frame(first, q))
+    end = drive(first[0, -1, :3], first[0, -1, 3], first[0, -1, 4])       # the stretch's end
+    at_end = np.array([[*end, 0.0]])
+    tracker.follow(at_end, np.zeros(1, dtype=bool), np.ones(1, dtype=bool), *path)
+    assert tracker.segments is not first              # it moved on to the next stretch
+    assert tracker.frame_at(at_end) == pytest.approx(tracking.frame(tracker.segments, at_end))
+
+
 def test_the_paper_scenario_drives_near_its_shortest_car_paths():
     """
     Paper seed 0 along planned paths: within 2x its t_conv bound, 1.3x its shortest paths.

@@ -152,8 +152,7 @@ class PoseController(Law):
         """Return this sample's ModePotential (after the switches)."""
         modes, docking = self.modes, self.docking
         tracked = self.stretches.tracking & (modes.mode == STAGE)
-        paths = LinePaths(goals, docking.k_dock, docking.sigma, tracked,
-                          self.stretches.segments)
+        paths = LinePaths(goals, docking.k_dock, docking.sigma, tracked, self.stretches)
         return ModePotential(q, sample, modes.mode, stage,
                              (modes.yield_target, modes.yield_sigma), paths, self.barrier,
                              self.gains, self.cfg.max_steering)

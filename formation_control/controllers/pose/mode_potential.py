@@ -21,7 +21,6 @@ a line potential lam (s - x*)^2 / 2 on a path. S adds the common barrier (barrie
 """
 import numpy as np
 
-from . import tracking
 from .modes import BACKUP, DOCK, STAGE, YIELD
 from .. import docking_path, polar
 
@@ -31,12 +30,12 @@ class LinePaths:
     The paths the line modes run on: the docking paths, or a tracked stretch in STAGE.
 
     ``goals`` (N, 3), ``k_dock``, ``sigma`` (N,) the docking paths; ``tracked`` (N,) bool the
-    robots on a stretch, ``segments`` (N, S, 5) the stretches (tracking.py).
+    robots on a stretch, ``stretches`` the tracking.StretchTracker of the stretches.
     """
 
-    def __init__(self, goals, k_dock, sigma, tracked, segments):
+    def __init__(self, goals, k_dock, sigma, tracked, stretches):
         self.goals, self.k_dock, self.sigma = goals, k_dock, sigma
-        self.tracked, self.segments = tracked, segments
+        self.tracked, self.stretches = tracked, stretches
 
     def frame(self, q, docking=None):
         """Return (s, y, dth, k) (N,) each on each robot's path; ``docking``: known for q."""
@@ -44,7 +43,7 @@ class LinePaths:
                                                                        self.k_dock, self.sigma)
         if not np.any(self.tracked):
             return frame
-        on_stretch = tracking.frame(self.segments, q)
+        on_stretch = self.stretches.frame_at(q)
         return tuple(np.where(self.tracked, a, b) for a, b in zip(on_stretch, frame))
 
 

@@ -64,6 +64,7 @@ class StretchTracker:
         self.segments, self.remaining = np.zeros((n, 1, 5)), np.zeros(n, dtype=int)
         self.queued, self.replans = [[] for _ in range(n)], np.zeros(n, dtype=int)
         self.plans = np.zeros(n, dtype=int)
+        self._seen = None               # (q, segments, frame) that follow found this sample
 
     @property
     def on_last(self):
@@ -91,9 +92,10 @@ class StretchTracker:
         """
         self.tracking &= staging
         self.replans[fresh] = 0
-        anew, move_on = fresh, np.zeros(len(q), dtype=bool)
+        anew, move_on, self._seen = fresh, np.zeros(len(q), dtype=bool), None
         if np.any(self.tracking):
-            s, y, _, _ = frame(self.segments, q)
+            self._seen = q, self.segments, frame(self.segments, q)
+            s, y, _, _ = self._seen[2]
             off = np.abs(y) > OFF_PATH
             done = self.tracking & ~fresh & ((np.abs(s) < END_REACH)
                                              | (s * self.direction > 0.0) | off)
@@ -107,6 +109,16 @@ class StretchTracker:
         taken.update({i: self._next(i) for i in np.flatnonzero(move_on)})
         if taken:                         # the team's stretches padded once per sample
             self.segments = pad([taken.get(j, self.segments[j]) for j in range(len(q))])
+
+    def frame_at(self, q):
+        """
+        Return frame(segments, q) of the stretches tracked now (N,) each.
+
+        The one follow found at this sample's ``q`` where the stretches are still those.
+        """
+        if self._seen is not None and self._seen[0] is q and self._seen[1] is self.segments:
+            return self._seen[2]
+        return frame(self.segments, q)
 
     def _plan(self, rows, q, goals, k_dock, sigma, join):
         """Plan the stretches of robots ``rows`` from their poses (plans); their first."""
