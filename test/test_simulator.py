@@ -73,6 +73,14 @@ def test_a_moving_formation_reports_its_slot_errors_and_draws_them(tmp_path):
     assert (tmp_path / 'fig6_formation_error.png').read_bytes()[:4] == b'\x89PNG'
 
 
+def test_a_run_that_ends_before_the_centre_sets_off_draws_its_figures(tmp_path):
+    r = sim('--formation-path', '0,0;20,0', '--formation-start', '50', '--num-robots', '4',
+            '--formation-radius', '5', '--duration', '2', '--out', str(tmp_path))
+    assert r.returncode == 0, r.stderr
+    assert json.loads((tmp_path / 'summary.json').read_text())['formation_error'] is None
+    assert (tmp_path / 'fig6_formation_error.png').read_bytes()[:4] == b'\x89PNG'
+
+
 @pytest.mark.parametrize('settle, end', [(0.0, 'duration'), (2.0, 'converged')])
 def test_a_run_with_a_settle_time_ends_once_the_team_has_held_its_goals(settle, end):
     """settle_time 2 s: seed 1 ends 2 s after t_conv (one sample at most later); 0: at 30 s."""

@@ -263,7 +263,8 @@ class SlotErrors:
 
     def errors(self, b=0):
         """Return team b's sample times [s], (T,), and the slot errors measured [m], (T, n)."""
-        return np.array(self.t), np.array([e[b] for e in self.slot]).reshape(len(self.t), -1)
+        return (np.array(self.t), np.array([e[b] for e in self.slot])
+                .reshape(len(self.t), self.team_size))
 
     def summary(self, b=0):
         """
