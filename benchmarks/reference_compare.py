@@ -90,6 +90,15 @@ def export_reference(folder, commit=REFERENCE):
     subprocess.run(['tar', '-x', '-C', str(folder)], input=archive, check=True)
 
 
+def main_reference(workdir):
+    """Return the folder of MAIN_REFERENCE's tree in ``workdir``, written on first use."""
+    folder = pathlib.Path(workdir) / 'main_reference'
+    if not folder.exists():
+        folder.mkdir()
+        export_reference(folder, MAIN_REFERENCE)
+    return folder
+
+
 def timed(tree, path, command, args, cwd, timeout):
     """
     Run entry point ``command`` of ``tree`` (at ``path``) with ``args``: (s, peak MiB, out).
@@ -156,9 +165,7 @@ def compare_agents(duration, workdir):
     # child's high-water mark starts from its parent's at the fork)
     sys.path.insert(0, os.path.dirname(__file__))
     import launch_bench
-    reference = pathlib.Path(workdir) / 'agents_reference'
-    reference.mkdir()
-    export_reference(reference, MAIN_REFERENCE)
+    reference = main_reference(workdir)
     got = {tree: launch_bench.run(8, duration, 50.0, 1,
                                   launcher=[sys.executable, '-m', ENTRY[tree]['launch'][0]],
                                   extra_env={'PYTHONPATH': str(path)}, cwd=workdir,
@@ -183,9 +190,7 @@ def compare_main_job(workdir):
 
     Print both wall times, their ratio and both verdicts (converged, t_conv, collisions).
     """
-    reference = pathlib.Path(workdir) / 'main_reference'
-    reference.mkdir()
-    export_reference(reference, MAIN_REFERENCE)
+    reference = main_reference(workdir)
     got = {}
     for tree, path in (('main reference', reference), ('this', ROOT)):
         out = folder(workdir, tree, 'main job')
