@@ -212,10 +212,10 @@ class _RouteField:
         """Find the grid's lengths to the goal up to ``reach`` [m] (inf beyond and cut off)."""
         from scipy.sparse.csgraph import dijkstra   # only with a map: ~0.1 s to import
         graph, free, _ = self.router.graph(self.least)
-        self.reach = reach if free.size else np.inf
         if not free.size:
-            self.grid = np.full(int(np.prod(self.router.shape)), np.inf)
+            self.grid, self.reach = np.full(int(np.prod(self.router.shape)), np.inf), np.inf
             return
+        self.reach = reach
         nearest = self.router.nearest(self.goal, self.least)
         grid = dijkstra(graph, indices=nearest, limit=reach).reshape(self.router.shape)
         padded = np.pad(grid, 1, constant_values=np.inf)
